@@ -1,0 +1,233 @@
+"""Inverse kinematics for one arm with the torso held fixed.
+
+Two solvers share one interface (:func:`solve`):
+
+* :class:`SRSSolver` -- analytical, for shoulder-elbow-spherical-wrist arms such as
+  the LWR III. The elbow angle follows from the shoulder-wrist distance; the one
+  redundant degree of freedom, the arm angle psi (the elbow's rotation about the
+  shoulder-wrist line), is swept over a grid, as the thesis iterated IKFast's free
+  joint (4.2). At every psi the shoulder and the wrist each give two Euler
+  branches, so one psi yields up to 8 exact solutions.
+* :class:`DLSSolver` -- damped least squares from several seeds; serves any arm.
+
+All solutions lie inside the joint limits and are returned sorted by distance from
+the seed configuration; ``collision_free`` filters them through a callback.
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from robots.kinematics import Kinematics
+from robots.srs_kernel import srs_solve
+from robots.spec import RobotSpec
+
+log = logging.getLogger(__name__)
+
+# psi grids tried in turn until one gives a solution [number of samples over 2 pi]
+PSI_GRIDS = (36, 360, 2880)
+
+
+@dataclass(frozen=True)
+class IKResult:
+    """Solutions (n x 7 arm joint vectors [rad]) sorted by distance to the seed."""
+
+    solutions: np.ndarray
+    candidates: int  # how many candidates were examined
+
+    @property
+    def found(self) -> bool:
+        return len(self.solutions) > 0
+
+    @property
+    def best(self) -> np.ndarray | None:
+        return self.solutions[0] if len(self.solutions) else None
+
+
+def _skew(v: np.ndarray) -> np.ndarray:
+    return np.array([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
+
+
+def _rot(axis: np.ndarray, theta: np.ndarray) -> np.ndarray:
+    """Rodrigues: rotations about one fixed unit axis by an array of angles -> (..., 3, 3)."""
+    K = _skew(axis)
+    K2 = K @ K
+    t = np.asarray(theta)[..., None, None]
+    return np.eye(3) + np.sin(t) * K + (1 - np.cos(t)) * K2
+
+
+class SRSSolver:
+    """Analytical IK of a 7-DOF shoulder-elbow-spherical-wrist arm, in its mount frame.
+
+    The arm's structure (axes, shoulder/elbow/wrist points) is read from the model at
+    q = 0, so any SRS arm in any URDF works; :meth:`applies` says whether one does.
+    """
+
+    def __init__(self, spec: RobotSpec, side: str) -> None:
+        arm = spec.arm(side)
+        self.spec, self.side = spec, side
+        self.idx = spec.indices(arm.group)
+        self.lower, self.upper = spec.lower[self.idx], spec.upper[self.idx]
+        kin = Kinematics(spec)
+        model, data = kin.model, kin.data
+        q0 = kin.pin_q(spec.neutral())
+        q0[kin._to_pin[self.idx]] = 0.0
+        self._q0_full = q0
+        pin.forwardKinematics(model, data, q0)
+        pin.updateFramePlacements(model, data)
+        pin.computeJointJacobians(model, data, q0)
+        mount = data.oMf[kin.frame_id(arm.mount)]
+        Minv = mount.inverse()
+        jids = [model.getJointId(j) for j in spec.group(arm.group)]
+        self.axes = []
+        self.points = []
+        for jid in jids:
+            J = pin.getJointJacobian(model, data, jid, pin.WORLD)
+            col = model.idx_vs[jid]
+            w = J[3:, col]
+            self.axes.append(Minv.rotation @ (w / np.linalg.norm(w)))
+            self.points.append((Minv * data.oMi[jid]).translation.copy())
+        self.axes = np.array(self.axes)
+        link7 = Minv * data.oMi[jids[6]]
+        tcp = Minv * data.oMf[kin.frame_id(arm.tcp)]
+        self.R7_0 = link7.rotation.copy()
+        self.X_7_tcp = link7.inverse() * tcp  # constant link7 -> TCP transform
+        self.S, self.E, self.W = self.points[0], self.points[3], self.points[5]
+        self.w_local = link7.inverse() * self.W  # wrist centre in the link7 frame
+        self.u0, self.f0 = self.E - self.S, self.W - self.E
+
+    def applies(self, tol: float = 1e-9) -> bool:
+        """True when the arm really is SRS: axes meet at shoulder, elbow, wrist."""
+
+        def dist_to_axis(p, k):
+            d = p - self.points[k]
+            return np.linalg.norm(d - (d @ self.axes[k]) * self.axes[k])
+
+        a = self.axes
+        return (
+            all(dist_to_axis(self.S, k) < tol for k in (0, 1, 2))
+            and dist_to_axis(self.E, 3) < tol
+            and all(dist_to_axis(self.W, k) < tol for k in (4, 5, 6))
+            and abs(a[0] @ a[1]) < tol
+            and abs(a[1] @ a[2]) < tol
+            and abs(a[4] @ a[5]) < tol
+            and abs(a[5] @ a[6]) < tol
+            and abs(a[3] @ self.u0) < tol
+            and abs(a[3] @ self.f0) < tol
+        )
+
+    def solve_local(self, target: pin.SE3, n_psi: int) -> tuple[np.ndarray, int]:
+        """All exact in-limit solutions for a TCP pose in the mount frame -> (k, 7)."""
+        out = np.empty((8 * n_psi, 7))
+        n = srs_solve(
+            self.axes, self.S, self.u0, self.f0, self.w_local, self.X_7_tcp.rotation, self.X_7_tcp.translation,
+            self.R7_0, self.lower, self.upper, np.ascontiguousarray(target.rotation), np.ascontiguousarray(target.translation), n_psi, out,
+        )  # fmt: skip
+        return out[:n], 8 * n_psi
+
+
+class DLSSolver:
+    """Damped-least-squares IK on the arm joints from several seeds (any robot)."""
+
+    def __init__(self, spec: RobotSpec, side: str, *, damping: float = 1e-3, max_iter: int = 100, restarts: int = 8) -> None:
+        self.spec, self.side = spec, side
+        self.arm = spec.arm(side)
+        self.idx = spec.indices(self.arm.group)
+        self.kin = Kinematics(spec)
+        self.damping, self.max_iter, self.restarts = damping, max_iter, restarts
+
+    def solve(self, q_full: np.ndarray, target_world: pin.SE3, rng: np.random.Generator, tol: float = 1e-10) -> tuple[np.ndarray, int]:
+        lo, hi = self.spec.lower[self.idx], self.spec.upper[self.idx]
+        found, tries = [], 0
+        seeds = [q_full[self.idx]] + [rng.uniform(lo, hi) for _ in range(self.restarts)]
+        q = q_full.copy()
+        fid = self.kin.frame_id(self.arm.tcp)
+        model, data = self.kin.model, self.kin.data
+        cols = self.kin._to_pin[self.idx]
+        for seed in seeds:
+            tries += 1
+            q[self.idx] = seed
+            for _ in range(self.max_iter):
+                pq = self.kin.pin_q(q)
+                pin.forwardKinematics(model, data, pq)
+                cur = pin.updateFramePlacement(model, data, fid)
+                err = pin.log6(cur.actInv(target_world)).vector  # in the TCP frame
+                if err @ err < tol * tol:
+                    found.append(q[self.idx].copy())
+                    break
+                J = pin.computeFrameJacobian(model, data, pq, fid, pin.LOCAL)[:, cols]
+                Jl = pin.Jlog6(cur.actInv(target_world))
+                Je = Jl @ J
+                dq = np.linalg.solve(Je.T @ Je + self.damping * np.eye(len(self.idx)), Je.T @ err)
+                q[self.idx] = np.clip(q[self.idx] + dq, lo, hi)
+            if found and len(found) >= 1 and tries > 1:
+                break
+        return (np.array(found) if found else np.empty((0, len(self.idx)))), tries
+
+
+class IKSolver:
+    """IK for one arm of a robot: analytical where the arm is SRS, else numerical."""
+
+    def __init__(self, spec: RobotSpec, side: str, method: str | None = None) -> None:
+        self.spec, self.side = spec, side
+        self.arm = spec.arm(side)
+        self.idx = spec.indices(self.arm.group)
+        self.kin = Kinematics(spec)
+        self.dls = DLSSolver(spec, side)
+        self.srs = SRSSolver(spec, side) if (method or self.arm.ik) == "srs" else None
+        if self.srs is not None and not self.srs.applies():
+            log.warning("%s arm is not shoulder-elbow-spherical-wrist: using the numerical IK", side)
+            self.srs = None
+        self.method = "srs" if self.srs is not None else "dls"
+
+    def solve(
+        self,
+        q_full: np.ndarray,
+        target_world: pin.SE3,
+        *,
+        collision_free: Callable[[np.ndarray], bool] | None = None,
+        max_solutions: int | None = None,
+        seed: int = 0,
+    ) -> IKResult:
+        """Solutions for the arm's TCP at ``target_world``; torso and the rest from ``q_full``.
+
+        Args:
+            q_full: whole-robot joint vector [rad]; its arm values are the seed.
+            target_world: TCP pose in the world frame.
+            collision_free: optional test of a whole-robot vector; failing solutions are dropped.
+            max_solutions: keep at most this many (nearest first).
+            seed: random seed of the numerical solver's restarts.
+        """
+        q_seed = q_full[self.idx]
+        if self.srs is not None:
+            mount = self.kin.frame_pose(q_full, self.arm.mount)
+            local = mount.actInv(target_world)
+            cand = 0
+            sols = np.empty((0, 7))
+            for n in PSI_GRIDS:
+                sols, c = self.srs.solve_local(local, n)
+                cand += c
+                if len(sols):
+                    break
+        else:
+            sols, cand = self.dls.solve(q_full, target_world, np.random.default_rng(seed))
+        if len(sols):
+            sols = sols[np.argsort(np.linalg.norm(sols - q_seed, axis=1), kind="stable")]
+        if collision_free is not None and len(sols):
+            keep = []
+            q = q_full.copy()
+            for s in sols:
+                q[self.idx] = s
+                if collision_free(q):
+                    keep.append(s)
+                    if max_solutions and len(keep) >= max_solutions:
+                        break
+            sols = np.array(keep) if keep else np.empty((0, len(self.idx)))
+        if max_solutions is not None:
+            sols = sols[:max_solutions]
+        return IKResult(sols, cand)

@@ -1,0 +1,109 @@
+# Rollin' Justin's upper body: what the code needs beyond the URDF.
+# Sources as in generate_urdf.py: [T] thesis (tables cited by number), [IAI] the IAI
+# URDF's numbers, [H2] DLR Hand II data sheet, [EST] our estimate with its reason.
+name: justin
+urdf: justin.urdf
+description: "Rollin' Justin upper body (fixed base): torso 4, 2 x LWR III 7-DOF, 2 x DLR Hand II, head 2"
+
+groups:
+  torso: [torso_1, torso_2, torso_3, torso_4]
+  head: [head_pan, head_tilt]
+  left_arm: [left_arm_1, left_arm_2, left_arm_3, left_arm_4, left_arm_5, left_arm_6, left_arm_7]
+  right_arm: [right_arm_1, right_arm_2, right_arm_3, right_arm_4, right_arm_5, right_arm_6, right_arm_7]
+  left_hand: [left_f1_0, left_f1_1, left_f1_2, left_f2_0, left_f2_1, left_f2_2,
+              left_f3_0, left_f3_1, left_f3_2, left_f4_0, left_f4_1, left_f4_2]
+  right_hand: [right_f1_0, right_f1_1, right_f1_2, right_f2_0, right_f2_1, right_f2_2,
+               right_f3_0, right_f3_1, right_f3_2, right_f4_0, right_f4_1, right_f4_2]
+
+# The two arms the executor plans for. `mount` is the frame the arm's IK works in
+# (the torso is held fixed during arm IK); `ik: srs` selects the analytical
+# shoulder-elbow-wrist solver, anything else falls back to damped least squares.
+arms:
+  left:
+    group: left_arm
+    hand: left_hand
+    mount: left_arm_mount
+    tcp: left_tcp
+    hand_links: [left_arm_link7, left_palm, left_f1_link1, left_f1_link2, left_f2_link1, left_f2_link2,
+                 left_f3_link1, left_f3_link2, left_f4_link1, left_f4_link2]
+    ik: srs
+  right:
+    group: right_arm
+    hand: right_hand
+    mount: right_arm_mount
+    tcp: right_tcp
+    hand_links: [right_arm_link7, right_palm, right_f1_link1, right_f1_link2, right_f2_link1, right_f2_link2,
+                 right_f3_link1, right_f3_link2, right_f4_link1, right_f4_link2]
+    ik: srs
+
+# q_torso_4 = -(q_torso_2 + q_torso_3): the thesis' start configurations all satisfy
+# it (table 5.2: 0, 1.19, 44.70, -45.89 deg); it keeps the shoulders level.
+couplings:
+  - {joint: torso_4, sources: [torso_2, torso_3], gain: -1.0}
+
+limits:
+  # [T] 1.5708 rad/s on every arm joint; the URDF carries the per-joint values.
+  # [EST] acceleration: 90 deg/s reached in 0.5 s, the LWR III's gentle default
+  # (thesis 6.2 asks for no large accelerations); jerk: that acceleration in 0.1 s.
+  acceleration_rad_s2: 3.1416
+  jerk_rad_s3: 31.416
+
+collision:
+  # Our counterpart of the thesis' hulls scaled by 1.2 (A.1): a 0.065 m LWR link
+  # radius scaled by 1.2 grows by 0.013 m; we add 0.01 m to every body.
+  padding_m: 0.01
+  # The URDF holds the arm links as cylinders (URDF has no capsule); the LWR's
+  # links are rounded, so the collision model uses capsules of the same size.
+  cylinders_as_capsules: true
+  # Pairs never checked besides parent/child links (the thesis' <adjacent> tags,
+  # A.1): bodies that touch by construction.
+  disabled_pairs:
+    - [torso_link3, left_arm_link2]
+    - [torso_link3, right_arm_link2]
+    - [torso_link4, left_arm_link2]
+    - [torso_link4, right_arm_link2]
+    - [torso_link2, torso_link4]
+    - [base_link, torso_link2]
+    - [head_link2, torso_link4]
+
+hands:
+  # Per finger (thumb f1, fore f2, middle f3, ring f4): abduction, proximal, distal [deg].
+  left_hand:
+    open: [0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0]
+    closed: [0, 60, 60, 0, 60, 60, 0, 60, 60, 0, 60, 60]
+    cube3: [12.03, 12.43, 0.00, 0.00, 36.15, 0.00, 0.00, 36.15, 0.00, 0.00, 71.96, 81.02]  # [T] table 5.2
+  right_hand:
+    open: [0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0]
+    closed: [0, 60, 60, 0, 60, 60, 0, 60, 60, 0, 60, 60]
+    cube3: [-12.03, 10.37, 0.00, 0.00, 30.86, 0.00, 0.00, 34.68, 0.00, 0.00, 71.96, 81.02]  # [T] table 5.2
+
+# Named whole-robot configurations [deg]; a hand may name one of its configurations.
+configurations:
+  table_4_1:  # [T] table 4.1, one-arm table scenarios
+    torso: [0.00, -48.85, 77.17, -28.32]
+    right_arm: [-12.42, -62.37, -3.07, 93.29, 56.90, -3.89, 12.62]
+    left_arm: [-24.37, -89.88, 5.01, 90.00, 35.00, -9.96, 39.98]
+    right_hand: open
+    left_hand: open
+    head: [0.00, 13.00]
+  shelf_4_6:  # [T] table 4.6; torso q3 = 0 lies below [IAI]'s 10 deg limit: the thesis wins
+    torso: [0.00, 14.32, 0.00, -14.32]
+    right_arm: [-33.67, -73.67, -0.296, 58.11, 13.02, -23.49, 12.62]
+    left_arm: [-24.37, -89.88, 5.01, 90.00, 35.00, -9.96, 39.98]
+    right_hand: open
+    left_hand: open
+    head: [0.00, 0.00]
+  cubes_5_2:  # [T] table 5.2, two-arm cube scenarios
+    torso: [0.00, 1.19, 44.70, -45.89]
+    right_arm: [-12.42, -62.37, -3.07, 93.28, 56.90, -3.89, 12.62]
+    left_arm: [-12.42, -62.37, -3.07, 93.28, 56.90, -3.89, 12.62]
+    right_hand: cube3
+    left_hand: cube3
+    head: [0.00, 33.97]
+  crossing_5_5:  # [T] table 5.5 (arms), the rest from table 5.2
+    torso: [0.00, 1.19, 44.70, -45.89]
+    right_arm: [-53.76, -54.77, -3.07, 73.18, -35.04, -31.65, 8.83]
+    left_arm: [-49.75, -47.15, -22.31, 71.22, -29.72, -24.01, -7.80]
+    right_hand: cube3
+    left_hand: cube3
+    head: [0.00, 33.97]

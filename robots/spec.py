@@ -1,0 +1,306 @@
+"""The robot as data: a URDF plus a profile YAML become one immutable ``RobotSpec``."""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from types import MappingProxyType
+
+import numpy as np
+import pinocchio as pin
+
+from robots.checks import Checker, load_yaml
+from robots.errors import InputFileError, Problem, UnknownNameError
+
+log = logging.getLogger(__name__)
+
+ROBOTS_DIR = Path(__file__).resolve().parent
+SIDES = ("left", "right")
+
+
+@dataclass(frozen=True)
+class ArmSpec:
+    """One arm: its joint group, hand, IK frame (mount), TCP frame and hand bodies."""
+
+    side: str
+    group: str
+    hand: str
+    mount: str
+    tcp: str
+    hand_links: tuple[str, ...]
+    ik: str  # "srs" (analytical) or "dls" (numerical)
+
+
+@dataclass(frozen=True)
+class Coupling:
+    """q[joint] = gain * sum(q[s] for s in sources)."""
+
+    joint: str
+    sources: tuple[str, ...]
+    gain: float
+
+
+@dataclass(frozen=True, eq=False)
+class RobotSpec:
+    """Everything the code knows about one robot. Build it with :func:`load_robot`.
+
+    Joint vectors are numpy arrays in ``joint_names`` order [rad].
+    """
+
+    name: str
+    description: str
+    profile_path: Path
+    urdf_path: Path
+    model: pin.Model
+    geometry: pin.GeometryModel
+    joint_names: tuple[str, ...]
+    lower: np.ndarray  # [rad]
+    upper: np.ndarray  # [rad]
+    velocity: np.ndarray  # [rad/s]
+    acceleration: np.ndarray  # [rad/s^2]
+    jerk: np.ndarray  # [rad/s^3]
+    groups: Mapping[str, tuple[str, ...]]
+    arms: Mapping[str, ArmSpec]
+    couplings: tuple[Coupling, ...]
+    hand_configurations: Mapping[str, Mapping[str, np.ndarray]]
+    configurations: Mapping[str, np.ndarray]
+    padding_m: float
+    cylinders_as_capsules: bool
+    disabled_pairs: frozenset[frozenset[str]]
+
+    @property
+    def nq(self) -> int:
+        return len(self.joint_names)
+
+    def joint_index(self, joint: str) -> int:
+        try:
+            return self.joint_names.index(joint)
+        except ValueError:
+            raise UnknownNameError("joint", joint, self.joint_names) from None
+
+    def indices(self, group: str) -> np.ndarray:
+        """Indices into a joint vector of a group's joints, in the group's order."""
+        return np.array([self.joint_index(j) for j in self.group(group)], dtype=int)
+
+    def group(self, name: str) -> tuple[str, ...]:
+        if name not in self.groups:
+            raise UnknownNameError("group", name, self.groups)
+        return self.groups[name]
+
+    def arm(self, side: str) -> ArmSpec:
+        if side not in self.arms:
+            raise UnknownNameError("arm", side, self.arms)
+        return self.arms[side]
+
+    def configuration(self, name: str) -> np.ndarray:
+        """A named configuration as a fresh joint vector [rad]."""
+        if name not in self.configurations:
+            raise UnknownNameError("configuration", name, self.configurations)
+        return self.configurations[name].copy()
+
+    def hand_configuration(self, hand: str, name: str) -> np.ndarray:
+        confs = self.hand_configurations.get(hand)
+        if confs is None:
+            raise UnknownNameError("hand", hand, self.hand_configurations)
+        if name not in confs:
+            raise UnknownNameError(f"{hand} configuration", name, confs)
+        return confs[name].copy()
+
+    def apply_couplings(self, q: np.ndarray) -> np.ndarray:
+        """A copy of q with every coupled joint set from its sources."""
+        q = np.array(q, dtype=float)
+        for c in self.couplings:
+            q[self.joint_index(c.joint)] = c.gain * sum(q[self.joint_index(s)] for s in c.sources)
+        return q
+
+    def coupling_error(self, q: np.ndarray) -> float:
+        """Largest deviation from any coupling [rad]."""
+        return float(np.max(np.abs(self.apply_couplings(q) - q), initial=0.0))
+
+    def limit_violations(self, q: np.ndarray, tol: float = 1e-9) -> list[str]:
+        """Human-readable list of joints outside their limits."""
+        out = []
+        for i in np.flatnonzero((q < self.lower - tol) | (q > self.upper + tol)):
+            out.append(f"{self.joint_names[i]} = {np.degrees(q[i]):.2f} deg outside [{np.degrees(self.lower[i]):.1f}, {np.degrees(self.upper[i]):.1f}]")
+        return out
+
+    def neutral(self) -> np.ndarray:
+        """Zero joint vector, clipped into the limits, couplings applied."""
+        return self.apply_couplings(np.clip(np.zeros(self.nq), self.lower, self.upper))
+
+
+def load_robot(name_or_path: str | Path = "justin") -> RobotSpec:
+    """Load a robot by name (a folder under ``robots/``) or by its profile path.
+
+    Raises:
+        UnknownNameError: no such robot folder.
+        InputFileError: the profile has problems (all of them are listed).
+    """
+    path = Path(name_or_path)
+    if path.suffix not in (".yaml", ".yml"):
+        candidates = sorted(p.parent.name for p in ROBOTS_DIR.glob("*/profile.yaml"))
+        if str(name_or_path) not in candidates:
+            raise UnknownNameError("robot", str(name_or_path), candidates)
+        path = ROBOTS_DIR / str(name_or_path) / "profile.yaml"
+    return _from_profile(path)
+
+
+def _from_profile(path: Path) -> RobotSpec:
+    raw = load_yaml(path)
+    c = Checker(str(path))
+    top = c.mapping(raw, "", required=("name", "urdf", "groups", "arms", "limits", "collision", "configurations"), optional=("description", "couplings", "hands"))
+    c.raise_if_any()
+    assert top is not None
+    urdf_path = (path.parent / str(top["urdf"])).resolve()
+    if not urdf_path.is_file():
+        raise InputFileError([Problem(str(path), "urdf", f"file not found: {urdf_path}")])
+    try:
+        model = pin.buildModelFromUrdf(str(urdf_path))
+        geometry = pin.buildGeomFromUrdf(model, str(urdf_path), pin.GeometryType.COLLISION)
+    except (RuntimeError, ValueError) as exc:
+        raise InputFileError([Problem(str(urdf_path), "", f"cannot load URDF: {exc}")]) from None
+    joints = tuple(model.names[i] for i in range(1, model.njoints))
+    if any(model.nqs[i] != 1 for i in range(1, model.njoints)):
+        raise InputFileError([Problem(str(urdf_path), "", "only revolute and prismatic joints are supported")])
+    order = np.argsort([model.idx_qs[i] for i in range(1, model.njoints)])
+    joints = tuple(joints[i] for i in order)
+    frames = {f.name for f in model.frames}
+
+    groups: dict[str, tuple[str, ...]] = {}
+    for gname, members in (c.mapping(top["groups"], "groups") or {}).items():
+        if not isinstance(members, list) or not members:
+            c.error(f"groups.{gname}", "expected a non-empty list of joint names")
+            continue
+        for k, j in enumerate(members):
+            c.string(j, f"groups.{gname}[{k}]", joints)
+        groups[str(gname)] = tuple(str(j) for j in members)
+
+    arms: dict[str, ArmSpec] = {}
+    for side, a in (c.mapping(top["arms"], "arms") or {}).items():
+        p = f"arms.{side}"
+        if side not in SIDES:
+            c.error(p, f"arm names are {', '.join(SIDES)}")
+            continue
+        a = c.mapping(a, p, required=("group", "hand", "mount", "tcp", "hand_links"), optional=("ik",))
+        if a is None or any(k not in a for k in ("group", "hand", "mount", "tcp", "hand_links")):
+            continue
+        c.string(a["group"], f"{p}.group", groups)
+        c.string(a["hand"], f"{p}.hand", groups)
+        c.string(a["mount"], f"{p}.mount", frames)
+        c.string(a["tcp"], f"{p}.tcp", frames)
+        links = a["hand_links"] if isinstance(a["hand_links"], list) else []
+        for k, link in enumerate(links):
+            c.string(link, f"{p}.hand_links[{k}]", frames)
+        arms[side] = ArmSpec(side, a["group"], a["hand"], a["mount"], a["tcp"], tuple(links), c.string(a.get("ik", "srs"), f"{p}.ik", ("srs", "dls")) or "dls")
+
+    couplings = []
+    for k, cp in enumerate(top.get("couplings") or []):
+        cp = c.mapping(cp, f"couplings[{k}]", required=("joint", "sources", "gain"))
+        if cp is None or any(x not in cp for x in ("joint", "sources", "gain")):
+            continue
+        c.string(cp["joint"], f"couplings[{k}].joint", joints)
+        for s, src in enumerate(cp["sources"] or []):
+            c.string(src, f"couplings[{k}].sources[{s}]", joints)
+        gain = c.number(cp["gain"], f"couplings[{k}].gain")
+        couplings.append(Coupling(cp["joint"], tuple(cp["sources"] or ()), gain or 0.0))
+
+    lim = c.mapping(top["limits"], "limits", required=("acceleration_rad_s2", "jerk_rad_s3"))
+    acc = c.number(c.get(lim, "acceleration_rad_s2"), "limits.acceleration_rad_s2", positive=True) if lim else None
+    jerk = c.number(c.get(lim, "jerk_rad_s3"), "limits.jerk_rad_s3", positive=True) if lim else None
+
+    col = c.mapping(top["collision"], "collision", required=("padding_m",), optional=("cylinders_as_capsules", "disabled_pairs"))
+    padding = c.number(c.get(col, "padding_m"), "collision.padding_m", low=0.0, high=0.1) if col else None
+    capsules = bool(c.get(col, "cylinders_as_capsules", False)) if col else False
+    links = {f.name for f in model.frames if f.type == pin.FrameType.BODY}
+    disabled = set()
+    for k, pair in enumerate(c.get(col, "disabled_pairs", []) or [] if col else []):
+        if not (isinstance(pair, list) and len(pair) == 2):
+            c.error(f"collision.disabled_pairs[{k}]", "expected a pair of link names")
+            continue
+        for s in range(2):
+            c.string(pair[s], f"collision.disabled_pairs[{k}][{s}]", links)
+        disabled.add(frozenset(pair))
+
+    lower = np.array([model.lowerPositionLimit[model.idx_qs[model.getJointId(j)]] for j in joints])
+    upper = np.array([model.upperPositionLimit[model.idx_qs[model.getJointId(j)]] for j in joints])
+    velocity = np.array([model.velocityLimit[model.idx_vs[model.getJointId(j)]] for j in joints])
+
+    hands: dict[str, dict[str, np.ndarray]] = {}
+    for hand, confs in (c.mapping(top.get("hands") or {}, "hands", optional=list(groups)) or {}).items():
+        n = len(groups.get(hand, ()))
+        hands[hand] = {}
+        for cname, vals in (c.mapping(confs, f"hands.{hand}") or {}).items():
+            v = c.numbers(vals, f"hands.{hand}.{cname}", length=n)
+            if v is not None:
+                hands[hand][cname] = np.radians(v)
+
+    spec_partial = dict(joints=joints, groups=groups, hands=hands)
+    configurations: dict[str, np.ndarray] = {}
+    for cname, conf in (c.mapping(top["configurations"], "configurations") or {}).items():
+        q = _configuration(c, f"configurations.{cname}", conf, spec_partial)
+        if q is not None:
+            configurations[cname] = q
+    c.raise_if_any()
+
+    spec = RobotSpec(
+        name=str(top["name"]),
+        description=str(top.get("description", "")),
+        profile_path=path.resolve(),
+        urdf_path=urdf_path,
+        model=model,
+        geometry=geometry,
+        joint_names=joints,
+        lower=lower,
+        upper=upper,
+        velocity=velocity,
+        acceleration=np.full(len(joints), acc),
+        jerk=np.full(len(joints), jerk),
+        groups=MappingProxyType(groups),
+        arms=MappingProxyType(arms),
+        couplings=tuple(couplings),
+        hand_configurations=MappingProxyType({k: MappingProxyType(v) for k, v in hands.items()}),
+        configurations=MappingProxyType({}),
+        padding_m=float(padding),
+        cylinders_as_capsules=capsules,
+        disabled_pairs=frozenset(disabled),
+    )
+    # Coupled joints are derived, so a configuration only has to give its sources;
+    # a given value that disagrees with the coupling is an error (checked below).
+    for cname, q in configurations.items():
+        qc = spec.apply_couplings(q)
+        if np.max(np.abs(qc - q)) > np.radians(0.011):  # the thesis prints 2 decimals
+            c.error(f"configurations.{cname}", f"violates the coupling by {np.degrees(np.max(np.abs(qc - q))):.3f} deg")
+        for v in spec.limit_violations(qc):
+            c.error(f"configurations.{cname}", v)
+        configurations[cname] = qc
+    c.raise_if_any()
+    object.__setattr__(spec, "configurations", MappingProxyType(configurations))
+    return spec
+
+
+def _configuration(c: Checker, path: str, conf, spec: dict) -> np.ndarray | None:
+    joints, groups, hands = spec["joints"], spec["groups"], spec["hands"]
+    conf = c.mapping(conf, path, optional=list(groups))
+    if conf is None:
+        return None
+    q = np.zeros(len(joints))
+    ok = True
+    for gname, vals in conf.items():
+        if gname not in groups:
+            continue
+        idx = [joints.index(j) for j in groups[gname]]
+        if isinstance(vals, str):
+            if vals not in hands.get(gname, {}):
+                c.error(f"{path}.{gname}", f"unknown {gname} configuration {vals!r}; available: {', '.join(hands.get(gname, {})) or '(none)'}")
+                ok = False
+                continue
+            q[idx] = hands[gname][vals]
+        else:
+            v = c.numbers(vals, f"{path}.{gname}", length=len(idx))
+            if v is None:
+                ok = False
+                continue
+            q[idx] = np.radians(v)
+    return q if ok else None
