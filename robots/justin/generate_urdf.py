@@ -32,9 +32,9 @@ DEG = math.pi / 180.0
 
 # --- torso [IAI] -------------------------------------------------------------
 # torso1 yaw axis above the base frame [m]: [IAI]'s 0.6939 m above its base link,
-# plus 0.11 m [FIT]: with it, table 5.5 holds both wrists 0.39 m above the cubes
-# (z = 0.77), as A.2/A.3's grasp frames say; without it they are 0.28 m above.
-BASE_LINK_HEIGHT = 0.11
+# plus 0.12 m [FIT]: with it, table 5.5 holds both wrists ~0.39 m above the cubes
+# (z = 0.77), as A.2/A.3 say (0.28 m without), and its open thumbs clear the tables.
+BASE_LINK_HEIGHT = 0.12
 TORSO_HEIGHT = 0.6939 + BASE_LINK_HEIGHT
 TORSO_LINK = 0.30  # torso2->torso3 and torso3->torso4 [m] [DH][IAI]
 TORSO_LIMITS_DEG = {
@@ -83,17 +83,18 @@ ARM_CAPSULES = (
 # --- hand [IAI][H2][EST] --------------------------------------------------------
 PALM_OFFSET = 0.1011  # palm frame beyond the wrist centre, along the hand axis [m] [IAI]
 PALM_MASS = 1.40  # [kg] [IAI]
-FINGER_BASE = 0.21  # knuckles beyond the wrist centre [m] [IAI] gives ~0.20-0.24
+FINGER_BASE = 0.20  # knuckles beyond the wrist centre [m] [IAI] gives ~0.20-0.24
 PHALANGES = (0.075, 0.040, 0.040)  # [m] [H2]
 FINGER_MASS = 0.10  # [kg] [H2] (1.8 kg hand - 1.4 kg palm) / 4
 FINGER_WIDTH = 0.022  # [m] [EST]
 # Finger base positions in the hand frame (x: palm normal, y: across) [m] [EST]:
-# the thumb opposes three fingers so that a 90 mm carafe fits between them open.
+# the thumb opposes three fingers so that a 90 mm carafe fits between them open and
+# a 60 mm cube fits at any yaw (half-diagonal 42 mm < 54 mm - 10 mm padding).
 FINGERS = {
-    "f1": (0.060, 0.000),  # thumb
-    "f2": (-0.060, 0.032),  # forefinger
-    "f3": (-0.060, 0.000),  # middle finger
-    "f4": (-0.060, -0.032),  # ring finger
+    "f1": (0.065, 0.000),  # thumb
+    "f2": (-0.065, 0.032),  # forefinger
+    "f3": (-0.065, 0.000),  # middle finger
+    "f4": (-0.065, -0.032),  # ring finger
 }
 FINGER_LIMITS_DEG = ((-30, 30), (-10, 90), (0, 90))  # [EST] abduction, proximal, distal
 FINGER_VEL = 1.5708  # [rad/s] [EST]

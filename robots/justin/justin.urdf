@@ -25,7 +25,7 @@
   <joint name="torso_1" type="revolute">
     <parent link="base_link"/>
     <child link="torso_link1"/>
-    <origin xyz="0 0 0.8039" rpy="0 0 0"/>
+    <origin xyz="0 0 0.8139" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
     <limit lower="-3.14159265" upper="3.14159265" velocity="1.5708" effort="100"/>
   </joint>
@@ -238,9 +238,9 @@
       <inertia ixx="0.0028" iyy="0.0028" izz="0.0028" ixy="0" ixz="0" iyz="0"/>
     </inertial>
     <collision>
-      <origin xyz="0 0 0.0464" rpy="0 0 0"/>
+      <origin xyz="0 0 0.0414" rpy="0 0 0"/>
       <geometry>
-        <box size="0.1 0.095 0.125"/>
+        <box size="0.1 0.095 0.115"/>
       </geometry>
     </collision>
   </link>
@@ -266,7 +266,7 @@
   <joint name="left_f1_0" type="revolute">
     <parent link="left_palm"/>
     <child link="left_f1_link0"/>
-    <origin xyz="0.06 0 0.1089" rpy="0 0 0"/>
+    <origin xyz="0.065 0 0.0989" rpy="0 0 0"/>
     <axis xyz="1 0 0"/>
     <limit lower="-0.52359878" upper="0.52359878" velocity="1.5708" effort="100"/>
   </joint>
@@ -320,7 +320,7 @@
   <joint name="left_f2_0" type="revolute">
     <parent link="left_palm"/>
     <child link="left_f2_link0"/>
-    <origin xyz="-0.06 0.032 0.1089" rpy="0 0 0"/>
+    <origin xyz="-0.065 0.032 0.0989" rpy="0 0 0"/>
     <axis xyz="1 0 0"/>
     <limit lower="-0.52359878" upper="0.52359878" velocity="1.5708" effort="100"/>
   </joint>
@@ -374,7 +374,7 @@
   <joint name="left_f3_0" type="revolute">
     <parent link="left_palm"/>
     <child link="left_f3_link0"/>
-    <origin xyz="-0.06 0 0.1089" rpy="0 0 0"/>
+    <origin xyz="-0.065 0 0.0989" rpy="0 0 0"/>
     <axis xyz="1 0 0"/>
     <limit lower="-0.52359878" upper="0.52359878" velocity="1.5708" effort="100"/>
   </joint>
@@ -428,7 +428,7 @@
   <joint name="left_f4_0" type="revolute">
     <parent link="left_palm"/>
     <child link="left_f4_link0"/>
-    <origin xyz="-0.06 -0.032 0.1089" rpy="0 0 0"/>
+    <origin xyz="-0.065 -0.032 0.0989" rpy="0 0 0"/>
     <axis xyz="1 0 0"/>
     <limit lower="-0.52359878" upper="0.52359878" velocity="1.5708" effort="100"/>
   </joint>
@@ -614,9 +614,9 @@
       <inertia ixx="0.0028" iyy="0.0028" izz="0.0028" ixy="0" ixz="0" iyz="0"/>
     </inertial>
     <collision>
-      <origin xyz="0 0 0.0464" rpy="0 0 0"/>
+      <origin xyz="0 0 0.0414" rpy="0 0 0"/>
       <geometry>
-        <box size="0.1 0.095 0.125"/>
+        <box size="0.1 0.095 0.115"/>
       </geometry>
     </collision>
   </link>
@@ -642,7 +642,7 @@
   <joint name="right_f1_0" type="revolute">
     <parent link="right_palm"/>
     <child link="right_f1_link0"/>
-    <origin xyz="0.06 0 0.1089" rpy="0 0 0"/>
+    <origin xyz="0.065 0 0.0989" rpy="0 0 0"/>
     <axis xyz="1 0 0"/>
     <limit lower="-0.52359878" upper="0.52359878" velocity="1.5708" effort="100"/>
   </joint>
@@ -696,7 +696,7 @@
   <joint name="right_f2_0" type="revolute">
     <parent link="right_palm"/>
     <child link="right_f2_link0"/>
-    <origin xyz="-0.06 0.032 0.1089" rpy="0 0 0"/>
+    <origin xyz="-0.065 0.032 0.0989" rpy="0 0 0"/>
     <axis xyz="1 0 0"/>
     <limit lower="-0.52359878" upper="0.52359878" velocity="1.5708" effort="100"/>
   </joint>
@@ -750,7 +750,7 @@
   <joint name="right_f3_0" type="revolute">
     <parent link="right_palm"/>
     <child link="right_f3_link0"/>
-    <origin xyz="-0.06 0 0.1089" rpy="0 0 0"/>
+    <origin xyz="-0.065 0 0.0989" rpy="0 0 0"/>
     <axis xyz="1 0 0"/>
     <limit lower="-0.52359878" upper="0.52359878" velocity="1.5708" effort="100"/>
   </joint>
@@ -804,7 +804,7 @@
   <joint name="right_f4_0" type="revolute">
     <parent link="right_palm"/>
     <child link="right_f4_link0"/>
-    <origin xyz="-0.06 -0.032 0.1089" rpy="0 0 0"/>
+    <origin xyz="-0.065 -0.032 0.0989" rpy="0 0 0"/>
     <axis xyz="1 0 0"/>
     <limit lower="-0.52359878" upper="0.52359878" velocity="1.5708" effort="100"/>
   </joint>

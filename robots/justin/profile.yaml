@@ -58,6 +58,8 @@ collision:
   # Pairs never checked besides parent/child links (the thesis' <adjacent> tags,
   # A.1): bodies that touch by construction.
   disabled_pairs:
+    - [left_arm_link5, left_arm_link7]  # A.1: <adjacent>rightarm5 rightarm7</adjacent>
+    - [right_arm_link5, right_arm_link7]
     - [torso_link3, left_arm_link2]
     - [torso_link3, right_arm_link2]
     - [torso_link4, left_arm_link2]
@@ -100,10 +102,11 @@ configurations:
     right_hand: cube3
     left_hand: cube3
     head: [0.00, 33.97]
-  crossing_5_5:  # [T] table 5.5 (arms), the rest from table 5.2
+  crossing_5_5:  # [T] table 5.5 (arms), the rest from table 5.2; the hands hover at
+    # the cubes' grasp poses (A.2/A.3), so they are open here instead of table 5.2's cube3
     torso: [0.00, 1.19, 44.70, -45.89]
     right_arm: [-53.76, -54.77, -3.07, 73.18, -35.04, -31.65, 8.83]
     left_arm: [-49.75, -47.15, -22.31, 71.22, -29.72, -24.01, -7.80]
-    right_hand: cube3
-    left_hand: cube3
+    right_hand: open
+    left_hand: open
     head: [0.00, 33.97]

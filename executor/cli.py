@@ -1,0 +1,97 @@
+"""The ``bimanual`` command line. Each sub-command lives in its own module.
+
+Exit codes: 0 success, 1 invalid input or a failed task, 2 bad usage.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import os
+import sys
+from collections.abc import Callable, Sequence
+
+from robots.errors import RobotsError
+
+EXAMPLES = """\
+examples:
+  bimanual robot                                   # the robot model at a glance
+  bimanual robot --scene tasks/scenes/cubes_22.yaml
+  bimanual bench ik --json ik.json                 # IK solves per second
+  bimanual bench collision                         # collision checks per second
+  bimanual reach --scene tasks/scenes/table_carafe.yaml --arm right --out reach.png
+"""
+
+
+class UsageError(Exception):
+    """Bad command-line usage (exit code 2)."""
+
+
+def _user_errors() -> tuple[type[BaseException], ...]:
+    errors: list[type[BaseException]] = [RobotsError]
+    try:
+        from planners.errors import PlannersError
+
+        errors.append(PlannersError)
+    except ImportError:  # pragma: no cover - planners is part of the package
+        pass
+    try:
+        from dsl.errors import DSLError
+
+        errors.append(DSLError)
+    except ImportError:  # pragma: no cover
+        pass
+    return tuple(errors)
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> None:  # argparse exits 2 itself; keep one line
+        self.print_usage(sys.stderr)
+        print(f"{self.prog}: error: {message}", file=sys.stderr)
+        raise SystemExit(2)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from executor import cmd_bench, cmd_reach, cmd_robot
+
+    p = _Parser(
+        prog="bimanual",
+        description="Plan and execute everyday two-armed manipulation tasks written as short scripts.",
+        epilog=EXAMPLES,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument("-v", "--verbose", action="store_true", help="log details, including the planners' own messages")
+    sub = p.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    sub.required = True
+    for mod in (cmd_robot, cmd_bench, cmd_reach):
+        mod.add_parser(sub)
+    for name in ("cmd_validate", "cmd_run", "cmd_fmt"):
+        try:
+            mod = __import__(f"executor.{name}", fromlist=["add_parser"])
+        except ImportError:
+            continue
+        mod.add_parser(sub)
+    return p
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
+    os.environ.setdefault("BIMANUAL_VERBOSE", "1" if args.verbose else "0")
+    handler: Callable[[argparse.Namespace], int] = args.handler
+    try:
+        return int(handler(args) or 0)
+    except UsageError as exc:
+        print(f"bimanual {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except _user_errors() as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,87 @@
+"""``bimanual robot``: print the robot model -- groups, limits, configurations, frames, bodies."""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+
+from robots.collision import CollisionChecker
+from robots.kinematics import Kinematics
+from robots.scene import load_scene
+from robots.spec import RobotSpec, load_robot
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser(
+        "robot",
+        help="print the robot model summary",
+        description="Print a robot's groups, joints with limits, couplings, named configurations "
+        "(checked for limits, couplings and -- with --scene -- collisions), TCP frames and collision bodies.",
+    )
+    p.add_argument("--robot", default="justin", help="robot name (a folder under robots/) or profile path [default: justin]")
+    p.add_argument("--scene", help="also check every named configuration for collisions in this scene file")
+    p.set_defaults(handler=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    spec = load_robot(args.robot)
+    scene = load_scene(args.scene) if args.scene else None
+    print(summary(spec, scene))
+    return 0
+
+
+def _deg(v: float) -> str:
+    return f"{np.degrees(v):7.2f}"
+
+
+def summary(spec: RobotSpec, scene=None) -> str:
+    kin = Kinematics(spec)
+    out = [f"robot {spec.name}: {spec.description}", f"  profile {spec.profile_path}", f"  URDF    {spec.urdf_path}", ""]
+    out.append(f"groups ({len(spec.groups)}), joints with limits [deg] and velocity [deg/s]:")
+    for g, joints in spec.groups.items():
+        out.append(f"  {g} ({len(joints)})")
+        if g.endswith("hand"):
+            i = spec.joint_index(joints[0])
+            out.append(f"    {joints[0]} .. {joints[-1]}: e.g. [{_deg(spec.lower[i])}, {_deg(spec.upper[i])}], {np.degrees(spec.velocity[i]):.0f} deg/s")
+            continue
+        for j in joints:
+            i = spec.joint_index(j)
+            out.append(f"    {j:14s} [{_deg(spec.lower[i])}, {_deg(spec.upper[i])}]  v {np.degrees(spec.velocity[i]):5.1f}")
+    out.append(f"  acceleration {np.degrees(spec.acceleration[0]):.0f} deg/s^2, jerk {np.degrees(spec.jerk[0]):.0f} deg/s^3 (every joint)")
+    out.append("")
+    out.append("couplings:")
+    for c in spec.couplings:
+        out.append(f"  {c.joint} = {c.gain:+g} * ({' + '.join(c.sources)})")
+    out.append("")
+    out.append("arms:")
+    for side, a in spec.arms.items():
+        out.append(f"  {side}: group {a.group}, hand {a.hand}, IK frame {a.mount}, TCP {a.tcp}, IK {a.ik}")
+    out.append("")
+    checker = CollisionChecker(spec, scene, scene.initial_state({}), wall=False) if scene else None
+    where = f" and collision-free in {scene.name}" if scene else ""
+    out.append(f"named configurations (within limits, coupled{where}):")
+    for name in spec.configurations:
+        q = spec.configuration(name)
+        bad = spec.limit_violations(q)
+        coupled = spec.coupling_error(q) < 1e-9
+        status = "ok" if not bad and coupled else "INVALID: " + "; ".join(bad + ([] if coupled else ["coupling violated"]))
+        if checker is not None:
+            contacts = checker.contacts(q)
+            status += ", collision-free" if not contacts else f", contacts: {', '.join(map(str, contacts[:4]))}"
+        tcps = "  ".join(f"{s} TCP ({', '.join(f'{v:.3f}' for v in kin.tcp_pose(q, s).translation)})" for s in spec.arms)
+        out.append(f"  {name:14s} {status}")
+        out.append(f"  {'':14s} {tcps}")
+    out.append("")
+    bodies = [(spec.model.frames[g.parentFrame].name, type(g.geometry).__name__, g.geometry) for g in spec.geometry.geometryObjects]
+    out.append(f"collision bodies ({len(bodies)}; padding {spec.padding_m * 1000:.0f} mm, cylinders as capsules: {spec.cylinders_as_capsules}):")
+    for link, kind, g in bodies:
+        if kind == "Box":
+            dims = "box " + " x ".join(f"{2 * v:.3f}" for v in g.halfSide)
+        elif kind == "Cylinder":
+            dims = f"{'capsule' if spec.cylinders_as_capsules else 'cylinder'} r {g.radius:.3f} l {2 * g.halfLength:.3f}"
+        else:
+            dims = kind.lower()
+        out.append(f"  {link:16s} {dims}")
+    out.append(f"  never checked: parent/child links, one hand's bodies among themselves, and {len(spec.disabled_pairs)} profile pairs")
+    return "\n".join(out)
