@@ -20,7 +20,9 @@ BENCHES = {
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("bench", help="run a benchmark (ik, collision, planning)", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = sub.add_parser(
+        "bench", help="run a benchmark (ik, collision, planning)", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     bsub = p.add_subparsers(dest="bench", metavar="NAME", parser_class=sub._parser_class)
     bsub.required = True
     for name, mod in BENCHES.items():

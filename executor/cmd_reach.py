@@ -26,7 +26,12 @@ from robots.world import Pose
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("reach", help="reachability map of a support surface (PNG + CSV)", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = sub.add_parser(
+        "reach",
+        help="reachability map of a support surface (PNG + CSV)",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     p.add_argument("--scene", required=True, help="scene file, e.g. tasks/scenes/table_carafe.yaml")
     p.add_argument("--arm", choices=("left", "right"), default="right", help="arm [default: right]")
     p.add_argument("--object", help="object to move over the support [default: the scene's first object]")
@@ -91,8 +96,10 @@ def run(args: argparse.Namespace) -> int:
     _plot(rows, support, out, f"{scene.name}: {args.arm} arm, {obj_name}, grasp every {args.angle_step:g} deg", args.grid)
     fr = np.array([n / m for _, _, n, m in rows])
     print(f"reachability of {obj_name} on {support.name} with the {args.arm} arm: {len(rows)} points")
-    print(f"  reachable at some angle: {np.mean(fr > 0):.1%} of the points; mean fraction of angles {fr.mean():.1%}; "
-          f"all angles at {np.mean(fr >= 1):.1%} of the points")
+    print(
+        f"  reachable at some angle: {np.mean(fr > 0):.1%} of the points; mean fraction of angles {fr.mean():.1%}; "
+        f"all angles at {np.mean(fr >= 1):.1%} of the points"
+    )
     print(f"  wrote {out} and {csv_path}")
     return 0
 

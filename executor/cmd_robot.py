@@ -43,7 +43,9 @@ def summary(spec: RobotSpec, scene=None) -> str:
         out.append(f"  {g} ({len(joints)})")
         if g.endswith("hand"):
             i = spec.joint_index(joints[0])
-            out.append(f"    {joints[0]} .. {joints[-1]}: e.g. [{_deg(spec.lower[i])}, {_deg(spec.upper[i])}], {np.degrees(spec.velocity[i]):.0f} deg/s")
+            out.append(
+                f"    {joints[0]} .. {joints[-1]}: e.g. [{_deg(spec.lower[i])}, {_deg(spec.upper[i])}], {np.degrees(spec.velocity[i]):.0f} deg/s"
+            )
             continue
         for j in joints:
             i = spec.joint_index(j)
@@ -74,7 +76,9 @@ def summary(spec: RobotSpec, scene=None) -> str:
         out.append(f"  {'':14s} {tcps}")
     out.append("")
     bodies = [(spec.model.frames[g.parentFrame].name, type(g.geometry).__name__, g.geometry) for g in spec.geometry.geometryObjects]
-    out.append(f"collision bodies ({len(bodies)}; padding {spec.padding_m * 1000:.0f} mm, cylinders as capsules: {spec.cylinders_as_capsules}):")
+    out.append(
+        f"collision bodies ({len(bodies)}; padding {spec.padding_m * 1000:.0f} mm, cylinders as capsules: {spec.cylinders_as_capsules}):"
+    )
     for link, kind, g in bodies:
         if kind == "Box":
             dims = "box " + " x ".join(f"{2 * v:.3f}" for v in g.halfSide)

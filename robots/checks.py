@@ -81,7 +81,7 @@ class Checker:
         if positive and v <= 0:
             self.error(path, f"must be positive, got {v:g}")
             return None
-        if low is not None and v < low or high is not None and v > high:
+        if (low is not None and v < low) or (high is not None and v > high):
             self.error(path, f"must lie in [{low:g}, {high:g}], got {v:g}")
             return None
         return v

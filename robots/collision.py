@@ -125,7 +125,15 @@ class CollisionChecker:
             if side is not None:
                 tcp = self.model.frames[self.model.getFrameId(spec.arm(side).tcp)]
                 placement = tcp.placement * state.attachments[side].tcp_T_object.to_se3() * obj.type.center_offset()
-                gm.addGeometryObject(pin.GeometryObject(f"object:{name}", tcp.parentJoint, tcp.parentFrame if hasattr(tcp, "parentFrame") else 0, placement, obj.type.geometry()))
+                gm.addGeometryObject(
+                    pin.GeometryObject(
+                        f"object:{name}",
+                        tcp.parentJoint,
+                        tcp.parentFrame if hasattr(tcp, "parentFrame") else 0,
+                        placement,
+                        obj.type.geometry(),
+                    )
+                )
             else:
                 pose = state.objects.get(name, obj.pose)
                 gm.addGeometryObject(pin.GeometryObject(f"object:{name}", 0, 0, object_placement(obj.type, pose), obj.type.geometry()))
@@ -150,15 +158,13 @@ class CollisionChecker:
                 a, b = bodies[i], bodies[j]
                 if moving_joints is not None and not (moves[i] or moves[j]):
                     continue
-                if a.kind != "robot" and b.kind != "robot":
-                    # static vs static never changes; a held object vs the world does
-                    if not (a.side or b.side):
-                        continue
+                if a.kind != "robot" and b.kind != "robot" and not (a.side or b.side):
+                    continue  # static vs static never changes; a held object vs the world does
                 if "wall" in (a.name, b.name) and not (on_arm[i] if b.name == "wall" else on_arm[j]):
                     continue
-                if a.kind == "robot" and b.kind == "robot":
-                    if not self._robot_pair_checked(gm.geometryObjects[i].parentJoint, gm.geometryObjects[j].parentJoint, a.link, b.link, hand_links, disabled):
-                        continue
+                ji, jj = gm.geometryObjects[i].parentJoint, gm.geometryObjects[j].parentJoint
+                if a.kind == "robot" and b.kind == "robot" and not self._robot_pair_checked(ji, jj, a.link, b.link, hand_links, disabled):
+                    continue
                 if self._held_by_hand(a, b, hand_links) or self._held_by_hand(b, a, hand_links):
                     continue
                 if self._allowed(a, b, hand_links, allowed) or self._allowed(b, a, hand_links, allowed):

@@ -24,8 +24,8 @@ import numpy as np
 import pinocchio as pin
 
 from robots.kinematics import Kinematics
-from robots.srs_kernel import srs_solve
 from robots.spec import RobotSpec
+from robots.srs_kernel import srs_solve
 
 log = logging.getLogger(__name__)
 

@@ -24,7 +24,7 @@ import numpy as np
 import pinocchio as pin
 
 from robots.checks import Checker, load_yaml
-from robots.errors import InputFileError, UnknownNameError
+from robots.errors import UnknownNameError
 from robots.world import Pose, WorldState
 
 REST_TOLERANCE_M = 0.002  # an object's bottom within 2 mm of a support's top rests on it
@@ -214,7 +214,12 @@ def load_scene(path: str | Path) -> Scene:
     path = Path(path)
     raw = load_yaml(path)
     c = Checker(str(path))
-    top = c.mapping(raw, "", required=("name", "obstacles"), optional=("description", "robot", "start", "objects", "slots", "wall", "object_types", "notes"))
+    top = c.mapping(
+        raw,
+        "",
+        required=("name", "obstacles"),
+        optional=("description", "robot", "start", "objects", "slots", "wall", "object_types", "notes"),
+    )
     c.raise_if_any()
     assert top is not None
     names: dict[str, str] = {}
@@ -230,7 +235,7 @@ def load_scene(path: str | Path) -> Scene:
         return n
 
     types = dict(OBJECT_TYPES)
-    for k, (tname, t) in enumerate((c.mapping(top.get("object_types") or {}, "object_types") or {}).items()):
+    for tname, t in (c.mapping(top.get("object_types") or {}, "object_types") or {}).items():
         ot = _object_type(c, f"object_types.{tname}", str(tname), t)
         if ot:
             types[str(tname)] = ot
@@ -395,9 +400,15 @@ def _check_physical(c: Checker, scene: Scene) -> None:
             under = [s for s in scene.supports if s.contains_xy(o.pose.position[0], o.pose.position[1])]
             if under:
                 dz = z - max(s.top_z() for s in under)
-                c.error(f"{where}.pose.z", f"object {n!r} is {'floating' if dz > 0 else 'sunk'} {abs(dz) * 1000:.1f} mm {'above' if dz > 0 else 'into'} support {under[0].name!r} (top at z = {under[0].top_z():.3f} m)")
+                c.error(
+                    f"{where}.pose.z",
+                    f"object {n!r} is {'floating' if dz > 0 else 'sunk'} {abs(dz) * 1000:.1f} mm {'above' if dz > 0 else 'into'} support {under[0].name!r} (top at z = {under[0].top_z():.3f} m)",
+                )
             else:
-                c.error(f"{where}.pose", f"object {n!r} at ({o.pose.position[0]:.3f}, {o.pose.position[1]:.3f}) is not over any support ({', '.join(s.name for s in scene.supports) or 'none defined'})")
+                c.error(
+                    f"{where}.pose",
+                    f"object {n!r} at ({o.pose.position[0]:.3f}, {o.pose.position[1]:.3f}) is not over any support ({', '.join(s.name for s in scene.supports) or 'none defined'})",
+                )
         for m in keys[k + 1 :]:
             res = coal.CollisionResult()
             if coal.collide(geoms[n], _tf(places[n]), geoms[m], _tf(places[m]), req, res):
@@ -408,7 +419,10 @@ def _check_physical(c: Checker, scene: Scene) -> None:
                 c.error(where, f"object {n!r} interpenetrates obstacle {ob.name!r}")
     for k, (n, s) in enumerate(scene.slots.items()):
         if scene.support_under(s.pose) is None:
-            c.error(f"slots[{k}].pose", f"slot {n!r} at z = {s.pose.position[2]:.3f} m is not on the top of any support ({', '.join(f'{o.name}: z = {o.top_z():.3f}' for o in scene.supports) or 'none defined'})")
+            c.error(
+                f"slots[{k}].pose",
+                f"slot {n!r} at z = {s.pose.position[2]:.3f} m is not on the top of any support ({', '.join(f'{o.name}: z = {o.top_z():.3f}' for o in scene.supports) or 'none defined'})",
+            )
 
 
 def _tf(M: pin.SE3) -> coal.Transform3s:

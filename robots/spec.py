@@ -123,7 +123,9 @@ class RobotSpec:
         """Human-readable list of joints outside their limits."""
         out = []
         for i in np.flatnonzero((q < self.lower - tol) | (q > self.upper + tol)):
-            out.append(f"{self.joint_names[i]} = {np.degrees(q[i]):.2f} deg outside [{np.degrees(self.lower[i]):.1f}, {np.degrees(self.upper[i]):.1f}]")
+            out.append(
+                f"{self.joint_names[i]} = {np.degrees(q[i]):.2f} deg outside [{np.degrees(self.lower[i]):.1f}, {np.degrees(self.upper[i]):.1f}]"
+            )
         return out
 
     def neutral(self) -> np.ndarray:
@@ -150,7 +152,12 @@ def load_robot(name_or_path: str | Path = "justin") -> RobotSpec:
 def _from_profile(path: Path) -> RobotSpec:
     raw = load_yaml(path)
     c = Checker(str(path))
-    top = c.mapping(raw, "", required=("name", "urdf", "groups", "arms", "limits", "collision", "configurations"), optional=("description", "couplings", "hands"))
+    top = c.mapping(
+        raw,
+        "",
+        required=("name", "urdf", "groups", "arms", "limits", "collision", "configurations"),
+        optional=("description", "couplings", "hands"),
+    )
     c.raise_if_any()
     assert top is not None
     urdf_path = (path.parent / str(top["urdf"])).resolve()
@@ -193,7 +200,15 @@ def _from_profile(path: Path) -> RobotSpec:
         links = a["hand_links"] if isinstance(a["hand_links"], list) else []
         for k, link in enumerate(links):
             c.string(link, f"{p}.hand_links[{k}]", frames)
-        arms[side] = ArmSpec(side, a["group"], a["hand"], a["mount"], a["tcp"], tuple(links), c.string(a.get("ik", "srs"), f"{p}.ik", ("srs", "dls")) or "dls")
+        arms[side] = ArmSpec(
+            side,
+            a["group"],
+            a["hand"],
+            a["mount"],
+            a["tcp"],
+            tuple(links),
+            c.string(a.get("ik", "srs"), f"{p}.ik", ("srs", "dls")) or "dls",
+        )
 
     couplings = []
     for k, cp in enumerate(top.get("couplings") or []):
@@ -293,7 +308,9 @@ def _configuration(c: Checker, path: str, conf, spec: dict) -> np.ndarray | None
         idx = [joints.index(j) for j in groups[gname]]
         if isinstance(vals, str):
             if vals not in hands.get(gname, {}):
-                c.error(f"{path}.{gname}", f"unknown {gname} configuration {vals!r}; available: {', '.join(hands.get(gname, {})) or '(none)'}")
+                c.error(
+                    f"{path}.{gname}", f"unknown {gname} configuration {vals!r}; available: {', '.join(hands.get(gname, {})) or '(none)'}"
+                )
                 ok = False
                 continue
             q[idx] = hands[gname][vals]

@@ -255,4 +255,19 @@ def warm_up() -> None:
     z = np.zeros(3)
     eye = np.eye(3)
     axes = np.array([[0, 0, 1.0], [0, 1.0, 0], [0, 0, 1.0], [1.0, 0, 0], [0, 0, 1.0], [0, 1.0, 0], [1.0, 0, 0]])
-    srs_solve(axes, z, np.array([0, 0, 0.4]), np.array([0, 0, 0.39]), z, eye, z, eye, -np.ones(7), np.ones(7), eye, np.array([0, 0, 0.7]), 2, np.empty((16, 7)))
+    srs_solve(
+        axes,
+        z,
+        np.array([0, 0, 0.4]),
+        np.array([0, 0, 0.39]),
+        z,
+        eye,
+        z,
+        eye,
+        -np.ones(7),
+        np.ones(7),
+        eye,
+        np.array([0, 0, 0.7]),
+        2,
+        np.empty((16, 7)),
+    )

@@ -47,8 +47,10 @@ def run(args):
         Q.append(q)
     state = scene.initial_state({})
     figures: dict[str, float] = {}
-    print(f"collision benchmark: {scene.name} ({len(scene.obstacles)} obstacles, {len(scene.objects)} objects, wall on), "
-          f"{args.checks} random two-arm configurations, median of {args.repeats}")
+    print(
+        f"collision benchmark: {scene.name} ({len(scene.obstacles)} obstacles, {len(scene.objects)} objects, wall on), "
+        f"{args.checks} random two-arm configurations, median of {args.repeats}"
+    )
     with Progress(2 * len(BACKENDS), "collision benchmark") as bar:
         for backend in BACKENDS:
             for mode, moving in (("full", None), ("group", ["right_arm"])):
@@ -62,9 +64,15 @@ def run(args):
     figures["full_checks_per_s"] = figures[f"{best}_full_checks_per_s"]
     figures["group_checks_per_s"] = figures[f"{best}_group_checks_per_s"]
     for backend in BACKENDS:
-        print(f"  {backend:10s} full robot: {figures[f'{backend}_full_checks_per_s']:9,.0f} checks/s ({figures[f'{backend}_full_pairs']:.0f} pairs)"
-              f"   right arm only: {figures[f'{backend}_group_checks_per_s']:9,.0f} checks/s ({figures[f'{backend}_group_pairs']:.0f} pairs)")
-    other = [b for b in BACKENDS if b != best][0]
-    print(f"  default back-end {best}: {figures[f'{best}_full_checks_per_s'] / figures[f'{other}_full_checks_per_s']:.1f}x the {other} back-end (full robot)")
-    print(f"  collision-free fraction of the samples: full {figures['full_free_fraction']:.1%}, right arm {figures['group_free_fraction']:.1%}")
+        print(
+            f"  {backend:10s} full robot: {figures[f'{backend}_full_checks_per_s']:9,.0f} checks/s ({figures[f'{backend}_full_pairs']:.0f} pairs)"
+            f"   right arm only: {figures[f'{backend}_group_checks_per_s']:9,.0f} checks/s ({figures[f'{backend}_group_pairs']:.0f} pairs)"
+        )
+    other = next(b for b in BACKENDS if b != best)
+    print(
+        f"  default back-end {best}: {figures[f'{best}_full_checks_per_s'] / figures[f'{other}_full_checks_per_s']:.1f}x the {other} back-end (full robot)"
+    )
+    print(
+        f"  collision-free fraction of the samples: full {figures['full_free_fraction']:.1%}, right arm {figures['group_free_fraction']:.1%}"
+    )
     return figures, {}

@@ -88,8 +88,10 @@ def run(args):
         "poses": tot,
     }
     print(f"IK benchmark: {tot} random reachable poses ({', '.join(sides)} arm), seed {args.seed}")
-    print(f"  analytical (SRS, arm-angle sweep): success {ok / tot:.4%}, median {a_rate:,.0f} solves/s, "
-          f"{nsol / max(ok, 1):.0f} solutions per pose")
+    print(
+        f"  analytical (SRS, arm-angle sweep): success {ok / tot:.4%}, median {a_rate:,.0f} solves/s, "
+        f"{nsol / max(ok, 1):.0f} solutions per pose"
+    )
     print(f"    worst error over all {nsol} solutions: position {worst_p:.1e} m, orientation {worst_o:.1e} rad")
     print(f"  numerical (damped least squares): success {n_ok / max(n_tot, 1):.2%} of {n_tot}, median {n_rate:,.0f} solves/s")
     print(f"  analytical / numerical speed: {a_rate / n_rate:.0f}x")

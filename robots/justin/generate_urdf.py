@@ -107,7 +107,7 @@ HEAD_MASSES = (0.5, 2.0)  # [kg] [EST]
 
 
 def _fmt(v) -> str:
-    return " ".join(f"{x:.6g}" if abs(x) > 1e-12 else "0" for x in v)
+    return " ".join(f"{x:.12g}" if abs(x) > 1e-12 else "0" for x in v)
 
 
 def _rpy(R: np.ndarray) -> tuple[float, float, float]:
@@ -139,12 +139,24 @@ class _Urdf:
                 "    </inertial>",
             ]
         for g in geoms:
-            out += ["    <collision>", f'      <origin xyz="{_fmt(g[1])}" rpy="{_fmt(g[2])}"/>', "      <geometry>", f"        {g[0]}", "      </geometry>", "    </collision>"]
+            out += [
+                "    <collision>",
+                f'      <origin xyz="{_fmt(g[1])}" rpy="{_fmt(g[2])}"/>',
+                "      <geometry>",
+                f"        {g[0]}",
+                "      </geometry>",
+                "    </collision>",
+            ]
         out.append("  </link>")
         self.parts.append("\n".join(out))
 
     def joint(self, name, parent, child, xyz=(0, 0, 0), rpy=(0, 0, 0), axis=None, limit=None, vel=0.0, kind="revolute", mimic=None) -> None:
-        out = [f'  <joint name="{name}" type="{kind if axis is not None else "fixed"}">', f'    <parent link="{parent}"/>', f'    <child link="{child}"/>', f'    <origin xyz="{_fmt(xyz)}" rpy="{_fmt(rpy)}"/>']
+        out = [
+            f'  <joint name="{name}" type="{kind if axis is not None else "fixed"}">',
+            f'    <parent link="{parent}"/>',
+            f'    <child link="{child}"/>',
+            f'    <origin xyz="{_fmt(xyz)}" rpy="{_fmt(rpy)}"/>',
+        ]
         if axis is not None:
             out.append(f'    <axis xyz="{_fmt(axis)}"/>')
             lo, hi = limit
@@ -208,7 +220,12 @@ def _hand(u: _Urdf, side: str, parent: str, z0: float) -> None:
         l0, l1, l2 = (f"{side}_{f}_link{i}" for i in range(3))
         u.link(l0, FINGER_MASS * 0.2)
         u.joint(f"{side}_{f}_0", f"{side}_palm", l0, base, axis=(1, 0, 0), limit=FINGER_LIMITS_DEG[0], vel=FINGER_VEL)
-        u.link(l1, FINGER_MASS * 0.5, (0, 0, PHALANGES[0] / 2), [_box_geom((FINGER_WIDTH, FINGER_WIDTH, PHALANGES[0]), (0, 0, PHALANGES[0] / 2))])
+        u.link(
+            l1,
+            FINGER_MASS * 0.5,
+            (0, 0, PHALANGES[0] / 2),
+            [_box_geom((FINGER_WIDTH, FINGER_WIDTH, PHALANGES[0]), (0, 0, PHALANGES[0] / 2))],
+        )
         u.joint(f"{side}_{f}_1", l0, l1, axis=flex, limit=FINGER_LIMITS_DEG[1], vel=FINGER_VEL)
         tip = PHALANGES[1] + PHALANGES[2]  # the last two joints are coupled 1:1 [H2]: one box
         u.link(l2, FINGER_MASS * 0.3, (0, 0, tip / 2), [_box_geom((FINGER_WIDTH, FINGER_WIDTH, tip), (0, 0, tip / 2))])
@@ -231,7 +248,9 @@ def build() -> str:
     R4 = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [1.0, 0.0, 0.0]])
     u.link("torso_link4", TORSO_MASSES[3], (0.10, 0.03, 0), [_box_geom((0.30, 0.22, 0.36), (0.10, 0.0, 0))])
     u.link("torso_link4_pitch")
-    u.joint("torso_4", "torso_link3", "torso_link4_pitch", (0, 0, TORSO_LINK), axis=(0, 1, 0), limit=TORSO_LIMITS_DEG["torso_4"], vel=TORSO_VEL)
+    u.joint(
+        "torso_4", "torso_link3", "torso_link4_pitch", (0, 0, TORSO_LINK), axis=(0, 1, 0), limit=TORSO_LIMITS_DEG["torso_4"], vel=TORSO_VEL
+    )
     u.joint("torso_link4_frame", "torso_link4_pitch", "torso_link4", rpy=_rpy(R4))
     for side in ("left", "right"):
         _arm(u, side)

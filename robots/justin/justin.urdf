@@ -94,14 +94,14 @@
   <joint name="torso_link4_frame" type="fixed">
     <parent link="torso_link4_pitch"/>
     <child link="torso_link4"/>
-    <origin xyz="0 0 0" rpy="-1.5708 -1.5708 0"/>
+    <origin xyz="0 0 0" rpy="-1.57079632679 -1.57079632679 0"/>
   </joint>
   <link name="left_arm_mount">
   </link>
   <joint name="left_arm_mount_joint" type="fixed">
     <parent link="torso_link4"/>
     <child link="left_arm_mount"/>
-    <origin xyz="0.19 0.088 0.256" rpy="0 -0.523599 3.14159"/>
+    <origin xyz="0.19 0.088 0.256" rpy="0 -0.523598775598 3.14159265359"/>
   </joint>
   <link name="left_arm_link1">
     <inertial>
@@ -477,7 +477,7 @@
   <joint name="right_arm_mount_joint" type="fixed">
     <parent link="torso_link4"/>
     <child link="right_arm_mount"/>
-    <origin xyz="0.19 0.088 -0.256" rpy="3.14159 0.523599 3.14159"/>
+    <origin xyz="0.19 0.088 -0.256" rpy="3.14159265359 0.523598775598 3.14159265359"/>
   </joint>
   <link name="right_arm_link1">
     <inertial>

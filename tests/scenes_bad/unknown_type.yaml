@@ -1,0 +1,9 @@
+# expect: objects[0].type: unknown value 'cubee' (did you mean 'cube'?)
+name: bad
+obstacles:
+  - name: table
+    box: {size: [0.68, 1.28, 0.766]}
+    pose: {x: 0.68, y: 0.0, z: 0.383}
+    support: true
+objects:
+  - {name: cube_1, type: cubee, pose: {x: 0.60, y: 0.0, z: 0.766}}

@@ -1,0 +1,3 @@
+# expect: YAML syntax error
+name: bad
+obstacles: [ {name: table

@@ -1,0 +1,105 @@
+"""The command line: help, summaries, exit codes, one clear message per problem."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from executor.cli import main
+
+ROOT = Path(__file__).resolve().parent.parent
+BAD = sorted((ROOT / "tests" / "scenes_bad").glob("*.yaml"))
+
+
+def run(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "executor.cli", *args], capture_output=True, text=True, cwd=ROOT, timeout=300)
+
+
+def test_help_lists_commands(capsys):
+    with pytest.raises(SystemExit) as e:
+        main(["--help"])
+    assert e.value.code == 0
+    out = capsys.readouterr().out
+    for cmd in ("robot", "bench", "reach"):
+        assert cmd in out
+
+
+def test_bad_usage_exits_2(capsys):
+    with pytest.raises(SystemExit) as e:
+        main(["robot", "--bogus"])
+    assert e.value.code == 2
+
+
+def test_robot_summary(capsys):
+    assert main(["robot", "--scene", str(ROOT / "tasks/scenes/cubes_22.yaml")]) == 0
+    out = capsys.readouterr().out
+    assert "left_arm (7)" in out and "torso_4 = -1 * (torso_2 + torso_3)" in out
+    assert out.count("ok, collision-free") == 4  # in cubes_22 (crossing_5_5 touches its cubes only in the crossing scene)
+    assert "right_tcp" in out and "collision bodies (34" in out
+
+
+@pytest.mark.parametrize("cmd", [["robot", "--scene"], ["bench", "collision", "--checks", "10", "--scene"], ["reach", "--scene"]])
+@pytest.mark.parametrize("path", BAD[:4] + BAD[-3:], ids=[p.stem for p in BAD[:4] + BAD[-3:]])
+def test_bad_scene_through_every_command(cmd, path, capsys):
+    code = main([*cmd, str(path)])
+    err = capsys.readouterr().err
+    assert code == 1
+    assert "Traceback" not in err
+    lines = [line for line in err.strip().splitlines() if line]
+    assert lines and all(str(path) in line for line in lines)
+
+
+def test_bad_scene_subprocess_has_no_traceback():
+    r = run("robot", "--scene", str(ROOT / "tests/scenes_bad/unknown_key.yaml"))
+    assert r.returncode == 1 and "Traceback" not in r.stderr and "unknown key" in r.stderr
+
+
+def test_missing_scene_file(capsys):
+    assert main(["robot", "--scene", "no/such/scene.yaml"]) == 1
+    assert "cannot read file" in capsys.readouterr().err
+
+
+def test_bench_ik_json(tmp_path, capsys):
+    out = tmp_path / "ik.json"
+    assert main(["bench", "ik", "--poses", "200", "--numerical-poses", "10", "--json", str(out)]) == 0
+    figures = json.loads(out.read_text())
+    for key in ("analytical_solves_per_s", "numerical_solves_per_s", "analytical_success_rate"):
+        assert isinstance(figures[key], float)
+    assert figures["analytical_success_rate"] >= 0.99
+    assert "thesis" in figures
+
+
+def test_bench_collision_json(tmp_path, capsys):
+    out = tmp_path / "c.json"
+    assert main(["bench", "collision", "--checks", "300", "--repeats", "1", "--json", str(out)]) == 0
+    figures = json.loads(out.read_text())
+    assert figures["full_checks_per_s"] > 0 and figures["group_checks_per_s"] > 0
+
+
+def test_reach_writes_map_and_csv(tmp_path, capsys):
+    png = tmp_path / "reach.png"
+    code = main(
+        [
+            "reach",
+            "--scene",
+            str(ROOT / "tasks/scenes/table_carafe.yaml"),
+            "--arm",
+            "right",
+            "--out",
+            str(png),
+            "--grid",
+            "0.2",
+            "--angle-step",
+            "10",
+        ]
+    )
+    assert code == 0
+    assert png.stat().st_size > 1000
+    rows = (tmp_path / "reach.csv").read_text().splitlines()
+    assert rows[0].startswith("x_m,y_m,reachable_fraction") and len(rows) > 5
+    fractions = [float(r.split(",")[2]) for r in rows[1:]]
+    assert 0 < max(fractions) <= 1 and min(fractions) == 0  # far corners are out of reach
