@@ -1,0 +1,234 @@
+"""``MotionPlanner.plan``: a planning request in, a verified timed trajectory out.
+
+Phases: start check -> goal set (IK for pose goals, collision filter) -> straight
+line -> OMPL planner -> smoothing -> Ruckig timing -> verification (every limit, and
+collisions at the resolution along the sampled trajectory). Expected failures are
+statuses, never exceptions.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import itertools
+import logging
+import time
+
+import numpy as np
+
+from planners.errors import InvalidRequestError
+from planners.ompl_backend import plan_geometric
+from planners.request import JointGoal, PlanRequest, PlanResult, PlanStatus, PoseGoal, Timings
+from planners.smoothing import segment_states, smooth
+from planners.timing import DEFAULT_DT, limit_violations, time_parameterize
+from planners.trajectory import Trajectory
+from robots.collision import CollisionChecker
+from robots.ik import IKSolver
+from robots.scene import Scene
+from robots.spec import RobotSpec
+
+log = logging.getLogger(__name__)
+
+MAX_GOALS = 16  # goal configurations handed to the planner (nearest first)
+STRAIGHT_LINE_GOALS = 4  # goals tried with the direct segment first
+IK_PER_POSE = 6  # IK solutions kept per TCP pose (nearest to the start first)
+SMOOTH_SHARE = 0.4  # at most this share of the time left after planning goes to smoothing
+SMOOTH_MAX_S = 0.25
+
+
+class MotionPlanner:
+    """Plans motions of a robot in a scene. One per process; keeps IK solvers."""
+
+    def __init__(self, spec: RobotSpec, scene: Scene, dt: float = DEFAULT_DT) -> None:
+        self.spec, self.scene, self.dt = spec, scene, dt
+        self._ik = {side: IKSolver(spec, side) for side in spec.arms}
+
+    # -- helpers ------------------------------------------------------------------------
+    def _indices(self, groups: tuple[str, ...]) -> np.ndarray:
+        for g in groups:
+            if g not in self.spec.groups:
+                raise InvalidRequestError(f"unknown group {g!r}; available: {', '.join(self.spec.groups)}")
+        return np.concatenate([self.spec.indices(g) for g in groups])
+
+    def _side_of(self, group: str) -> str:
+        for side, arm in self.spec.arms.items():
+            if arm.group == group:
+                return side
+        raise InvalidRequestError(f"group {group!r} is not an arm; arms: {', '.join(a.group for a in self.spec.arms.values())}")
+
+    def checker(self, req: PlanRequest, groups: tuple[str, ...] | None = None) -> CollisionChecker:
+        return CollisionChecker(self.spec, self.scene, req.state, wall=req.wall, moving=groups or req.groups, allowed=req.allowed, ignore=req.ignore)
+
+    # -- the request ------------------------------------------------------------------
+    def plan(self, req: PlanRequest) -> PlanResult:
+        t_start = time.perf_counter()
+        deadline = t_start + req.deadline_s
+        if req.deadline_s <= 0:
+            raise InvalidRequestError(f"deadline must be positive, got {req.deadline_s} s")
+        if req.resolution_rad <= 0:
+            raise InvalidRequestError(f"resolution must be positive, got {req.resolution_rad} rad")
+        idx = self._indices(req.groups)
+        start_full = np.asarray(req.start, float)
+        if start_full.shape != (self.spec.nq,):
+            raise InvalidRequestError(f"start must have {self.spec.nq} joint values, got {start_full.shape}")
+        timings = Timings()
+        checker = self.checker(req)
+        result = PlanResult(PlanStatus.FAILED, req.groups, timings=timings)
+        q = start_full.copy()
+
+        def is_valid(x: np.ndarray) -> bool:
+            q[idx] = x
+            return checker.is_free(q)
+
+        def segment_free(a: np.ndarray, b: np.ndarray) -> bool:
+            return all(is_valid(s) for s in segment_states(a, b, req.resolution_rad))
+
+        start = start_full[idx]
+        if self.spec.limit_violations(start_full):
+            return self._fail(result, PlanStatus.START_IN_COLLISION, "start outside the joint limits: " + "; ".join(self.spec.limit_violations(start_full)), checker)
+        if not is_valid(start):
+            q[idx] = start
+            return self._fail(result, PlanStatus.START_IN_COLLISION, "start in collision: " + ", ".join(map(str, checker.contacts(q)[:4])), checker)
+
+        t0 = time.perf_counter()
+        goals, status, message = self._goal_set(req, idx, start_full, checker)
+        timings.ik_s = time.perf_counter() - t0
+        if status is not None:
+            return self._fail(result, status, message, checker)
+
+        # straight line first
+        t0 = time.perf_counter()
+        path = None
+        for k, g in enumerate(goals[:STRAIGHT_LINE_GOALS]):
+            if segment_free(start, g):
+                path, result.goal_index, result.straight_line = np.array([start, g]), k, True
+                break
+        if path is None:
+            remaining = deadline - time.perf_counter()
+            if remaining <= 0:
+                timings.planning_s = time.perf_counter() - t0
+                return self._fail(result, PlanStatus.TIMEOUT, f"deadline of {req.deadline_s:g} s reached before planning", checker)
+            geo = plan_geometric(
+                req.planner,
+                self.spec.lower[idx],
+                self.spec.upper[idx],
+                is_valid,
+                start,
+                goals,
+                resolution_rad=req.resolution_rad,
+                time_s=remaining,
+                seed=req.seed,
+                roadmap_key=self._roadmap_key(req) if req.planner == "PRM" else None,
+            )
+            if not geo.solved:
+                timings.planning_s = time.perf_counter() - t0
+                st = PlanStatus.TIMEOUT if geo.timed_out else PlanStatus.FAILED
+                return self._fail(result, st, f"{req.planner} found no path within {remaining:.3g} s", checker)
+            path = geo.path
+            result.goal_index = int(np.argmin([np.linalg.norm(path[-1] - g) for g in goals]))
+        timings.planning_s = time.perf_counter() - t0
+        result.raw_waypoints = len(path)
+
+        if req.smooth and len(path) > 2:
+            t0 = time.perf_counter()
+            budget = min(SMOOTH_MAX_S, max(0.0, SMOOTH_SHARE * (deadline - t0)))
+            path = smooth(path, segment_free, req.seed, budget)
+            timings.smoothing_s = time.perf_counter() - t0
+
+        t0 = time.perf_counter()
+        traj = time_parameterize(path, tuple(self.spec.joint_names[i] for i in idx), self.spec.velocity[idx], self.spec.acceleration[idx], self.spec.jerk[idx], self.dt)
+        problems = limit_violations(traj, self.spec.velocity[idx], self.spec.acceleration[idx], self.spec.jerk[idx])
+        bad = self.trajectory_collision(traj, is_valid, req.resolution_rad)
+        timings.timing_s = time.perf_counter() - t0
+        result.path = path
+        if problems or bad is not None:
+            msg = "; ".join(problems) if problems else f"timed trajectory collides at t = {bad:.3f} s"
+            return self._fail(result, PlanStatus.FAILED, f"verification failed: {msg}", checker)
+        result.status = PlanStatus.SOLVED
+        result.trajectory = traj
+        result.collision_checks = checker.n_checks
+        return result
+
+    @staticmethod
+    def trajectory_collision(traj: Trajectory, is_valid, resolution_rad: float) -> float | None:
+        """Time of the first collision along the sampled trajectory, checked at the resolution."""
+        P = traj.positions
+        if not is_valid(P[0]):
+            return 0.0
+        for k in range(1, len(P)):
+            for s in segment_states(P[k - 1], P[k], resolution_rad):
+                if not is_valid(s):
+                    return float(traj.times[k])
+        return None
+
+    def _fail(self, result: PlanResult, status: PlanStatus, message: str, checker: CollisionChecker) -> PlanResult:
+        result.status, result.message = status, message
+        result.collision_checks = checker.n_checks
+        return result
+
+    def _roadmap_key(self, req: PlanRequest) -> tuple:
+        h = hashlib.sha1(req.state.dumps().encode()).hexdigest()
+        other = np.delete(req.start, self._indices(req.groups))
+        return (req.groups, h, req.wall, req.allowed, req.ignore, req.resolution_rad, np.round(other, 9).tobytes())
+
+    def _goal_set(self, req: PlanRequest, idx: np.ndarray, start_full: np.ndarray, checker: CollisionChecker):
+        """(goal configurations nearest first, failure status or None, message)."""
+        start = start_full[idx]
+        if isinstance(req.goal, JointGoal):
+            goals = [np.asarray(g, float) for g in req.goal.configurations]
+            for g in goals:
+                if g.shape != (len(idx),):
+                    raise InvalidRequestError(f"goal configuration must have {len(idx)} values, got {g.shape}")
+                full = start_full.copy()
+                full[idx] = g
+                bad = self.spec.limit_violations(full)
+                if bad:
+                    raise InvalidRequestError("goal outside the joint limits: " + "; ".join(bad))
+            q = start_full.copy()
+            free = []
+            for g in goals:
+                q[idx] = g
+                if checker.is_free(q):
+                    free.append(g)
+            if not free:
+                q[idx] = goals[0]
+                return [], PlanStatus.GOAL_IN_COLLISION, "goal in collision: " + ", ".join(map(str, checker.contacts(q)[:4]))
+            free.sort(key=lambda g: float(np.linalg.norm(g - start)))
+            return free[:MAX_GOALS], None, ""
+        if not isinstance(req.goal, PoseGoal):
+            raise InvalidRequestError("goal must be a JointGoal or a PoseGoal")
+        return self._pose_goals(req, idx, start_full, checker)
+
+    def _pose_goals(self, req: PlanRequest, idx, start_full, checker):
+        per_group: list[list[np.ndarray]] = []
+        any_ik = False
+        for g in req.groups:
+            side = self._side_of(g)
+            if side not in req.goal.poses:
+                raise InvalidRequestError(f"pose goal has no pose for the {side} arm (moving groups: {', '.join(req.groups)})")
+            arm_checker = self.checker(req, (g,))
+            sols = []
+            for pose in req.goal.poses[side]:
+                res = self._ik[side].solve(start_full, pose.to_se3(), collision_free=arm_checker.is_free, max_solutions=IK_PER_POSE)
+                if res.found:
+                    sols.extend(res.solutions)
+                elif not any_ik:
+                    any_ik = self._ik[side].solve(start_full, pose.to_se3(), max_solutions=1).found
+            any_ik = any_ik or bool(sols)
+            if not sols:
+                if not any_ik:
+                    return [], PlanStatus.NO_IK, f"no IK solution for the {side} arm's target"
+                return [], PlanStatus.GOAL_IN_COLLISION, f"every IK solution of the {side} arm's target collides"
+            sols.sort(key=lambda s: float(np.linalg.norm(s - start_full[self.spec.indices(g)])))
+            per_group.append(sols[: 2 * IK_PER_POSE])
+        start = start_full[idx]
+        q = start_full.copy()
+        goals = []
+        for combo in itertools.product(*per_group):
+            g = np.concatenate(combo)
+            q[idx] = g
+            if len(per_group) == 1 or checker.is_free(q):
+                goals.append(g)
+        if not goals:
+            return [], PlanStatus.GOAL_IN_COLLISION, "the two arms' goal configurations collide with each other in every combination"
+        goals.sort(key=lambda g: float(np.linalg.norm(g - start)))
+        return goals[:MAX_GOALS], None, ""

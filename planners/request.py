@@ -1,0 +1,126 @@
+"""Planning requests and results: plain data in, plain data out.
+
+``planners`` sees a :class:`PlanRequest` (moving groups, start, goal, world snapshot,
+wall, resolution, deadline, planner, seed) and returns a :class:`PlanResult` with a
+:class:`PlanStatus`. It never imports ``dsl`` or ``executor``.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from planners.trajectory import Trajectory
+from robots.world import Pose, WorldState
+
+DEFAULT_RESOLUTION_RAD = math.radians(1.0)  # thesis 7.1: 1 deg of joint motion per check
+
+
+class PlanStatus(enum.Enum):
+    """Outcome of a planning request. Only SOLVED carries a trajectory."""
+
+    SOLVED = "solved"
+    NO_IK = "no IK"  #: no IK solution for a pose goal (or none collision-free)
+    START_IN_COLLISION = "start in collision"
+    GOAL_IN_COLLISION = "goal in collision"  #: every goal configuration collides
+    TIMEOUT = "timeout"  #: no path found before the deadline
+    FAILED = "failed"  #: the planner gave up, or the result failed verification
+
+    def __str__(self) -> str:
+        return self.value
+
+
+@dataclass(frozen=True)
+class PoseGoal:
+    """TCP target poses (world frame) per arm side; each side may list alternatives.
+
+    ``allowed`` names (object, side) contacts that are expected at the goal, such as
+    a hand closing around the object it grasps.
+    """
+
+    poses: dict[str, tuple[Pose, ...]]
+
+
+@dataclass(frozen=True)
+class JointGoal:
+    """Goal configurations of the moving groups (each row: the groups' joints, in order)."""
+
+    configurations: tuple[tuple[float, ...], ...]
+
+
+@dataclass(frozen=True)
+class PlanRequest:
+    """One motion to plan.
+
+    Args:
+        groups: moving joint groups, e.g. ("right_arm",) or ("left_arm", "right_arm").
+        start: whole-robot joint vector [rad] (``RobotSpec.joint_names`` order).
+        goal: a :class:`JointGoal` or a :class:`PoseGoal`.
+        state: object poses and attachments (its joint values are ignored).
+        wall: plan with the virtual wall in the world.
+        allowed: (object, side) contacts that are not collisions.
+        resolution_rad: largest joint-space step between collision checks [rad].
+        deadline_s: time for IK, planning and smoothing together [s].
+        planner: an OMPL planner name (see ``planners.ompl_backend.PLANNERS``).
+        seed: random seed; the same request and seed give the same path.
+        smooth: shortcut and reduce the path.
+        ignore: objects to leave out of the world (e.g. the one being placed virtually).
+    """
+
+    groups: tuple[str, ...]
+    start: np.ndarray
+    goal: JointGoal | PoseGoal
+    state: WorldState
+    wall: bool = False
+    allowed: tuple[tuple[str, str], ...] = ()
+    resolution_rad: float = DEFAULT_RESOLUTION_RAD
+    deadline_s: float = 2.0
+    planner: str = "RRTConnect"
+    seed: int = 0
+    smooth: bool = True
+    ignore: tuple[str, ...] = ()
+
+
+@dataclass
+class Timings:
+    """Wall-clock time of each phase [s]."""
+
+    ik_s: float = 0.0
+    planning_s: float = 0.0
+    smoothing_s: float = 0.0
+    timing_s: float = 0.0
+
+    @property
+    def total_s(self) -> float:
+        return self.ik_s + self.planning_s + self.smoothing_s + self.timing_s
+
+    @property
+    def plan_smooth_s(self) -> float:
+        return self.ik_s + self.planning_s + self.smoothing_s
+
+
+@dataclass
+class PlanResult:
+    status: PlanStatus
+    groups: tuple[str, ...]
+    path: np.ndarray = field(default_factory=lambda: np.empty((0, 0)))  #: waypoints (k x n) [rad]
+    raw_waypoints: int = 0  #: waypoints before smoothing
+    trajectory: Trajectory | None = None
+    timings: Timings = field(default_factory=Timings)
+    collision_checks: int = 0
+    message: str = ""
+    goal_index: int = -1  #: which goal configuration the path reached
+    straight_line: bool = False  #: solved by the direct segment
+
+    @property
+    def solved(self) -> bool:
+        return self.status is PlanStatus.SOLVED
+
+    @property
+    def path_length_rad(self) -> float:
+        if len(self.path) < 2:
+            return 0.0
+        return float(np.sum(np.linalg.norm(np.diff(self.path, axis=0), axis=1)))

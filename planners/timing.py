@@ -1,0 +1,91 @@
+"""Time parameterisation with Ruckig (thesis 6.2).
+
+Every straight segment of the geometric path is timed from rest to rest with
+*phase* synchronisation: all joints start and stop together and the motion stays on
+the segment that was collision-checked. Velocity, acceleration and jerk limits come
+from the robot profile. The result is sampled at a fixed control period.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import ruckig
+
+from planners.errors import PlannersError
+from planners.trajectory import Trajectory
+
+DEFAULT_DT = 0.01  # control period [s]: 100 Hz
+
+
+def time_parameterize(
+    path: np.ndarray,
+    joint_names: tuple[str, ...],
+    max_velocity: np.ndarray,
+    max_acceleration: np.ndarray,
+    max_jerk: np.ndarray,
+    dt: float = DEFAULT_DT,
+) -> Trajectory:
+    """Time a piecewise-linear joint path (k x n) [rad] into a sampled trajectory."""
+    path = np.asarray(path, float)
+    n = path.shape[1]
+    if len(path) == 1:
+        return Trajectory.hold(joint_names, path[0], dt)
+    otg = ruckig.Ruckig(n)
+    segments = []
+    for a, b in zip(path[:-1], path[1:], strict=True):
+        if np.max(np.abs(b - a)) < 1e-12:
+            continue
+        inp = ruckig.InputParameter(n)
+        inp.current_position, inp.target_position = a.tolist(), b.tolist()
+        inp.current_velocity = inp.current_acceleration = [0.0] * n
+        inp.target_velocity = inp.target_acceleration = [0.0] * n
+        inp.max_velocity, inp.max_acceleration, inp.max_jerk = list(max_velocity), list(max_acceleration), list(max_jerk)
+        inp.synchronization = ruckig.Synchronization.Phase
+        traj = ruckig.Trajectory(n)
+        result = otg.calculate(inp, traj)
+        if result not in (ruckig.Result.Working, ruckig.Result.Finished):
+            raise PlannersError(f"Ruckig could not time a segment: {result}")
+        segments.append(traj)
+    if not segments:
+        return Trajectory.hold(joint_names, path[0], dt)
+    starts = np.concatenate([[0.0], np.cumsum([s.duration for s in segments])])
+    T = starts[-1]
+    count = int(np.floor(T / dt + 1e-9))
+    times = np.arange(count + 1) * dt
+    if T - times[-1] > 1e-9:
+        times = np.append(times, T)
+    P = np.empty((len(times), n))
+    V = np.empty_like(P)
+    A = np.empty_like(P)
+    k = 0
+    for i, t in enumerate(times):
+        while k < len(segments) - 1 and t > starts[k + 1]:
+            k += 1
+        p, v, acc = segments[k].at_time(min(t - starts[k], segments[k].duration))
+        P[i], V[i], A[i] = p, v, acc
+    P[-1] = path[-1]  # exact end (Ruckig's end is exact to ~1e-15)
+    V[-1] = 0.0
+    A[-1] = 0.0
+    return Trajectory(tuple(joint_names), times, P, V, A, dt)
+
+
+def limit_violations(traj: Trajectory, max_velocity, max_acceleration, max_jerk, rel_tol: float = 1e-6) -> list[str]:
+    """Every velocity / acceleration / jerk limit the sampled trajectory breaks."""
+    out = []
+    v = np.max(np.abs(traj.velocities), axis=0)
+    a = np.max(np.abs(traj.accelerations), axis=0)
+    for j, name in enumerate(traj.joint_names):
+        if v[j] > max_velocity[j] * (1 + rel_tol) + 1e-9:
+            out.append(f"{name}: velocity {v[j]:.4f} > {max_velocity[j]:.4f} rad/s")
+        if a[j] > max_acceleration[j] * (1 + rel_tol) + 1e-9:
+            out.append(f"{name}: acceleration {a[j]:.4f} > {max_acceleration[j]:.4f} rad/s^2")
+    if len(traj.times) > 2:
+        dts = np.diff(traj.times)
+        jerk = np.abs(np.diff(traj.accelerations, axis=0)) / dts[:, None]
+        jm = np.max(jerk, axis=0)
+        for j, name in enumerate(traj.joint_names):
+            if jm[j] > max_jerk[j] * (1 + 1e-3) + 1e-6:
+                out.append(f"{name}: jerk {jm[j]:.3f} > {max_jerk[j]:.3f} rad/s^3")
+    if np.any(np.abs(traj.velocities[-1]) > 1e-9):
+        out.append("does not end at rest")
+    return out
