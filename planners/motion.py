@@ -32,7 +32,11 @@ MAX_GOALS = 16  # goal configurations handed to the planner (nearest first)
 STRAIGHT_LINE_GOALS = 4  # goals tried with the direct segment first
 IK_PER_POSE = 6  # IK solutions kept per TCP pose (nearest to the start first)
 SMOOTH_SHARE = 0.4  # at most this share of the time left after planning goes to smoothing
-SMOOTH_MAX_S = 0.25
+SMOOTH_MAX_S = 0.1
+#: Execution (the simulator, and the final check here) uses half the planning padding:
+#: a configuration between two states checked 1 deg apart may come a few millimetres
+#: closer to an obstacle than either; the other half of the margin absorbs that.
+EXECUTION_PADDING_SHARE = 0.5
 
 
 class MotionPlanner:
@@ -56,7 +60,9 @@ class MotionPlanner:
         raise InvalidRequestError(f"group {group!r} is not an arm; arms: {', '.join(a.group for a in self.spec.arms.values())}")
 
     def checker(self, req: PlanRequest, groups: tuple[str, ...] | None = None) -> CollisionChecker:
-        return CollisionChecker(self.spec, self.scene, req.state, wall=req.wall, moving=groups or req.groups, allowed=req.allowed, ignore=req.ignore)
+        return CollisionChecker(
+            self.spec, self.scene, req.state, wall=req.wall, moving=groups or req.groups, allowed=req.allowed, ignore=req.ignore
+        )
 
     # -- the request ------------------------------------------------------------------
     def plan(self, req: PlanRequest) -> PlanResult:
@@ -84,10 +90,17 @@ class MotionPlanner:
 
         start = start_full[idx]
         if self.spec.limit_violations(start_full):
-            return self._fail(result, PlanStatus.START_IN_COLLISION, "start outside the joint limits: " + "; ".join(self.spec.limit_violations(start_full)), checker)
+            return self._fail(
+                result,
+                PlanStatus.START_IN_COLLISION,
+                "start outside the joint limits: " + "; ".join(self.spec.limit_violations(start_full)),
+                checker,
+            )
         if not is_valid(start):
             q[idx] = start
-            return self._fail(result, PlanStatus.START_IN_COLLISION, "start in collision: " + ", ".join(map(str, checker.contacts(q)[:4])), checker)
+            return self._fail(
+                result, PlanStatus.START_IN_COLLISION, "start in collision: " + ", ".join(map(str, checker.contacts(q)[:4])), checker
+            )
 
         t0 = time.perf_counter()
         goals, status, message = self._goal_set(req, idx, start_full, checker)
@@ -135,18 +148,48 @@ class MotionPlanner:
             timings.smoothing_s = time.perf_counter() - t0
 
         t0 = time.perf_counter()
-        traj = time_parameterize(path, tuple(self.spec.joint_names[i] for i in idx), self.spec.velocity[idx], self.spec.acceleration[idx], self.spec.jerk[idx], self.dt)
+        traj = time_parameterize(
+            path,
+            tuple(self.spec.joint_names[i] for i in idx),
+            self.spec.velocity[idx],
+            self.spec.acceleration[idx],
+            self.spec.jerk[idx],
+            self.dt,
+        )
         problems = limit_violations(traj, self.spec.velocity[idx], self.spec.acceleration[idx], self.spec.jerk[idx])
-        bad = self.trajectory_collision(traj, is_valid, req.resolution_rad)
+        problems += self._verify_collisions(req, idx, path, traj, segment_free)
         timings.timing_s = time.perf_counter() - t0
         result.path = path
-        if problems or bad is not None:
-            msg = "; ".join(problems) if problems else f"timed trajectory collides at t = {bad:.3f} s"
-            return self._fail(result, PlanStatus.FAILED, f"verification failed: {msg}", checker)
+        if problems:
+            return self._fail(result, PlanStatus.FAILED, "verification failed: " + "; ".join(problems), checker)
         result.status = PlanStatus.SOLVED
         result.trajectory = traj
         result.collision_checks = checker.n_checks
         return result
+
+    def _verify_collisions(self, req: PlanRequest, idx: np.ndarray, path: np.ndarray, traj: Trajectory, segment_free) -> list[str]:
+        """The timed motion stays on the checked path, and both are collision-free."""
+        out = []
+        dev = max((_distance_to_path(p, path) for p in traj.positions), default=0.0)
+        if dev > 1e-6:
+            out.append(f"timed trajectory leaves the path by {dev:.2e} rad")
+        for k in range(len(path) - 1):
+            if not segment_free(path[k], path[k + 1]):
+                out.append(f"path segment {k} collides at the resolution")
+        execution = CollisionChecker(
+            self.spec, self.scene, req.state, wall=req.wall, moving=req.groups, allowed=req.allowed, ignore=req.ignore,
+            padding=self.spec.padding_m * EXECUTION_PADDING_SHARE,
+        )  # fmt: skip
+        q = np.asarray(req.start, float).copy()
+
+        def free(x):
+            q[idx] = x
+            return execution.is_free(q)
+
+        t_bad = self.trajectory_collision(traj, free, req.resolution_rad)
+        if t_bad is not None:
+            out.append(f"timed trajectory collides at t = {t_bad:.3f} s")
+        return out
 
     @staticmethod
     def trajectory_collision(traj: Trajectory, is_valid, resolution_rad: float) -> float | None:
@@ -232,3 +275,13 @@ class MotionPlanner:
             return [], PlanStatus.GOAL_IN_COLLISION, "the two arms' goal configurations collide with each other in every combination"
         goals.sort(key=lambda g: float(np.linalg.norm(g - start)))
         return goals[:MAX_GOALS], None, ""
+
+
+def _distance_to_path(p: np.ndarray, path: np.ndarray) -> float:
+    best = np.inf
+    for a, b in itertools.pairwise(path):
+        d = b - a
+        dd = float(d @ d)
+        t = 0.0 if dd == 0 else float(np.clip((p - a) @ d / dd, 0.0, 1.0))
+        best = min(best, float(np.linalg.norm(p - (a + t * d))))
+    return best if len(path) > 1 else float(np.linalg.norm(p - path[0]))

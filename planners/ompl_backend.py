@@ -171,6 +171,8 @@ def plan_geometric(
     exact = pdef.hasExactSolution()
     text = str(status)
     if not exact:
-        return GeometricResult(False, False, np.empty((0, n)), elapsed, "Timeout" in text or "timeout" in text.lower() or elapsed >= budget * 0.95)
+        return GeometricResult(
+            False, False, np.empty((0, n)), elapsed, "Timeout" in text or "timeout" in text.lower() or elapsed >= budget * 0.95
+        )
     path = _path_array(pdef.getSolutionPath(), n)
     return GeometricResult(True, True, path, elapsed, False)

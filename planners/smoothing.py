@@ -17,11 +17,14 @@ SegmentCheck = Callable[[np.ndarray, np.ndarray], bool]
 
 
 def segment_states(a: np.ndarray, b: np.ndarray, resolution_rad: float) -> np.ndarray:
-    """States on the segment a -> b, no joint moving more than the resolution between two.
+    """States on the segment a -> b, at most ``resolution_rad`` apart in joint space.
 
-    Ordered coarse to fine (bisection order) so that a collision is usually met early.
+    The spacing is by Euclidean distance, as OMPL's discrete motion validator does, so
+    these are the very states OMPL checked on its own segments (and no joint moves more
+    than the resolution between two). Ordered coarse to fine (bisection order) so that
+    a collision is usually met early.
     """
-    steps = max(1, int(np.ceil(np.max(np.abs(b - a)) / resolution_rad)))
+    steps = max(1, int(np.ceil(np.linalg.norm(b - a) / resolution_rad)))
     order = _bisection_order(steps)
     s = order[:, None] / steps
     return a + s * (b - a)
@@ -63,7 +66,7 @@ def reduce_vertices(path: np.ndarray, segment_free: SegmentCheck) -> np.ndarray:
     return np.array(out)
 
 
-def shortcut(path: np.ndarray, segment_free: SegmentCheck, rng: np.random.Generator, deadline: float, max_fails: int = 30) -> np.ndarray:
+def shortcut(path: np.ndarray, segment_free: SegmentCheck, rng: np.random.Generator, deadline: float, max_fails: int = 8) -> np.ndarray:
     """Random shortcuts between points anywhere on the path (not only vertices)."""
     fails = 0
     while fails < max_fails and time.perf_counter() < deadline and len(path) > 2:
@@ -81,6 +84,11 @@ def shortcut(path: np.ndarray, segment_free: SegmentCheck, rng: np.random.Genera
         p1 = path[i1] + (s1 - cum[i1]) / max(seg_len[i1], 1e-12) * (path[i1 + 1] - path[i1])
         p2 = path[i2] + (s2 - cum[i2]) / max(seg_len[i2], 1e-12) * (path[i2 + 1] - path[i2])
         if np.linalg.norm(p2 - p1) >= s2 - s1 - 1e-9 or not segment_free(p1, p2):
+            fails += 1
+            continue
+        # The pieces kept of the two cut segments are checked again: their states at the
+        # resolution are not the states checked on the whole segments.
+        if not (segment_free(path[i1], p1) and segment_free(p2, path[i2 + 1])):
             fails += 1
             continue
         path = np.vstack([path[: i1 + 1], p1[None], p2[None], path[i2 + 1 :]])

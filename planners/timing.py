@@ -8,6 +8,8 @@ from the robot profile. The result is sampled at a fixed control period.
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 import ruckig
 
@@ -32,7 +34,7 @@ def time_parameterize(
         return Trajectory.hold(joint_names, path[0], dt)
     otg = ruckig.Ruckig(n)
     segments = []
-    for a, b in zip(path[:-1], path[1:], strict=True):
+    for a, b in itertools.pairwise(path):
         if np.max(np.abs(b - a)) < 1e-12:
             continue
         inp = ruckig.InputParameter(n)

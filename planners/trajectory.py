@@ -69,7 +69,9 @@ class Trajectory:
             times,
             np.hstack([self._resample(times, self.positions), other._resample(times, other.positions)]),
             np.hstack([self._resample(times, self.velocities, hold_zero=True), other._resample(times, other.velocities, hold_zero=True)]),
-            np.hstack([self._resample(times, self.accelerations, hold_zero=True), other._resample(times, other.accelerations, hold_zero=True)]),
+            np.hstack(
+                [self._resample(times, self.accelerations, hold_zero=True), other._resample(times, other.accelerations, hold_zero=True)]
+            ),
             dt,
         )
 

@@ -72,6 +72,8 @@ class CollisionChecker:
         moving: groups whose motion is checked (None: the whole robot).
         allowed: (object, side) pairs whose contact is not a collision.
         ignore: objects left out of the model altogether.
+        padding: robot padding [m] (default: the profile's); execution checks use less
+            than planning, so that the margin absorbs the discretisation of checks.
         backend: "broadphase" (dynamic AABB tree) or "pairs" (every active pair).
     """
 
@@ -85,6 +87,7 @@ class CollisionChecker:
         moving: Iterable[str] | None = None,
         allowed: Iterable[tuple[str, str]] = (),
         ignore: Iterable[str] = (),
+        padding: float | None = None,
         backend: str = "broadphase",
     ) -> None:
         if backend not in BACKENDS:
@@ -97,7 +100,7 @@ class CollisionChecker:
         self._to_pin = np.array([self.model.idx_qs[self.model.getJointId(j)] for j in spec.joint_names])
         gm = pin.GeometryModel()
         bodies: list[_Body] = []
-        pad = spec.padding_m
+        pad = spec.padding_m if padding is None else padding
         link_of: dict[int, str] = {}
         for go in spec.geometry.geometryObjects:
             link = self.model.frames[go.parentFrame].name

@@ -39,17 +39,21 @@ class Grasp:
     tcp_in_object: Pose
     yaw_step_deg: float = 15.0
     yaw_range_deg: tuple[float, float] = (0.0, 360.0)
+    #: extra tilts of the hand about the TCP's x axis [deg] (a tilted top grasp reaches
+    #: further, as thesis A.2/A.3's cube grasps, tilted ~20 deg, do)
+    tilts_deg: tuple[float, ...] = (0.0,)
 
     def poses(self, step_deg: float | None = None) -> list[pin.SE3]:
-        """All TCP poses in the object frame, one every ``step_deg`` [deg] about z."""
+        """All TCP poses in the object frame, one every ``step_deg`` [deg] about z, per tilt."""
         step = step_deg or self.yaw_step_deg
         lo, hi = self.yaw_range_deg
         n = max(1, round((hi - lo) / step))
-        base = self.tcp_in_object.to_se3()
         out = []
-        for k in range(n):
-            a = math.radians(lo + k * step)
-            out.append(pin.SE3(pin.utils.rotate("z", a), np.zeros(3)) * base)
+        for tilt in self.tilts_deg:
+            base = self.tcp_in_object.to_se3() * pin.SE3(pin.utils.rotate("x", math.radians(tilt)), np.zeros(3))
+            for k in range(n):
+                a = math.radians(lo + k * step)
+                out.append(pin.SE3(pin.utils.rotate("z", a), np.zeros(3)) * base)
         return out
 
 
@@ -81,10 +85,10 @@ class ObjectType:
         return pin.SE3(np.eye(3), np.array([0.0, 0.0, self.height / 2]))
 
 
-def _top_grasp(h: float, step: float, rng: tuple[float, float] = (0.0, 360.0)) -> Grasp:
+def _top_grasp(h: float, step: float, tilts: tuple[float, ...] = (0.0,)) -> Grasp:
     # Hand pointing down (TCP z = -z), thumb towards the object's +x.
     R = np.diag([1.0, -1.0, -1.0])
-    return Grasp("top", Pose.from_se3(pin.SE3(R, np.array([0.0, 0.0, h]))), step, rng)
+    return Grasp("top", Pose.from_se3(pin.SE3(R, np.array([0.0, 0.0, h]))), step, (0.0, 360.0), tilts)
 
 
 def _side_grasp(h: float, step: float) -> Grasp:
@@ -99,7 +103,9 @@ def _side_grasp(h: float, step: float) -> Grasp:
 # cube grasp sits where A.2/A.3 put it: wrist 0.39 m above the cube);
 # side grasps hold the object at about 60 % of its height.
 OBJECT_TYPES: dict[str, ObjectType] = {
-    "cube": ObjectType("cube", "box", (0.06, 0.06, 0.06), (_top_grasp(0.10, 15.0),)),  # edge 0.06 m [T 5.2.1]; h as A.2/A.3
+    "cube": ObjectType(
+        "cube", "box", (0.06, 0.06, 0.06), (_top_grasp(0.10, 15.0, (0.0, 25.0)),)
+    ),  # edge 0.06 m [T 5.2.1]; h, tilt as A.2/A.3
     "carafe": ObjectType("carafe", "cylinder", (0.045, 0.21), (_side_grasp(0.12, 5.0),)),  # h 0.21, d 0.09 [T 4.2]
     "glass": ObjectType("glass", "cylinder", (0.0435, 0.16), (_side_grasp(0.09, 5.0),)),  # h 0.16, d 0.087 [T 4.3]
     "teabox": ObjectType("teabox", "cylinder", (0.045, 0.18), (_side_grasp(0.10, 5.0),)),  # h 0.18, d 0.09 [T 4.3]

@@ -1,0 +1,357 @@
+"""Planning benchmark: the thesis' planning scenarios, each over N seeded runs.
+
+  one_arm_table         4.2: random carafe positions, right arm, a grasp every 30 deg
+  obstacles_case1..4    4.3: tea box among obstacles, the set-up shifted over the table
+  shelf                 4.4: tea box between glass and carafe on a shelf board
+  cubes_14dof_transit   5.2.1: both arms to the next cube pair (14 DOF, no wall)
+  cubes_14dof_transfer  5.2.1: both cubes carried to their slots (14 DOF, no wall)
+  cubes_2x7_transit     5.2.1: the same transits, 2 x 7 DOF with the wall (max of both arms)
+
+Per case: success rate within the deadline, median / p95 / max of planning + smoothing
+time and of smoothing alone, path length [rad], waypoints (raw -> smoothed),
+trajectory duration, collision checks per second, and the thesis' figure beside ours.
+Thesis times include IK and smoothing (and, for 4.2-4.4, execution in simulation).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+
+import numpy as np
+
+from executor.cmd_bench import ratio
+from executor.progress import Progress
+from planners.motion import MotionPlanner
+from planners.ompl_backend import PLANNERS
+from planners.request import PlanRequest, PlanResult, PoseGoal
+from robots.grasping import grasp_poses, place_poses, tcp_T_object
+from robots.kinematics import Kinematics
+from robots.scene import Scene, load_scene
+from robots.spec import RobotSpec, load_robot
+from robots.srs_kernel import warm_up
+from robots.world import Attachment, Pose
+
+HELP = "motion planning on the thesis' scenarios: success, times, path quality"
+
+SCENES = "tasks/scenes"
+
+
+@dataclass(frozen=True)
+class Case:
+    name: str
+    scene: str
+    deadline_s: float
+    thesis: dict[str, float]
+    make: Callable  # (ctx, runs, rng, args) -> iterator of (request list) per run
+    note: str = ""
+
+
+def add_arguments(p) -> None:
+    p.add_argument("--runs", type=int, default=10, help="runs per case [default: 10; the thesis used 100]")
+    p.add_argument("--cases", default="all", help="comma-separated case names, or 'all' [default: all]")
+    p.add_argument("--planner", default="RRTConnect", choices=sorted(PLANNERS), help="OMPL planner [default: RRTConnect]")
+    p.add_argument("--resolution", type=float, default=1.0, help="collision-check resolution [deg] [default: 1, as the thesis]")
+    p.add_argument("--deadline", type=float, help="override every case's deadline [s]")
+
+
+class _Ctx:
+    def __init__(self, spec: RobotSpec) -> None:
+        self.spec = spec
+        self.kin = Kinematics(spec)
+        self.scenes: dict[str, Scene] = {}
+        self.planners: dict[str, MotionPlanner] = {}
+
+    def scene(self, name: str) -> Scene:
+        if name not in self.scenes:
+            self.scenes[name] = load_scene(f"{SCENES}/{name}.yaml")
+            self.planners[name] = MotionPlanner(self.spec, self.scenes[name])
+        return self.scenes[name]
+
+
+def _req(ctx, args, case, groups, start, goal, state, *, wall, allowed, seed) -> PlanRequest:
+    return PlanRequest(
+        groups,
+        start,
+        goal,
+        state,
+        wall=wall,
+        allowed=tuple(allowed),
+        resolution_rad=math.radians(args.resolution),
+        deadline_s=args.deadline or case.deadline_s,
+        planner=args.planner,
+        seed=seed,
+    )
+
+
+def _one_arm_table(ctx, case, runs, rng, args) -> Iterator[list[PlanRequest]]:
+    scene = ctx.scene(case.scene)
+    planner = ctx.planners[case.scene]
+    q0 = ctx.spec.configuration(scene.start)
+    obj = scene.object("carafe")
+    support = scene.support_under(obj.pose)
+    k = 0
+    while k < runs:
+        # thesis 4.2: a random position; planned where the IK finds a grasp at all
+        x = rng.uniform(support.pose.position[0] - support.size[0] / 2 + 0.06, support.pose.position[0] + support.size[0] / 2 - 0.06)
+        y = rng.uniform(-support.size[1] / 2 + 0.06, support.size[1] / 2 - 0.06)
+        pose = Pose.from_xyz_yaw(x, y, support.top_z(), 0.0)
+        state = scene.initial_state({})
+        state.objects["carafe"] = pose
+        goal = PoseGoal({"right": grasp_poses(obj, pose, 30.0)})
+        req = _req(ctx, args, case, ("right_arm",), q0, goal, state, wall=False, allowed=[("carafe", "right")], seed=args.seed + k)
+        if not _reachable(planner, req):
+            continue
+        k += 1
+        yield [req]
+
+
+def _reachable(planner: MotionPlanner, req: PlanRequest) -> bool:
+    side = "right" if "right_arm" in req.groups else "left"
+    ik = planner._ik[side]
+    chk = planner.checker(req)
+    return any(ik.solve(req.start, p.to_se3(), collision_free=chk.is_free, max_solutions=1).found for p in req.goal.poses[side])
+
+
+def _shifted(
+    ctx, case, runs, rng, args, *, target: str, offsets: list[tuple[float, float, float]], step: float
+) -> Iterator[list[PlanRequest]]:
+    """The whole set-up (target and obstacles) shifted by random offsets (4.3, 4.4)."""
+    scene = ctx.scene(case.scene)
+    planner = ctx.planners[case.scene]
+    q0 = ctx.spec.configuration(scene.start)
+    k = tries = 0
+    while k < runs and tries < 50 * runs:
+        tries += 1
+        dx, dy, dz = offsets[int(rng.integers(len(offsets)))]
+        state = scene.initial_state({})
+        for name, o in scene.objects.items():
+            x, y, z = o.pose.position
+            state.objects[name] = Pose((x + dx, y + dy, z + dz), o.pose.quaternion)
+        if not all(scene.support_under(p) is not None for p in state.objects.values()):
+            continue
+        goal = PoseGoal({"right": grasp_poses(scene.object(target), state.objects[target], step)})
+        req = _req(ctx, args, case, ("right_arm",), q0, goal, state, wall=False, allowed=[(target, "right")], seed=args.seed + k)
+        if not _reachable(planner, req):
+            continue
+        k += 1
+        yield [req]
+
+
+def _obstacles(ctx, case, runs, rng, args):
+    offsets = [(dx, dy, 0.0) for dx in np.arange(0.0, 0.45, 0.1) for dy in np.arange(-0.2, 0.65, 0.1)]
+    yield from _shifted(ctx, case, runs, rng, args, target="teabox", offsets=offsets, step=5.0)
+
+
+def _shelf(ctx, case, runs, rng, args):
+    boards = [0.0, 0.29, 0.60]  # lowest three boards (tops 1.074, 1.364, 1.674)
+    offsets = [(dx, dy, dz) for dz in boards for dx in (0.0, 0.1) for dy in (-0.1, 0.0, 0.1, 0.2)]
+    yield from _shifted(ctx, case, runs, rng, args, target="teabox", offsets=offsets, step=10.0)
+
+
+def _cube_pairs(scene: Scene) -> list[tuple[str, str]]:
+    """Cube pairs in the thesis' order: by distance to the table centre (5.2.1, fn. 5)."""
+    cx, cy = scene.obstacle("table").pose.position[:2]
+
+    def key(n):
+        x, y = scene.objects[n].pose.position[:2]
+        return math.hypot(x - cx, y - cy)
+
+    left = sorted((n for n, o in scene.objects.items() if o.pose.position[1] > 0), key=key)
+    right = sorted((n for n, o in scene.objects.items() if o.pose.position[1] < 0), key=key)
+    return list(zip(left, right, strict=False))
+
+
+def _transit_requests(ctx, case, k, args, *, joint: bool):
+    scene = ctx.scene(case.scene)
+    q0 = ctx.spec.configuration(scene.start)
+    pairs = _cube_pairs(scene)
+    lc, rc = pairs[k % len(pairs)]
+    state = scene.initial_state({})
+    goals = {"left": grasp_poses(scene.object(lc)), "right": grasp_poses(scene.object(rc))}
+    allowed = [(lc, "left"), (rc, "right")]
+    if joint:
+        return [
+            _req(ctx, args, case, ("left_arm", "right_arm"), q0, PoseGoal(goals), state, wall=False, allowed=allowed, seed=args.seed + k)
+        ]
+    return [
+        _req(ctx, args, case, (f"{s}_arm",), q0, PoseGoal({s: goals[s]}), state, wall=True, allowed=allowed, seed=args.seed + k)
+        for s in ("left", "right")
+    ]
+
+
+def _cubes_transit(ctx, case, runs, rng, args):
+    for k in range(runs):
+        yield _transit_requests(ctx, case, k, args, joint=True)
+
+
+def _cubes_2x7(ctx, case, runs, rng, args):
+    for k in range(runs):
+        yield _transit_requests(ctx, case, k, args, joint=False)
+
+
+def _cubes_transfer(ctx, case, runs, rng, args):
+    scene = ctx.scene(case.scene)
+    planner = ctx.planners[case.scene]
+    spec, kin = ctx.spec, ctx.kin
+    pairs = _cube_pairs(scene)
+    slots_l = sorted(n for n in scene.slots if n.startswith("l"))
+    slots_r = sorted(n for n in scene.slots if n.startswith("r"))
+    for k in range(runs):
+        (transit,) = _transit_requests(ctx, case, k, args, joint=True)
+        res = planner.plan(transit)  # not timed: it only provides the grasp configuration
+        if not res.solved:
+            continue
+        q = transit.start.copy()
+        q[np.concatenate([spec.indices("left_arm"), spec.indices("right_arm")])] = res.trajectory.end
+        lc, rc = pairs[k % len(pairs)]
+        state = scene.initial_state({})
+        goals = {}
+        for side, cube, slot in (("left", lc, slots_l[k % len(slots_l)]), ("right", rc, slots_r[k % len(slots_r)])):
+            X = tcp_T_object(kin.tcp_pose(q, side), scene.object(cube).pose.to_se3())
+            state.attachments[side] = Attachment(cube, side, X)
+            goals[side] = place_poses(scene.object(cube), X, scene.slot(slot).pose)
+        yield [_req(ctx, args, case, ("left_arm", "right_arm"), q, PoseGoal(goals), state, wall=False, allowed=[], seed=args.seed + k)]
+
+
+CASES = [
+    Case("one_arm_table", "table_carafe", 1.0, {"mean_plan_smooth_execute_s": 11.97, "waypoints": 89}, _one_arm_table),
+    *[
+        Case(f"obstacles_case{i}", f"obstacles_case{i}", 1.0, {"mean_plan_smooth_execute_s": t, "waypoints": w}, _obstacles)
+        for i, t, w in ((1, 16.78, 125), (2, 14.26, 100), (3, 16.95, 119), (4, 22.06, 75))
+    ],
+    Case(
+        "shelf",
+        "shelf",
+        10.0,
+        {"mean_plan_smooth_execute_s": 42.0, "waypoints": 186},
+        _shelf,
+        "a narrow passage between the boards: 10 s deadline",
+    ),
+    Case(
+        "cubes_14dof_transit",
+        "cubes_22",
+        2.0,
+        {"mean_plan_s": 24.08, "success_rate": 0.821, "mean_motion_s": 1.26},
+        _cubes_transit,
+        "thesis: 14 DOF with wall, 60 s deadline",
+    ),
+    Case(
+        "cubes_14dof_transfer",
+        "cubes_22",
+        2.0,
+        {"mean_plan_s": 25.36, "success_rate": 0.975, "mean_motion_s": 1.74},
+        _cubes_transfer,
+        "thesis: 14 DOF with wall, 60 s deadline",
+    ),
+    Case(
+        "cubes_2x7_transit",
+        "cubes_22",
+        2.0,
+        {"mean_plan_s": 17.35, "success_rate": 1.0, "mean_motion_s": 0.75},
+        _cubes_2x7,
+        "thesis: 2 x 7 DOF with wall, 60 s",
+    ),
+]
+
+
+def _pct(values: list[float], p: float) -> float:
+    return float(np.percentile(values, p)) if values else float("nan")
+
+
+def _run_case(ctx, case, args, bar) -> dict[str, float]:
+    rng = np.random.default_rng(args.seed)
+    planner = ctx.planners.get(case.scene) or (ctx.scene(case.scene) and ctx.planners[case.scene])
+    ok = attempted = 0
+    plan_s, smooth_s, lengths, raw_wp, wp, durations, straight = [], [], [], [], [], [], 0
+    checks = 0
+    busy = 0.0
+    statuses: dict[str, int] = {}
+    for reqs in case.make(ctx, case, args.runs, rng, args):
+        attempted += 1
+        results: list[PlanResult] = []
+        for req in reqs:
+            t0 = time.perf_counter()
+            results.append(planner.plan(req))
+            busy += time.perf_counter() - t0
+        for r in results:
+            checks += r.collision_checks
+            statuses[str(r.status)] = statuses.get(str(r.status), 0) + 1
+        if all(r.solved for r in results):
+            ok += 1
+            plan_s.append(max(r.timings.plan_smooth_s for r in results))  # 2 x 7: the slower arm (thesis 5.2.1.3)
+            smooth_s.append(max(r.timings.smoothing_s for r in results))
+            lengths.append(sum(r.path_length_rad for r in results))
+            raw_wp.append(sum(r.raw_waypoints for r in results))
+            wp.append(sum(len(r.path) for r in results))
+            durations.append(max(r.trajectory.duration for r in results))
+            straight += all(r.straight_line for r in results)
+        bar.advance(note=case.name)
+    total_plan = sum(plan_s)
+    return {
+        "runs": attempted,
+        "success_rate": ok / attempted if attempted else float("nan"),
+        "median_plan_smooth_s": _pct(plan_s, 50),
+        "p95_plan_smooth_s": _pct(plan_s, 95),
+        "max_plan_smooth_s": max(plan_s) if plan_s else float("nan"),
+        "median_smooth_s": _pct(smooth_s, 50),
+        "p95_smooth_s": _pct(smooth_s, 95),
+        "max_smooth_s": max(smooth_s) if smooth_s else float("nan"),
+        "smoothing_share": (sum(smooth_s) / total_plan) if total_plan > 0 else float("nan"),
+        "median_path_length_rad": _pct(lengths, 50),
+        "median_raw_waypoints": _pct(raw_wp, 50),
+        "median_waypoints": _pct(wp, 50),
+        "median_duration_s": _pct(durations, 50),
+        "straight_line_share": straight / ok if ok else float("nan"),
+        "checks_per_s": checks / busy if busy > 0 else float("nan"),
+        "_statuses": statuses,  # type: ignore[dict-item]
+    }
+
+
+def run(args):
+    spec = load_robot()
+    warm_up()
+    ctx = _Ctx(spec)
+    names = [c.name for c in CASES]
+    chosen = CASES if args.cases == "all" else []
+    if args.cases != "all":
+        for n in args.cases.split(","):
+            match = [c for c in CASES if c.name == n.strip()]
+            if not match:
+                from executor.cli import UsageError
+
+                raise UsageError(f"unknown case {n!r}; available: {', '.join(names)}")
+            chosen += match
+    figures: dict[str, float] = {}
+    thesis: dict[str, float] = {}
+    rows = []
+    with Progress(len(chosen) * args.runs, "planning benchmark") as bar:
+        for case in chosen:
+            ctx.scene(case.scene)
+            stats = _run_case(ctx, case, args, bar)
+            statuses = stats.pop("_statuses")
+            for k, v in stats.items():
+                figures[f"{case.name}.{k}"] = v
+            for k, v in case.thesis.items():
+                thesis[f"{case.name}.{k}"] = v
+            rows.append((case, stats, statuses))
+    print(f"planning benchmark: {args.planner}, resolution {args.resolution:g} deg, {args.runs} runs per case, seed {args.seed}")
+    print(
+        f"{'case':22s} {'ok':>6s} {'plan+smooth median/p95/max [s]':>32s} {'smooth med':>10s} {'share':>6s} {'len':>6s} {'wp':>9s} {'motion':>7s} {'checks/s':>9s}  thesis"
+    )
+    for case, s, statuses in rows:
+        th = case.thesis
+        tfig = th.get("mean_plan_smooth_execute_s", th.get("mean_plan_s", float("nan")))
+        print(
+            f"{case.name:22s} {s['success_rate']:6.0%} {s['median_plan_smooth_s']:10.4f} /{s['p95_plan_smooth_s']:8.4f} /{s['max_plan_smooth_s']:8.4f} "
+            f"{s['median_smooth_s']:10.4f} {s['smoothing_share']:6.0%} {s['median_path_length_rad']:6.2f} "
+            f"{s['median_raw_waypoints']:3.0f}->{s['median_waypoints']:<3.0f} {s['median_duration_s']:6.2f}s {s['checks_per_s']:9,.0f}  "
+            f"{tfig:g} s ({ratio(s['median_plan_smooth_s'], tfig)})"
+        )
+        if any(k != "solved" for k in statuses):
+            print(f"{'':22s} outcomes: {', '.join(f'{k} {v}' for k, v in sorted(statuses.items()))}")
+        if case.note:
+            print(f"{'':22s} {case.note}; straight line solved {s['straight_line_share']:.0%} of the runs")
+    return figures, thesis

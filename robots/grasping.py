@@ -1,0 +1,37 @@
+"""TCP poses for grasping and placing objects, and the held object's relative pose."""
+
+from __future__ import annotations
+
+import pinocchio as pin
+
+from robots.scene import MovableObject
+from robots.world import Pose
+
+
+def grasp_poses(obj: MovableObject, at: Pose | None = None, step_deg: float | None = None) -> tuple[Pose, ...]:
+    """World TCP poses that grasp ``obj`` standing at ``at`` (default: its own pose).
+
+    One pose per grasp family and rotation step about the object's z axis.
+    """
+    base = (at or obj.pose).to_se3()
+    return tuple(Pose.from_se3(base * g) for grasp in obj.type.grasps for g in grasp.poses(step_deg))
+
+
+def tcp_T_object(tcp_world: pin.SE3, object_world: pin.SE3) -> Pose:
+    """The held object's pose in the TCP frame (kept while carrying it)."""
+    return Pose.from_se3(tcp_world.actInv(object_world))
+
+
+def place_poses(obj: MovableObject, tcp_T_obj: Pose, target: Pose, yaw_step_deg: float = 15.0, symmetric: bool = True) -> tuple[Pose, ...]:
+    """World TCP poses that put a held object down at ``target`` (bottom centre).
+
+    The object may be turned about its z axis in ``yaw_step_deg`` steps (objects in
+    this project are rotationally symmetric enough for that), so the arm can choose.
+    """
+    X = tcp_T_obj.to_se3().inverse()  # object -> TCP
+    steps = max(1, round(360.0 / yaw_step_deg)) if symmetric else 1
+    out = []
+    for k in range(steps):
+        rot = pin.SE3(pin.utils.rotate("z", k * yaw_step_deg * 3.141592653589793 / 180.0), pin.SE3.Identity().translation)
+        out.append(Pose.from_se3(target.to_se3() * rot * X))
+    return tuple(out)
