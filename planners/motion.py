@@ -16,7 +16,7 @@ import time
 import numpy as np
 
 from planners.errors import InvalidRequestError
-from planners.ompl_backend import plan_geometric
+from planners.ompl_backend import PLANNERS, plan_geometric
 from planners.request import JointGoal, PlanRequest, PlanResult, PlanStatus, PoseGoal, Timings
 from planners.smoothing import segment_states, smooth
 from planners.timing import DEFAULT_DT, limit_violations, time_parameterize
@@ -70,6 +70,8 @@ class MotionPlanner:
         deadline = t_start + req.deadline_s
         if req.deadline_s <= 0:
             raise InvalidRequestError(f"deadline must be positive, got {req.deadline_s} s")
+        if req.planner not in PLANNERS:
+            raise InvalidRequestError(f"unknown planner {req.planner!r}; available: {', '.join(PLANNERS)}")
         if req.resolution_rad <= 0:
             raise InvalidRequestError(f"resolution must be positive, got {req.resolution_rad} rad")
         idx = self._indices(req.groups)

@@ -10,8 +10,8 @@ What the bindings need from us, and why:
 * **PRM and the GIL.** OMPL's PRM adds further goal samples in a second C++ thread
   that calls our Python validity checker while the calling thread holds the GIL (the
   binding does not release it): it deadlocks with more than one goal state. PRM is
-  therefore given the nearest goal configuration only; the other planners get the
-  whole goal set.
+  therefore given one goal configuration per query, the nearest few in turn on the
+  same (growing) roadmap; the other planners get the whole goal set at once.
 * **Leak report at exit.** nanobind prints "leaked instances" at interpreter exit for
   any OMPL object still alive then. We keep no OMPL object beyond a request except
   PRM's cached roadmaps, which an ``atexit`` hook releases -- the report's cause is
@@ -44,10 +44,13 @@ PLANNERS: dict[str, Callable] = {
     "BITstar": og.BITstar,
     "AORRTC": og.AORRTC,
 }
-#: asymptotically optimal planners: they use their whole time budget to improve
+#: asymptotically optimal planners: they would use their whole time to improve
 ANYTIME = frozenset({"RRTstar", "BITstar", "AORRTC"})
-#: time an anytime planner is given at most [s]; the deadline still caps it
+#: an anytime planner stops once it has a solution and this much time has passed [s]
+#: (or at the deadline)
 ANYTIME_BUDGET_S = 0.5
+#: goal configurations PRM tries in turn, sharing its time budget
+PRM_GOAL_ATTEMPTS = 4
 
 _log_configured = False
 
@@ -119,6 +122,19 @@ def _state(si: ob.SpaceInformation, q: np.ndarray):
     return s
 
 
+def _problem(si: ob.SpaceInformation, start: np.ndarray, goals: list[np.ndarray]) -> ob.ProblemDefinition:
+    pdef = ob.ProblemDefinition(si)
+    pdef.addStartState(_state(si, start))
+    if len(goals) == 1:
+        pdef.setGoalState(_state(si, goals[0]))
+    else:
+        gs = ob.GoalStates(si)
+        for g in goals:
+            gs.addState(_state(si, g))
+        pdef.setGoal(gs)
+    return pdef
+
+
 def _path_array(path, n: int) -> np.ndarray:
     return np.array([[path.getState(i)[j] for j in range(n)] for i in range(path.getStateCount())])
 
@@ -153,26 +169,37 @@ def plan_geometric(
         planner = PLANNERS[name](si)
         if name == "PRM" and roadmap_key is not None:
             _ROADMAPS[roadmap_key] = _Roadmap(si, planner)
-    pdef = ob.ProblemDefinition(si)
-    pdef.addStartState(_state(si, start))
-    if name == "PRM" or len(goals) == 1:
-        pdef.setGoalState(_state(si, goals[0]))
-    else:
-        gs = ob.GoalStates(si)
-        for g in goals:
-            gs.addState(_state(si, g))
-        pdef.setGoal(gs)
-    planner.setProblemDefinition(pdef)
-    planner.setup()
-    budget = min(time_s, ANYTIME_BUDGET_S) if name in ANYTIME else time_s
+    budget = time_s
     t0 = time.perf_counter()
-    status = planner.solve(max(budget, 1e-3))
+    if name == "PRM":
+        # one goal per query (see the module doc); the roadmap grows across the
+        # attempts, so each further goal starts from everything learnt so far
+        attempts = goals[:PRM_GOAL_ATTEMPTS]
+        for k, g in enumerate(attempts):
+            left = budget - (time.perf_counter() - t0)
+            if left <= 1e-3:
+                break
+            if k:
+                planner.clearQuery()
+            pdef = _problem(si, start, [g])
+            planner.setProblemDefinition(pdef)
+            planner.setup()
+            planner.solve(max(left / (len(attempts) - k), 1e-3))
+            if pdef.hasExactSolution():
+                break
+    else:
+        pdef = _problem(si, start, goals)
+        planner.setProblemDefinition(pdef)
+        planner.setup()
+        ptc = ob.timedPlannerTerminationCondition(max(budget, 1e-3))
+        if name in ANYTIME:
+            improved = ob.plannerAndTerminationCondition(
+                ob.exactSolnPlannerTerminationCondition(pdef), ob.timedPlannerTerminationCondition(ANYTIME_BUDGET_S)
+            )
+            ptc = ob.plannerOrTerminationCondition(ptc, improved)
+        planner.solve(ptc)
     elapsed = time.perf_counter() - t0
-    exact = pdef.hasExactSolution()
-    text = str(status)
-    if not exact:
-        return GeometricResult(
-            False, False, np.empty((0, n)), elapsed, "Timeout" in text or "timeout" in text.lower() or elapsed >= budget * 0.95
-        )
+    if not pdef.hasExactSolution():
+        return GeometricResult(False, False, np.empty((0, n)), elapsed, elapsed >= budget * 0.95)
     path = _path_array(pdef.getSolutionPath(), n)
     return GeometricResult(True, True, path, elapsed, False)

@@ -1,0 +1,239 @@
+"""Motion planning: paths, goals, statuses, determinism, deadlines, roadmap reuse."""
+
+from __future__ import annotations
+
+import itertools
+import math
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from planners.errors import InvalidRequestError
+from planners.motion import MotionPlanner
+from planners.ompl_backend import _ROADMAPS
+from planners.request import JointGoal, PlanRequest, PlanStatus, PoseGoal
+from planners.smoothing import segment_states
+from planners.timing import limit_violations
+from robots.collision import CollisionChecker
+from robots.grasping import grasp_poses
+from robots.world import Pose
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+@pytest.fixture(scope="module")
+def obstacles(spec, scenes):
+    return MotionPlanner(spec, scenes["obstacles_case4"])
+
+
+def _teabox_request(spec, scene, **kw):
+    q0 = spec.configuration(scene.start)
+    goal = PoseGoal({"right": grasp_poses(scene.object("teabox"), step_deg=5.0)})
+    return PlanRequest(("right_arm",), q0, goal, scene.initial_state({}), allowed=(("teabox", "right"),), **kw)
+
+
+def _check_result(spec, scene, req, res):
+    idx = spec.indices("right_arm")
+    path = res.path
+    np.testing.assert_allclose(path[0], req.start[idx], atol=1e-12)
+    assert np.all(path >= spec.lower[idx] - 1e-12) and np.all(path <= spec.upper[idx] + 1e-12)
+    # ends in the goal set: the TCP is at one of the goal poses
+    q = req.start.copy()
+    q[idx] = path[-1]
+    from robots.kinematics import Kinematics, pose_error
+
+    tcp = Kinematics(spec).tcp_pose(q, "right")
+    assert min(max(pose_error(tcp, p.to_se3())) for p in req.goal.poses["right"]) < 1e-6
+    # collision-free at the resolution, re-checked with an independent checker
+    checker = CollisionChecker(spec, scene, req.state, wall=req.wall, allowed=req.allowed)
+    for a, b in itertools.pairwise(path):
+        for s in segment_states(a, b, req.resolution_rad):
+            q[idx] = s
+            assert checker.is_free(q)
+    # the timed trajectory: within every limit, at rest at the end, ending at the goal
+    traj = res.trajectory
+    assert limit_violations(traj, spec.velocity[idx], spec.acceleration[idx], spec.jerk[idx]) == []
+    np.testing.assert_allclose(traj.end, path[-1], atol=1e-12)
+    assert np.all(traj.velocities[-1] == 0)
+    assert np.max(np.abs(np.diff(traj.positions, axis=0))) <= 1.5708 * traj.dt * 1.0001
+
+
+def test_planned_path_invariants(spec, scenes, obstacles):
+    scene = scenes["obstacles_case4"]
+    req = _teabox_request(spec, scene, seed=3)
+    res = obstacles.plan(req)
+    assert res.status is PlanStatus.SOLVED, res.message
+    _check_result(spec, scene, req, res)
+    assert res.collision_checks > 0
+    assert res.timings.ik_s > 0 and res.timings.timing_s > 0
+
+
+def test_same_seed_same_path(spec, scenes):
+    scene = scenes["obstacles_case3"]
+    results = []
+    for _ in range(2):
+        planner = MotionPlanner(spec, scene)
+        req = _teabox_request(spec, scene, seed=11)
+        res = planner.plan(req)
+        assert res.solved, res.message
+        results.append(res)
+    a, b = results
+    assert a.raw_waypoints == b.raw_waypoints
+    np.testing.assert_array_equal(a.path, b.path)
+    np.testing.assert_array_equal(a.trajectory.positions, b.trajectory.positions)
+
+
+def test_planner_needed_and_deterministic(spec, scenes):
+    """A joint goal behind an obstacle: the straight line fails, RRTConnect plans, twice the same."""
+    scene = scenes["obstacles_case4"]
+    planner = MotionPlanner(spec, scene)
+    base = _teabox_request(spec, scene, seed=5)
+    first = planner.plan(base)
+    assert first.solved
+    goal = JointGoal((tuple(first.path[-1]),))
+    runs = [
+        planner.plan(PlanRequest(("right_arm",), base.start, goal, base.state, allowed=base.allowed, seed=s, smooth=False)) for s in (7, 7)
+    ]
+    assert all(r.solved for r in runs)
+    np.testing.assert_array_equal(runs[0].path, runs[1].path)
+
+
+def test_goal_inside_the_table_fails_at_once(spec, scenes):
+    scene = scenes["table_carafe"]
+    planner = MotionPlanner(spec, scene)
+    q0 = spec.configuration(scene.start)
+    inside = Pose.from_se3(pin.SE3(np.diag([1.0, -1.0, -1.0]), np.array([0.6, -0.3, 0.70])))
+    t0 = time.perf_counter()
+    res = planner.plan(PlanRequest(("right_arm",), q0, PoseGoal({"right": (inside,)}), scene.initial_state({})))
+    assert res.status is PlanStatus.GOAL_IN_COLLISION
+    assert time.perf_counter() - t0 < 0.1
+    # the same with a joint goal
+    from robots.ik import IKSolver
+
+    sol = IKSolver(spec, "right").solve(q0, inside.to_se3()).best
+    res = planner.plan(PlanRequest(("right_arm",), q0, JointGoal((tuple(sol),)), scene.initial_state({})))
+    assert res.status is PlanStatus.GOAL_IN_COLLISION and "obstacle:table" in res.message
+
+
+def test_unreachable_pose_is_no_ik(spec, scenes):
+    scene = scenes["table_carafe"]
+    planner = MotionPlanner(spec, scene)
+    far = Pose.from_se3(pin.SE3(np.eye(3), np.array([2.0, -0.3, 1.0])))
+    res = planner.plan(PlanRequest(("right_arm",), spec.configuration(scene.start), PoseGoal({"right": (far,)}), scene.initial_state({})))
+    assert res.status is PlanStatus.NO_IK
+
+
+def test_tight_deadline_times_out_quickly(spec, scenes):
+    scene = scenes["shelf"]
+    planner = MotionPlanner(spec, scene)
+    goal = PoseGoal({"right": grasp_poses(scene.object("teabox"), step_deg=10.0)})
+    req = PlanRequest(
+        ("right_arm",), spec.configuration(scene.start), goal, scene.initial_state({}), allowed=(("teabox", "right"),), deadline_s=0.05
+    )
+    planner.plan(req)  # warm caches (IK kernel, geometry)
+    t0 = time.perf_counter()
+    res = planner.plan(req)
+    assert res.status is PlanStatus.TIMEOUT
+    assert time.perf_counter() - t0 < 0.2
+
+
+def test_start_in_collision(spec, scenes):
+    scene = scenes["table_carafe"]
+    planner = MotionPlanner(spec, scene)
+    from robots.ik import IKSolver
+
+    q = spec.configuration(scene.start)
+    q[spec.indices("right_arm")] = IKSolver(spec, "right").solve(q, pin.SE3(np.diag([1.0, -1.0, -1.0]), np.array([0.6, -0.3, 0.70]))).best
+    res = planner.plan(
+        PlanRequest(
+            ("right_arm",), q, JointGoal((tuple(spec.configuration(scene.start)[spec.indices("right_arm")]),)), scene.initial_state({})
+        )
+    )
+    assert res.status is PlanStatus.START_IN_COLLISION
+
+
+def test_prm_reuses_its_roadmap(spec, scenes):
+    scene = scenes["obstacles_case1"]
+    planner = MotionPlanner(spec, scene)
+    base = _teabox_request(spec, scene, seed=2, planner="PRM", deadline_s=3.0)
+    first = planner.plan(base)
+    assert first.solved, first.message
+    goal = JointGoal((tuple(first.path[-1]),))
+    before = {k: v.queries for k, v in _ROADMAPS.items()}
+    res = planner.plan(
+        PlanRequest(("right_arm",), base.start, goal, base.state, allowed=base.allowed, planner="PRM", seed=4, deadline_s=3.0)
+    )
+    assert res.solved
+    assert not res.straight_line
+    assert any(v.queries > before.get(k, 0) for k, v in _ROADMAPS.items())
+
+
+@pytest.mark.parametrize("name", ["RRTstar", "BITstar", "AORRTC"])
+def test_optimal_planners_run(spec, scenes, name):
+    scene = scenes["obstacles_case1"]
+    res = MotionPlanner(spec, scene).plan(_teabox_request(spec, scene, seed=1, planner=name, deadline_s=2.0))
+    assert res.solved, res.message
+
+
+def test_fourteen_dof_plan(spec, scenes):
+    scene = scenes["cubes_22"]
+    planner = MotionPlanner(spec, scene)
+    q0 = spec.configuration(scene.start)
+    goals = {"left": grasp_poses(scene.object("cube_3")), "right": grasp_poses(scene.object("cube_13"))}
+    req = PlanRequest(
+        ("left_arm", "right_arm"), q0, PoseGoal(goals), scene.initial_state({}), allowed=(("cube_3", "left"), ("cube_13", "right")), seed=1
+    )
+    res = planner.plan(req)
+    assert res.solved, res.message
+    assert res.path.shape[1] == 14 and len(res.trajectory.joint_names) == 14
+
+
+def test_bad_requests_raise(spec, scenes, obstacles):
+    scene = scenes["obstacles_case4"]
+    with pytest.raises(InvalidRequestError, match=r"available: .*left_arm"):
+        obstacles.plan(PlanRequest(("third_arm",), spec.configuration(scene.start), JointGoal(((0.0,) * 7,)), scene.initial_state({})))
+    with pytest.raises(InvalidRequestError, match="unknown planner"):
+        obstacles.plan(
+            PlanRequest(
+                ("right_arm",),
+                spec.configuration(scene.start),
+                JointGoal((tuple(np.zeros(7) + 0.3),)),
+                scene.initial_state({}),
+                planner="Magic",
+            )
+        )
+    with pytest.raises(InvalidRequestError, match="deadline"):
+        obstacles.plan(_teabox_request(spec, scene, deadline_s=0.0))
+
+
+def test_ompl_quiet_and_no_leak_report_at_exit():
+    code = "from tests.test_planners import _subprocess_plan; _subprocess_plan()"
+    r = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    assert "leaked" not in r.stderr and "nanobind" not in r.stderr
+    assert "Info:" not in r.stdout and "Debug:" not in r.stdout and "Error:" not in r.stdout + r.stderr
+    assert r.stdout.strip() == "solved"
+
+
+def _subprocess_plan() -> None:
+    from robots.scene import load_scene
+    from robots.spec import load_robot
+
+    spec = load_robot()
+    scene = load_scene(ROOT / "tasks/scenes/obstacles_case4.yaml")
+    planner = MotionPlanner(spec, scene)
+    res = planner.plan(_teabox_request(spec, scene, seed=3))
+    res2 = planner.plan(_teabox_request(spec, scene, seed=3, planner="PRM"))
+    print("solved" if res.solved and res2.solved else f"{res.status} {res2.status}")
+
+
+def test_two_degree_resolution(spec, scenes, obstacles):
+    scene = scenes["obstacles_case4"]
+    req = _teabox_request(spec, scene, seed=3, resolution_rad=math.radians(2.0))
+    res = obstacles.plan(req)
+    assert res.solved
