@@ -1,0 +1,408 @@
+"""Semantic checks and lowering: AST + scene names -> operation graph, every error collected.
+
+Loops, bindings and includes are expanded into concrete operations, and the hands
+are followed symbolically so that grabbing with a full hand, placing what is not
+held, filling a slot twice and the like are caught before anything is planned.
+Knows nothing of planners; the scene arrives as plain names and positions.
+"""
+
+from __future__ import annotations
+
+import difflib
+import fnmatch
+import math
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from dsl import ast
+from dsl.errors import Diagnostic, DSLError
+from dsl.graph import Edge, Op, OpGraph, OpKind, Step, Target
+from dsl.parser import parse_file
+
+ARMS = ("left", "right")
+LENGTH = {"m": 1.0, "cm": 0.01, "mm": 0.001}
+ANGLE = {"deg": math.pi / 180.0, "rad": 1.0}
+TIME = {"s": 1.0, "ms": 0.001}
+MAX_DEADLINE_S = 3600.0
+WORKSPACE_M = 3.0  # |x|, |y| beyond this is absurd for a table-top robot
+
+
+@dataclass(frozen=True)
+class SceneInfo:
+    """What the checks need to know of the scene and the robot, as plain data."""
+
+    objects: dict[str, tuple[float, float, float]]  # name -> start position (bottom centre)
+    supports: dict[str, tuple[float, float, float]]  # name -> top-face centre
+    object_support: dict[str, str]  # object -> support it starts on
+    slots: dict[str, tuple[float, float, float]]
+    configurations: tuple[str, ...]
+    default_start: str = ""
+
+
+@dataclass
+class _Ctx:
+    info: SceneInfo
+    diagnostics: list[Diagnostic] = field(default_factory=list)
+    ops: list[Op] = field(default_factory=list)
+    steps: list[Step] = field(default_factory=list)
+    held: dict[str, tuple[str, int] | None] = field(default_factory=lambda: {"left": None, "right": None})
+    placed: dict[str, tuple[str, int]] = field(default_factory=dict)  # object -> (where, line)
+    filled: dict[str, int] = field(default_factory=dict)  # slot -> line
+    include_stack: list[str] = field(default_factory=list)
+    sources: dict[str, list[str]] = field(default_factory=dict)
+
+    def error(self, span: ast.Span, message: str, hint: str = "", severity: str = "error") -> None:
+        self.diagnostics.append(Diagnostic(span, message, hint, severity, self.source_line(span)))
+
+    def warn(self, span: ast.Span, message: str, hint: str = "") -> None:
+        self.error(span, message, hint, "warning")
+
+    def source_line(self, span: ast.Span) -> str:
+        if span.file not in self.sources:
+            try:
+                self.sources[span.file] = Path(span.file).read_text().splitlines()
+            except OSError:
+                self.sources[span.file] = []
+        lines = self.sources[span.file]
+        return lines[span.line - 1] if 0 < span.line <= len(lines) else ""
+
+
+def _did_you_mean(name: str, choices) -> str:
+    choices = list(choices)
+    close = difflib.get_close_matches(name, choices, n=1, cutoff=0.6)
+    if close:
+        return f"did you mean `{close[0]}`?"
+    if len(choices) <= 12:
+        return "valid: " + ", ".join(sorted(choices))
+    return f"{len(choices)} are defined, e.g. " + ", ".join(sorted(choices)[:6])
+
+
+def _natural(s: str):
+    return [int(t) if t.isdigit() else t for t in re.split(r"(\d+)", s)]
+
+
+# -- numbers ------------------------------------------------------------------------------
+def _convert(ctx: _Ctx, q: ast.Quantity, kind: str) -> float | None:
+    table = {"length": LENGTH, "angle": ANGLE, "time": TIME}[kind]
+    default = {"length": "m", "angle": "deg", "time": "s"}[kind]
+    if not math.isfinite(q.value):
+        ctx.error(q.span, f"number {q.text} is not finite")
+        return None
+    unit = q.unit or default
+    if unit not in table:
+        ctx.error(q.span, f"wrong unit '{unit}' for a {kind}", f"use {', '.join(table)}")
+        return None
+    return q.value * table[unit]
+
+
+def _deadline(ctx: _Ctx, q: ast.Quantity | None) -> float | None:
+    if q is None:
+        return None
+    v = _convert(ctx, q, "time")
+    if v is None:
+        return None
+    if v <= 0:
+        ctx.error(q.span, f"deadline must be positive, got {q.text} {q.unit or 's'}")
+        return None
+    if v > MAX_DEADLINE_S:
+        ctx.error(q.span, f"deadline of {v:g} s is absurd (at most {MAX_DEADLINE_S:g} s)")
+        return None
+    return v
+
+
+def _pose(ctx: _Ctx, p: ast.PoseLiteral) -> tuple[float, float, float, float] | None:
+    vals = [_convert(ctx, c, "length") for c in (p.x, p.y, p.z)]
+    yaw = _convert(ctx, p.yaw, "angle") if p.yaw is not None else 0.0
+    if any(v is None for v in vals) or yaw is None:
+        return None
+    x, y, z = vals  # type: ignore[misc]
+    for v, q, axis in ((x, p.x, "x"), (y, p.y, "y")):
+        if abs(v) > WORKSPACE_M:  # type: ignore[operator]
+            ctx.error(q.span, f"{axis} = {v:g} m is absurd: the robot reaches about 1 m", f"did you mean {q.text} cm or mm?")
+            return None
+    if not -1.0 <= z <= WORKSPACE_M:  # type: ignore[operator]
+        ctx.error(p.z.span, f"z = {z:g} m is absurd", "heights are metres above the robot's base")
+        return None
+    return (x, y, z, yaw)  # type: ignore[return-value]
+
+
+# -- expressions ---------------------------------------------------------------------------
+Value = str | tuple | list
+
+
+def _eval(ctx: _Ctx, e: ast.Expr, env: dict[str, Value]) -> Value | None:
+    info = ctx.info
+    if isinstance(e, ast.Name):
+        return env.get(e.id, e.id)
+    if isinstance(e, ast.ListExpr):
+        out = [_eval(ctx, x, env) for x in e.items]
+        return None if any(v is None for v in out) else out
+    if isinstance(e, ast.Zip):
+        a, b = _eval(ctx, e.left, env), _eval(ctx, e.right, env)
+        if a is None or b is None:
+            return None
+        if not isinstance(a, list) or not isinstance(b, list):
+            ctx.error(e.span, "zip needs two lists")
+            return None
+        if len(a) != len(b):
+            ctx.warn(e.span, f"zip of lists of different length ({len(a)} and {len(b)}): the last {abs(len(a) - len(b))} of the longer are unused")
+        return [tuple(p) for p in zip(a, b, strict=False)]
+    if isinstance(e, ast.ObjectsOn):
+        if e.support not in info.supports:
+            ctx.error(e.span, f"unknown support '{e.support}'", _did_you_mean(e.support, info.supports))
+            return None
+        objs = [o for o, s in info.object_support.items() if s == e.support]
+        if e.nearest is not None:
+            ref = info.supports.get(e.nearest) or info.slots.get(e.nearest) or info.objects.get(e.nearest)
+            if ref is None:
+                ctx.error(e.span, f"unknown support, slot or object '{e.nearest}'", _did_you_mean(e.nearest, [*info.supports, *info.slots, *info.objects]))
+                return None
+            # thesis 5.2.1 fn. 5: the next cube is the one nearest the table's centre
+            objs.sort(key=lambda o: (math.hypot(info.objects[o][0] - ref[0], info.objects[o][1] - ref[1]), _natural(o)))
+        else:
+            objs.sort(key=_natural)
+        if not objs:
+            ctx.warn(e.span, f"no object stands on '{e.support}'")
+        return objs
+    if isinstance(e, ast.SlotsMatching):
+        names = sorted((s for s in info.slots if fnmatch.fnmatchcase(s, e.pattern)), key=_natural)
+        if not names:
+            ctx.error(e.span, f'no slot matches "{e.pattern}"', _did_you_mean(e.pattern.replace("*", ""), info.slots))
+            return None
+        return names
+    if isinstance(e, ast.Slice):
+        v = env.get(e.name)
+        if not isinstance(v, list):
+            ctx.error(e.span, f"'{e.name}' is not a list", "bind one with: let NAME = [a, b, ...]" if e.name not in env else "")
+            return None
+        return v[e.start : e.stop]
+    raise AssertionError(f"unhandled expression {e!r}")  # pragma: no cover
+
+
+def _as_name(ctx: _Ctx, e: ast.Expr, env, what: str, choices) -> str | None:
+    v = _eval(ctx, e, env)
+    if v is None:
+        return None
+    if not isinstance(v, str):
+        ctx.error(e.span, f"expected one {what}, got a list", "loop over it with: for x in LIST:")
+        return None
+    if v not in choices:
+        ctx.error(e.span, f"unknown {what} '{v}'", _did_you_mean(v, choices))
+        return None
+    return v
+
+
+# -- statements -----------------------------------------------------------------------------
+def _arm(ctx: _Ctx, op: ast.Op, label: str | None) -> str | None:
+    arm = op.arm or label
+    if label is not None and op.arm is not None and op.arm != label:
+        ctx.error(op.span, f"'{label}:' line names the {op.arm} arm", f"write just the operation after '{label}:'")
+        return None
+    if arm is None:
+        ctx.error(op.span, f"'{type(op).__name__.lower()}' needs an arm", "left or right, e.g. grab left cube_1")
+        return None
+    return arm
+
+
+def _lower_op(ctx: _Ctx, op: ast.Op, env, label: str | None, step_deadline: float | None) -> list[Op]:
+    info = ctx.info
+    deadline = _deadline(ctx, getattr(op, "within", None))
+    deadline = deadline if deadline is not None else step_deadline
+    line = op.span.line
+    if isinstance(op, ast.Home) and op.arm is None and label is None:
+        return [Op(len(ctx.ops) + k, OpKind.HOME, a, op.span, deadline_s=deadline) for k, a in enumerate(ARMS)]
+    arm = _arm(ctx, op, label)
+    if arm is None:
+        return []
+    idx = len(ctx.ops)
+    if isinstance(op, ast.Grab):
+        obj = _as_name(ctx, op.object, env, "object", info.objects)
+        if obj is None:
+            return []
+        other = "right" if arm == "left" else "left"
+        if ctx.held[arm] is not None:
+            held, at = ctx.held[arm]  # type: ignore[misc]
+            ctx.error(op.span, f"the {arm} hand already holds {held} (grabbed on line {at})", f"place {held} first")
+            return []
+        if ctx.held[other] is not None and ctx.held[other][0] == obj:  # type: ignore[index]
+            ctx.error(op.span, f"{obj} is held by the {other} hand (grabbed on line {ctx.held[other][1]})", "a hand-over needs the other hand to place it first")  # type: ignore[index]
+            return []
+        if obj in ctx.placed:
+            where, at = ctx.placed[obj]
+            ctx.error(op.span, f"{obj} was already moved to {where} on line {at}", "every object is moved once in a task; grab another one")
+            return []
+        ctx.held[arm] = (obj, line)
+        return [Op(idx, OpKind.GRAB, arm, op.span, object=obj, deadline_s=deadline)]
+    if isinstance(op, (ast.Place, ast.PlaceOn)):
+        v = _eval(ctx, op.object, env)
+        if v is None:
+            return []
+        if not isinstance(v, str) or v not in info.objects:
+            ctx.error(op.object.span, f"unknown object '{v}'", _did_you_mean(str(v), info.objects))
+            return []
+        obj = v
+        held = ctx.held[arm]
+        if held is None or held[0] != obj:
+            now = f"it holds {held[0]}" if held else "it is empty"
+            ctx.error(op.span, f"the {arm} hand does not hold {obj} ({now})", f"grab {arm} {obj} first")
+            return []
+        target: Target | None = None
+        if isinstance(op, ast.PlaceOn):
+            if op.support not in info.supports:
+                ctx.error(op.span, f"unknown support '{op.support}'", _did_you_mean(op.support, info.supports))
+                return []
+            x, y = _convert(ctx, op.at.x, "length"), _convert(ctx, op.at.y, "length")
+            if x is None or y is None:
+                return []
+            if abs(x) > WORKSPACE_M or abs(y) > WORKSPACE_M:
+                ctx.error(op.at.span, f"({x:g}, {y:g}) m is absurd: the robot reaches about 1 m")
+                return []
+            target = Target(pose=(x, y, info.supports[op.support][2], 0.0), support=op.support)
+        elif isinstance(op.target, ast.PoseLiteral):
+            pose = _pose(ctx, op.target)
+            if pose is None:
+                return []
+            target = Target(pose=pose)
+        else:
+            slot = _as_name(ctx, op.target, env, "slot", info.slots)
+            if slot is None:
+                return []
+            if slot in ctx.filled:
+                ctx.error(op.target.span, f"slot {slot} is filled twice (first on line {ctx.filled[slot]})", "choose another slot")
+                return []
+            ctx.filled[slot] = line
+            target = Target(slot=slot)
+        ctx.held[arm] = None
+        ctx.placed[obj] = (target.describe(), line)
+        return [Op(idx, OpKind.PLACE, arm, op.span, object=obj, target=target, deadline_s=deadline)]
+    if isinstance(op, ast.Move):
+        if isinstance(op.to, str):
+            if op.to not in info.configurations:
+                ctx.error(op.span, f"unknown configuration '{op.to}'", _did_you_mean(op.to, info.configurations))
+                return []
+            return [Op(idx, OpKind.MOVE, arm, op.span, configuration=op.to, deadline_s=deadline)]
+        pose = _pose(ctx, op.to)
+        return [Op(idx, OpKind.MOVE, arm, op.span, pose=pose, deadline_s=deadline)] if pose else []
+    if isinstance(op, ast.Home):
+        return [Op(idx, OpKind.HOME, arm, op.span, deadline_s=deadline)]
+    if isinstance(op, ast.Hand):
+        return [Op(idx, OpKind.OPEN if op.action == "open" else OpKind.CLOSE, arm, op.span)]
+    if isinstance(op, ast.Retreat):
+        return [Op(idx, OpKind.RETREAT, arm, op.span, deadline_s=deadline)]
+    raise AssertionError(f"unhandled operation {op!r}")  # pragma: no cover
+
+
+def _add_step(ctx: _Ctx, ops: list[Op], span: ast.Span, hint: str | None = None, deadline: float | None = None) -> None:
+    if not ops:
+        return
+    renumbered = []
+    for o in ops:
+        renumbered.append(Op(len(ctx.ops), o.kind, o.arm, o.span, o.object, o.target, o.configuration, o.pose, o.deadline_s))
+        ctx.ops.append(renumbered[-1])
+    ctx.steps.append(Step(len(ctx.steps), tuple(renumbered), span, hint, deadline))
+
+
+def _lower_block(ctx: _Ctx, body: tuple[ast.Stmt, ...], env: dict[str, Value], base: Path) -> None:
+    for stmt in body:
+        if isinstance(stmt, ast.Let):
+            v = _eval(ctx, stmt.value, env)
+            if stmt.name in ARMS:
+                ctx.error(stmt.span, f"'{stmt.name}' names an arm and cannot be bound")
+            elif v is not None:
+                env[stmt.name] = v
+        elif isinstance(stmt, ast.For):
+            it = _eval(ctx, stmt.iterable, env)
+            if it is None:
+                continue
+            if not isinstance(it, list):
+                ctx.error(stmt.iterable.span, f"cannot loop over the single name '{it}'", "loop over a list: [a, b], objects on SUPPORT, slots \"D*\", zip(...)")
+                continue
+            for item in it:
+                local = dict(env)
+                if len(stmt.names) == 1:
+                    local[stmt.names[0]] = item
+                else:
+                    if not isinstance(item, tuple) or len(item) != len(stmt.names):
+                        ctx.error(stmt.span, f"cannot unpack {item!r} into {len(stmt.names)} names", "use zip(a, b) to pair two lists")
+                        break
+                    local.update(zip(stmt.names, item, strict=True))
+                _lower_block(ctx, stmt.body, local, base)
+        elif isinstance(stmt, ast.MoveBoth):
+            _lower_move_both(ctx, stmt, env)
+        elif isinstance(stmt, ast.Include):
+            _include(ctx, stmt, env, base)
+        else:
+            ops = _lower_op(ctx, stmt, env, None, None)
+            _add_step(ctx, ops, stmt.span, None, ops[0].deadline_s if ops else None)
+
+
+def _lower_move_both(ctx: _Ctx, stmt: ast.MoveBoth, env) -> None:
+    if sorted(stmt.labels) != ["left", "right"]:
+        ctx.error(stmt.span, f"move_both needs one 'left:' and one 'right:' line, got {' and '.join(repr(x + ':') for x in stmt.labels)}")
+        return
+    deadline = _deadline(ctx, stmt.within)
+    # both hands' operations see the world as it was before the step
+    before_held, before_placed, before_filled = dict(ctx.held), dict(ctx.placed), dict(ctx.filled)
+    left = _lower_op(ctx, stmt.left, env, "left", deadline)
+    right = _lower_op(ctx, stmt.right, env, "right", deadline)
+    if left and right:
+        a, b = left[0], right[0]
+        if a.object and a.object == b.object and a.kind is b.kind:
+            ctx.error(stmt.span, f"both hands take {a.object} in one move_both", "give each hand its own object")
+            ctx.held, ctx.placed, ctx.filled = before_held, before_placed, before_filled
+            return
+        if a.target and b.target and a.target.slot and a.target.slot == b.target.slot:
+            ctx.error(stmt.span, f"both hands place into slot {a.target.slot} in one move_both", "give each hand its own slot")
+            return
+    _add_step(ctx, left + right, stmt.span, stmt.using, deadline)
+
+
+def _include(ctx: _Ctx, stmt: ast.Include, env, base: Path) -> None:
+    path = (base / stmt.path).resolve()
+    key = str(path)
+    if key in ctx.include_stack:
+        chain = " -> ".join(Path(p).name for p in [*ctx.include_stack[ctx.include_stack.index(key) :], key])
+        ctx.error(stmt.span, f"include cycle: {chain}")
+        return
+    try:
+        program = parse_file(path)
+    except DSLError as exc:
+        if not path.exists():
+            ctx.error(stmt.span, f"included file not found: {stmt.path}", f"paths are relative to {base}")
+        else:
+            ctx.diagnostics.extend(exc.diagnostics)
+        return
+    if program.header.scene or program.header.robot or program.header.start:
+        ctx.warn(stmt.span, f"the header of included {stmt.path} is ignored (the including script's applies)")
+    ctx.include_stack.append(key)
+    _lower_block(ctx, program.body, env, path.parent)
+    ctx.include_stack.pop()
+
+
+def lower(program: ast.Program, info: SceneInfo, scene_path: str = "", robot: str = "justin") -> tuple[OpGraph, list[Diagnostic]]:
+    """The operation graph of a program, and every diagnostic (errors and warnings)."""
+    ctx = _Ctx(info)
+    file = program.span.file
+    ctx.include_stack.append(str(Path(file).resolve()))
+    h = program.header
+    if h.start is not None and h.start not in info.configurations:
+        ctx.error(h.start_span or h.span, f"unknown start configuration '{h.start}'", _did_you_mean(h.start, info.configurations))
+    _lower_block(ctx, program.body, {}, Path(file).resolve().parent)
+    end = ast.Span(file, program.span.end_line, 1, program.span.end_line, 2)
+    for arm, held in ctx.held.items():
+        if held is not None:
+            ctx.warn(end, f"the script ends with {held[0]} still in the {arm} hand (grabbed on line {held[1]})", f"place {arm} {held[0]} at SLOT")
+    edges = []
+    last: dict[str, int] = {}
+    grabbed_from: dict[str, int] = {}
+    for op in ctx.ops:
+        if op.arm in last:
+            edges.append(Edge(last[op.arm], op.index, "arm"))
+        last[op.arm] = op.index
+        if op.kind is OpKind.GRAB and op.object in grabbed_from:
+            edges.append(Edge(grabbed_from[op.object], op.index, "object"))
+        if op.kind is OpKind.PLACE and op.object:
+            grabbed_from[op.object] = op.index
+    graph = OpGraph(file, scene_path, h.robot or robot, h.start, tuple(ctx.ops), tuple(ctx.steps), tuple(edges))
+    return graph, ctx.diagnostics

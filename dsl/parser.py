@@ -1,0 +1,298 @@
+"""Parse task text into the AST (lark, LALR, with an indentation post-lexer)."""
+
+from __future__ import annotations
+
+import functools
+import math
+from pathlib import Path
+
+from lark import Lark, Token, Transformer, UnexpectedCharacters, UnexpectedInput, UnexpectedToken, v_args
+from lark.exceptions import UnexpectedEOF
+from lark.indenter import Indenter
+
+from dsl import ast
+from dsl.errors import Diagnostic, DSLError
+
+
+class _TaskIndenter(Indenter):
+    NL_type = "_NL"
+    OPEN_PAREN_types = ["LPAR", "LSQB"]
+    CLOSE_PAREN_types = ["RPAR", "RSQB"]
+    INDENT_type = "_INDENT"
+    DEDENT_type = "_DEDENT"
+    tab_len = 4
+
+
+@functools.cache
+def _parser() -> Lark:
+    return Lark.open_from_package("dsl", "task.lark", parser="lalr", postlex=_TaskIndenter(), propagate_positions=True, maybe_placeholders=True)
+
+
+# Labelled examples of common mistakes: the message of the closest one is shown.
+_EXAMPLES = {
+    "a statement must start with grab, place, move, home, open, close, retreat, move_both, let, for or include": [
+        "pick left cube_1\n",
+        "scene \"a.yaml\"\nfoo left\n",
+    ],
+    "'place' needs 'at' and a target: place ARM OBJECT at SLOT | (x, y, z[, yaw]) | on SUPPORT at (x, y)": [
+        "place left cube_1 D1\n",
+        "place left cube_1\n",
+    ],
+    "a pose is (x, y, z) or (x, y, z, yaw), numbers with optional units": [
+        "place left c at (0.5, 0.2)\n",
+        "move left to (1, 2)\n",
+    ],
+    "move_both needs an indented block with one 'left:' and one 'right:' line": [
+        "move_both:\n    left: grab a\n",
+        "move_both:\n    grab left a\n    grab right b\n",
+        "move_both:\nleft: grab a\n",
+    ],
+    "a block must be indented after a line ending in ':'": [
+        "for c in [a]:\ngrab left c\n",
+    ],
+    "'within' needs a duration, e.g. 'within 2 s'": [
+        "grab left a within\n",
+    ],
+    "unexpected indentation": [
+        "grab left a\n    grab right b\n",
+    ],
+}
+
+
+def _span(file: str, meta) -> ast.Span:
+    if getattr(meta, "empty", True):
+        return ast.Span(file, 1, 1, 1, 1)
+    return ast.Span(file, meta.line, meta.column, meta.end_line, meta.end_column)
+
+
+def _tok_span(file: str, tok: Token) -> ast.Span:
+    return ast.Span(file, tok.line, tok.column, tok.end_line or tok.line, tok.end_column or tok.column + len(tok))
+
+
+@v_args(meta=True)
+class _ToAst(Transformer):
+    """Builds the AST; does nothing else (checks live in dsl/semantics.py)."""
+
+    def __init__(self, file: str) -> None:
+        super().__init__()
+        self.file = file
+
+    def _s(self, meta) -> ast.Span:
+        return _span(self.file, meta)
+
+    # header ---------------------------------------------------------------------------
+    def start(self, meta, children):
+        header, *body = children
+        return ast.Program(header, tuple(body), span=self._s(meta))
+
+    def header(self, meta, children):
+        fields: dict = {}
+        for kind, value, span in children:
+            fields[kind] = value
+            fields[f"{kind}_span"] = span
+        return ast.Header(**fields, span=self._s(meta))
+
+    def scene_decl(self, meta, c):
+        return ("scene", c[0][1:-1], _tok_span(self.file, c[0]))
+
+    def robot_decl(self, meta, c):
+        return ("robot", str(c[0]), _tok_span(self.file, c[0]))
+
+    def start_decl(self, meta, c):
+        return ("start", str(c[0]), _tok_span(self.file, c[0]))
+
+    # values ---------------------------------------------------------------------------
+    def quantity(self, meta, c):
+        num, unit = c
+        try:
+            value = float(num)
+        except ValueError:  # pragma: no cover - the grammar only lets numbers through
+            value = math.nan
+        return ast.Quantity(value, str(unit) if unit is not None else None, str(num), span=self._s(meta))
+
+    def pose(self, meta, c):
+        x, y, z, yaw = (list(c) + [None])[:4]
+        return ast.PoseLiteral(x, y, z, yaw, span=self._s(meta))
+
+    def xy(self, meta, c):
+        return ast.XY(c[0], c[1], span=self._s(meta))
+
+    def arm(self, meta, c):
+        return str(c[0])
+
+    def within(self, meta, c):
+        return c[0]
+
+    def using(self, meta, c):
+        return str(c[0])
+
+    # expressions ----------------------------------------------------------------------
+    def name(self, meta, c):
+        return ast.Name(str(c[0]), span=self._s(meta))
+
+    def list(self, meta, c):
+        return ast.ListExpr(tuple(x for x in c if x is not None), span=self._s(meta))
+
+    def zip(self, meta, c):
+        return ast.Zip(c[0], c[1], span=self._s(meta))
+
+    def objects_on(self, meta, c):
+        return ast.ObjectsOn(str(c[0]), str(c[1]) if c[1] is not None else None, span=self._s(meta))
+
+    def slots_matching(self, meta, c):
+        return ast.SlotsMatching(c[0][1:-1], span=self._s(meta))
+
+    def slice(self, meta, c):
+        return ast.Slice(str(c[0]), int(c[1]) if c[1] is not None else None, int(c[2]) if c[2] is not None else None, span=self._s(meta))
+
+    # operations -----------------------------------------------------------------------
+    def grab(self, meta, c):
+        return ast.Grab(c[0], c[1], c[2], span=self._s(meta))
+
+    def place(self, meta, c):
+        return ast.Place(c[0], c[1], c[2], c[3], span=self._s(meta))
+
+    def place_on(self, meta, c):
+        return ast.PlaceOn(c[0], c[1], str(c[2]), c[3], c[4], span=self._s(meta))
+
+    def move(self, meta, c):
+        arm, to, within = c
+        return ast.Move(arm, str(to) if isinstance(to, Token) else to, within, span=self._s(meta))
+
+    def home(self, meta, c):
+        return ast.Home(c[0], c[1], span=self._s(meta))
+
+    def hand(self, meta, c):
+        return ast.Hand(str(c[0]), c[1], span=self._s(meta))
+
+    def retreat(self, meta, c):
+        return ast.Retreat(c[0], c[1], span=self._s(meta))
+
+    def let_stmt(self, meta, c):
+        return ast.Let(str(c[0]), c[1], span=self._s(meta))
+
+    def include_stmt(self, meta, c):
+        return ast.Include(c[0][1:-1], span=self._s(meta))
+
+    def for_stmt(self, meta, c):
+        names = tuple(str(x) for x in c if isinstance(x, Token) and x.type == "NAME")
+        rest = [x for x in c if not (isinstance(x, Token) and x.type == "NAME")]
+        iterable, *body = rest
+        return ast.For(names, iterable, tuple(body), span=self._s(meta))
+
+    def arm_op(self, meta, c):
+        label, op = c
+        return (str(label), op)
+
+    def move_both(self, meta, c):
+        using, within, a, b = c
+        ops = {}
+        labels = (a[0], b[0])
+        for label, op in (a, b):
+            ops.setdefault(label, op)
+        # both labels the same is reported by the semantic check (kept as written)
+        left = ops.get("left", a[1])
+        right = ops.get("right", b[1]) if labels != ("right", "right") else b[1]
+        return ast.MoveBoth(left, right, using, within, labels, span=self._s(meta))
+
+
+def parse(text: str, file: str = "<task>") -> ast.Program:
+    """Parse task text. Raises DSLError with one labelled syntax diagnostic."""
+    if not text.endswith("\n"):
+        text += "\n"
+    try:
+        tree = _parser().parse(text)
+    except UnexpectedInput as exc:
+        raise DSLError([_syntax_diagnostic(exc, text, file)]) from None
+    except Exception as exc:  # the indenter raises plain errors on bad dedents
+        line = _guess_line(text, exc)
+        raise DSLError([Diagnostic(ast.Span(file, line, 1, line, 2), f"syntax error: {_plain(exc)}", source_line=_line(text, line))]) from None
+    return _ToAst(file).transform(tree)
+
+
+def parse_file(path: str | Path) -> ast.Program:
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise DSLError([Diagnostic(ast.Span(str(path), 1, 1, 1, 1), f"cannot read task file: {exc.strerror or exc}")]) from None
+    return parse(text, str(path))
+
+
+def _line(text: str, line: int) -> str:
+    lines = text.splitlines()
+    return lines[line - 1] if 0 < line <= len(lines) else ""
+
+
+def _plain(exc: Exception) -> str:
+    msg = str(exc).strip().splitlines()
+    return msg[0] if msg else type(exc).__name__
+
+
+def _guess_line(text: str, exc: Exception) -> int:
+    return max(1, len(text.splitlines()))
+
+
+def _syntax_diagnostic(exc: UnexpectedInput, text: str, file: str) -> Diagnostic:
+    line = getattr(exc, "line", None) or len(text.splitlines())
+    col = getattr(exc, "column", None) or 1
+    if line < 1:
+        line, col = len(text.splitlines()) or 1, 1
+    label = None
+    if isinstance(exc, UnexpectedToken):
+        try:
+            label = exc.match_examples(_parser().parse, _EXAMPLES, use_accepts=True)
+        except Exception:  # match_examples re-parses; never let it mask the real error
+            label = None
+        if exc.token is not None and exc.token.type == "_INDENT":
+            line, col = line + 1, 1  # the indenter reports the indent at the previous line end
+    if label is None:
+        label = _describe(exc)
+    width = 1
+    if isinstance(exc, UnexpectedToken) and exc.token is not None and exc.token.type not in ("_NL", "$END", "_DEDENT", "_INDENT"):
+        width = max(1, len(str(exc.token)))
+    return Diagnostic(ast.Span(file, line, col, line, col + width), f"syntax error: {label}", hint=_expected_hint(exc), source_line=_line(text, line))
+
+
+def _describe(exc: UnexpectedInput) -> str:
+    if isinstance(exc, UnexpectedCharacters):
+        return f"unexpected character {exc.char!r}"
+    if isinstance(exc, UnexpectedEOF):
+        return "unexpected end of file"
+    if isinstance(exc, UnexpectedToken):
+        tok = exc.token
+        if tok.type == "_NL":
+            return "unexpected end of line"
+        if tok.type == "$END":
+            return "unexpected end of file"
+        if tok.type in ("_INDENT", "_DEDENT"):
+            return "unexpected indentation"
+        return f"unexpected {str(tok)!r}"
+    return "invalid syntax"
+
+
+_NICE = {
+    "NAME": "a name",
+    "NUMBER": "a number",
+    "STRING": 'a "string"',
+    "ARM": "left or right",
+    "UNIT": "a unit",
+    "_NL": "end of line",
+    "LPAR": "'('",
+    "RPAR": "')'",
+    "COMMA": "','",
+    "COLON": "':'",
+    "STRATEGY": "parallel, joint or sequential",
+}
+
+
+def _expected_hint(exc: UnexpectedInput) -> str:
+    expected = getattr(exc, "expected", None) or getattr(exc, "allowed", None)
+    if not expected:
+        return ""
+    names = sorted({_NICE.get(e, e.lower().strip('"') if e.isupper() else e) for e in expected if not e.startswith("__") and e not in ("_INDENT", "_DEDENT")})
+    if not names or len(names) > 8:
+        return ""
+    return "expected " + ", ".join(names)
+
+

@@ -1,0 +1,27 @@
+"""The plain scene facts the task language's checks need (dsl never sees robots/)."""
+
+from __future__ import annotations
+
+from dsl.lower import SceneInfo
+from robots.scene import Scene
+from robots.spec import RobotSpec
+
+
+def scene_info(scene: Scene, spec: RobotSpec) -> SceneInfo:
+    supports = {}
+    for s in scene.supports:
+        x, y, _ = s.pose.position
+        supports[s.name] = (x, y, s.top_z())
+    on = {}
+    for name, obj in scene.objects.items():
+        sup = scene.support_under(obj.pose)
+        if sup is not None:
+            on[name] = sup.name
+    return SceneInfo(
+        objects={n: o.pose.position for n, o in scene.objects.items()},
+        supports=supports,
+        object_support=on,
+        slots={n: s.pose.position for n, s in scene.slots.items()},
+        configurations=tuple(spec.configurations),
+        default_start=scene.start,
+    )
