@@ -66,8 +66,9 @@ class ListExpr(Node):
 
 @dataclass(frozen=True)
 class Zip(Node):
-    left: Expr
-    right: Expr
+    """Lists side by side: zip(a, b, ...) -> tuples, as long as the shortest."""
+
+    items: tuple[Expr, ...]
 
 
 @dataclass(frozen=True)

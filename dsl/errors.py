@@ -20,14 +20,26 @@ class Diagnostic:
         out = [head]
         if self.source_line:
             out.append(f"    {self.source_line.rstrip()}")
-            width = max(1, (self.span.end_column - self.span.column) if self.span.end_line == self.span.line else len(self.source_line.rstrip()) - self.span.column + 1)
+            width = max(
+                1,
+                (self.span.end_column - self.span.column)
+                if self.span.end_line == self.span.line
+                else len(self.source_line.rstrip()) - self.span.column + 1,
+            )
             out.append("    " + " " * (self.span.column - 1) + "^" * max(1, width))
         if self.hint:
             out.append(f"    hint: {self.hint}")
         return "\n".join(out)
 
     def to_json(self) -> dict:
-        return {"file": self.span.file, "line": self.span.line, "col": self.span.column, "message": self.message, "hint": self.hint, "severity": self.severity}
+        return {
+            "file": self.span.file,
+            "line": self.span.line,
+            "col": self.span.column,
+            "message": self.message,
+            "hint": self.hint,
+            "severity": self.severity,
+        }
 
 
 class DSLError(Exception):

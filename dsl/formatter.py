@@ -26,7 +26,7 @@ def _expr(e: ast.Expr) -> str:
     if isinstance(e, ast.ListExpr):
         return "[" + ", ".join(_expr(x) for x in e.items) + "]"
     if isinstance(e, ast.Zip):
-        return f"zip({_expr(e.left)}, {_expr(e.right)})"
+        return "zip(" + ", ".join(_expr(x) for x in e.items) + ")"
     if isinstance(e, ast.ObjectsOn):
         return f"objects on {e.support}" + (f" nearest {e.nearest}" if e.nearest else "")
     if isinstance(e, ast.SlotsMatching):
@@ -117,10 +117,9 @@ def format_source(text: str, program: ast.Program) -> str:
         s = line.strip()
         if s.startswith("#"):
             pending.append(s)
-        elif s:
-            if pending:
-                comments[i] = pending
-                pending = []
+        elif s and pending:
+            comments[i] = pending
+            pending = []
     body = format_program(program)
     if not comments:
         return body
@@ -132,7 +131,12 @@ def format_source(text: str, program: ast.Program) -> str:
     stmt_iter = iter(stmt_lines)
     next_src = next(stmt_iter, None)
     for line in out_lines:
-        if line.strip() and next_src is not None and not line.startswith(INDENT * 1 + "left:") and not line.strip().startswith(("left:", "right:")):
+        if (
+            line.strip()
+            and next_src is not None
+            and not line.startswith(INDENT * 1 + "left:")
+            and not line.strip().startswith(("left:", "right:"))
+        ):
             for s in [x for x in starts if x <= next_src]:
                 indent = line[: len(line) - len(line.lstrip())]
                 result.extend(indent + c for c in comments.pop(s))

@@ -139,15 +139,19 @@ def _eval(ctx: _Ctx, e: ast.Expr, env: dict[str, Value]) -> Value | None:
         out = [_eval(ctx, x, env) for x in e.items]
         return None if any(v is None for v in out) else out
     if isinstance(e, ast.Zip):
-        a, b = _eval(ctx, e.left, env), _eval(ctx, e.right, env)
-        if a is None or b is None:
+        lists = [_eval(ctx, x, env) for x in e.items]
+        if any(v is None for v in lists):
             return None
-        if not isinstance(a, list) or not isinstance(b, list):
-            ctx.error(e.span, "zip needs two lists")
+        if not all(isinstance(v, list) for v in lists):
+            ctx.error(e.span, "zip needs lists", 'e.g. zip(objects on side_table_left, slots "D*")')
             return None
-        if len(a) != len(b):
-            ctx.warn(e.span, f"zip of lists of different length ({len(a)} and {len(b)}): the last {abs(len(a) - len(b))} of the longer are unused")
-        return [tuple(p) for p in zip(a, b, strict=False)]
+        lengths = [len(v) for v in lists]  # type: ignore[arg-type]
+        if len(set(lengths)) > 1:
+            ctx.warn(
+                e.span,
+                f"zip of lists of different lengths ({', '.join(map(str, lengths))}): only the first {min(lengths)} of each are used",
+            )
+        return [tuple(p) for p in zip(*lists, strict=False)]  # type: ignore[arg-type]
     if isinstance(e, ast.ObjectsOn):
         if e.support not in info.supports:
             ctx.error(e.span, f"unknown support '{e.support}'", _did_you_mean(e.support, info.supports))
@@ -156,7 +160,11 @@ def _eval(ctx: _Ctx, e: ast.Expr, env: dict[str, Value]) -> Value | None:
         if e.nearest is not None:
             ref = info.supports.get(e.nearest) or info.slots.get(e.nearest) or info.objects.get(e.nearest)
             if ref is None:
-                ctx.error(e.span, f"unknown support, slot or object '{e.nearest}'", _did_you_mean(e.nearest, [*info.supports, *info.slots, *info.objects]))
+                ctx.error(
+                    e.span,
+                    f"unknown support, slot or object '{e.nearest}'",
+                    _did_you_mean(e.nearest, [*info.supports, *info.slots, *info.objects]),
+                )
                 return None
             # thesis 5.2.1 fn. 5: the next cube is the one nearest the table's centre
             objs.sort(key=lambda o: (math.hypot(info.objects[o][0] - ref[0], info.objects[o][1] - ref[1]), _natural(o)))
@@ -226,7 +234,11 @@ def _lower_op(ctx: _Ctx, op: ast.Op, env, label: str | None, step_deadline: floa
             ctx.error(op.span, f"the {arm} hand already holds {held} (grabbed on line {at})", f"place {held} first")
             return []
         if ctx.held[other] is not None and ctx.held[other][0] == obj:  # type: ignore[index]
-            ctx.error(op.span, f"{obj} is held by the {other} hand (grabbed on line {ctx.held[other][1]})", "a hand-over needs the other hand to place it first")  # type: ignore[index]
+            ctx.error(
+                op.span,
+                f"{obj} is held by the {other} hand (grabbed on line {ctx.held[other][1]})",
+                "a hand-over needs the other hand to place it first",
+            )  # type: ignore[index]
             return []
         if obj in ctx.placed:
             where, at = ctx.placed[obj]
@@ -316,7 +328,11 @@ def _lower_block(ctx: _Ctx, body: tuple[ast.Stmt, ...], env: dict[str, Value], b
             if it is None:
                 continue
             if not isinstance(it, list):
-                ctx.error(stmt.iterable.span, f"cannot loop over the single name '{it}'", "loop over a list: [a, b], objects on SUPPORT, slots \"D*\", zip(...)")
+                ctx.error(
+                    stmt.iterable.span,
+                    f"cannot loop over the single name '{it}'",
+                    'loop over a list: [a, b], objects on SUPPORT, slots "D*", zip(...)',
+                )
                 continue
             for item in it:
                 local = dict(env)
@@ -392,7 +408,9 @@ def lower(program: ast.Program, info: SceneInfo, scene_path: str = "", robot: st
     end = ast.Span(file, program.span.end_line, 1, program.span.end_line, 2)
     for arm, held in ctx.held.items():
         if held is not None:
-            ctx.warn(end, f"the script ends with {held[0]} still in the {arm} hand (grabbed on line {held[1]})", f"place {arm} {held[0]} at SLOT")
+            ctx.warn(
+                end, f"the script ends with {held[0]} still in the {arm} hand (grabbed on line {held[1]})", f"place {arm} {held[0]} at SLOT"
+            )
     edges = []
     last: dict[str, int] = {}
     grabbed_from: dict[str, int] = {}

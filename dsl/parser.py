@@ -25,14 +25,16 @@ class _TaskIndenter(Indenter):
 
 @functools.cache
 def _parser() -> Lark:
-    return Lark.open_from_package("dsl", "task.lark", parser="lalr", postlex=_TaskIndenter(), propagate_positions=True, maybe_placeholders=True)
+    return Lark.open_from_package(
+        "dsl", "task.lark", parser="lalr", postlex=_TaskIndenter(), propagate_positions=True, maybe_placeholders=True
+    )
 
 
 # Labelled examples of common mistakes: the message of the closest one is shown.
 _EXAMPLES = {
     "a statement must start with grab, place, move, home, open, close, retreat, move_both, let, for or include": [
         "pick left cube_1\n",
-        "scene \"a.yaml\"\nfoo left\n",
+        'scene "a.yaml"\nfoo left\n',
     ],
     "'place' needs 'at' and a target: place ARM OBJECT at SLOT | (x, y, z[, yaw]) | on SUPPORT at (x, y)": [
         "place left cube_1 D1\n",
@@ -111,7 +113,7 @@ class _ToAst(Transformer):
         return ast.Quantity(value, str(unit) if unit is not None else None, str(num), span=self._s(meta))
 
     def pose(self, meta, c):
-        x, y, z, yaw = (list(c) + [None])[:4]
+        x, y, z, yaw = ([*list(c), None])[:4]
         return ast.PoseLiteral(x, y, z, yaw, span=self._s(meta))
 
     def xy(self, meta, c):
@@ -134,7 +136,7 @@ class _ToAst(Transformer):
         return ast.ListExpr(tuple(x for x in c if x is not None), span=self._s(meta))
 
     def zip(self, meta, c):
-        return ast.Zip(c[0], c[1], span=self._s(meta))
+        return ast.Zip(tuple(c), span=self._s(meta))
 
     def objects_on(self, meta, c):
         return ast.ObjectsOn(str(c[0]), str(c[1]) if c[1] is not None else None, span=self._s(meta))
@@ -206,7 +208,9 @@ def parse(text: str, file: str = "<task>") -> ast.Program:
         raise DSLError([_syntax_diagnostic(exc, text, file)]) from None
     except Exception as exc:  # the indenter raises plain errors on bad dedents
         line = _guess_line(text, exc)
-        raise DSLError([Diagnostic(ast.Span(file, line, 1, line, 2), f"syntax error: {_plain(exc)}", source_line=_line(text, line))]) from None
+        raise DSLError(
+            [Diagnostic(ast.Span(file, line, 1, line, 2), f"syntax error: {_plain(exc)}", source_line=_line(text, line))]
+        ) from None
     return _ToAst(file).transform(tree)
 
 
@@ -251,7 +255,9 @@ def _syntax_diagnostic(exc: UnexpectedInput, text: str, file: str) -> Diagnostic
     width = 1
     if isinstance(exc, UnexpectedToken) and exc.token is not None and exc.token.type not in ("_NL", "$END", "_DEDENT", "_INDENT"):
         width = max(1, len(str(exc.token)))
-    return Diagnostic(ast.Span(file, line, col, line, col + width), f"syntax error: {label}", hint=_expected_hint(exc), source_line=_line(text, line))
+    return Diagnostic(
+        ast.Span(file, line, col, line, col + width), f"syntax error: {label}", hint=_expected_hint(exc), source_line=_line(text, line)
+    )
 
 
 def _describe(exc: UnexpectedInput) -> str:
@@ -290,9 +296,13 @@ def _expected_hint(exc: UnexpectedInput) -> str:
     expected = getattr(exc, "expected", None) or getattr(exc, "allowed", None)
     if not expected:
         return ""
-    names = sorted({_NICE.get(e, e.lower().strip('"') if e.isupper() else e) for e in expected if not e.startswith("__") and e not in ("_INDENT", "_DEDENT")})
+    names = sorted(
+        {
+            _NICE.get(e, e.lower().strip('"') if e.isupper() else e)
+            for e in expected
+            if not e.startswith("__") and e not in ("_INDENT", "_DEDENT")
+        }
+    )
     if not names or len(names) > 8:
         return ""
     return "expected " + ", ".join(names)
-
-

@@ -13,6 +13,8 @@ from dataclasses import dataclass
 
 from executor.regions import Regions
 
+CROSS_TOLERANCE_M = 0.005  # a target this close to the wall's plane is not crossed over
+
 
 class Strategy(enum.Enum):
     PARALLEL = "parallel"  #: 2 x 7 DOF, two worlds with the wall, simultaneous execution
@@ -42,7 +44,14 @@ class Decision:
     reason: str
 
 
-def classify(left: ArmSituation, right: ArmSituation, regions: Regions, combined_goal_free: bool | None, forced: Strategy | None = None, forced_by: str = "") -> Decision:
+def classify(
+    left: ArmSituation,
+    right: ArmSituation,
+    regions: Regions,
+    combined_goal_free: bool | None,
+    forced: Strategy | None = None,
+    forced_by: str = "",
+) -> Decision:
     """Decide per fig. 5.9. ``combined_goal_free`` None: unknown (no goal for an arm)."""
     th_l = regions.threshold("left", left.carried_radius)
     th_r = regions.threshold("right", right.carried_radius)
@@ -50,8 +59,12 @@ def classify(left: ArmSituation, right: ArmSituation, regions: Regions, combined
     for arm, th in ((left, th_l), (right, th_r)):
         name = f"Th_{arm.side[0]}"
         where = "outside" if regions.disjoint(arm.side, arm.goal_y, arm.carried_radius) else "inside"
-        crossed = (arm.side == "left" and arm.goal_y < regions.wall_y) or (arm.side == "right" and arm.goal_y > regions.wall_y)
-        facts.append(f"{arm.side} target y = {arm.goal_y:+.2f} m is {where} the shared band ({name} = {th:+.2f} m){', crossed over' if crossed else ''}")
+        crossed = (arm.side == "left" and arm.goal_y < regions.wall_y - CROSS_TOLERANCE_M) or (
+            arm.side == "right" and arm.goal_y > regions.wall_y + CROSS_TOLERANCE_M
+        )
+        facts.append(
+            f"{arm.side} target y = {arm.goal_y:+.2f} m is {where} the shared band ({name} = {th:+.2f} m){', crossed over' if crossed else ''}"
+        )
         if regions.disjoint(arm.side, arm.goal_y, arm.carried_radius) and not regions.disjoint(arm.side, arm.start_y, arm.carried_radius):
             facts.append(f"{arm.side} start y = {arm.start_y:+.2f} m is inside it")
     if forced is not None:

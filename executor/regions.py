@@ -78,5 +78,3 @@ def hand_extent(spec: RobotSpec, side: str) -> float:
 def regions_for(spec: RobotSpec, scene: Scene) -> Regions:
     extent = max(hand_extent(spec, s) for s in spec.arms)
     return Regions(wall_y=float(scene.wall.center[1]), hand_extent_m=extent, margin_m=MARGIN_M)
-
-

@@ -14,9 +14,12 @@ def scene_info(scene: Scene, spec: RobotSpec) -> SceneInfo:
         supports[s.name] = (x, y, s.top_z())
     on = {}
     for name, obj in scene.objects.items():
-        sup = scene.support_under(obj.pose)
-        if sup is not None:
-            on[name] = sup.name
+        x, y, z = obj.pose.position
+        # where supports overlap (the side tables meet the main table's corners) the
+        # object belongs to the support whose centre is nearest
+        under = [s for s in scene.supports if abs(s.top_z() - z) <= 0.002 and s.contains_xy(x, y)]
+        if under:
+            on[name] = min(under, key=lambda s: (s.pose.position[0] - x) ** 2 + (s.pose.position[1] - y) ** 2).name
     return SceneInfo(
         objects={n: o.pose.position for n, o in scene.objects.items()},
         supports=supports,

@@ -1,0 +1,81 @@
+"""Load a task script with everything it names: program, scene, robot, operation graph."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from dsl import ast
+from dsl.errors import Diagnostic, DSLError
+from dsl.graph import OpGraph
+from dsl.lower import lower
+from dsl.parser import parse_file
+from executor.sceneinfo import scene_info
+from robots.errors import InputFileError
+from robots.scene import Scene, load_scene
+from robots.spec import RobotSpec, load_robot
+
+
+@dataclass
+class LoadedTask:
+    path: Path
+    program: ast.Program
+    scene: Scene
+    spec: RobotSpec
+    graph: OpGraph
+    warnings: list[Diagnostic]
+
+
+def load_task(path: str | Path) -> LoadedTask:
+    """Parse, check and lower; DSLError with every diagnostic, or InputFileError for the scene."""
+    path = Path(path)
+    program = parse_file(path)
+    h = program.header
+    if h.scene is None:
+        raise DSLError(
+            [
+                Diagnostic(
+                    ast.Span(str(path), 1, 1, 1, 2), "the script names no scene", 'add a first line such as: scene "scenes/cubes_22.yaml"'
+                )
+            ]
+        )
+    scene_path = (path.parent / h.scene).resolve()
+    try:
+        scene = load_scene(scene_path)
+    except InputFileError:
+        if not scene_path.exists():
+            raise DSLError(
+                [
+                    Diagnostic(
+                        h.scene_span or h.span,
+                        f"scene file not found: {h.scene}",
+                        f"paths are relative to {path.parent}",
+                        source_line=_line(path, (h.scene_span or h.span).line),
+                    )
+                ]
+            ) from None
+        raise
+    robot = h.robot or scene.robot
+    try:
+        spec = load_robot(robot)
+    except Exception as exc:
+        raise DSLError([Diagnostic(h.robot_span or h.span, str(exc), source_line=_line(path, (h.robot_span or h.span).line))]) from None
+    graph, diags = lower(program, scene_info(scene, spec), str(scene_path), robot)
+    errors = [d for d in diags if d.severity == "error"]
+    if errors:
+        raise DSLError(diags)
+    return LoadedTask(path, program, scene, spec, graph, [d for d in diags if d.severity != "error"])
+
+
+def _line(path: Path, n: int) -> str:
+    try:
+        lines = path.read_text().splitlines()
+    except OSError:
+        return ""
+    return lines[n - 1] if 0 < n <= len(lines) else ""
+
+
+def with_source(d: Diagnostic) -> Diagnostic:
+    if d.source_line:
+        return d
+    return Diagnostic(d.span, d.message, d.hint, d.severity, _line(Path(d.span.file), d.span.line))

@@ -1,0 +1,250 @@
+"""Offline kinematic validation: follow the world through the steps without planning.
+
+For every operation the arm's goal is solved by IK (collision-free in the world as it
+will be at that moment, the other arm where it will stand); grabs attach, places put
+objects down (which must rest on a support and overlap nothing); every two-arm step
+gets its predicted strategy with the reason (fig. 5.9).
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass
+
+import coal
+import numpy as np
+
+from dsl.errors import Diagnostic
+from dsl.graph import Op, OpGraph, OpKind, Step
+from executor.classify import ArmSituation, Decision, Strategy, classify
+from executor.goals import ArmGoal, arm_goal, carried_radius
+from executor.regions import regions_for
+from robots.collision import CollisionChecker
+from robots.grasping import tcp_T_object
+from robots.ik import IKSolver
+from robots.kinematics import Kinematics
+from robots.scene import PENETRATION_TOLERANCE_M, Scene, object_placement
+from robots.spec import RobotSpec
+from robots.world import Attachment, Pose, WorldState
+
+IK_CANDIDATES = 6  # per pose, for the combined-goal check
+
+
+@dataclass
+class StepPrediction:
+    step: Step
+    decision: Decision
+    goals: dict[str, np.ndarray]  # side -> predicted arm configuration
+    ok: bool = True
+
+
+class World:
+    """The predicted (or simulated) world: joint vector, object poses, attachments."""
+
+    def __init__(self, spec: RobotSpec, scene: Scene, q: np.ndarray) -> None:
+        self.spec, self.scene = spec, scene
+        self.q = spec.apply_couplings(q)
+        self.state = scene.initial_state(dict(zip(spec.joint_names, self.q, strict=True)))
+        #: the object each hand let go of last: the hand still touches it, so its next
+        #: motion (leaving the object) may start in contact with it
+        self.released: dict[str, str] = {}
+
+    def contact_allowances(self) -> tuple[tuple[str, str], ...]:
+        return tuple((obj, side) for side, obj in self.released.items())
+
+    def snapshot(self) -> WorldState:
+        s = self.state.copy()
+        s.joints = dict(zip(self.spec.joint_names, map(float, self.q), strict=True))
+        return s
+
+
+POSES_WITH_SOLUTIONS = 4  # stop once this many goal poses have solutions
+
+
+def solve_goal(ik: dict[str, IKSolver], world: World, goal: ArmGoal, chk: CollisionChecker, *, k: int = 1) -> tuple[list[np.ndarray], bool]:
+    """Collision-free arm configurations for a goal (nearest first), and whether any IK existed.
+
+    ``chk`` checks the world before the step (both arms where they stand).
+    """
+    spec = world.spec
+    if goal.configuration is not None:
+        q = world.q.copy()
+        q[spec.indices(spec.arm(goal.side).group)] = goal.configuration
+        return ([goal.configuration] if chk.is_free(q) else []), True
+    sols: list[np.ndarray] = []
+    any_ik = False
+    hits = 0
+    for pose in goal.poses:
+        res = ik[goal.side].solve(world.q, pose.to_se3(), collision_free=chk.is_free, max_solutions=k)
+        if res.found:
+            sols.extend(res.solutions)
+            any_ik = True
+            hits += 1
+            if hits >= POSES_WITH_SOLUTIONS:
+                break
+        elif not any_ik:
+            any_ik = ik[goal.side].solve(world.q, pose.to_se3(), max_solutions=1).found
+    idx = spec.indices(spec.arm(goal.side).group)
+    sols.sort(key=lambda s: float(np.linalg.norm(s - world.q[idx])))
+    return sols[: max(k, 1) * 4], any_ik
+
+
+def apply_op(spec: RobotSpec, scene: Scene, kin: Kinematics, world: World, op: Op, arm_q: np.ndarray | None) -> str | None:
+    """Move the arm to arm_q and apply the operation's effect; an error message or None."""
+    side = op.arm
+    if arm_q is not None:
+        world.q[spec.indices(spec.arm(side).group)] = arm_q
+        world.released.pop(side, None)
+    hand = spec.arm(side).hand
+    if op.kind is OpKind.GRAB:
+        obj = scene.object(op.object)  # type: ignore[arg-type]
+        world.state.attachments[side] = Attachment(
+            obj.name, side, tcp_T_object(kin.tcp_pose(world.q, side), world.state.objects[obj.name].to_se3())
+        )
+        if "cube3" in spec.hand_configurations.get(hand, {}) and obj.type.shape == "box":
+            world.q[spec.indices(hand)] = spec.hand_configuration(hand, "cube3")
+        elif "closed" in spec.hand_configurations.get(hand, {}):
+            world.q[spec.indices(hand)] = spec.hand_configuration(hand, "closed")
+    elif op.kind is OpKind.PLACE:
+        att = world.state.attachments.pop(side)
+        pose = Pose.from_se3(kin.tcp_pose(world.q, side) * att.tcp_T_object.to_se3())
+        world.state.objects[att.object] = pose
+        world.released[side] = att.object
+        # the fingers keep their shape: opening them fully next to the cubes already
+        # placed would touch them (a script says `open` where it wants that)
+        return placed_problem(scene, world.state, att.object)
+    elif op.kind in (OpKind.OPEN, OpKind.CLOSE):
+        name = "open" if op.kind is OpKind.OPEN else "closed"
+        if name in spec.hand_configurations.get(hand, {}):
+            world.q[spec.indices(hand)] = spec.hand_configuration(hand, name)
+    return None
+
+
+def placed_problem(scene: Scene, state: WorldState, name: str) -> str | None:
+    """A placed object must rest on a support and overlap no other object."""
+    obj = scene.object(name)
+    pose = state.objects[name]
+    if scene.support_under(pose) is None:
+        x, y, z = pose.position
+        return f"{name} would not rest on a support at ({x:.3f}, {y:.3f}, {z:.3f}) m"
+    req = coal.CollisionRequest()
+    req.security_margin = -PENETRATION_TOLERANCE_M
+    me = object_placement(obj.type, pose)
+    for other, opose in state.objects.items():
+        if other == name or state.holder_of(other):
+            continue
+        o = scene.object(other)
+        there = object_placement(o.type, opose)
+        res = coal.CollisionResult()
+        if coal.collide(
+            obj.type.geometry(),
+            coal.Transform3s(me.rotation, me.translation),
+            o.type.geometry(),
+            coal.Transform3s(there.rotation, there.translation),
+            req,
+            res,
+        ):
+            return f"{name} would overlap {other} at its target"
+    return None
+
+
+def decide(
+    spec,
+    scene,
+    kin,
+    regions,
+    world: World,
+    step: Step,
+    goals: dict[str, ArmGoal],
+    sols: dict[str, list[np.ndarray]],
+    forced: Strategy | None,
+    forced_by: str,
+    chk: CollisionChecker | None = None,
+) -> Decision:
+    """Fig. 5.9 for a two-arm step, with the combined-goal collision check."""
+    sit = {}
+    for side in ("left", "right"):
+        g = goals[side]
+        sit[side] = ArmSituation(
+            side,
+            float(kin.tcp_pose(world.q, side).translation[1]),
+            g.target_y(kin, world.q, spec),
+            carried_radius(scene, world.state, side),
+            bool(sols[side]),
+        )
+    combined: bool | None = None
+    if sols["left"] and sols["right"]:
+        allowed = goals["left"].allowed + goals["right"].allowed + world.contact_allowances()
+        chk = chk or CollisionChecker(spec, scene, world.state, wall=False, moving=["left_arm", "right_arm"], allowed=allowed)
+        combined = False
+        q = world.q.copy()
+        li, ri = spec.indices("left_arm"), spec.indices("right_arm")
+        for a, b in itertools.islice(itertools.product(sols["left"][:IK_CANDIDATES], sols["right"][:IK_CANDIDATES]), 36):
+            q[li], q[ri] = a, b
+            if chk.is_free(q):
+                combined = True
+                break
+    if step.hint and forced is None:
+        forced, forced_by = Strategy(step.hint), f"`using {step.hint}` in the script"
+    return classify(sit["left"], sit["right"], regions, combined, forced, forced_by)
+
+
+def predict(
+    graph: OpGraph, spec: RobotSpec, scene: Scene, *, forced: Strategy | None = None
+) -> tuple[list[StepPrediction], list[Diagnostic]]:
+    kin = Kinematics(spec)
+    regions = regions_for(spec, scene)
+    ik = {s: IKSolver(spec, s) for s in spec.arms}
+    start = spec.configuration(graph.start or scene.start)
+    world = World(spec, scene, start)
+    out: list[StepPrediction] = []
+    diags: list[Diagnostic] = []
+    for step in graph.steps:
+        blocked = [op for op in step.ops if op.kind is OpKind.PLACE and op.arm not in world.state.attachments]
+        if blocked:  # its grab failed (reported there): nothing to predict for this step
+            out.append(
+                StepPrediction(
+                    step, Decision(Strategy.SINGLE, f"not predicted: {blocked[0].describe()} follows a grab that failed"), {}, False
+                )
+            )
+            continue
+        goals = {op.arm: arm_goal(op, spec, scene, world.state, world.q, start, kin, regions) for op in step.ops}
+        sols: dict[str, list[np.ndarray]] = {}
+        ok = True
+        allowed = tuple(a for g in goals.values() for a in g.allowed) + world.contact_allowances()
+        chk = CollisionChecker(spec, scene, world.state, wall=False, moving=[spec.arm(op.arm).group for op in step.ops], allowed=allowed)
+        for op in step.ops:
+            g = goals[op.arm]
+            if not g.moves:
+                sols[op.arm] = []
+                continue
+            found, any_ik = solve_goal(ik, world, g, chk, k=IK_CANDIDATES if step.two_arm else 1)
+            sols[op.arm] = found
+            if not found:
+                ok = False
+                why = "every IK solution collides" if any_ik else "out of reach: no IK solution"
+                diags.append(Diagnostic(op.span, f"{op.describe()}: {why}", _reach_hint(op, world), source_line=""))
+        moving = [op for op in step.ops if goals[op.arm].moves]
+        if step.two_arm and len(moving) == 2:
+            decision = decide(spec, scene, kin, regions, world, step, goals, sols, forced, "forced by --strategy", chk)
+        elif moving:
+            decision = Decision(Strategy.SINGLE, f"one arm ({moving[0].arm}) moves; the other stands still")
+        else:
+            decision = Decision(Strategy.HAND, "hands only")
+        chosen = {side: s[0] for side, s in sols.items() if s}
+        if ok:
+            for op in step.ops:
+                problem = apply_op(spec, scene, kin, world, op, chosen.get(op.arm))
+                if problem:
+                    ok = False
+                    diags.append(Diagnostic(op.span, problem))
+        out.append(StepPrediction(step, decision, chosen, ok))
+    return out, diags
+
+
+def _reach_hint(op: Op, world: World) -> str:
+    if op.kind is OpKind.GRAB and op.object in world.state.objects:
+        x, y, _ = world.state.objects[op.object].position
+        other = "right" if op.arm == "left" else "left"
+        return f"{op.object} stands at ({x:.2f}, {y:.2f}) m; try the {other} arm"
+    return ""
