@@ -15,6 +15,9 @@ from robots.errors import RobotsError
 
 EXAMPLES = """\
 examples:
+  bimanual validate tasks/dlr_logo.task            # check a script offline, predict strategies
+  bimanual run tasks/dlr_logo.task --seed 1 --report r.json
+  bimanual fmt --check tasks/dlr_logo.task
   bimanual robot                                   # the robot model at a glance
   bimanual robot --scene tasks/scenes/cubes_22.yaml
   bimanual bench ik --json ik.json                 # IK solves per second
@@ -28,20 +31,10 @@ class UsageError(Exception):
 
 
 def _user_errors() -> tuple[type[BaseException], ...]:
-    errors: list[type[BaseException]] = [RobotsError]
-    try:
-        from planners.errors import PlannersError
+    from dsl.errors import DSLError
+    from planners.errors import PlannersError
 
-        errors.append(PlannersError)
-    except ImportError:  # pragma: no cover - planners is part of the package
-        pass
-    try:
-        from dsl.errors import DSLError
-
-        errors.append(DSLError)
-    except ImportError:  # pragma: no cover
-        pass
-    return tuple(errors)
+    return (RobotsError, PlannersError, DSLError)
 
 
 class _Parser(argparse.ArgumentParser):
@@ -52,7 +45,7 @@ class _Parser(argparse.ArgumentParser):
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from executor import cmd_bench, cmd_reach, cmd_robot
+    from executor import cmd_bench, cmd_fmt, cmd_reach, cmd_robot, cmd_run, cmd_validate
 
     p = _Parser(
         prog="bimanual",
@@ -63,13 +56,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-v", "--verbose", action="store_true", help="log details, including the planners' own messages")
     sub = p.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
-    for mod in (cmd_robot, cmd_bench, cmd_reach):
-        mod.add_parser(sub)
-    for name in ("cmd_validate", "cmd_run", "cmd_fmt"):
-        try:
-            mod = __import__(f"executor.{name}", fromlist=["add_parser"])
-        except ImportError:
-            continue
+    for mod in (cmd_validate, cmd_run, cmd_fmt, cmd_robot, cmd_reach, cmd_bench):
         mod.add_parser(sub)
     return p
 

@@ -1,0 +1,89 @@
+"""``bimanual run TASK``: validate, then plan and execute every step in the simulator.
+
+The script is validated first (nothing is planned for an invalid script). Two planner
+worker processes, one per arm, each keep their own world model, synchronised from
+the master before every planning phase (thesis 5.1.3). Every step is classified
+parallel / joint / sequential (fig. 5.9), planned, timed, executed and checked; the
+table at the end and the JSON report (--report, written also on failure or Ctrl-C)
+hold every step's strategy, reason, planning and motion times and outcome.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+
+from dsl.errors import DSLError
+from executor.load import load_task, with_source
+from executor.predict import predict
+from executor.progress import Progress
+from executor.regions import regions_for
+from executor.runner import DEFAULT_DEADLINE_S, Runner, RunSettings
+from planners.ompl_backend import PLANNERS
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("run", help="plan and execute a task in the simulator", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("task", help="task script, e.g. tasks/dlr_logo.task")
+    p.add_argument("--seed", type=int, default=1, help="random seed: the same seed gives the same plans [default: 1]")
+    p.add_argument("--strategy", choices=["auto", "parallel", "joint", "sequential"], default="auto", help="auto (fig. 5.9) or force every two-arm step [default: auto]")
+    p.add_argument("--planner", choices=sorted(PLANNERS), default="RRTConnect", help="OMPL planner [default: RRTConnect]")
+    p.add_argument("--deadline", type=float, default=DEFAULT_DEADLINE_S, help=f"planning deadline per step [s] unless the script sets one [default: {DEFAULT_DEADLINE_S:g}]")
+    p.add_argument("--resolution", type=float, default=1.0, help="collision-check resolution [deg] [default: 1]")
+    p.add_argument("--report", metavar="FILE", help="write the run report (JSON) here, also when the run fails")
+    p.add_argument("--trajectory", metavar="FILE", help="write time-stamped joint values and held-object poses (JSON)")
+    p.add_argument("--explain", action="store_true", help="print the wall, the thresholds and every step's reasoning first")
+    p.add_argument("--verbose", action="store_true", help="show the planners' own log lines")
+    p.set_defaults(handler=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    if args.deadline <= 0 or not math.isfinite(args.deadline):
+        from executor.cli import UsageError
+
+        raise UsageError("--deadline must be a positive number of seconds")
+    try:
+        task = load_task(args.task)
+    except DSLError as exc:
+        for d in exc.diagnostics:
+            print(with_source(d).render(), file=sys.stderr)
+        print(f"{args.task}: invalid; nothing was planned", file=sys.stderr)
+        return 1
+    predictions, kin_errors = predict(task.graph, task.spec, task.scene)
+    if kin_errors:
+        for d in kin_errors:
+            print(with_source(d).render(), file=sys.stderr)
+        print(f"{args.task}: kinematically invalid; nothing was planned", file=sys.stderr)
+        return 1
+    if args.explain:
+        print(regions_for(task.spec, task.scene).describe())
+        for p in predictions:
+            print(f"  step {p.step.index:3d} line {p.step.span.line:3d}: {p.step.describe()}: {p.decision.strategy} -- {p.decision.reason}")
+    settings = RunSettings(seed=args.seed, strategy=args.strategy, planner=args.planner, deadline_s=args.deadline, resolution_rad=math.radians(args.resolution), record=bool(args.trajectory), verbose=args.verbose)
+    bar = Progress(len(task.graph.steps), f"running {Path(args.task).name}")
+    runner = Runner(task, settings, on_step=lambda rep: bar.advance(note=f"{rep.strategy} {rep.status}"))
+    code = 1
+    try:
+        report = runner.run()
+        code = 0 if report.success else 1
+    except KeyboardInterrupt:
+        report = runner.report
+        code = 130
+    finally:
+        bar.close()
+        if args.report:
+            runner.report.write(args.report)
+        if args.trajectory:
+            Path(args.trajectory).write_text(json.dumps({"joint_names": list(task.spec.joint_names), "frames": runner.frames}) + "\n")
+    print(report.table())
+    t = report.totals()
+    by = t["by_strategy"]
+    used = ", ".join(f"{k} {v['steps']}" for k, v in by.items())
+    print(f"strategies used: {used}; plan-ahead (thesis 7.1) would save {report.plan_ahead_saving_s:.2f} s of waiting")
+    print(f"{'SUCCESS' if report.success else 'FAILED'}: {args.task}, seed {args.seed}, total planning {t['planning_s']:.2f} s (thesis table 6.1: ~20 s per path, 483.5 s in all)")
+    if args.report:
+        print(f"report written to {args.report}")
+    return code

@@ -1,0 +1,96 @@
+"""Run reports: one record per step, totals per strategy; JSON and a table."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+STRATEGIES = ("parallel", "joint", "sequential")
+
+
+@dataclass
+class StepReport:
+    index: int
+    line: int
+    op: str
+    arms: list[str]
+    strategy: str
+    reason: str
+    planning_s: float = 0.0  # wall-clock of the planning phase (both arms at once when parallel)
+    execution_s: float = 0.0  # motion time in the simulator
+    path_length_rad: float = 0.0
+    status: str = "pending"  # ok | failed | not run
+    collisions: list[dict] = field(default_factory=list)
+    planning_s_by_arm: dict[str, float] = field(default_factory=dict)
+    planner_overlap_s: float = 0.0  # how long the two worker processes planned at the same time
+    escalated_from: str | None = None
+    message: str = ""
+    collision_checks: int = 0
+    worker_restarts: int = 0
+
+
+@dataclass
+class RunReport:
+    task: str
+    seed: int
+    strategy_override: str
+    planner: str
+    steps: list[StepReport] = field(default_factory=list)
+    success: bool = False
+    wall_s: float = 0.0
+    interrupted: bool = False
+    notes: list[str] = field(default_factory=list)
+    plan_ahead_saving_s: float = 0.0
+
+    def totals(self) -> dict:
+        by = {s: {"steps": 0, "planning_s": 0.0, "execution_s": 0.0} for s in STRATEGIES}
+        for s in self.steps:
+            if s.strategy in by:
+                by[s.strategy]["steps"] += 1
+                by[s.strategy]["planning_s"] += s.planning_s
+                by[s.strategy]["execution_s"] += s.execution_s
+        return {
+            "planning_s": sum(s.planning_s for s in self.steps),
+            "execution_s": sum(s.execution_s for s in self.steps),
+            "wall_s": self.wall_s,
+            "steps": len(self.steps),
+            "failed": sum(s.status != "ok" for s in self.steps),
+            "collisions": sum(len(s.collisions) for s in self.steps),
+            "by_strategy": by,
+            "plan_ahead_saving_s": self.plan_ahead_saving_s,
+        }
+
+    def to_json(self) -> dict:
+        return {
+            "task": self.task,
+            "seed": self.seed,
+            "strategy_override": self.strategy_override,
+            "planner": self.planner,
+            "success": self.success,
+            "interrupted": self.interrupted,
+            "steps": [asdict(s) for s in self.steps],
+            "totals": self.totals(),
+            "notes": self.notes,
+        }
+
+    def write(self, path: str | Path) -> None:
+        Path(path).write_text(json.dumps(self.to_json(), indent=2) + "\n")
+
+    def table(self) -> str:
+        out = [f"{'step':>4s} {'line':>4s}  {'operation':40s} {'strategy':10s} {'plan L/R [s]':>13s} {'plan [s]':>8s} {'exec [s]':>8s}  status  reason"]
+        for s in self.steps:
+            lr = "/".join(f"{s.planning_s_by_arm.get(a, 0.0):.2f}" for a in ("left", "right")) if s.planning_s_by_arm else "-"
+            strat = s.strategy + ("*" if s.escalated_from else "")
+            out.append(f"{s.index:4d} {s.line:4d}  {s.op[:40]:40s} {strat:10s} {lr:>13s} {s.planning_s:8.3f} {s.execution_s:8.2f}  {s.status:6s}  {s.reason[:90]}")
+            if s.status != "ok" and s.message:
+                out.append(f"{'':11s}{s.message}")
+        t = self.totals()
+        out.append("")
+        out.append(f"totals: {t['steps']} steps, {t['failed']} failed, {t['collisions']} collisions; planning {t['planning_s']:.2f} s, motion {t['execution_s']:.2f} s, wall {t['wall_s']:.1f} s")
+        for name, v in t["by_strategy"].items():
+            if v["steps"]:
+                out.append(f"  {name:10s} {v['steps']:3d} steps  planning {v['planning_s']:7.2f} s  motion {v['execution_s']:7.2f} s")
+        if any(s.escalated_from for s in self.steps):
+            out.append("  * escalated: the first strategy failed, see the report's escalated_from and message")
+        return "\n".join(out)

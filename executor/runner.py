@@ -1,0 +1,356 @@
+"""Run a task: classify every step, plan it in the workers' worlds, execute it, report it.
+
+Dispatch per strategy (thesis 5.1-5.3):
+
+* **parallel** -- both workers are synchronised from the master, each plans its arm
+  with the virtual wall in its own world at the same time; the two trajectories are
+  merged into one 14-DOF motion and executed on the master.
+* **joint** -- one 14-DOF plan without the wall; if it fails within its deadline the
+  step escalates to sequential and the report says why.
+* **sequential** -- the arm with the shorter reach goes first (rule stated in
+  ``_order``). Its goal configuration and its retreat out of the shared band are fixed
+  before planning; the second arm's world gets the first arm at its retreat and the
+  first arm's object moved *virtually* to where it will be (fig. 5.8). Both arms plan
+  at the same time, in their own processes; execution is one after the other.
+
+The master world is changed only by motions that ran clean in the simulator.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import logging
+import math
+import time
+from collections.abc import Callable
+
+import numpy as np
+
+from dsl.graph import Op, OpKind, Step
+from executor.classify import Decision, Strategy
+from executor.goals import ArmGoal, arm_goal
+from executor.load import LoadedTask
+from executor.predict import IK_CANDIDATES, World, apply_op, decide, solve_goal
+from executor.regions import regions_for
+from executor.report import RunReport, StepReport
+from executor.simulator import execute
+from executor.worker import PlanAnswer, WorkerError, WorkerHandle, plan_with_retry
+from planners.request import JointGoal, PlanRequest, PlanResult, PoseGoal
+from planners.trajectory import Trajectory
+from robots.collision import CollisionChecker
+from robots.ik import IKSolver
+from robots.kinematics import Kinematics
+
+log = logging.getLogger(__name__)
+
+DEFAULT_DEADLINE_S = 5.0
+
+
+@dataclasses.dataclass(frozen=True)
+class RunSettings:
+    seed: int = 1
+    strategy: str = "auto"  # auto | parallel | joint | sequential
+    planner: str = "RRTConnect"
+    deadline_s: float = DEFAULT_DEADLINE_S
+    resolution_rad: float = math.radians(1.0)
+    record: bool = False
+    verbose: bool = False
+
+
+class StepFailed(Exception):
+    def __init__(self, message: str, collisions: list[dict] | None = None) -> None:
+        super().__init__(message)
+        self.collisions = collisions or []
+
+
+class Runner:
+    def __init__(self, task: LoadedTask, settings: RunSettings, on_step: Callable[[StepReport], None] | None = None) -> None:
+        self.task, self.settings = task, settings
+        self.spec, self.scene = task.spec, task.scene
+        self.kin = Kinematics(self.spec)
+        self.regions = regions_for(self.spec, self.scene)
+        self.ik = {s: IKSolver(self.spec, s) for s in self.spec.arms}
+        self.start_q = self.spec.configuration(task.graph.start or self.scene.start)
+        self.world = World(self.spec, self.scene, self.start_q)
+        self.workers: dict[str, WorkerHandle] = {}
+        self.on_step = on_step
+        self.frames: list[dict] = []
+        self.clock = 0.0  # simulated time [s]
+        self.report = RunReport(str(task.path), settings.seed, settings.strategy, settings.planner)
+
+    # -- workers -----------------------------------------------------------------------
+    def start_workers(self) -> None:
+        for side in ("left", "right"):
+            self.workers[side] = WorkerHandle(side, self.scene.file, self.spec.name, self.settings.verbose)
+
+    def stop_workers(self) -> None:
+        for w in self.workers.values():
+            w.stop()
+
+    def sync(self, *sides: str, state=None) -> None:
+        snap = state or self.world.snapshot()
+        for s in sides or ("left", "right"):
+            self.workers[s].sync(snap)
+
+    # -- requests --------------------------------------------------------------------------
+    def _request(self, groups: tuple[str, ...], goals: list[ArmGoal], *, wall: bool, seed: int, deadline: float, allowed=()) -> PlanRequest:
+        if len(goals) == 1 and goals[0].configuration is not None:
+            goal = JointGoal((tuple(goals[0].configuration),))
+        elif all(g.configuration is not None for g in goals):
+            goal = JointGoal((tuple(np.concatenate([g.configuration for g in goals])),))
+        else:
+            poses = {}
+            for g in goals:
+                if g.configuration is not None:  # mixed: turn the joint goal into its TCP pose
+                    q = self.world.q.copy()
+                    q[self.spec.indices(self.spec.arm(g.side).group)] = g.configuration
+                    from robots.world import Pose
+
+                    poses[g.side] = (Pose.from_se3(self.kin.tcp_pose(q, g.side)),)
+                else:
+                    poses[g.side] = g.poses
+            goal = PoseGoal(poses)
+        allowed = tuple(a for g in goals for a in g.allowed) + tuple(allowed)
+        return PlanRequest(groups, self.world.q.copy(), goal, self.world.snapshot(), wall=wall, allowed=allowed,
+                           resolution_rad=self.settings.resolution_rad, deadline_s=deadline, planner=self.settings.planner, seed=seed)  # fmt: skip
+
+    def _seed(self, step: Step, k: int) -> int:
+        return (self.settings.seed * 7919 + step.index * 16 + k) & 0x7FFFFFFF
+
+    def _deadline(self, step: Step) -> float:
+        ds = [o.deadline_s for o in step.ops if o.deadline_s] + ([step.deadline_s] if step.deadline_s else [])
+        return min(ds) if ds else self.settings.deadline_s
+
+    def _exec(self, traj: Trajectory, allowed, rep: StepReport) -> None:
+        ex = execute(self.world, traj, self.settings.resolution_rad, allowed, self.settings.record, self.clock)
+        if not ex.ok:
+            raise StepFailed("; ".join(ex.problems) if ex.problems else f"collision at t = {ex.duration_s:.3f} s: " + ", ".join(f"{c['a']} <-> {c['b']}" for c in ex.collisions), ex.collisions)
+        rep.execution_s += ex.duration_s
+        self.clock += ex.duration_s
+        self.frames.extend(ex.frames)
+
+    def _check(self, ans: PlanAnswer, side: str) -> PlanResult:
+        r = ans.result
+        if not r.solved:
+            raise StepFailed(f"{side}: {r.status}: {r.message}")
+        return r
+
+    # -- the run -----------------------------------------------------------------------------
+    def run(self) -> RunReport:
+        t0 = time.perf_counter()
+        self.report.notes.append(self.regions.describe())
+        try:
+            self.start_workers()
+            for step in self.task.graph.steps:
+                rep = self.run_step(step)
+                self.report.steps.append(rep)
+                if self.on_step:
+                    self.on_step(rep)
+                if rep.status != "ok":
+                    break
+            self.report.success = len(self.report.steps) == len(self.task.graph.steps) and all(s.status == "ok" for s in self.report.steps)
+        except KeyboardInterrupt:
+            self.report.interrupted = True
+            self.report.notes.append("interrupted (Ctrl-C): the report holds the steps finished so far")
+            raise
+        finally:
+            self.report.wall_s = time.perf_counter() - t0
+            self.report.plan_ahead_saving_s = self._plan_ahead_saving()
+            self.stop_workers()
+        return self.report
+
+    def _plan_ahead_saving(self) -> float:
+        """Thesis 7.1: planning step k+1 while step k executes would save min(plan, motion)."""
+        s = self.report.steps
+        return float(sum(min(s[k + 1].planning_s, s[k].execution_s) for k in range(len(s) - 1)))
+
+    def run_step(self, step: Step) -> StepReport:
+        ops = list(step.ops)
+        rep = StepReport(step.index, step.span.line, step.describe(), [o.arm for o in ops], "", "")
+        snapshot_q, snapshot_state, snapshot_released = self.world.q.copy(), self.world.state.copy(), dict(self.world.released)
+        try:
+            goals = {o.arm: arm_goal(o, self.spec, self.scene, self.world.state, self.world.q, self.start_q, self.kin, self.regions) for o in ops}
+            moving = [o for o in ops if goals[o.arm].moves]
+            if not moving:
+                rep.strategy, rep.reason = str(Strategy.HAND), "hands only"
+                for o in ops:
+                    apply_op(self.spec, self.scene, self.kin, self.world, o, None)
+            elif len(moving) == 1:
+                rep.strategy, rep.reason = str(Strategy.SINGLE), f"one arm ({moving[0].arm}) moves"
+                self._single(step, moving[0], goals[moving[0].arm], rep)
+                for o in ops:
+                    if o is not moving[0]:
+                        apply_op(self.spec, self.scene, self.kin, self.world, o, None)
+            else:
+                self._two_arm(step, goals, rep)
+            rep.status = "ok"
+        except StepFailed as exc:
+            rep.status, rep.message, rep.collisions = "failed", str(exc), exc.collisions
+            self.world.q, self.world.state, self.world.released = snapshot_q, snapshot_state, snapshot_released
+        except WorkerError as exc:
+            rep.status, rep.message = "failed", f"{exc} (restarted, and it failed again)"
+            self.world.q, self.world.state, self.world.released = snapshot_q, snapshot_state, snapshot_released
+        rep.worker_restarts = sum(w.restarts for w in self.workers.values())
+        return rep
+
+    def _single(self, step: Step, op: Op, goal: ArmGoal, rep: StepReport) -> None:
+        side = op.arm
+        self.sync(side)
+        req = self._request((self.spec.arm(side).group,), [goal], wall=False, seed=self._seed(step, 0), deadline=self._deadline(step), allowed=self.world.contact_allowances())
+        ans = plan_with_retry(self.workers[side], self.world.snapshot(), req)
+        rep.planning_s = ans.elapsed_s
+        rep.planning_s_by_arm = {side: ans.elapsed_s}
+        r = self._check(ans, side)
+        rep.path_length_rad, rep.collision_checks = r.path_length_rad, r.collision_checks
+        self._exec(r.trajectory, req.allowed, rep)
+        apply_op(self.spec, self.scene, self.kin, self.world, op, None)
+
+    def _two_arm(self, step: Step, goals: dict[str, ArmGoal], rep: StepReport) -> None:
+        decision = self._decide(step, goals)
+        rep.strategy, rep.reason = str(decision.strategy), decision.reason
+        if decision.strategy is Strategy.PARALLEL:
+            try:
+                return self._parallel(step, goals, rep)
+            except StepFailed as exc:
+                if self.settings.strategy != "auto":
+                    raise
+                rep.escalated_from, rep.reason = "parallel", f"{rep.reason}; parallel planning failed ({exc}): sequential instead"
+        elif decision.strategy is Strategy.JOINT:
+            try:
+                return self._joint(step, goals, rep)
+            except StepFailed as exc:
+                rep.escalated_from, rep.reason = "joint", f"{rep.reason}; 14-DOF planning failed ({exc}): sequential instead"
+        rep.strategy = str(Strategy.SEQUENTIAL)
+        self._sequential(step, goals, rep)
+
+    def _decide(self, step: Step, goals: dict[str, ArmGoal]) -> Decision:
+        forced = None if self.settings.strategy == "auto" else Strategy(self.settings.strategy)
+        allowed = tuple(a for g in goals.values() for a in g.allowed) + self.world.contact_allowances()
+        chk = CollisionChecker(self.spec, self.scene, self.world.state, wall=False, moving=["left_arm", "right_arm"], allowed=allowed)
+        sols = {side: solve_goal(self.ik, self.world, g, chk, k=IK_CANDIDATES)[0] for side, g in goals.items()}
+        self._ik_solutions = sols
+        return decide(self.spec, self.scene, self.kin, self.regions, self.world, step, goals, sols, forced, f"forced by --strategy {self.settings.strategy}", chk)
+
+    def _parallel(self, step: Step, goals, rep: StepReport) -> None:
+        self.sync()
+        deadline = self._deadline(step)
+        allowed = self.world.contact_allowances()
+        reqs = {s: self._request((self.spec.arm(s).group,), [goals[s]], wall=True, seed=self._seed(step, k), deadline=deadline, allowed=allowed) for k, s in enumerate(("left", "right"))}
+        answers = self._plan_both(reqs)
+        rep.planning_s_by_arm = {s: a.elapsed_s for s, a in answers.items()}
+        rep.planning_s = max(rep.planning_s_by_arm.values())  # thesis 5.2.1.3: the slower arm
+        a, b = answers["left"], answers["right"]
+        rep.planner_overlap_s = max(0.0, min(a.started + a.elapsed_s, b.started + b.elapsed_s) - max(a.started, b.started))
+        rl, rr = self._check(a, "left"), self._check(b, "right")
+        rep.path_length_rad = rl.path_length_rad + rr.path_length_rad
+        rep.collision_checks = rl.collision_checks + rr.collision_checks
+        merged = rl.trajectory.merge(rr.trajectory)
+        self._exec(merged, reqs["left"].allowed + reqs["right"].allowed, rep)
+        for o in step.ops:
+            apply_op(self.spec, self.scene, self.kin, self.world, o, None)
+
+    def _plan_both(self, reqs: dict[str, PlanRequest]) -> dict[str, PlanAnswer]:
+        for s, r in reqs.items():
+            try:
+                self.workers[s].send_plan(r)
+            except WorkerError:
+                pass  # noticed on receive
+        out = {}
+        for s, r in reqs.items():
+            try:
+                out[s] = self.workers[s].receive(r.deadline_s)
+            except WorkerError as exc:
+                log.warning("%s; restarting it and planning once more", exc)
+                self.workers[s].restart()
+                self.workers[s].sync(r.state)
+                out[s] = plan_with_retry(self.workers[s], r.state, r)
+                out[s].restarted = True
+        return out
+
+    def _joint(self, step: Step, goals, rep: StepReport) -> None:
+        self.sync("left")
+        req = self._request(("left_arm", "right_arm"), [goals["left"], goals["right"]], wall=False, seed=self._seed(step, 2), deadline=self._deadline(step), allowed=self.world.contact_allowances())
+        ans = plan_with_retry(self.workers["left"], self.world.snapshot(), req)
+        rep.planning_s = ans.elapsed_s
+        rep.planning_s_by_arm = {"both": ans.elapsed_s}
+        r = self._check(ans, "14-DOF")
+        rep.path_length_rad, rep.collision_checks = r.path_length_rad, r.collision_checks
+        self._exec(r.trajectory, req.allowed, rep)
+        for o in step.ops:
+            apply_op(self.spec, self.scene, self.kin, self.world, o, None)
+
+    def _order(self, step: Step, goals) -> tuple[Op, Op]:
+        """Which arm goes first: the one whose TCP travels less (ties: left)."""
+        dist = {}
+        for o in step.ops:
+            start = self.kin.tcp_pose(self.world.q, o.arm).translation
+            dist[o.arm] = abs(goals[o.arm].target_y(self.kin, self.world.q, self.spec) - start[1]) + 1e-3 * (o.arm == "right")
+        first = min(dist, key=dist.get)
+        a = step.op(first)
+        b = step.op("right" if first == "left" else "left")
+        return a, b  # type: ignore[return-value]
+
+    def _sequential(self, step: Step, goals, rep: StepReport) -> None:
+        a, b = self._order(step, goals)
+        deadline = self._deadline(step)
+        sols = getattr(self, "_ik_solutions", {}) or {}
+        if not sols.get(a.arm):
+            raise StepFailed(f"{a.describe()}: no collision-free goal configuration")
+        # fix the first arm's goal, apply its effect, and find its retreat out of the band
+        plan_world = World(self.spec, self.scene, self.world.q)
+        plan_world.state = self.world.state.copy()
+        plan_world.released = dict(self.world.released)
+        a_goal_q = sols[a.arm][0]
+        apply_op(self.spec, self.scene, self.kin, plan_world, a, a_goal_q)
+        retreat_op = Op(-1, OpKind.RETREAT, a.arm, a.span)
+        retreat_goal = arm_goal(retreat_op, self.spec, self.scene, plan_world.state, plan_world.q, self.start_q, self.kin, self.regions)
+        retreat_allowed = plan_world.contact_allowances()
+        chk = CollisionChecker(self.spec, self.scene, plan_world.state, wall=False, moving=[self.spec.arm(a.arm).group], allowed=retreat_allowed)
+        retreat_q, _ = solve_goal(self.ik, plan_world, retreat_goal, chk, k=1)
+        if not retreat_q:
+            # no retreat pose: back to where the arm started the step
+            retreat_q = [self.world.q[self.spec.indices(self.spec.arm(a.arm).group)].copy()]
+        a_group = self.spec.arm(a.arm).group
+        # the second arm's world: the first arm at its retreat, its object where it will be
+        b_world = World(self.spec, self.scene, plan_world.q)
+        b_world.state = plan_world.state.copy()
+        b_world.released = {k: v for k, v in plan_world.released.items() if k != a.arm}
+        b_world.q[self.spec.indices(a_group)] = retreat_q[0]
+        b_goal = arm_goal(b, self.spec, self.scene, b_world.state, b_world.q, self.start_q, self.kin, self.regions)
+        # plan: arm A to its goal (worker A), arm B in the virtual world (worker B), at once
+        self.sync(a.arm)
+        b_snapshot = b_world.snapshot()
+        self.workers[b.arm].sync(b_snapshot)
+        req_a = self._request((a_group,), [dataclasses.replace(goals[a.arm], poses=(), configuration=a_goal_q)], wall=False, seed=self._seed(step, 3), deadline=deadline, allowed=self.world.contact_allowances())
+        saved_q, saved_state = self.world.q, self.world.state
+        self.world.q, self.world.state = b_world.q, b_world.state
+        req_b = self._request((self.spec.arm(b.arm).group,), [b_goal], wall=False, seed=self._seed(step, 4), deadline=deadline, allowed=b_world.contact_allowances())
+        self.world.q, self.world.state = saved_q, saved_state
+        answers = self._plan_both({a.arm: req_a, b.arm: req_b})
+        ra = self._check(answers[a.arm], a.arm)
+        rb = self._check(answers[b.arm], b.arm)
+        # then arm A's retreat, in its world after its operation
+        self.workers[a.arm].sync(plan_world.snapshot())
+        saved_q, saved_state = self.world.q, self.world.state
+        self.world.q, self.world.state = plan_world.q, plan_world.state
+        req_r = self._request((a_group,), [ArmGoal(a.arm, configuration=retreat_q[0], carried=retreat_goal.carried)], wall=False, seed=self._seed(step, 5), deadline=deadline, allowed=retreat_allowed)
+        self.world.q, self.world.state = saved_q, saved_state
+        ans_r = plan_with_retry(self.workers[a.arm], plan_world.snapshot(), req_r)
+        rr = self._check(ans_r, f"{a.arm} retreat")
+        plan_a = answers[a.arm].elapsed_s + ans_r.elapsed_s
+        rep.planning_s_by_arm = {a.arm: plan_a, b.arm: answers[b.arm].elapsed_s}
+        rep.planning_s = max(plan_a, answers[b.arm].elapsed_s)
+        rep.path_length_rad = ra.path_length_rad + rr.path_length_rad + rb.path_length_rad
+        rep.collision_checks = ra.collision_checks + rr.collision_checks + rb.collision_checks
+        rep.reason += f"; {a.arm} arm first (shorter reach), then retreats to y = {float(self._tcp_y(retreat_q[0], a.arm)):+.2f} m"
+        # execute: A, A's effect, A's retreat, B, B's effect
+        self._exec(ra.trajectory, req_a.allowed, rep)
+        apply_op(self.spec, self.scene, self.kin, self.world, a, None)
+        self._exec(rr.trajectory, req_r.allowed, rep)
+        self._exec(rb.trajectory, req_b.allowed, rep)
+        apply_op(self.spec, self.scene, self.kin, self.world, b, None)
+
+    def _tcp_y(self, arm_q: np.ndarray, side: str) -> float:
+        q = self.world.q.copy()
+        q[self.spec.indices(self.spec.arm(side).group)] = arm_q
+        return float(self.kin.tcp_pose(q, side).translation[1])

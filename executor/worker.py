@@ -1,0 +1,195 @@
+"""Planner worker processes: one per arm, each with its own world model (thesis 5.1.3).
+
+A worker loads the robot and the scene once, then serves messages over a pipe:
+
+* ``("sync", WorldState)`` -- replace its world (joint values, object poses,
+  attachments) with the master's; the manager does this before every planning phase;
+* ``("plan", PlanRequest)`` -- plan in its own world: the request's start and state are
+  taken from the world it was last synchronised to;
+* ``("state",)`` -- return its world (tests compare the two worlds);
+* ``("quit",)``.
+
+The manager side, :class:`WorkerHandle`, notices a worker that died or does not answer
+within the deadline, restarts it, and lets the caller re-plan once.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import logging
+import multiprocessing as mp
+import os
+import time
+from dataclasses import dataclass
+from typing import Any
+
+from planners.request import PlanRequest, PlanResult, PlanStatus
+from robots.world import WorldState
+
+log = logging.getLogger(__name__)
+
+STARTUP_TIMEOUT_S = 120.0
+GRACE_S = 2.0  # beyond a request's deadline before a worker counts as hung
+
+
+def _serve(conn, scene_path: str, robot: str, verbose: bool) -> None:
+    os.environ["BIMANUAL_VERBOSE"] = "1" if verbose else "0"
+    import numpy as np
+
+    from planners.motion import MotionPlanner
+    from robots.scene import load_scene
+    from robots.spec import load_robot
+    from robots.srs_kernel import warm_up
+
+    spec = load_robot(robot)
+    scene = load_scene(scene_path)
+    planner = MotionPlanner(spec, scene)
+    warm_up()
+    world: WorldState | None = None
+    conn.send(("ready", os.getpid()))
+    while True:
+        try:
+            msg = conn.recv()
+        except EOFError:
+            return
+        kind = msg[0]
+        if kind == "quit":
+            conn.send(("bye",))
+            return
+        if kind == "sync":
+            world = msg[1].copy()
+            conn.send(("synced",))
+        elif kind == "state":
+            conn.send(("state", world))
+        elif kind == "plan":
+            req: PlanRequest = msg[1]
+            if world is not None:
+                start = np.array([world.joints[j] for j in spec.joint_names])
+                req = dataclasses.replace(req, start=start, state=world)
+            t0 = time.perf_counter()
+            try:
+                result = planner.plan(req)
+            except Exception as exc:  # a bad request must not kill the worker
+                result = PlanResult(PlanStatus.FAILED, req.groups, message=f"planner error: {exc}")
+            conn.send(("result", result, time.perf_counter() - t0, t0))
+        elif kind == "sleep":  # for fault tests: a worker that hangs
+            time.sleep(msg[1])
+            conn.send(("slept",))
+
+
+@dataclass
+class PlanAnswer:
+    result: PlanResult
+    elapsed_s: float  # inside the worker
+    started: float  # perf_counter in the worker when planning began (same clock on Linux)
+    restarted: bool = False
+
+
+class WorkerError(RuntimeError):
+    """A worker died or hung; it has been restarted."""
+
+
+class WorkerHandle:
+    """The manager's end of one worker process."""
+
+    def __init__(self, name: str, scene_path: str, robot: str = "justin", verbose: bool = False) -> None:
+        self.name, self.scene_path, self.robot, self.verbose = name, scene_path, robot, verbose
+        self._ctx = mp.get_context("spawn")
+        self.proc: Any = None
+        self.conn: Any = None
+        self.restarts = 0
+        self.start()
+
+    def start(self) -> None:
+        parent, child = self._ctx.Pipe()
+        self.proc = self._ctx.Process(target=_serve, args=(child, self.scene_path, self.robot, self.verbose), name=f"planner-{self.name}", daemon=True)
+        self.proc.start()
+        child.close()
+        self.conn = parent
+        if not self.conn.poll(STARTUP_TIMEOUT_S):
+            self.kill()
+            raise WorkerError(f"planner worker {self.name} did not start within {STARTUP_TIMEOUT_S:.0f} s")
+        msg = self.conn.recv()
+        if msg[0] != "ready":
+            raise WorkerError(f"planner worker {self.name} failed to start: {msg}")
+
+    @property
+    def pid(self) -> int:
+        return self.proc.pid
+
+    def kill(self) -> None:
+        if self.proc is not None and self.proc.is_alive():
+            self.proc.kill()
+            self.proc.join(5)
+        if self.conn is not None:
+            self.conn.close()
+
+    def restart(self) -> None:
+        self.kill()
+        self.restarts += 1
+        self.start()
+
+    def _call(self, msg: tuple, timeout_s: float) -> tuple:
+        try:
+            self.conn.send(msg)
+            if not self.conn.poll(timeout_s):
+                raise WorkerError(f"planner worker {self.name} did not answer within {timeout_s:.1f} s")
+            return self.conn.recv()
+        except (EOFError, BrokenPipeError, ConnectionResetError, OSError) as exc:
+            raise WorkerError(f"planner worker {self.name} died ({type(exc).__name__})") from None
+
+    def sync(self, state: WorldState, timeout_s: float = 30.0) -> None:
+        self._call(("sync", state), timeout_s)
+
+    def state(self, timeout_s: float = 30.0) -> WorldState:
+        return self._call(("state",), timeout_s)[1]
+
+    def send_plan(self, req: PlanRequest) -> None:
+        """Start planning (non-blocking); collect with :meth:`receive`."""
+        try:
+            self.conn.send(("plan", req))
+        except (BrokenPipeError, OSError):
+            raise WorkerError(f"planner worker {self.name} died") from None
+
+    def receive(self, deadline_s: float) -> PlanAnswer:
+        t_end = time.perf_counter() + deadline_s + GRACE_S
+        while True:
+            left = t_end - time.perf_counter()
+            if left <= 0:
+                raise WorkerError(f"planner worker {self.name} hung (no answer {deadline_s + GRACE_S:.1f} s after the request)")
+            try:
+                ready = self.conn.poll(min(left, 0.2))
+            except (EOFError, OSError):
+                raise WorkerError(f"planner worker {self.name} died") from None
+            if ready:
+                try:
+                    msg = self.conn.recv()
+                except (EOFError, OSError):
+                    raise WorkerError(f"planner worker {self.name} died") from None
+                return PlanAnswer(msg[1], msg[2], msg[3])
+            if not self.proc.is_alive():
+                raise WorkerError(f"planner worker {self.name} died (exit code {self.proc.exitcode})")
+
+    def stop(self) -> None:
+        try:
+            if self.proc.is_alive():
+                self._call(("quit",), 5.0)
+        except WorkerError:
+            pass
+        self.kill()
+
+
+def plan_with_retry(worker: WorkerHandle, state: WorldState, req: PlanRequest) -> PlanAnswer:
+    """Plan on one worker; if it dies or hangs, restart it, re-synchronise, re-plan once."""
+    try:
+        worker.send_plan(req)
+        return worker.receive(req.deadline_s)
+    except WorkerError as exc:
+        log.warning("%s; restarting it and planning once more", exc)
+        worker.restart()
+        worker.sync(state)
+        worker.send_plan(req)
+        ans = worker.receive(req.deadline_s)
+        ans.restarted = True
+        ans.result.message = (ans.result.message + "; " if ans.result.message else "") + f"re-planned after: {exc}"
+        return ans
