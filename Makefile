@@ -15,10 +15,10 @@ $(STAMP): $(BIN)/python pyproject.toml
 	$(BIN)/python -m pip install --quiet -e '.[dev]'
 	@touch $(STAMP)
 
+# The main job: the DLR logo task of thesis 6.3, validated, planned, executed, reported.
 demo: $(STAMP)
-	$(BIN)/bimanual robot
-	$(BIN)/bimanual bench ik --poses 2000
-	$(BIN)/bimanual bench collision --checks 5000
+	$(BIN)/bimanual validate tasks/dlr_logo.task --verbose
+	$(BIN)/bimanual run tasks/dlr_logo.task --seed 1 --report dlr_logo_report.json
 
 # pytest exits 5 when it collected no test: that is a failure, not a pass.
 test: $(STAMP)

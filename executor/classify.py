@@ -51,8 +51,13 @@ def classify(
     combined_goal_free: bool | None,
     forced: Strategy | None = None,
     forced_by: str = "",
+    wall_clear: bool = True,
 ) -> Decision:
-    """Decide per fig. 5.9. ``combined_goal_free`` None: unknown (no goal for an arm)."""
+    """Decide per fig. 5.9. ``combined_goal_free`` None: unknown (no goal for an arm).
+
+    ``wall_clear`` False: some part of an arm touches the wall in its start or goal
+    configuration although the TCPs lie outside the band (5.1.2's first condition).
+    """
     th_l = regions.threshold("left", left.carried_radius)
     th_r = regions.threshold("right", right.carried_radius)
     facts = []
@@ -70,6 +75,9 @@ def classify(
     if forced is not None:
         return Decision(forced, f"{forced_by}; " + "; ".join(facts))
     disjoint = all(regions.disjoint(a.side, y, a.carried_radius) for a in (left, right) for y in (a.start_y, a.goal_y))
+    if disjoint and not wall_clear:
+        facts.append("but an arm touches the virtual wall in its start or goal configuration")
+        disjoint = False
     if disjoint:
         return Decision(Strategy.PARALLEL, "; ".join(facts) + ": the arms cannot meet")
     if combined_goal_free:

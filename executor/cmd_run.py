@@ -26,12 +26,24 @@ from planners.ompl_backend import PLANNERS
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("run", help="plan and execute a task in the simulator", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = sub.add_parser(
+        "run", help="plan and execute a task in the simulator", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     p.add_argument("task", help="task script, e.g. tasks/dlr_logo.task")
     p.add_argument("--seed", type=int, default=1, help="random seed: the same seed gives the same plans [default: 1]")
-    p.add_argument("--strategy", choices=["auto", "parallel", "joint", "sequential"], default="auto", help="auto (fig. 5.9) or force every two-arm step [default: auto]")
+    p.add_argument(
+        "--strategy",
+        choices=["auto", "parallel", "joint", "sequential"],
+        default="auto",
+        help="auto (fig. 5.9) or force every two-arm step [default: auto]",
+    )
     p.add_argument("--planner", choices=sorted(PLANNERS), default="RRTConnect", help="OMPL planner [default: RRTConnect]")
-    p.add_argument("--deadline", type=float, default=DEFAULT_DEADLINE_S, help=f"planning deadline per step [s] unless the script sets one [default: {DEFAULT_DEADLINE_S:g}]")
+    p.add_argument(
+        "--deadline",
+        type=float,
+        default=DEFAULT_DEADLINE_S,
+        help=f"planning deadline per step [s] unless the script sets one [default: {DEFAULT_DEADLINE_S:g}]",
+    )
     p.add_argument("--resolution", type=float, default=1.0, help="collision-check resolution [deg] [default: 1]")
     p.add_argument("--report", metavar="FILE", help="write the run report (JSON) here, also when the run fails")
     p.add_argument("--trajectory", metavar="FILE", help="write time-stamped joint values and held-object poses (JSON)")
@@ -62,7 +74,15 @@ def run(args: argparse.Namespace) -> int:
         print(regions_for(task.spec, task.scene).describe())
         for p in predictions:
             print(f"  step {p.step.index:3d} line {p.step.span.line:3d}: {p.step.describe()}: {p.decision.strategy} -- {p.decision.reason}")
-    settings = RunSettings(seed=args.seed, strategy=args.strategy, planner=args.planner, deadline_s=args.deadline, resolution_rad=math.radians(args.resolution), record=bool(args.trajectory), verbose=args.verbose)
+    settings = RunSettings(
+        seed=args.seed,
+        strategy=args.strategy,
+        planner=args.planner,
+        deadline_s=args.deadline,
+        resolution_rad=math.radians(args.resolution),
+        record=bool(args.trajectory),
+        verbose=args.verbose,
+    )
     bar = Progress(len(task.graph.steps), f"running {Path(args.task).name}")
     runner = Runner(task, settings, on_step=lambda rep: bar.advance(note=f"{rep.strategy} {rep.status}"))
     code = 1
@@ -83,7 +103,9 @@ def run(args: argparse.Namespace) -> int:
     by = t["by_strategy"]
     used = ", ".join(f"{k} {v['steps']}" for k, v in by.items())
     print(f"strategies used: {used}; plan-ahead (thesis 7.1) would save {report.plan_ahead_saving_s:.2f} s of waiting")
-    print(f"{'SUCCESS' if report.success else 'FAILED'}: {args.task}, seed {args.seed}, total planning {t['planning_s']:.2f} s (thesis table 6.1: ~20 s per path, 483.5 s in all)")
+    print(
+        f"{'SUCCESS' if report.success else 'FAILED'}: {args.task}, seed {args.seed}, total planning {t['planning_s']:.2f} s (thesis table 6.1: ~20 s per path, 483.5 s in all)"
+    )
     if args.report:
         print(f"report written to {args.report}")
     return code

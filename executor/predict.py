@@ -184,9 +184,23 @@ def decide(
             if chk.is_free(q):
                 combined = True
                 break
+    wall_clear = True
+    if scene.wall is not None and sols["left"] and sols["right"]:
+        walled = CollisionChecker(
+            spec,
+            scene,
+            world.state,
+            wall=True,
+            moving=["left_arm", "right_arm"],
+            allowed=goals["left"].allowed + goals["right"].allowed + world.contact_allowances(),
+        )
+        q = world.q.copy()
+        wall_clear = walled.is_free(q)
+        q[spec.indices("left_arm")], q[spec.indices("right_arm")] = sols["left"][0], sols["right"][0]
+        wall_clear = wall_clear and walled.is_free(q)
     if step.hint and forced is None:
         forced, forced_by = Strategy(step.hint), f"`using {step.hint}` in the script"
-    return classify(sit["left"], sit["right"], regions, combined, forced, forced_by)
+    return classify(sit["left"], sit["right"], regions, combined, forced, forced_by, wall_clear)
 
 
 def predict(

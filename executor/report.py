@@ -78,16 +78,27 @@ class RunReport:
         Path(path).write_text(json.dumps(self.to_json(), indent=2) + "\n")
 
     def table(self) -> str:
-        out = [f"{'step':>4s} {'line':>4s}  {'operation':40s} {'strategy':10s} {'plan L/R [s]':>13s} {'plan [s]':>8s} {'exec [s]':>8s}  status  reason"]
+        out = [
+            f"{'step':>4s} {'line':>4s}  {'operation':40s} {'strategy':10s} {'plan L/R [s]':>13s} {'plan [s]':>8s} {'exec [s]':>8s}  status  reason"
+        ]
         for s in self.steps:
-            lr = "/".join(f"{s.planning_s_by_arm.get(a, 0.0):.2f}" for a in ("left", "right")) if s.planning_s_by_arm else "-"
+            if "both" in s.planning_s_by_arm:
+                lr = f"14-DOF {s.planning_s_by_arm['both']:.2f}"
+            elif s.planning_s_by_arm:
+                lr = "/".join(f"{s.planning_s_by_arm.get(a, 0.0):.2f}" for a in ("left", "right"))
+            else:
+                lr = "-"
             strat = s.strategy + ("*" if s.escalated_from else "")
-            out.append(f"{s.index:4d} {s.line:4d}  {s.op[:40]:40s} {strat:10s} {lr:>13s} {s.planning_s:8.3f} {s.execution_s:8.2f}  {s.status:6s}  {s.reason[:90]}")
+            out.append(
+                f"{s.index:4d} {s.line:4d}  {s.op[:40]:40s} {strat:10s} {lr:>13s} {s.planning_s:8.3f} {s.execution_s:8.2f}  {s.status:6s}  {s.reason[:90]}"
+            )
             if s.status != "ok" and s.message:
                 out.append(f"{'':11s}{s.message}")
         t = self.totals()
         out.append("")
-        out.append(f"totals: {t['steps']} steps, {t['failed']} failed, {t['collisions']} collisions; planning {t['planning_s']:.2f} s, motion {t['execution_s']:.2f} s, wall {t['wall_s']:.1f} s")
+        out.append(
+            f"totals: {t['steps']} steps, {t['failed']} failed, {t['collisions']} collisions; planning {t['planning_s']:.2f} s, motion {t['execution_s']:.2f} s, wall {t['wall_s']:.1f} s"
+        )
         for name, v in t["by_strategy"].items():
             if v["steps"]:
                 out.append(f"  {name:10s} {v['steps']:3d} steps  planning {v['planning_s']:7.2f} s  motion {v['execution_s']:7.2f} s")

@@ -124,7 +124,12 @@ class Runner:
     def _exec(self, traj: Trajectory, allowed, rep: StepReport) -> None:
         ex = execute(self.world, traj, self.settings.resolution_rad, allowed, self.settings.record, self.clock)
         if not ex.ok:
-            raise StepFailed("; ".join(ex.problems) if ex.problems else f"collision at t = {ex.duration_s:.3f} s: " + ", ".join(f"{c['a']} <-> {c['b']}" for c in ex.collisions), ex.collisions)
+            raise StepFailed(
+                "; ".join(ex.problems)
+                if ex.problems
+                else f"collision at t = {ex.duration_s:.3f} s: " + ", ".join(f"{c['a']} <-> {c['b']}" for c in ex.collisions),
+                ex.collisions,
+            )
         rep.execution_s += ex.duration_s
         self.clock += ex.duration_s
         self.frames.extend(ex.frames)
@@ -169,7 +174,9 @@ class Runner:
         rep = StepReport(step.index, step.span.line, step.describe(), [o.arm for o in ops], "", "")
         snapshot_q, snapshot_state, snapshot_released = self.world.q.copy(), self.world.state.copy(), dict(self.world.released)
         try:
-            goals = {o.arm: arm_goal(o, self.spec, self.scene, self.world.state, self.world.q, self.start_q, self.kin, self.regions) for o in ops}
+            goals = {
+                o.arm: arm_goal(o, self.spec, self.scene, self.world.state, self.world.q, self.start_q, self.kin, self.regions) for o in ops
+            }
             moving = [o for o in ops if goals[o.arm].moves]
             if not moving:
                 rep.strategy, rep.reason = str(Strategy.HAND), "hands only"
@@ -196,7 +203,14 @@ class Runner:
     def _single(self, step: Step, op: Op, goal: ArmGoal, rep: StepReport) -> None:
         side = op.arm
         self.sync(side)
-        req = self._request((self.spec.arm(side).group,), [goal], wall=False, seed=self._seed(step, 0), deadline=self._deadline(step), allowed=self.world.contact_allowances())
+        req = self._request(
+            (self.spec.arm(side).group,),
+            [goal],
+            wall=False,
+            seed=self._seed(step, 0),
+            deadline=self._deadline(step),
+            allowed=self.world.contact_allowances(),
+        )
         ans = plan_with_retry(self.workers[side], self.world.snapshot(), req)
         rep.planning_s = ans.elapsed_s
         rep.planning_s_by_arm = {side: ans.elapsed_s}
@@ -229,13 +243,28 @@ class Runner:
         chk = CollisionChecker(self.spec, self.scene, self.world.state, wall=False, moving=["left_arm", "right_arm"], allowed=allowed)
         sols = {side: solve_goal(self.ik, self.world, g, chk, k=IK_CANDIDATES)[0] for side, g in goals.items()}
         self._ik_solutions = sols
-        return decide(self.spec, self.scene, self.kin, self.regions, self.world, step, goals, sols, forced, f"forced by --strategy {self.settings.strategy}", chk)
+        return decide(
+            self.spec,
+            self.scene,
+            self.kin,
+            self.regions,
+            self.world,
+            step,
+            goals,
+            sols,
+            forced,
+            f"forced by --strategy {self.settings.strategy}",
+            chk,
+        )
 
     def _parallel(self, step: Step, goals, rep: StepReport) -> None:
         self.sync()
         deadline = self._deadline(step)
         allowed = self.world.contact_allowances()
-        reqs = {s: self._request((self.spec.arm(s).group,), [goals[s]], wall=True, seed=self._seed(step, k), deadline=deadline, allowed=allowed) for k, s in enumerate(("left", "right"))}
+        reqs = {
+            s: self._request((self.spec.arm(s).group,), [goals[s]], wall=True, seed=self._seed(step, k), deadline=deadline, allowed=allowed)
+            for k, s in enumerate(("left", "right"))
+        }
         answers = self._plan_both(reqs)
         rep.planning_s_by_arm = {s: a.elapsed_s for s, a in answers.items()}
         rep.planning_s = max(rep.planning_s_by_arm.values())  # thesis 5.2.1.3: the slower arm
@@ -269,7 +298,14 @@ class Runner:
 
     def _joint(self, step: Step, goals, rep: StepReport) -> None:
         self.sync("left")
-        req = self._request(("left_arm", "right_arm"), [goals["left"], goals["right"]], wall=False, seed=self._seed(step, 2), deadline=self._deadline(step), allowed=self.world.contact_allowances())
+        req = self._request(
+            ("left_arm", "right_arm"),
+            [goals["left"], goals["right"]],
+            wall=False,
+            seed=self._seed(step, 2),
+            deadline=self._deadline(step),
+            allowed=self.world.contact_allowances(),
+        )
         ans = plan_with_retry(self.workers["left"], self.world.snapshot(), req)
         rep.planning_s = ans.elapsed_s
         rep.planning_s_by_arm = {"both": ans.elapsed_s}
@@ -305,7 +341,9 @@ class Runner:
         retreat_op = Op(-1, OpKind.RETREAT, a.arm, a.span)
         retreat_goal = arm_goal(retreat_op, self.spec, self.scene, plan_world.state, plan_world.q, self.start_q, self.kin, self.regions)
         retreat_allowed = plan_world.contact_allowances()
-        chk = CollisionChecker(self.spec, self.scene, plan_world.state, wall=False, moving=[self.spec.arm(a.arm).group], allowed=retreat_allowed)
+        chk = CollisionChecker(
+            self.spec, self.scene, plan_world.state, wall=False, moving=[self.spec.arm(a.arm).group], allowed=retreat_allowed
+        )
         retreat_q, _ = solve_goal(self.ik, plan_world, retreat_goal, chk, k=1)
         if not retreat_q:
             # no retreat pose: back to where the arm started the step
@@ -321,10 +359,24 @@ class Runner:
         self.sync(a.arm)
         b_snapshot = b_world.snapshot()
         self.workers[b.arm].sync(b_snapshot)
-        req_a = self._request((a_group,), [dataclasses.replace(goals[a.arm], poses=(), configuration=a_goal_q)], wall=False, seed=self._seed(step, 3), deadline=deadline, allowed=self.world.contact_allowances())
+        req_a = self._request(
+            (a_group,),
+            [dataclasses.replace(goals[a.arm], poses=(), configuration=a_goal_q)],
+            wall=False,
+            seed=self._seed(step, 3),
+            deadline=deadline,
+            allowed=self.world.contact_allowances(),
+        )
         saved_q, saved_state = self.world.q, self.world.state
         self.world.q, self.world.state = b_world.q, b_world.state
-        req_b = self._request((self.spec.arm(b.arm).group,), [b_goal], wall=False, seed=self._seed(step, 4), deadline=deadline, allowed=b_world.contact_allowances())
+        req_b = self._request(
+            (self.spec.arm(b.arm).group,),
+            [b_goal],
+            wall=False,
+            seed=self._seed(step, 4),
+            deadline=deadline,
+            allowed=b_world.contact_allowances(),
+        )
         self.world.q, self.world.state = saved_q, saved_state
         answers = self._plan_both({a.arm: req_a, b.arm: req_b})
         ra = self._check(answers[a.arm], a.arm)
@@ -333,7 +385,14 @@ class Runner:
         self.workers[a.arm].sync(plan_world.snapshot())
         saved_q, saved_state = self.world.q, self.world.state
         self.world.q, self.world.state = plan_world.q, plan_world.state
-        req_r = self._request((a_group,), [ArmGoal(a.arm, configuration=retreat_q[0], carried=retreat_goal.carried)], wall=False, seed=self._seed(step, 5), deadline=deadline, allowed=retreat_allowed)
+        req_r = self._request(
+            (a_group,),
+            [ArmGoal(a.arm, configuration=retreat_q[0], carried=retreat_goal.carried)],
+            wall=False,
+            seed=self._seed(step, 5),
+            deadline=deadline,
+            allowed=retreat_allowed,
+        )
         self.world.q, self.world.state = saved_q, saved_state
         ans_r = plan_with_retry(self.workers[a.arm], plan_world.snapshot(), req_r)
         rr = self._check(ans_r, f"{a.arm} retreat")

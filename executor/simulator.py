@@ -31,14 +31,18 @@ class Execution:
     frames: list[dict] = field(default_factory=list)
 
 
-def execute(world: World, traj: Trajectory, resolution_rad: float, allowed: tuple[tuple[str, str], ...] = (), record: bool = False, t0: float = 0.0) -> Execution:
+def execute(
+    world: World, traj: Trajectory, resolution_rad: float, allowed: tuple[tuple[str, str], ...] = (), record: bool = False, t0: float = 0.0
+) -> Execution:
     """Run ``traj`` on ``world`` (modified only if the whole motion is clean)."""
     spec, scene = world.spec, world.scene
     idx = np.array([spec.joint_index(j) for j in traj.joint_names])
     out = Execution(True, traj.duration)
     if np.max(np.abs(world.q[idx] - traj.start)) > 1e-6:
         out.ok = False
-        out.problems.append(f"trajectory starts {np.degrees(np.max(np.abs(world.q[idx] - traj.start))):.3f} deg away from the robot's configuration")
+        out.problems.append(
+            f"trajectory starts {np.degrees(np.max(np.abs(world.q[idx] - traj.start))):.3f} deg away from the robot's configuration"
+        )
         return out
     problems = limit_violations(traj, spec.velocity[idx], spec.acceleration[idx], spec.jerk[idx])
     q = world.q.copy()
@@ -66,8 +70,8 @@ def execute(world: World, traj: Trajectory, resolution_rad: float, allowed: tupl
     if record:
         kin = Kinematics(spec)
         qq = world.q.copy()
-        step = max(1, int(round(0.05 / traj.dt)))  # 20 frames per second is plenty for a viewer
-        for k in list(range(0, len(traj.times), step)) + [len(traj.times) - 1]:
+        step = max(1, round(0.05 / traj.dt))  # 20 frames per second is plenty for a viewer
+        for k in [*list(range(0, len(traj.times), step)), len(traj.times) - 1]:
             qq[idx] = traj.positions[k]
             held = {}
             for side, att in world.state.attachments.items():

@@ -102,7 +102,9 @@ class WorkerHandle:
 
     def start(self) -> None:
         parent, child = self._ctx.Pipe()
-        self.proc = self._ctx.Process(target=_serve, args=(child, self.scene_path, self.robot, self.verbose), name=f"planner-{self.name}", daemon=True)
+        self.proc = self._ctx.Process(
+            target=_serve, args=(child, self.scene_path, self.robot, self.verbose), name=f"planner-{self.name}", daemon=True
+        )
         self.proc.start()
         child.close()
         self.conn = parent

@@ -37,6 +37,7 @@ SMOOTH_MAX_S = 0.1
 #: a configuration between two states checked 1 deg apart may come a few millimetres
 #: closer to an obstacle than either; the other half of the margin absorbs that.
 EXECUTION_PADDING_SHARE = 0.5
+VERIFY_ATTEMPTS = 3
 
 
 class MotionPlanner:
@@ -110,17 +111,39 @@ class MotionPlanner:
         if status is not None:
             return self._fail(result, status, message, checker)
 
-        # straight line first
+        # Attempts: a path whose timed motion fails verification (a thin contact between
+        # two checked states) is planned again with the next seed while time remains.
+        problems: list[str] = []
+        for attempt in range(VERIFY_ATTEMPTS):
+            outcome = self._attempt(req, result, timings, goals, start, idx, is_valid, segment_free, deadline, checker, attempt)
+            if isinstance(outcome, PlanResult):
+                return outcome
+            path, traj, problems = outcome
+            if not problems:
+                result.path, result.status, result.trajectory = path, PlanStatus.SOLVED, traj
+                result.collision_checks = checker.n_checks
+                if attempt:
+                    result.message = f"solved on attempt {attempt + 1} (earlier paths failed verification)"
+                return result
+            if time.perf_counter() >= deadline:
+                break
+        result.path = path
+        return self._fail(result, PlanStatus.FAILED, "verification failed: " + "; ".join(problems), checker)
+
+    def _attempt(self, req, result, timings, goals, start, idx, is_valid, segment_free, deadline, checker, attempt):
+        """One plan -> smooth -> time -> verify pass: (path, trajectory, problems) or a failed result."""
         t0 = time.perf_counter()
         path = None
-        for k, g in enumerate(goals[:STRAIGHT_LINE_GOALS]):
-            if segment_free(start, g):
-                path, result.goal_index, result.straight_line = np.array([start, g]), k, True
-                break
+        if attempt == 0:  # straight line first
+            for k, g in enumerate(goals[:STRAIGHT_LINE_GOALS]):
+                if segment_free(start, g):
+                    path, result.goal_index, result.straight_line = np.array([start, g]), k, True
+                    break
         if path is None:
+            result.straight_line = False
             remaining = deadline - time.perf_counter()
             if remaining <= 0:
-                timings.planning_s = time.perf_counter() - t0
+                timings.planning_s += time.perf_counter() - t0
                 return self._fail(result, PlanStatus.TIMEOUT, f"deadline of {req.deadline_s:g} s reached before planning", checker)
             geo = plan_geometric(
                 req.planner,
@@ -131,23 +154,23 @@ class MotionPlanner:
                 goals,
                 resolution_rad=req.resolution_rad,
                 time_s=remaining,
-                seed=req.seed,
+                seed=req.seed + attempt,
                 roadmap_key=self._roadmap_key(req) if req.planner == "PRM" else None,
             )
             if not geo.solved:
-                timings.planning_s = time.perf_counter() - t0
+                timings.planning_s += time.perf_counter() - t0
                 st = PlanStatus.TIMEOUT if geo.timed_out else PlanStatus.FAILED
                 return self._fail(result, st, f"{req.planner} found no path within {remaining:.3g} s", checker)
             path = geo.path
             result.goal_index = int(np.argmin([np.linalg.norm(path[-1] - g) for g in goals]))
-        timings.planning_s = time.perf_counter() - t0
+        timings.planning_s += time.perf_counter() - t0
         result.raw_waypoints = len(path)
 
         if req.smooth and len(path) > 2:
             t0 = time.perf_counter()
             budget = min(SMOOTH_MAX_S, max(0.0, SMOOTH_SHARE * (deadline - t0)))
-            path = smooth(path, segment_free, req.seed, budget)
-            timings.smoothing_s = time.perf_counter() - t0
+            path = smooth(path, segment_free, req.seed + attempt, budget)
+            timings.smoothing_s += time.perf_counter() - t0
 
         t0 = time.perf_counter()
         traj = time_parameterize(
@@ -160,14 +183,8 @@ class MotionPlanner:
         )
         problems = limit_violations(traj, self.spec.velocity[idx], self.spec.acceleration[idx], self.spec.jerk[idx])
         problems += self._verify_collisions(req, idx, path, traj, segment_free)
-        timings.timing_s = time.perf_counter() - t0
-        result.path = path
-        if problems:
-            return self._fail(result, PlanStatus.FAILED, "verification failed: " + "; ".join(problems), checker)
-        result.status = PlanStatus.SOLVED
-        result.trajectory = traj
-        result.collision_checks = checker.n_checks
-        return result
+        timings.timing_s += time.perf_counter() - t0
+        return path, traj, problems
 
     def _verify_collisions(self, req: PlanRequest, idx: np.ndarray, path: np.ndarray, traj: Trajectory, segment_free) -> list[str]:
         """The timed motion stays on the checked path, and both are collision-free."""
