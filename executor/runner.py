@@ -18,6 +18,7 @@ The master world is changed only by motions that ran clean in the simulator.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import logging
 import math
@@ -280,10 +281,8 @@ class Runner:
 
     def _plan_both(self, reqs: dict[str, PlanRequest]) -> dict[str, PlanAnswer]:
         for s, r in reqs.items():
-            try:
+            with contextlib.suppress(WorkerError):  # a dead worker is noticed on receive
                 self.workers[s].send_plan(r)
-            except WorkerError:
-                pass  # noticed on receive
         out = {}
         for s, r in reqs.items():
             try:
