@@ -358,6 +358,10 @@ def _lower_move_both(ctx: _Ctx, stmt: ast.MoveBoth, env) -> None:
         ctx.error(stmt.span, f"move_both needs one 'left:' and one 'right:' line, got {' and '.join(repr(x + ':') for x in stmt.labels)}")
         return
     deadline = _deadline(ctx, stmt.within)
+    same = _same_object_or_slot(ctx, stmt, env)
+    if same:
+        ctx.error(stmt.span, same[0], same[1])
+        return
     # both hands' operations see the world as it was before the step
     before_held, before_placed, before_filled = dict(ctx.held), dict(ctx.placed), dict(ctx.filled)
     left = _lower_op(ctx, stmt.left, env, "left", deadline)
@@ -372,6 +376,18 @@ def _lower_move_both(ctx: _Ctx, stmt: ast.MoveBoth, env) -> None:
             ctx.error(stmt.span, f"both hands place into slot {a.target.slot} in one move_both", "give each hand its own slot")
             return
     _add_step(ctx, left + right, stmt.span, stmt.using, deadline)
+
+
+def _same_object_or_slot(ctx: _Ctx, stmt: ast.MoveBoth, env) -> tuple[str, str] | None:
+    """Both hands naming one object, or one slot, in a move_both (message, hint)."""
+    a, b = stmt.left, stmt.right
+    obj = lambda op: env.get(op.object.id, op.object.id) if isinstance(getattr(op, "object", None), ast.Name) else None  # noqa: E731
+    if obj(a) is not None and obj(a) == obj(b) and type(a) is type(b):
+        return f"both hands take {obj(a)} in one move_both", "give each hand its own object"
+    slot = lambda op: env.get(op.target.id, op.target.id) if isinstance(op, ast.Place) and isinstance(op.target, ast.Name) else None  # noqa: E731
+    if slot(a) is not None and slot(a) == slot(b):
+        return f"both hands place into slot {slot(a)} in one move_both", "give each hand its own slot"
+    return None
 
 
 def _include(ctx: _Ctx, stmt: ast.Include, env, base: Path) -> None:

@@ -36,14 +36,18 @@ _EXAMPLES = {
     "a statement must start with grab, place, move, home, open, close, retreat, move_both, let, for or include": [
         "pick left cube_1\n",
         'scene "a.yaml"\nfoo left\n',
+        'scene "a.yaml"\nstart s\n\npick left c\n',
+        "grab left a\npick left c\n",
     ],
     "'place' needs 'at' and a target: place ARM OBJECT at SLOT | (x, y, z[, yaw]) | on SUPPORT at (x, y)": [
         "place left cube_1 D1\n",
         "place left cube_1\n",
+        'scene "a.yaml"\nstart s\n\ngrab left c\nplace left c D1\n',
     ],
     "a pose is (x, y, z) or (x, y, z, yaw), numbers with optional units": [
         "place left c at (0.5, 0.2)\n",
         "move left to (1, 2)\n",
+        'scene "a.yaml"\nstart s\n\ngrab left c\nplace left c at (0.5, 0.2)\n',
     ],
     "move_both needs an indented block with one 'left:' and one 'right:' line": [
         "move_both:\n    left: grab a\n",
@@ -244,12 +248,13 @@ def _syntax_diagnostic(exc: UnexpectedInput, text: str, file: str) -> Diagnostic
     if line < 1:
         line, col = len(text.splitlines()) or 1, 1
     label = None
-    if isinstance(exc, UnexpectedToken):
+    word = isinstance(exc, UnexpectedCharacters) and (exc.char.isalpha() or exc.char == "_")
+    if isinstance(exc, UnexpectedToken) or word:
         try:
             label = exc.match_examples(_parser().parse, _EXAMPLES, use_accepts=True)
         except Exception:  # match_examples re-parses; never let it mask the real error
             label = None
-        if exc.token is not None and exc.token.type == "_INDENT":
+        if isinstance(exc, UnexpectedToken) and exc.token is not None and exc.token.type == "_INDENT":
             line, col = line + 1, 1  # the indenter reports the indent at the previous line end
     if label is None:
         label = _describe(exc)

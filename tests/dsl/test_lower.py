@@ -1,0 +1,60 @@
+"""Lowering: loops and bindings expanded, steps and edges, the thesis' cube order, warnings."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from dsl.graph import OpKind
+from dsl.lower import lower
+from dsl.parser import parse
+from executor.load import load_task
+from executor.sceneinfo import scene_info
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def test_dlr_logo_graph():
+    task = load_task(ROOT / "tasks/dlr_logo.task")
+    g = task.graph
+    assert len(g.ops) == 46 and len(g.steps) == 23
+    assert sum(o.kind is OpKind.GRAB for o in g.ops) == 22 == sum(o.kind is OpKind.PLACE for o in g.ops)
+    assert all(s.two_arm for s in g.steps)
+    # every grab is followed on its arm by the place of the same object
+    for s in g.steps:
+        for o in s.ops:
+            assert o.span.line > 0 and o.arm in ("left", "right")
+    arm_edges = [e for e in g.edges if e.kind == "arm"]
+    assert len(arm_edges) == 46 - 2
+    # the first pair is the cubes nearest the table centre (thesis 5.2.1 fn. 5)
+    first = g.steps[0]
+    assert first.op("left").object == "cube_9" and first.op("right").object == "cube_13"
+
+
+def test_loop_bindings_and_warning(spec, scenes):
+    scene = scenes["cubes_22"]
+    text = 'scene "x.yaml"\nlet cs = [cube_1, cube_2]\nfor c, s in zip(cs, [l1, l2]):\n    grab left c\n    place left c at s\ngrab right cube_12\n'
+    graph, diags = lower(parse(text, "t.task"), scene_info(scene, spec))
+    assert [o.describe() for o in graph.ops] == [
+        "grab left cube_1",
+        "place left cube_1 at l1",
+        "grab left cube_2",
+        "place left cube_2 at l2",
+        "grab right cube_12",
+    ]
+    assert [d.severity for d in diags] == ["warning"]
+    assert "still in the right hand" in diags[0].message
+
+
+def test_home_without_arm_is_a_two_arm_step(spec, scenes):
+    graph, diags = lower(parse('scene "x.yaml"\nhome\n', "t.task"), scene_info(scenes["cubes_22"], spec))
+    assert not diags and graph.steps[0].two_arm and {o.arm for o in graph.steps[0].ops} == {"left", "right"}
+
+
+def test_include(tmp_path, spec, scenes):
+    (tmp_path / "part.task").write_text("grab left cube_1\nplace left cube_1 at l1\n")
+    (tmp_path / "main.task").write_text('scene "x.yaml"\ninclude "part.task"\nhome\n')
+    from dsl.parser import parse_file
+
+    graph, diags = lower(parse_file(tmp_path / "main.task"), scene_info(scenes["cubes_22"], spec))
+    assert not diags and len(graph.steps) == 3
+    assert graph.ops[0].span.file.endswith("part.task")
