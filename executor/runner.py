@@ -401,11 +401,13 @@ class Runner:
         rep.path_length_rad = ra.path_length_rad + rr.path_length_rad + rb.path_length_rad
         rep.collision_checks = ra.collision_checks + rr.collision_checks + rb.collision_checks
         rep.reason += f"; {a.arm} arm first (shorter reach), then retreats to y = {float(self._tcp_y(retreat_q[0], a.arm)):+.2f} m"
-        # execute: A, A's effect, A's retreat, B, B's effect
-        self._exec(ra.trajectory, req_a.allowed, rep)
+        # execute: A, A's effect, A's retreat, B, B's effect; while one arm moves, the
+        # other may rest against the object it is about to take or has just let go of
+        allowed = req_a.allowed + req_b.allowed + req_r.allowed
+        self._exec(ra.trajectory, allowed, rep)
         apply_op(self.spec, self.scene, self.kin, self.world, a, None)
-        self._exec(rr.trajectory, req_r.allowed, rep)
-        self._exec(rb.trajectory, req_b.allowed, rep)
+        self._exec(rr.trajectory, allowed, rep)
+        self._exec(rb.trajectory, allowed, rep)
         apply_op(self.spec, self.scene, self.kin, self.world, b, None)
 
     def _tcp_y(self, arm_q: np.ndarray, side: str) -> float:

@@ -1,0 +1,161 @@
+"""The executor end to end: worlds in sync, virtual placement, faults, reports, determinism."""
+
+from __future__ import annotations
+
+import json
+import os
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from executor.cli import main
+from executor.load import load_task
+from executor.runner import Runner, RunSettings
+from executor.worker import WorkerHandle, plan_with_retry
+from planners.request import PlanRequest, PoseGoal
+from robots.grasping import grasp_poses
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+@pytest.fixture(scope="module")
+def crossing_runner():
+    task = load_task(ROOT / "tasks/crossing.task")
+    runner = Runner(task, RunSettings(seed=1, strategy="sequential"))
+    runner.start_workers()
+    yield runner
+    runner.stop_workers()
+
+
+def test_worlds_equal_after_a_parallel_step():
+    task = load_task(ROOT / "tasks/crossing.task")
+    runner = Runner(task, RunSettings(seed=1))
+    runner.start_workers()
+    try:
+        rep = runner.run_step(task.graph.steps[0])
+        assert rep.status == "ok" and rep.strategy == "parallel", rep.message
+        assert rep.planner_overlap_s > 0  # the two plans really ran at the same time
+        runner.sync()
+        master = runner.world.snapshot()
+        left, right = runner.workers["left"].state(), runner.workers["right"].state()
+        assert left == master and right == master
+        assert master.held_by("left") == "cube_left" and master.held_by("right") == "cube_right"
+    finally:
+        runner.stop_workers()
+
+
+def test_virtual_placement_in_sequential_step(crossing_runner):
+    r = crossing_runner
+    steps = r.task.graph.steps
+    assert r.run_step(steps[0]).status == "ok"
+    rep = r.run_step(steps[1])
+    assert rep.status == "ok" and rep.strategy == "sequential", rep.message
+    first = "left" if rep.reason.find("left arm first") >= 0 else "right"
+    second = "right" if first == "left" else "left"
+    # the second arm planned in a world where the first arm's cube already lay at its target
+    second_world = r.workers[second].state()
+    cube = f"cube_{first}"
+    slot = r.scene.slot(f"cross_{first}")
+    assert second_world.holder_of(cube) is None
+    np.testing.assert_allclose(second_world.objects[cube].position[:2], slot.pose.position[:2], atol=0.05)
+    assert r.world.state.objects[cube].position == pytest.approx(second_world.objects[cube].position, abs=1e-9)
+
+
+def test_worker_killed_mid_plan_is_restarted(spec, scenes):
+    scene = scenes["shelf"]
+    w = WorkerHandle("test", scene.file)
+    try:
+        state = scene.initial_state(dict(zip(spec.joint_names, spec.configuration(scene.start), strict=True)))
+        w.sync(state)
+        goal = PoseGoal({"right": grasp_poses(scene.object("teabox"), step_deg=10.0)})
+        req = PlanRequest(
+            ("right_arm",), spec.configuration(scene.start), goal, state, allowed=(("teabox", "right"),), deadline_s=1.0, seed=1
+        )
+        pid = w.pid
+        threading.Timer(0.3, lambda: os.kill(pid, 9)).start()
+        t0 = time.perf_counter()
+        ans = plan_with_retry(w, state, req)
+        assert ans.restarted and w.restarts == 1 and w.pid != pid
+        assert "re-planned after" in ans.result.message
+        assert time.perf_counter() - t0 < 60
+    finally:
+        w.stop()
+
+
+def test_hung_worker_is_detected(spec, scenes):
+    scene = scenes["table_carafe"]
+    w = WorkerHandle("hang", scene.file)
+    try:
+        state = scene.initial_state(dict(zip(spec.joint_names, spec.configuration(scene.start), strict=True)))
+        w.sync(state)
+        w.conn.send(("sleep", 30.0))  # busy: the plan below is not answered in time
+        goal = PoseGoal({"right": grasp_poses(scene.object("carafe"), step_deg=30.0)})
+        req = PlanRequest(
+            ("right_arm",), spec.configuration(scene.start), goal, state, allowed=(("carafe", "right"),), deadline_s=0.5, seed=1
+        )
+        ans = plan_with_retry(w, state, req)
+        assert ans.restarted and ans.result.solved
+    finally:
+        w.stop()
+
+
+def test_report_written_for_a_failing_task(tmp_path, capsys):
+    report = tmp_path / "r.json"
+    code = main(["run", str(ROOT / "tasks/crossing.task"), "--deadline", "0.002", "--report", str(report)])
+    assert code == 1
+    data = json.loads(report.read_text())
+    assert data["success"] is False
+    assert data["steps"][-1]["status"] == "failed" and data["steps"][-1]["message"]
+    assert data["totals"]["failed"] >= 1
+    assert "FAILED" in capsys.readouterr().out
+
+
+def test_invalid_task_is_not_planned(tmp_path, capsys):
+    bad = tmp_path / "bad.task"
+    bad.write_text(f'scene "{ROOT}/tasks/scenes/cubes_22.yaml"\ngrab left cube_99\n')
+    assert main(["run", str(bad), "--report", str(tmp_path / "r.json")]) == 1
+    assert "nothing was planned" in capsys.readouterr().err
+    assert not (tmp_path / "r.json").exists()
+
+
+def _run(args, tmp_path, name):
+    out = tmp_path / f"{name}.json"
+    assert main(["run", *args, "--report", str(out)]) == 0
+    return json.loads(out.read_text())
+
+
+def test_same_seed_same_steps(tmp_path, capsys):
+    a = _run([str(ROOT / "tasks/crossing.task"), "--seed", "3"], tmp_path, "a")
+    b = _run([str(ROOT / "tasks/crossing.task"), "--seed", "3"], tmp_path, "b")
+    assert [(s["op"], s["strategy"], s["path_length_rad"], s["execution_s"]) for s in a["steps"]] == [
+        (s["op"], s["strategy"], s["path_length_rad"], s["execution_s"]) for s in b["steps"]
+    ]
+
+
+def test_dlr_logo_end_to_end(tmp_path, capsys):
+    data = _run([str(ROOT / "tasks/dlr_logo.task"), "--seed", "1", "--trajectory", str(tmp_path / "t.json")], tmp_path, "dlr")
+    assert data["success"] is True
+    t = data["totals"]
+    assert t["collisions"] == 0 and t["failed"] == 0 and t["steps"] == 23
+    assert all(t["by_strategy"][s]["steps"] > 0 for s in ("parallel", "joint", "sequential"))
+    for s in data["steps"]:
+        assert set(s) >= {
+            "index",
+            "line",
+            "op",
+            "arms",
+            "strategy",
+            "reason",
+            "planning_s",
+            "execution_s",
+            "path_length_rad",
+            "status",
+            "collisions",
+        }
+    frames = json.loads((tmp_path / "t.json").read_text())["frames"]
+    assert frames and all(frames[k]["t_s"] <= frames[k + 1]["t_s"] for k in range(len(frames) - 1))
+    out = capsys.readouterr().out
+    assert "SUCCESS" in out and "totals:" in out
