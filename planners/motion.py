@@ -31,8 +31,10 @@ log = logging.getLogger(__name__)
 MAX_GOALS = 16  # goal configurations handed to the planner (nearest first)
 STRAIGHT_LINE_GOALS = 4  # goals tried with the direct segment first
 IK_PER_POSE = 6  # IK solutions kept per TCP pose (nearest to the start first)
-SMOOTH_SHARE = 0.4  # at most this share of the time left after planning goes to smoothing
-SMOOTH_MAX_S = 0.1
+SMOOTH_SHARE = 0.5  # at most this share of the time left after planning goes to smoothing
+#: a safety net only: smoothing is bounded by its attempts (planners.smoothing), which
+#: keeps same seed => same path; the deadline share still caps it
+SMOOTH_MAX_S = 1.0
 #: Execution (the simulator, and the final check here) uses half the planning padding:
 #: a configuration between two states checked 1 deg apart may come a few millimetres
 #: closer to an obstacle than either; the other half of the margin absorbs that.

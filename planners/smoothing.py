@@ -66,10 +66,26 @@ def reduce_vertices(path: np.ndarray, segment_free: SegmentCheck) -> np.ndarray:
     return np.array(out)
 
 
-def shortcut(path: np.ndarray, segment_free: SegmentCheck, rng: np.random.Generator, deadline: float, max_fails: int = 8) -> np.ndarray:
-    """Random shortcuts between points anywhere on the path (not only vertices)."""
-    fails = 0
-    while fails < max_fails and time.perf_counter() < deadline and len(path) > 2:
+MAX_SHORTCUT_ATTEMPTS = 40
+MAX_SHORTCUT_FAILS = 8
+
+
+def shortcut(
+    path: np.ndarray,
+    segment_free: SegmentCheck,
+    rng: np.random.Generator,
+    deadline: float,
+    max_fails: int = MAX_SHORTCUT_FAILS,
+    max_attempts: int = MAX_SHORTCUT_ATTEMPTS,
+) -> np.ndarray:
+    """Random shortcuts between points anywhere on the path (not only vertices).
+
+    Bounded by attempts, so that the same seed gives the same path on any machine;
+    ``deadline`` is only a safety net (when it cuts smoothing short, determinism is lost).
+    """
+    fails = attempts = 0
+    while fails < max_fails and attempts < max_attempts and time.perf_counter() < deadline and len(path) > 2:
+        attempts += 1
         seg_len = np.linalg.norm(np.diff(path, axis=0), axis=1)
         cum = np.concatenate([[0.0], np.cumsum(seg_len)])
         total = cum[-1]

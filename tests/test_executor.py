@@ -159,3 +159,10 @@ def test_dlr_logo_end_to_end(tmp_path, capsys):
     assert frames and all(frames[k]["t_s"] <= frames[k + 1]["t_s"] for k in range(len(frames) - 1))
     out = capsys.readouterr().out
     assert "SUCCESS" in out and "totals:" in out
+    # the same seed: the same steps, strategies and paths
+    again = _run([str(ROOT / "tasks/dlr_logo.task"), "--seed", "1"], tmp_path, "dlr2")
+
+    def key(d):
+        return [(s["op"], s["strategy"], s["path_length_rad"], s["execution_s"]) for s in d["steps"]]
+
+    assert key(again) == key(data)
