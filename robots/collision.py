@@ -98,6 +98,7 @@ class CollisionChecker:
         self.wall = scene.wall.enabled if wall is None else wall
         self.n_checks = 0
         self._to_pin = np.array([self.model.idx_qs[self.model.getJointId(j)] for j in spec.joint_names])
+        self._identity = bool(np.array_equal(self._to_pin, np.arange(self.model.nq)))
         gm = pin.GeometryModel()
         bodies: list[_Body] = []
         pad = spec.padding_m if padding is None else padding
@@ -219,6 +220,8 @@ class CollisionChecker:
 
     # -- queries ---------------------------------------------------------------------
     def _pin_q(self, q: np.ndarray) -> np.ndarray:
+        if self._identity:  # URDF order == joint_names order: no copy on the hot path
+            return q
         out = np.empty(self.model.nq)
         out[self._to_pin] = q
         return out
