@@ -41,6 +41,7 @@ from planners.trajectory import Trajectory
 from robots.collision import CollisionChecker
 from robots.ik import IKSolver
 from robots.kinematics import Kinematics
+from robots.world import Pose
 
 log = logging.getLogger(__name__)
 
@@ -94,7 +95,19 @@ class Runner:
             self.workers[s].sync(snap)
 
     # -- requests --------------------------------------------------------------------------
-    def _request(self, groups: tuple[str, ...], goals: list[ArmGoal], *, wall: bool, seed: int, deadline: float, allowed=()) -> PlanRequest:
+    def _request(
+        self,
+        groups: tuple[str, ...],
+        goals: list[ArmGoal],
+        *,
+        wall: bool,
+        seed: int,
+        deadline: float,
+        allowed=(),
+        world: World | None = None,
+    ) -> PlanRequest:
+        """A request from ``world`` (default: the master) to the goals of the moving arms."""
+        world = world or self.world
         if len(goals) == 1 and goals[0].configuration is not None:
             goal = JointGoal((tuple(goals[0].configuration),))
         elif all(g.configuration is not None for g in goals):
@@ -103,16 +116,14 @@ class Runner:
             poses = {}
             for g in goals:
                 if g.configuration is not None:  # mixed: turn the joint goal into its TCP pose
-                    q = self.world.q.copy()
+                    q = world.q.copy()
                     q[self.spec.indices(self.spec.arm(g.side).group)] = g.configuration
-                    from robots.world import Pose
-
                     poses[g.side] = (Pose.from_se3(self.kin.tcp_pose(q, g.side)),)
                 else:
                     poses[g.side] = g.poses
             goal = PoseGoal(poses)
         allowed = tuple(a for g in goals for a in g.allowed) + tuple(allowed)
-        return PlanRequest(groups, self.world.q.copy(), goal, self.world.snapshot(), wall=wall, allowed=allowed,
+        return PlanRequest(groups, world.q.copy(), goal, world.snapshot(), wall=wall, allowed=allowed,
                            resolution_rad=self.settings.resolution_rad, deadline_s=deadline, planner=self.settings.planner, seed=seed)  # fmt: skip
 
     def _seed(self, step: Step, k: int) -> int:
@@ -366,8 +377,6 @@ class Runner:
             deadline=deadline,
             allowed=self.world.contact_allowances(),
         )
-        saved_q, saved_state = self.world.q, self.world.state
-        self.world.q, self.world.state = b_world.q, b_world.state
         req_b = self._request(
             (self.spec.arm(b.arm).group,),
             [b_goal],
@@ -375,15 +384,13 @@ class Runner:
             seed=self._seed(step, 4),
             deadline=deadline,
             allowed=b_world.contact_allowances(),
+            world=b_world,
         )
-        self.world.q, self.world.state = saved_q, saved_state
         answers = self._plan_both({a.arm: req_a, b.arm: req_b})
         ra = self._check(answers[a.arm], a.arm)
         rb = self._check(answers[b.arm], b.arm)
         # then arm A's retreat, in its world after its operation
         self.workers[a.arm].sync(plan_world.snapshot())
-        saved_q, saved_state = self.world.q, self.world.state
-        self.world.q, self.world.state = plan_world.q, plan_world.state
         req_r = self._request(
             (a_group,),
             [ArmGoal(a.arm, configuration=retreat_q[0], carried=retreat_goal.carried)],
@@ -391,8 +398,8 @@ class Runner:
             seed=self._seed(step, 5),
             deadline=deadline,
             allowed=retreat_allowed,
+            world=plan_world,
         )
-        self.world.q, self.world.state = saved_q, saved_state
         ans_r = plan_with_retry(self.workers[a.arm], plan_world.snapshot(), req_r)
         rr = self._check(ans_r, f"{a.arm} retreat")
         plan_a = answers[a.arm].elapsed_s + ans_r.elapsed_s
