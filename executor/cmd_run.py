@@ -48,6 +48,12 @@ def add_parser(sub) -> None:
     p.add_argument("--report", metavar="FILE", help="write the run report (JSON) here, also when the run fails")
     p.add_argument("--trajectory", metavar="FILE", help="write time-stamped joint values and held-object poses (JSON)")
     p.add_argument("--explain", action="store_true", help="print the wall, the thresholds and every step's reasoning first")
+    p.add_argument(
+        "--plan-ahead",
+        action="store_true",
+        help="plan the next (parallel) step while this one executes (thesis 7.1); on this 2-core machine the simulator "
+        "then competes with the planners for the CPU, so it pays off only when execution does not compute",
+    )
     p.add_argument("--verbose", action="store_true", help="show the planners' own log lines")
     p.set_defaults(handler=run)
 
@@ -82,6 +88,7 @@ def run(args: argparse.Namespace) -> int:
         resolution_rad=math.radians(args.resolution),
         record=bool(args.trajectory),
         verbose=args.verbose,
+        plan_ahead=args.plan_ahead,
     )
     bar = Progress(len(task.graph.steps), f"running {Path(args.task).name}")
     runner = Runner(task, settings, on_step=lambda rep: bar.advance(note=f"{rep.strategy} {rep.status}"))
@@ -102,7 +109,11 @@ def run(args: argparse.Namespace) -> int:
     t = report.totals()
     by = t["by_strategy"]
     used = ", ".join(f"{k} {v['steps']}" for k, v in by.items())
-    print(f"strategies used: {used}; plan-ahead (thesis 7.1) would save {report.plan_ahead_saving_s:.2f} s of waiting")
+    print(f"strategies used: {used}")
+    print(
+        f"plan-ahead (thesis 7.1): {report.plan_ahead_saved_s:.2f} s of planning ran while the simulator executed the step before; "
+        f"on a robot moving in real time it would save up to {report.plan_ahead_saving_s:.2f} s of waiting"
+    )
     print(
         f"{'SUCCESS' if report.success else 'FAILED'}: {args.task}, seed {args.seed}, total planning {t['planning_s']:.2f} s (thesis table 6.1: ~20 s per path, 483.5 s in all)"
     )

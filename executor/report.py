@@ -28,6 +28,7 @@ class StepReport:
     message: str = ""
     collision_checks: int = 0
     worker_restarts: int = 0
+    plan_ahead_saved_s: float = 0.0  # wall-clock: planned while the step before executed
 
 
 @dataclass
@@ -41,7 +42,8 @@ class RunReport:
     wall_s: float = 0.0
     interrupted: bool = False
     notes: list[str] = field(default_factory=list)
-    plan_ahead_saving_s: float = 0.0
+    plan_ahead_saving_s: float = 0.0  # projected for a real robot: sum min(plan k+1, motion k)
+    plan_ahead_saved_s: float = 0.0  # measured here: planning overlapped with simulation
 
     def totals(self) -> dict:
         by = {s: {"steps": 0, "planning_s": 0.0, "execution_s": 0.0} for s in STRATEGIES}
@@ -59,6 +61,7 @@ class RunReport:
             "collisions": sum(len(s.collisions) for s in self.steps),
             "by_strategy": by,
             "plan_ahead_saving_s": self.plan_ahead_saving_s,
+            "plan_ahead_saved_s": self.plan_ahead_saved_s,
         }
 
     def to_json(self) -> dict:

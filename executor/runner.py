@@ -57,6 +57,17 @@ class RunSettings:
     resolution_rad: float = math.radians(1.0)
     record: bool = False
     verbose: bool = False
+    plan_ahead: bool = False  # thesis 7.1: plan the next step while this one executes
+
+
+@dataclasses.dataclass
+class _Prefetch:
+    """Plans of the next step, sent to the workers before this step executed."""
+
+    step_index: int
+    snapshot: object  # the predicted world they were planned in
+    reqs: dict
+    sent: float  # perf_counter when sent
 
 
 class StepFailed(Exception):
@@ -78,6 +89,8 @@ class Runner:
         self.on_step = on_step
         self.frames: list[dict] = []
         self.clock = 0.0  # simulated time [s]
+        self._prefetch: _Prefetch | None = None
+        self._steps = list(task.graph.steps)
         self.report = RunReport(str(task.path), settings.seed, settings.strategy, settings.planner)
 
     # -- workers -----------------------------------------------------------------------
@@ -173,6 +186,7 @@ class Runner:
         finally:
             self.report.wall_s = time.perf_counter() - t0
             self.report.plan_ahead_saving_s = self._plan_ahead_saving()
+            self.report.plan_ahead_saved_s = sum(st.plan_ahead_saved_s for st in self.report.steps)
             self.stop_workers()
         return self.report
 
@@ -182,6 +196,8 @@ class Runner:
         return float(sum(min(s[k + 1].planning_s, s[k].execution_s) for k in range(len(s) - 1)))
 
     def run_step(self, step: Step) -> StepReport:
+        if self._prefetch is not None and self._prefetch.step_index != step.index:
+            self._drain_prefetch()
         ops = list(step.ops)
         rep = StepReport(step.index, step.span.line, step.describe(), [o.arm for o in ops], "", "")
         snapshot_q, snapshot_state, snapshot_released = self.world.q.copy(), self.world.state.copy(), dict(self.world.released)
@@ -204,6 +220,7 @@ class Runner:
                 self._two_arm(step, goals, rep)
             rep.status = "ok"
         except StepFailed as exc:
+            self._drain_prefetch()
             rep.status, rep.message, rep.collisions = "failed", str(exc), exc.collisions
             self.world.q, self.world.state, self.world.released = snapshot_q, snapshot_state, snapshot_released
         except WorkerError as exc:
@@ -249,18 +266,20 @@ class Runner:
         rep.strategy = str(Strategy.SEQUENTIAL)
         self._sequential(step, goals, rep)
 
-    def _decide(self, step: Step, goals: dict[str, ArmGoal]) -> Decision:
+    def _decide(self, step: Step, goals: dict[str, ArmGoal], world: World | None = None) -> Decision:
+        world = world or self.world
         forced = None if self.settings.strategy == "auto" else Strategy(self.settings.strategy)
-        allowed = tuple(a for g in goals.values() for a in g.allowed) + self.world.contact_allowances()
-        chk = CollisionChecker(self.spec, self.scene, self.world.state, wall=False, moving=["left_arm", "right_arm"], allowed=allowed)
-        sols = {side: solve_goal(self.ik, self.world, g, chk, k=IK_CANDIDATES)[0] for side, g in goals.items()}
-        self._ik_solutions = sols
+        allowed = tuple(a for g in goals.values() for a in g.allowed) + world.contact_allowances()
+        chk = CollisionChecker(self.spec, self.scene, world.state, wall=False, moving=["left_arm", "right_arm"], allowed=allowed)
+        sols = {side: solve_goal(self.ik, world, g, chk, k=IK_CANDIDATES)[0] for side, g in goals.items()}
+        if world is self.world:
+            self._ik_solutions = sols
         return decide(
             self.spec,
             self.scene,
             self.kin,
             self.regions,
-            self.world,
+            world,
             step,
             goals,
             sols,
@@ -269,15 +288,30 @@ class Runner:
             chk,
         )
 
-    def _parallel(self, step: Step, goals, rep: StepReport) -> None:
-        self.sync()
+    def _parallel_requests(self, step: Step, goals, world: World) -> dict[str, PlanRequest]:
         deadline = self._deadline(step)
-        allowed = self.world.contact_allowances()
-        reqs = {
-            s: self._request((self.spec.arm(s).group,), [goals[s]], wall=True, seed=self._seed(step, k), deadline=deadline, allowed=allowed)
+        allowed = world.contact_allowances()
+        return {
+            s: self._request(
+                (self.spec.arm(s).group,), [goals[s]], wall=True, seed=self._seed(step, k), deadline=deadline, allowed=allowed, world=world
+            )
             for k, s in enumerate(("left", "right"))
         }
-        answers = self._plan_both(reqs)
+
+    def _parallel(self, step: Step, goals, rep: StepReport) -> None:
+        pre = self._prefetch
+        if pre is not None and pre.step_index == step.index and pre.snapshot == self.world.snapshot():
+            # planned while the previous step executed (thesis 7.1)
+            self._prefetch = None
+            reqs = pre.reqs
+            waited_from = time.perf_counter()
+            answers = self._receive_both(reqs)
+            rep.plan_ahead_saved_s = max(0.0, min(max(a.elapsed_s for a in answers.values()), waited_from - pre.sent))
+        else:
+            self._drain_prefetch()
+            self.sync()
+            reqs = self._parallel_requests(step, goals, self.world)
+            answers = self._plan_both(reqs)
         rep.planning_s_by_arm = {s: a.elapsed_s for s, a in answers.items()}
         rep.planning_s = max(rep.planning_s_by_arm.values())  # thesis 5.2.1.3: the slower arm
         a, b = answers["left"], answers["right"]
@@ -286,14 +320,47 @@ class Runner:
         rep.path_length_rad = rl.path_length_rad + rr.path_length_rad
         rep.collision_checks = rl.collision_checks + rr.collision_checks
         merged = rl.trajectory.merge(rr.trajectory)
+        self._plan_next(step, merged)
         self._exec(merged, reqs["left"].allowed + reqs["right"].allowed, rep)
         for o in step.ops:
             apply_op(self.spec, self.scene, self.kin, self.world, o, None)
 
-    def _plan_both(self, reqs: dict[str, PlanRequest]) -> dict[str, PlanAnswer]:
-        for s, r in reqs.items():
-            with contextlib.suppress(WorkerError):  # a dead worker is noticed on receive
+    def _plan_next(self, step: Step, traj: Trajectory) -> None:
+        """Send the next step's plans to the workers, from the world this step will end in.
+
+        Only a parallel step that follows a parallel step is planned ahead; if the world
+        turns out different (this step failed), the answers are drained and discarded.
+        """
+        if not self.settings.plan_ahead or step.index + 1 >= len(self._steps):
+            return
+        nxt = self._steps[step.index + 1]
+        if not nxt.two_arm:
+            return
+        future = World(self.spec, self.scene, self.world.q)
+        future.state, future.released = self.world.state.copy(), dict(self.world.released)
+        future.q[[self.spec.joint_index(j) for j in traj.joint_names]] = traj.end
+        for o in step.ops:
+            apply_op(self.spec, self.scene, self.kin, future, o, None)
+        try:
+            goals = {
+                o.arm: arm_goal(o, self.spec, self.scene, future.state, future.q, self.start_q, self.kin, self.regions) for o in nxt.ops
+            }
+        except KeyError:
+            return
+        if not all(g.moves for g in goals.values()) or self._decide(nxt, goals, future).strategy is not Strategy.PARALLEL:
+            return
+        snapshot = future.snapshot()
+        reqs = self._parallel_requests(nxt, goals, future)
+        try:
+            for s in ("left", "right"):
+                self.workers[s].sync(snapshot)
+            for s, r in reqs.items():
                 self.workers[s].send_plan(r)
+        except WorkerError:
+            return  # noticed and handled by the next step's own planning
+        self._prefetch = _Prefetch(nxt.index, snapshot, reqs, time.perf_counter())
+
+    def _receive_both(self, reqs: dict[str, PlanRequest]) -> dict[str, PlanAnswer]:
         out = {}
         for s, r in reqs.items():
             try:
@@ -305,6 +372,23 @@ class Runner:
                 out[s] = plan_with_retry(self.workers[s], r.state, r)
                 out[s].restarted = True
         return out
+
+    def _drain_prefetch(self) -> None:
+        """Collect and drop plans made ahead for a world that did not come about."""
+        pre, self._prefetch = self._prefetch, None
+        if pre is None:
+            return
+        for s, r in pre.reqs.items():
+            try:
+                self.workers[s].receive(r.deadline_s)
+            except WorkerError:
+                self.workers[s].restart()
+
+    def _plan_both(self, reqs: dict[str, PlanRequest]) -> dict[str, PlanAnswer]:
+        for s, r in reqs.items():
+            with contextlib.suppress(WorkerError):  # a dead worker is noticed on receive
+                self.workers[s].send_plan(r)
+        return self._receive_both(reqs)
 
     def _joint(self, step: Step, goals, rep: StepReport) -> None:
         self.sync("left")

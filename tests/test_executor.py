@@ -166,3 +166,14 @@ def test_dlr_logo_end_to_end(tmp_path, capsys):
         return [(s["op"], s["strategy"], s["path_length_rad"], s["execution_s"]) for s in d["steps"]]
 
     assert key(again) == key(data)
+
+
+def test_plan_ahead_plans_the_next_step_during_execution(tmp_path, capsys):
+    task = ROOT / "examples/two_cubes.task"
+    ahead = _run([str(task), "--seed", "2", "--plan-ahead"], tmp_path, "ahead")
+    plain = _run([str(task), "--seed", "2"], tmp_path, "plain")
+    assert ahead["totals"]["plan_ahead_saved_s"] > 0
+    assert plain["totals"]["plan_ahead_saved_s"] == 0
+    assert any(s["plan_ahead_saved_s"] > 0 for s in ahead["steps"])
+    key = lambda d: [(s["op"], s["strategy"], s["path_length_rad"]) for s in d["steps"]]  # noqa: E731
+    assert key(ahead) == key(plain)  # planned ahead from the predicted world: the same plans
