@@ -51,6 +51,11 @@ ANYTIME = frozenset({"RRTstar", "BITstar", "AORRTC"})
 ANYTIME_BUDGET_S = 0.5
 #: goal configurations PRM tries in turn, sharing its time budget
 PRM_GOAL_ATTEMPTS = 4
+#: RRTConnect's extension step [rad]. OMPL's default (20 % of the space's extent) is
+#: ~2.6 rad for one 7-DOF arm, and most such long extensions end in the table or the
+#: shelf; measured with `bimanual bench planning` (8 runs each): shelf 25 % -> 75 %
+#: success, obstacle case 3 62 % -> 88 %, 14-DOF transit median 0.27 -> 0.20 s.
+RRT_CONNECT_RANGE_RAD = 0.5
 
 _log_configured = False
 
@@ -167,6 +172,8 @@ def plan_geometric(
     else:
         si = _space_info(lower, upper, is_valid, resolution_rad)
         planner = PLANNERS[name](si)
+        if name == "RRTConnect":
+            planner.setRange(RRT_CONNECT_RANGE_RAD)
         if name == "PRM" and roadmap_key is not None:
             _ROADMAPS[roadmap_key] = _Roadmap(si, planner)
     budget = time_s
