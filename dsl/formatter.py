@@ -66,100 +66,102 @@ def format_op(op: ast.Op) -> str:
     raise AssertionError(op)  # pragma: no cover
 
 
-def _stmt(s: ast.Stmt, depth: int, out: list[str]) -> None:
+Line = tuple[str, int]  # formatted text, source line it comes from (0: none)
+
+
+def _stmt(s: ast.Stmt, depth: int, out: list[Line]) -> None:
     pad = INDENT * depth
+    line = s.span.line
     if isinstance(s, ast.Let):
-        out.append(f"{pad}let {s.name} = {_expr(s.value)}")
+        out.append((f"{pad}let {s.name} = {_expr(s.value)}", line))
     elif isinstance(s, ast.Include):
-        out.append(f'{pad}include "{s.path}"')
+        out.append((f'{pad}include "{s.path}"', line))
     elif isinstance(s, ast.For):
-        out.append(f"{pad}for {', '.join(s.names)} in {_expr(s.iterable)}:")
+        out.append((f"{pad}for {', '.join(s.names)} in {_expr(s.iterable)}:", line))
         for b in s.body:
             _stmt(b, depth + 1, out)
     elif isinstance(s, ast.MoveBoth):
         using = f" using {s.using}" if s.using else ""
-        out.append(f"{pad}move_both{using}{_within(s.within)}:")
+        out.append((f"{pad}move_both{using}{_within(s.within)}:", line))
         ops = {"left": s.left, "right": s.right}
         for label in s.labels if len(set(s.labels)) == 2 else ("left", "right"):
-            out.append(f"{pad}{INDENT}{label}: {format_op(ops[label])}")
+            out.append((f"{pad}{INDENT}{label}: {format_op(ops[label])}", ops[label].span.line))
     else:
-        out.append(pad + format_op(s))
+        out.append((pad + format_op(s), line))
+
+
+def _lines(p: ast.Program) -> list[Line]:
+    out: list[Line] = []
+    h = p.header
+    for value, text, span in (
+        (h.scene, f'scene "{h.scene}"', h.scene_span),
+        (h.robot, f"robot {h.robot}", h.robot_span),
+        (h.start, f"start {h.start}", h.start_span),
+    ):
+        if value is not None:
+            out.append((text, span.line if span is not None else 0))
+    if out and p.body:
+        out.append(("", 0))
+    for st in p.body:
+        block = isinstance(st, (ast.For, ast.MoveBoth))
+        if block and out and out[-1][0] != "":
+            out.append(("", 0))
+        _stmt(st, 0, out)
+        if block:
+            out.append(("", 0))
+    while out and out[-1][0] == "":
+        out.pop()
+    return out
 
 
 def format_program(p: ast.Program) -> str:
-    out: list[str] = []
-    h = p.header
-    if h.scene is not None:
-        out.append(f'scene "{h.scene}"')
-    if h.robot is not None:
-        out.append(f"robot {h.robot}")
-    if h.start is not None:
-        out.append(f"start {h.start}")
-    if out and p.body:
-        out.append("")
-    for s in p.body:
-        if isinstance(s, (ast.For, ast.MoveBoth)) and out and out[-1] != "":
-            out.append("")
-        _stmt(s, 0, out)
-        if isinstance(s, (ast.For, ast.MoveBoth)):
-            out.append("")
-    while out and out[-1] == "":
-        out.pop()
-    return "\n".join(out) + "\n"
+    return "\n".join(t for t, _ in _lines(p)) + "\n"
 
 
 def format_source(text: str, program: ast.Program) -> str:
-    """Canonical layout, keeping the source's whole-line comments above their statements."""
-    comments: dict[int, list[str]] = {}
-    pending: list[str] = []
-    lines = text.splitlines()
-    for i, line in enumerate(lines, 1):
-        s = line.strip()
-        if s.startswith("#"):
-            pending.append(s)
-        elif s and pending:
-            comments[i] = pending
+    """Canonical layout, keeping the source's comments: whole-line comments above the
+    statement that follows them, trailing comments at the end of their statement's line."""
+    own: dict[int, list[str]] = {}  # source line of the next statement -> comments above it
+    trailing: dict[int, str] = {}
+    pending: list[tuple[int, str]] = []
+    for i, raw in enumerate(text.splitlines(), 1):
+        stripped = raw.strip()
+        if stripped.startswith("#"):
+            pending.append((i, stripped))
+            continue
+        if not stripped:
+            continue
+        if pending:
+            own.setdefault(i, []).extend(c for _, c in pending)
             pending = []
-    body = format_program(program)
-    if not comments:
-        return body
-    # statements in the formatted output appear in source order: map by first token
-    starts = sorted(comments)
-    stmt_lines = _statement_lines(program)
-    out_lines = body.splitlines()
-    result: list[str] = []
-    stmt_iter = iter(stmt_lines)
-    next_src = next(stmt_iter, None)
-    for line in out_lines:
-        if (
-            line.strip()
-            and next_src is not None
-            and not line.startswith(INDENT * 1 + "left:")
-            and not line.strip().startswith(("left:", "right:"))
-        ):
-            for s in [x for x in starts if x <= next_src]:
+        _, hash_, comment = _split_comment(raw)
+        if hash_:
+            trailing[i] = "#" + comment
+    out: list[str] = []
+    used: set[int] = set()  # keys of `own` already written
+    done: set[int] = set()  # lines whose trailing comment is written
+    for line, src in _lines(program):
+        if src:
+            for k in sorted(x for x in own if x <= src and x not in used):
                 indent = line[: len(line) - len(line.lstrip())]
-                result.extend(indent + c for c in comments.pop(s))
-                starts.remove(s)
-            next_src = next(stmt_iter, None)
-        result.append(line)
-    for s in starts:
-        result.extend(comments[s])
-    return "\n".join(result) + "\n"
+                out.extend(indent + c for c in own[k])
+                used.add(k)
+            if src in trailing and src not in done:
+                line = f"{line}  {trailing[src]}"
+                done.add(src)
+        out.append(line)
+    leftovers = [c for k in sorted(own) if k not in used for c in own[k]] + [c for _, c in pending]
+    if leftovers:
+        out.extend(["", *leftovers] if out else leftovers)
+    return "\n".join(out) + "\n"
 
 
-def _statement_lines(p: ast.Program) -> list[int]:
-    out: list[int] = []
-    h = p.header
-    for sp in (h.scene_span, h.robot_span, h.start_span):
-        if sp is not None:
-            out.append(sp.line)
-
-    def walk(stmts):
-        for s in stmts:
-            out.append(s.span.line)
-            if isinstance(s, ast.For):
-                walk(s.body)
-
-    walk(p.body)
-    return out
+def _split_comment(line: str) -> tuple[str, bool, str]:
+    """(code, has comment, comment text) -- a '#' inside a "string" is not a comment."""
+    in_string = False
+    for k, ch in enumerate(line):
+        if ch == '"':
+            in_string = not in_string
+        elif ch == "#" and not in_string:
+            return line[:k], True, line[k + 1 :]
+    return line, False, ""

@@ -100,3 +100,12 @@ programs = st.builds(
 def test_format_parse_round_trip(program):
     text = format_program(program)
     assert parse(text, "gen.task") == program
+
+
+def test_comments_are_kept():
+    text = '# top\nscene "s.yaml"   # the scene\n\n# before\nfor c in [a, b]:   # loop\n    grab left c  # grab\n    # inner\n    place left c at l1\nhome # end\n# final\n'
+    out = format_source(text, parse(text, "c.task"))
+    for comment in ("# top", "# the scene", "# before", "# loop", "# grab", "# inner", "# end", "# final"):
+        assert comment in out
+    assert parse(out, "c.task") == parse(text, "c.task")
+    assert format_source(out, parse(out, "c.task")) == out
