@@ -27,13 +27,15 @@ from collections.abc import Callable
 
 import numpy as np
 
-from dsl.graph import Op, OpKind, Step
+from dsl.graph import Op, Step
 from executor.classify import Decision, Strategy
+from executor.errors import StepFailed
 from executor.goals import ArmGoal, arm_goal
 from executor.load import LoadedTask
 from executor.predict import IK_CANDIDATES, World, apply_op, decide, solve_goal
 from executor.regions import regions_for
 from executor.report import RunReport, StepReport
+from executor.sequential import run_sequential
 from executor.simulator import execute
 from executor.worker import PlanAnswer, WorkerError, WorkerHandle, plan_with_retry
 from planners.request import JointGoal, PlanRequest, PlanResult, PoseGoal
@@ -68,12 +70,6 @@ class _Prefetch:
     snapshot: object  # the predicted world they were planned in
     reqs: dict
     sent: float  # perf_counter when sent
-
-
-class StepFailed(Exception):
-    def __init__(self, message: str, collisions: list[dict] | None = None) -> None:
-        super().__init__(message)
-        self.collisions = collisions or []
 
 
 class Runner:
@@ -409,97 +405,8 @@ class Runner:
         for o in step.ops:
             apply_op(self.spec, self.scene, self.kin, self.world, o, None)
 
-    def _order(self, step: Step, goals) -> tuple[Op, Op]:
-        """Which arm goes first: the one whose TCP travels less (ties: left)."""
-        dist = {}
-        for o in step.ops:
-            start = self.kin.tcp_pose(self.world.q, o.arm).translation
-            dist[o.arm] = abs(goals[o.arm].target_y(self.kin, self.world.q, self.spec) - start[1]) + 1e-3 * (o.arm == "right")
-        first = min(dist, key=dist.get)
-        a = step.op(first)
-        b = step.op("right" if first == "left" else "left")
-        return a, b  # type: ignore[return-value]
-
     def _sequential(self, step: Step, goals, rep: StepReport) -> None:
-        a, b = self._order(step, goals)
-        deadline = self._deadline(step)
-        sols = getattr(self, "_ik_solutions", {}) or {}
-        if not sols.get(a.arm):
-            raise StepFailed(f"{a.describe()}: no collision-free goal configuration")
-        # fix the first arm's goal, apply its effect, and find its retreat out of the band
-        plan_world = World(self.spec, self.scene, self.world.q)
-        plan_world.state = self.world.state.copy()
-        plan_world.released = dict(self.world.released)
-        a_goal_q = sols[a.arm][0]
-        apply_op(self.spec, self.scene, self.kin, plan_world, a, a_goal_q)
-        retreat_op = Op(-1, OpKind.RETREAT, a.arm, a.span)
-        retreat_goal = arm_goal(retreat_op, self.spec, self.scene, plan_world.state, plan_world.q, self.start_q, self.kin, self.regions)
-        retreat_allowed = plan_world.contact_allowances()
-        chk = CollisionChecker(
-            self.spec, self.scene, plan_world.state, wall=False, moving=[self.spec.arm(a.arm).group], allowed=retreat_allowed
-        )
-        retreat_q, _ = solve_goal(self.ik, plan_world, retreat_goal, chk, k=1)
-        if not retreat_q:
-            # no retreat pose: back to where the arm started the step
-            retreat_q = [self.world.q[self.spec.indices(self.spec.arm(a.arm).group)].copy()]
-        a_group = self.spec.arm(a.arm).group
-        # the second arm's world: the first arm at its retreat, its object where it will be
-        b_world = World(self.spec, self.scene, plan_world.q)
-        b_world.state = plan_world.state.copy()
-        b_world.released = {k: v for k, v in plan_world.released.items() if k != a.arm}
-        b_world.q[self.spec.indices(a_group)] = retreat_q[0]
-        b_goal = arm_goal(b, self.spec, self.scene, b_world.state, b_world.q, self.start_q, self.kin, self.regions)
-        # plan: arm A to its goal (worker A), arm B in the virtual world (worker B), at once
-        self.sync(a.arm)
-        b_snapshot = b_world.snapshot()
-        self.workers[b.arm].sync(b_snapshot)
-        req_a = self._request(
-            (a_group,),
-            [dataclasses.replace(goals[a.arm], poses=(), configuration=a_goal_q)],
-            wall=False,
-            seed=self._seed(step, 3),
-            deadline=deadline,
-            allowed=self.world.contact_allowances(),
-        )
-        req_b = self._request(
-            (self.spec.arm(b.arm).group,),
-            [b_goal],
-            wall=False,
-            seed=self._seed(step, 4),
-            deadline=deadline,
-            allowed=b_world.contact_allowances(),
-            world=b_world,
-        )
-        answers = self._plan_both({a.arm: req_a, b.arm: req_b})
-        ra = self._check(answers[a.arm], a.arm)
-        rb = self._check(answers[b.arm], b.arm)
-        # then arm A's retreat, in its world after its operation
-        self.workers[a.arm].sync(plan_world.snapshot())
-        req_r = self._request(
-            (a_group,),
-            [ArmGoal(a.arm, configuration=retreat_q[0], carried=retreat_goal.carried)],
-            wall=False,
-            seed=self._seed(step, 5),
-            deadline=deadline,
-            allowed=retreat_allowed,
-            world=plan_world,
-        )
-        ans_r = plan_with_retry(self.workers[a.arm], plan_world.snapshot(), req_r)
-        rr = self._check(ans_r, f"{a.arm} retreat")
-        plan_a = answers[a.arm].elapsed_s + ans_r.elapsed_s
-        rep.planning_s_by_arm = {a.arm: plan_a, b.arm: answers[b.arm].elapsed_s}
-        rep.planning_s = max(plan_a, answers[b.arm].elapsed_s)
-        rep.path_length_rad = ra.path_length_rad + rr.path_length_rad + rb.path_length_rad
-        rep.collision_checks = ra.collision_checks + rr.collision_checks + rb.collision_checks
-        rep.reason += f"; {a.arm} arm first (shorter reach), then retreats to y = {float(self._tcp_y(retreat_q[0], a.arm)):+.2f} m"
-        # execute: A, A's effect, A's retreat, B, B's effect; while one arm moves, the
-        # other may rest against the object it is about to take or has just let go of
-        allowed = req_a.allowed + req_b.allowed + req_r.allowed
-        self._exec(ra.trajectory, allowed, rep)
-        apply_op(self.spec, self.scene, self.kin, self.world, a, None)
-        self._exec(rr.trajectory, allowed, rep)
-        self._exec(rb.trajectory, allowed, rep)
-        apply_op(self.spec, self.scene, self.kin, self.world, b, None)
+        run_sequential(self, step, goals, rep)
 
     def _tcp_y(self, arm_q: np.ndarray, side: str) -> float:
         q = self.world.q.copy()
