@@ -73,11 +73,19 @@ def execute(
         step = max(1, round(0.05 / traj.dt))  # 20 frames per second is plenty for a viewer
         for k in [*list(range(0, len(traj.times), step)), len(traj.times) - 1]:
             qq[idx] = traj.positions[k]
-            held = {}
+            # every object's pose [x, y, z, qx, qy, qz, qw]: held ones follow their hand
+            objects = {n: [*p.position, *p.quaternion] for n, p in world.state.objects.items()}
             for side, att in world.state.attachments.items():
                 T = kin.tcp_pose(qq, side) * att.tcp_T_object.to_se3()
-                held[att.object] = [*map(float, T.translation), *map(float, _quat(T.rotation))]
-            out.frames.append({"t_s": round(t0 + float(traj.times[k]), 4), "q": [round(float(v), 6) for v in qq], "held": held})
+                objects[att.object] = [*map(float, T.translation), *map(float, _quat(T.rotation))]
+            out.frames.append(
+                {
+                    "t_s": round(t0 + float(traj.times[k]), 4),
+                    "q": [round(float(v), 6) for v in qq],
+                    "objects": {n: [round(float(v), 6) for v in pose] for n, pose in objects.items()},
+                    "held": sorted(a.object for a in world.state.attachments.values()),
+                }
+            )
     world.q[idx] = traj.end
     return out
 

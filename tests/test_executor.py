@@ -157,6 +157,8 @@ def test_dlr_logo_end_to_end(tmp_path, capsys):
         }
     frames = json.loads((tmp_path / "t.json").read_text())["frames"]
     assert frames and all(frames[k]["t_s"] <= frames[k + 1]["t_s"] for k in range(len(frames) - 1))
+    assert len(frames[-1]["objects"]) == 22 and frames[-1]["held"] == []
+    assert any(f["held"] for f in frames)
     out = capsys.readouterr().out
     assert "SUCCESS" in out and "totals:" in out
     # the same seed: the same steps, strategies and paths
