@@ -46,7 +46,7 @@ def add_parser(sub) -> None:
     )
     p.add_argument("--resolution", type=float, default=1.0, help="collision-check resolution [deg] [default: 1]")
     p.add_argument("--report", metavar="FILE", help="write the run report (JSON) here, also when the run fails")
-    p.add_argument("--trajectory", metavar="FILE", help="write time-stamped joint values and held-object poses (JSON)")
+    p.add_argument("--trajectory", metavar="FILE", help="write time-stamped joint values and every object's pose, 20 frames/s (JSON)")
     p.add_argument("--explain", action="store_true", help="print the wall, the thresholds and every step's reasoning first")
     p.add_argument(
         "--plan-ahead",
