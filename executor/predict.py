@@ -185,7 +185,9 @@ def decide(
                 combined = True
                 break
     wall_clear = True
-    if scene.wall is not None and sols["left"] and sols["right"]:
+    # the wall only matters where the thresholds already say "disjoint" (5.1.2)
+    outside = all(regions.disjoint(a.side, y, a.carried_radius) for a in sit.values() for y in (a.start_y, a.goal_y))
+    if outside and sols["left"] and sols["right"]:
         walled = CollisionChecker(
             spec,
             scene,

@@ -40,6 +40,7 @@ log = logging.getLogger(__name__)
 
 TOUCH_TOLERANCE_M = 0.002
 BACKENDS = ("broadphase", "pairs")
+_ROBOT_PAIRS: dict[tuple[int, int], list[tuple[int, int]]] = {}  # robot self-collision pairs per robot
 
 
 @dataclass(frozen=True)
@@ -156,24 +157,38 @@ class CollisionChecker:
         allowed = {(o, s) for o, s in allowed}
         disabled = spec.disabled_pairs
 
-        pairs = []
-        for i in range(len(bodies)):
-            for j in range(i + 1, len(bodies)):
-                a, b = bodies[i], bodies[j]
+        # Robot bodies come first, in the same order for every checker of a robot: their
+        # self-collision pairs are computed once per robot and cached.
+        n_robot = sum(1 for b in bodies if b.kind == "robot")
+        joints = [gm.geometryObjects[i].parentJoint for i in range(len(bodies))]
+        key = (id(spec), n_robot)
+        if key not in _ROBOT_PAIRS:
+            _ROBOT_PAIRS[key] = [
+                (i, j)
+                for i in range(n_robot)
+                for j in range(i + 1, n_robot)
+                if self._robot_pair_checked(joints[i], joints[j], bodies[i].link, bodies[j].link, hand_links, disabled)
+            ]
+        pairs = [(i, j) for i, j in _ROBOT_PAIRS[key] if moving_joints is None or moves[i] or moves[j]]
+        allowed_links = {o: set().union(*(hand_links[s] for oo, s in allowed if oo == o)) for o, _ in allowed}
+        for j in range(n_robot, len(bodies)):
+            b = bodies[j]
+            obj = b.name.split(":", 1)[1] if b.kind == "object" else None
+            skip_links = set(hand_links[b.side]) if b.side else set()  # a held object vs its hand (6.1.1)
+            skip_links |= allowed_links.get(obj, set())
+            for i in range(n_robot):
                 if moving_joints is not None and not (moves[i] or moves[j]):
                     continue
-                if a.kind != "robot" and b.kind != "robot" and not (a.side or b.side):
-                    continue  # static vs static never changes; a held object vs the world does
-                if "wall" in (a.name, b.name) and not (on_arm[i] if b.name == "wall" else on_arm[j]):
-                    continue
-                ji, jj = gm.geometryObjects[i].parentJoint, gm.geometryObjects[j].parentJoint
-                if a.kind == "robot" and b.kind == "robot" and not self._robot_pair_checked(ji, jj, a.link, b.link, hand_links, disabled):
-                    continue
-                if self._held_by_hand(a, b, hand_links) or self._held_by_hand(b, a, hand_links):
-                    continue
-                if self._allowed(a, b, hand_links, allowed) or self._allowed(b, a, hand_links, allowed):
+                if b.kind == "wall" and not on_arm[i]:
+                    continue  # the wall is a device between the arms only
+                if bodies[i].link in skip_links:
                     continue
                 pairs.append((i, j))
+            for k in range(n_robot, j):  # static vs static never changes; a held object vs the world does
+                if (b.side or bodies[k].side) and (moving_joints is None or moves[k] or moves[j]):
+                    if "wall" in (b.name, bodies[k].name) and not (on_arm[k] if b.name == "wall" else on_arm[j]):
+                        continue
+                    pairs.append((k, j))
         for i, j in pairs:
             gm.addCollisionPair(pin.CollisionPair(i, j))
         self.pairs = pairs
