@@ -25,11 +25,12 @@ test: $(STAMP)
 	$(BIN)/ruff check .
 	$(BIN)/python -m pytest; rc=$$?; if [ $$rc -eq 5 ]; then echo "pytest collected no tests" >&2; exit 1; fi; exit $$rc
 
-# The figures quoted in the README (about 8 minutes on 2 cores).
+# The figures quoted in the README (about 10 minutes on 2 cores).
 bench: $(STAMP)
 	$(BIN)/bimanual bench ik --json bench_ik.json
 	$(BIN)/bimanual bench collision --json bench_collision.json
 	$(BIN)/bimanual bench planning --runs 20 --json bench_planning.json
+	$(BIN)/bimanual bench tasks --seed 1 --json bench_tasks.json
 
 lint: $(STAMP)
 	$(BIN)/ruff check . && $(BIN)/ruff format --check .

@@ -16,12 +16,16 @@ BENCHES = {
     "ik": "executor.bench.ik",
     "collision": "executor.bench.collision",
     "planning": "executor.bench.planning",
+    "tasks": "executor.bench.tasks",
 }
 
 
 def add_parser(sub) -> None:
     p = sub.add_parser(
-        "bench", help="run a benchmark (ik, collision, planning)", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+        "bench",
+        help="run a benchmark (ik, collision, planning, tasks)",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     bsub = p.add_subparsers(dest="bench", metavar="NAME", parser_class=sub._parser_class)
     bsub.required = True

@@ -1,0 +1,81 @@
+"""Whole-task benchmark: each task script run once per strategy, side by side.
+
+The thesis compared its strategies on whole scenarios (tables 5.3/5.4 for the 22
+cubes, 5.6 for the crossing, 6.1 for the DLR logo); this runs our tasks the same way:
+`auto` (fig. 5.9) and every two-arm step forced `joint`, `parallel`, `sequential`.
+A forced strategy that cannot work (crossed targets behind the wall) fails honestly.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from executor.load import load_task
+from executor.progress import Progress
+from executor.runner import Runner, RunSettings
+
+HELP = "whole tasks per strategy: success, planning and motion totals"
+TASKS = ("dlr_logo", "cubes_22", "crossing")
+STRATEGIES = ("auto", "joint", "parallel", "sequential")
+# thesis figures for the same runs [s]: 6.1 whole DLR logo task, 5.4 22 cubes (2 x 7 DOF
+# with wall / 14 DOF with wall, 60 s deadline), 5.6 crossing per pair (14 DOF / 2 x 7)
+THESIS = {
+    "dlr_logo.auto.total_s": 483.5,
+    "cubes_22.parallel.total_s": 423.4,
+    "cubes_22.joint.total_s": 595.64,
+    "crossing.joint.planning_s": 19.48,
+    "crossing.joint.motion_s": 3.89,
+    "crossing.sequential.planning_s": 14.73,
+    "crossing.sequential.motion_s": 7.45,
+}
+
+
+def add_arguments(p) -> None:
+    p.add_argument("--tasks", default=",".join(TASKS), help=f"comma-separated task names under tasks/ [default: {','.join(TASKS)}]")
+    p.add_argument("--strategies", default=",".join(STRATEGIES), help=f"comma-separated [default: {','.join(STRATEGIES)}]")
+
+
+def run(args):
+    from executor.cli import UsageError
+
+    tasks = [t.strip() for t in args.tasks.split(",") if t.strip()]
+    strategies = [s.strip() for s in args.strategies.split(",") if s.strip()]
+    for s in strategies:
+        if s not in STRATEGIES:
+            raise UsageError(f"unknown strategy {s!r}; available: {', '.join(STRATEGIES)}")
+    for t in tasks:
+        if not Path(f"tasks/{t}.task").is_file():
+            raise UsageError(f"no task tasks/{t}.task; available: {', '.join(sorted(p.stem for p in Path('tasks').glob('*.task')))}")
+    figures: dict[str, float] = {}
+    rows = []
+    seed = args.seed or 1
+    with Progress(len(tasks) * len(strategies), "task benchmark") as bar:
+        for t in tasks:
+            task = load_task(f"tasks/{t}.task")
+            for s in strategies:
+                report = Runner(task, RunSettings(seed=seed, strategy=s)).run()
+                tot = report.totals()
+                key = f"{t}.{s}"
+                figures[f"{key}.success"] = float(report.success)
+                figures[f"{key}.steps_done"] = float(len(report.steps))
+                figures[f"{key}.planning_s"] = tot["planning_s"]
+                figures[f"{key}.motion_s"] = tot["execution_s"]
+                figures[f"{key}.total_s"] = tot["planning_s"] + tot["execution_s"]
+                figures[f"{key}.collisions"] = float(tot["collisions"])
+                used = ", ".join(f"{k} {v['steps']}" for k, v in tot["by_strategy"].items() if v["steps"])
+                fail = next((st for st in report.steps if st.status != "ok"), None)
+                rows.append((t, s, report.success, len(report.steps), len(task.graph.steps), tot, used, fail))
+                bar.advance(note=key)
+    print(f"task benchmark, seed {seed}: planning and motion totals per strategy (thesis 5.3/5.4, 5.6, 6.1)")
+    print(
+        f"{'task':10s} {'strategy':10s} {'result':8s} {'steps':>7s} {'plan [s]':>9s} {'motion [s]':>10s} {'total [s]':>9s}  thesis total  strategies used"
+    )
+    for t, s, ok, done, n, tot, used, fail in rows:
+        th = THESIS.get(f"{t}.{s}.total_s")
+        thesis = f"{th:8.1f} s" if th else " " * 10
+        print(
+            f"{t:10s} {s:10s} {'success' if ok else 'FAILED':8s} {done:3d}/{n:<3d} {tot['planning_s']:9.2f} {tot['execution_s']:10.2f} {tot['planning_s'] + tot['execution_s']:9.1f}  {thesis}  {used}"
+        )
+        if fail is not None:
+            print(f"{'':21s}step {fail.index} (line {fail.line}): {fail.message[:110]}")
+    return figures, THESIS
