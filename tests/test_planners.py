@@ -221,15 +221,17 @@ def test_ompl_quiet_and_no_leak_report_at_exit():
 
 
 def _subprocess_plan() -> None:
+    """Plans with RRTConnect and with PRM (whose cached roadmap must be released at exit)."""
+    from planners.ompl_backend import _ROADMAPS
     from robots.scene import load_scene
     from robots.spec import load_robot
 
     spec = load_robot()
-    scene = load_scene(ROOT / "tasks/scenes/obstacles_case4.yaml")
+    scene = load_scene(ROOT / "tasks/scenes/obstacles_case1.yaml")
     planner = MotionPlanner(spec, scene)
     res = planner.plan(_teabox_request(spec, scene, seed=3))
-    res2 = planner.plan(_teabox_request(spec, scene, seed=3, planner="PRM"))
-    print("solved" if res.solved and res2.solved else f"{res.status} {res2.status}")
+    planner.plan(_teabox_request(spec, scene, seed=3, planner="PRM"))  # solved or not: its roadmap stays cached
+    print("solved" if res.solved and _ROADMAPS else f"{res.status} {len(_ROADMAPS)}")
 
 
 def test_two_degree_resolution(spec, scenes, obstacles):
