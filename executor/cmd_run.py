@@ -21,6 +21,7 @@ from executor.load import load_task, with_source
 from executor.predict import predict
 from executor.progress import Progress
 from executor.regions import regions_for
+from executor.report import RunReport
 from executor.runner import DEFAULT_DEADLINE_S, Runner, RunSettings
 from planners.ompl_backend import PLANNERS
 
@@ -70,7 +71,15 @@ def run(args: argparse.Namespace) -> int:
             print(with_source(d).render(), file=sys.stderr)
         print(f"{args.task}: invalid; nothing was planned", file=sys.stderr)
         return 1
-    predictions, kin_errors = predict(task.graph, task.spec, task.scene)
+    try:
+        predictions, kin_errors = predict(task.graph, task.spec, task.scene)
+    except KeyboardInterrupt:  # still validating: an empty report says so
+        if args.report:
+            report = RunReport(str(task.path), args.seed, args.strategy, args.planner, interrupted=True)
+            report.notes.append("interrupted (Ctrl-C) while validating: nothing was planned")
+            report.write(args.report)
+        print("interrupted while validating; nothing was planned", file=sys.stderr)
+        return 130
     if kin_errors:
         for d in kin_errors:
             print(with_source(d).render(), file=sys.stderr)
