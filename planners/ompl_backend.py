@@ -91,7 +91,6 @@ atexit.register(clear_roadmaps)
 @dataclass
 class GeometricResult:
     solved: bool
-    exact: bool
     path: np.ndarray  # (k, n)
     planning_s: float
     timed_out: bool
@@ -207,6 +206,6 @@ def plan_geometric(
         planner.solve(ptc)
     elapsed = time.perf_counter() - t0
     if not pdef.hasExactSolution():
-        return GeometricResult(False, False, np.empty((0, n)), elapsed, elapsed >= budget * 0.95)
+        return GeometricResult(False, np.empty((0, n)), elapsed, elapsed >= budget * 0.95)
     path = _path_array(pdef.getSolutionPath(), n)
-    return GeometricResult(True, True, path, elapsed, False)
+    return GeometricResult(True, path, elapsed, False)

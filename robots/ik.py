@@ -49,18 +49,6 @@ class IKResult:
         return self.solutions[0] if len(self.solutions) else None
 
 
-def _skew(v: np.ndarray) -> np.ndarray:
-    return np.array([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
-
-
-def _rot(axis: np.ndarray, theta: np.ndarray) -> np.ndarray:
-    """Rodrigues: rotations about one fixed unit axis by an array of angles -> (..., 3, 3)."""
-    K = _skew(axis)
-    K2 = K @ K
-    t = np.asarray(theta)[..., None, None]
-    return np.eye(3) + np.sin(t) * K + (1 - np.cos(t)) * K2
-
-
 class SRSSolver:
     """Analytical IK of a 7-DOF shoulder-elbow-spherical-wrist arm, in its mount frame.
 
