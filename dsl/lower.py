@@ -19,6 +19,7 @@ from dsl import ast
 from dsl.errors import Diagnostic, DSLError
 from dsl.graph import Edge, Op, OpGraph, OpKind, Step, Target
 from dsl.parser import parse_file
+from robots.textio import read_text
 
 ARMS = ("left", "right")
 LENGTH = {"m": 1.0, "cm": 0.01, "mm": 0.001}
@@ -61,8 +62,8 @@ class _Ctx:
     def source_line(self, span: ast.Span) -> str:
         if span.file not in self.sources:
             try:
-                self.sources[span.file] = Path(span.file).read_text().splitlines()
-            except OSError:
+                self.sources[span.file] = read_text(span.file).splitlines()
+            except (OSError, ValueError):
                 self.sources[span.file] = []
         lines = self.sources[span.file]
         return lines[span.line - 1] if 0 < span.line <= len(lines) else ""

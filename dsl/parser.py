@@ -13,6 +13,7 @@ from lark.indenter import Indenter
 
 from dsl import ast
 from dsl.errors import Diagnostic, DSLError
+from robots.textio import TextFileError, read_text
 
 
 class _TaskIndenter(Indenter):
@@ -222,9 +223,11 @@ def parse(text: str, file: str = "<task>") -> ast.Program:
 def parse_file(path: str | Path) -> ast.Program:
     path = Path(path)
     try:
-        text = path.read_text()
+        text = read_text(path)
     except OSError as exc:
         raise DSLError([Diagnostic(ast.Span(str(path), 1, 1, 1, 1), f"cannot read task file: {exc.strerror or exc}")]) from None
+    except TextFileError as exc:
+        raise DSLError([Diagnostic(ast.Span(str(path), 1, 1, 1, 1), exc.detail)]) from None
     return parse(text, str(path))
 
 
@@ -304,7 +307,7 @@ def _expected_hint(exc: UnexpectedInput) -> str:
         return ""
     names = sorted(
         {
-            _NICE.get(e, e.lower().strip('"') if e.isupper() else e)
+            _NICE.get(e, f"'{e[4:].lower()}'" if e.startswith("_KW_") else e.lower().strip('"') if e.isupper() else e)
             for e in expected
             if not e.startswith("__") and e not in ("_INDENT", "_DEDENT")
         }

@@ -9,6 +9,7 @@ from pathlib import Path
 from dsl.errors import DSLError
 from dsl.formatter import format_source
 from dsl.parser import parse
+from robots.textio import TextFileError, read_text
 
 
 def add_parser(sub) -> None:
@@ -22,9 +23,12 @@ def add_parser(sub) -> None:
 def run(args: argparse.Namespace) -> int:
     path = Path(args.task)
     try:
-        text = path.read_text()
+        text = read_text(path)
     except OSError as exc:
         print(f"error: {path}: cannot read: {exc.strerror or exc}", file=sys.stderr)
+        return 1
+    except TextFileError as exc:
+        print(f"error: {exc}", file=sys.stderr)
         return 1
     try:
         program = parse(text, str(path))

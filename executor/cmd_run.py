@@ -13,10 +13,13 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import signal
 import sys
+import threading
 from pathlib import Path
 
 from dsl.errors import DSLError
+from executor.errors import Terminated, exit_code_of, handle_sigterm
 from executor.load import load_task, with_source
 from executor.predict import predict
 from executor.progress import Progress
@@ -24,6 +27,10 @@ from executor.regions import regions_for
 from executor.report import RunReport
 from executor.runner import DEFAULT_DEADLINE_S, Runner, RunSettings
 from planners.ompl_backend import PLANNERS
+from robots.textio import write_atomic
+
+# The thesis' planning figure for the task it ran, quoted only beside that task (scene and script of the same name).
+THESIS_PLANNING = {"dlr_logo": "thesis table 6.1: ~20 s per path, 483.5 s in all"}
 
 
 def add_parser(sub) -> None:
@@ -60,6 +67,17 @@ def add_parser(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    if threading.current_thread() is not threading.main_thread():
+        return _run(args)  # signals belong to the main thread
+    saved = {sig: signal.getsignal(sig) for sig in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        return _run(args)
+    finally:  # in-process callers (tests, the server) get their handlers back
+        for sig, handler in saved.items():
+            signal.signal(sig, handler)
+
+
+def _run(args: argparse.Namespace) -> int:
     if args.deadline <= 0 or not math.isfinite(args.deadline):
         from executor.cli import UsageError
 
@@ -71,15 +89,17 @@ def run(args: argparse.Namespace) -> int:
             print(with_source(d).render(), file=sys.stderr)
         print(f"{args.task}: invalid; nothing was planned", file=sys.stderr)
         return 1
+    handle_sigterm()
     try:
         predictions, kin_errors = predict(task.graph, task.spec, task.scene)
-    except KeyboardInterrupt:  # still validating: an empty report says so
+    except KeyboardInterrupt as exc:  # still validating: an empty report says so
+        what = _signal_name(exc)
         if args.report:
             report = RunReport(str(task.path), args.seed, args.strategy, args.planner, interrupted=True)
-            report.notes.append("interrupted (Ctrl-C) while validating: nothing was planned")
+            report.notes.append(f"interrupted ({what}) while validating: nothing was planned")
             report.write(args.report)
-        print("interrupted while validating; nothing was planned", file=sys.stderr)
-        return 130
+        print(f"INTERRUPTED ({what}) while validating; nothing was planned", file=sys.stderr)
+        return exit_code_of(exc)
     if kin_errors:
         for d in kin_errors:
             print(with_source(d).render(), file=sys.stderr)
@@ -101,19 +121,21 @@ def run(args: argparse.Namespace) -> int:
     )
     bar = Progress(len(task.graph.steps), f"running {Path(args.task).name}")
     runner = Runner(task, settings, on_step=lambda rep: bar.advance(note=f"{rep.strategy} {rep.status}"))
-    code = 1
+    code, interrupted = 1, ""
     try:
         report = runner.run()
         code = 0 if report.success else 1
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as exc:
         report = runner.report
-        code = 130
+        code, interrupted = exit_code_of(exc), _signal_name(exc)
+        report.notes.append(f"interrupted ({interrupted}): the report holds the steps finished so far")
     finally:
+        _ignore_signals()  # a second Ctrl-C must not cut the report in half
         bar.close()
         if args.report:
             runner.report.write(args.report)
         if args.trajectory:
-            Path(args.trajectory).write_text(json.dumps({"joint_names": list(task.spec.joint_names), "frames": runner.frames}) + "\n")
+            write_atomic(args.trajectory, json.dumps({"joint_names": list(task.spec.joint_names), "frames": runner.frames}) + "\n")
     print(report.table())
     t = report.totals()
     by = t["by_strategy"]
@@ -123,9 +145,26 @@ def run(args: argparse.Namespace) -> int:
         f"plan-ahead (thesis 7.1): {report.plan_ahead_saved_s:.2f} s of planning ran while the simulator executed the step before; "
         f"on a robot moving in real time it would save up to {report.plan_ahead_saving_s:.2f} s of waiting"
     )
-    print(
-        f"{'SUCCESS' if report.success else 'FAILED'}: {args.task}, seed {args.seed}, total planning {t['planning_s']:.2f} s (thesis table 6.1: ~20 s per path, 483.5 s in all)"
+    verdict = (
+        f"INTERRUPTED ({interrupted}) after {len(report.steps)} of {len(task.graph.steps)} steps"
+        if interrupted
+        else "SUCCESS"
+        if report.success
+        else "FAILED"
     )
+    thesis = THESIS_PLANNING.get(task.scene.name) if task.path.stem == task.scene.name else None
+    print(f"{verdict}: {args.task}, seed {args.seed}, total planning {t['planning_s']:.2f} s" + (f" ({thesis})" if thesis else ""))
     if args.report:
         print(f"report written to {args.report}")
     return code
+
+
+def _ignore_signals() -> None:
+    if threading.current_thread() is not threading.main_thread():
+        return
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, signal.SIG_IGN)
+
+
+def _signal_name(exc: KeyboardInterrupt) -> str:
+    return "SIGTERM" if isinstance(exc, Terminated) else "Ctrl-C"

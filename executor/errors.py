@@ -9,3 +9,25 @@ class StepFailed(Exception):
     def __init__(self, message: str, collisions: list[dict] | None = None) -> None:
         super().__init__(message)
         self.collisions = collisions or []
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM: handled like Ctrl-C (the report is written, the workers stop), exit code 143."""
+
+
+def exit_code_of(exc: KeyboardInterrupt) -> int:
+    """128 + the signal's number, as a shell reports a process ended by it."""
+    return 143 if isinstance(exc, Terminated) else 130
+
+
+def _raise_terminated(signum, frame) -> None:
+    raise Terminated()
+
+
+def handle_sigterm() -> None:
+    """Turn SIGTERM into :class:`Terminated` in the main process (a no-op elsewhere than the main thread)."""
+    import signal
+    import threading
+
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGTERM, _raise_terminated)

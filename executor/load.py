@@ -14,6 +14,7 @@ from executor.sceneinfo import scene_info
 from robots.errors import InputFileError
 from robots.scene import Scene, load_scene
 from robots.spec import RobotSpec, load_robot
+from robots.textio import read_text
 
 
 @dataclass
@@ -69,8 +70,8 @@ def load_task(path: str | Path) -> LoadedTask:
 
 def _line(path: Path, n: int) -> str:
     try:
-        lines = path.read_text().splitlines()
-    except OSError:
+        lines = read_text(path).splitlines()
+    except (OSError, ValueError):
         return ""
     return lines[n - 1] if 0 < n <= len(lines) else ""
 

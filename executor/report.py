@@ -6,6 +6,8 @@ import json
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
+from robots.textio import write_atomic
+
 STRATEGIES = ("parallel", "joint", "sequential")
 
 
@@ -78,7 +80,7 @@ class RunReport:
         }
 
     def write(self, path: str | Path) -> None:
-        Path(path).write_text(json.dumps(self.to_json(), indent=2) + "\n")
+        write_atomic(path, json.dumps(self.to_json(), indent=2) + "\n")
 
     def table(self) -> str:
         out = [

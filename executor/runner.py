@@ -177,7 +177,6 @@ class Runner:
             self.report.success = len(self.report.steps) == len(self.task.graph.steps) and all(s.status == "ok" for s in self.report.steps)
         except KeyboardInterrupt:
             self.report.interrupted = True
-            self.report.notes.append("interrupted (Ctrl-C): the report holds the steps finished so far")
             raise
         finally:
             self.report.wall_s = time.perf_counter() - t0

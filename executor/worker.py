@@ -15,10 +15,13 @@ within the deadline, restarts it, and lets the caller re-plan once.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import logging
 import multiprocessing as mp
 import os
+import signal
+import threading
 import time
 from dataclasses import dataclass
 from typing import Any
@@ -32,7 +35,23 @@ STARTUP_TIMEOUT_S = 120.0
 GRACE_S = 2.0  # beyond a request's deadline before a worker counts as hung
 
 
+@contextlib.contextmanager
+def _sigint_ignored():
+    """SIGINT ignored while a worker is spawned; Python keeps an inherited SIG_IGN for SIGINT."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    old = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, old)
+
+
 def _serve(conn, scene_path: str, robot: str, verbose: bool) -> None:
+    # The terminal sends Ctrl-C to the whole process group: the manager decides what it
+    # means (stop, write the report) and ends the workers; they never print a traceback.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     os.environ["BIMANUAL_VERBOSE"] = "1" if verbose else "0"
     import numpy as np
 
@@ -105,7 +124,8 @@ class WorkerHandle:
         self.proc = self._ctx.Process(
             target=_serve, args=(child, self.scene_path, self.robot, self.verbose), name=f"planner-{self.name}", daemon=True
         )
-        self.proc.start()
+        with _sigint_ignored():  # inherited through exec: Ctrl-C (sent to the whole group) is the manager's alone
+            self.proc.start()
         child.close()
         self.conn = parent
         if not self.conn.poll(STARTUP_TIMEOUT_S):

@@ -11,6 +11,7 @@ from typing import Any
 import yaml
 
 from robots.errors import InputFileError, Problem
+from robots.textio import TextFileError, read_text
 
 _MISSING = object()
 
@@ -24,9 +25,11 @@ def suggest(name: str, choices: Iterable[str]) -> str:
 def load_yaml(path: Path) -> Any:
     """Parse a YAML file; unreadable files and syntax errors become an InputFileError."""
     try:
-        text = path.read_text()
+        text = read_text(path)
     except OSError as exc:
         raise InputFileError([Problem(str(path), "", f"cannot read file: {exc.strerror or exc}")]) from None
+    except TextFileError as exc:
+        raise InputFileError([Problem(str(path), "", exc.detail)]) from None
     try:
         return yaml.safe_load(text)
     except yaml.YAMLError as exc:

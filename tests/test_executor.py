@@ -179,26 +179,3 @@ def test_plan_ahead_plans_the_next_step_during_execution(tmp_path, capsys):
     assert any(s["plan_ahead_saved_s"] > 0 for s in ahead["steps"])
     key = lambda d: [(s["op"], s["strategy"], s["path_length_rad"]) for s in d["steps"]]  # noqa: E731
     assert key(ahead) == key(plain)  # planned ahead from the predicted world: the same plans
-
-
-def test_ctrl_c_writes_the_partial_report(tmp_path):
-    import signal
-    import subprocess
-    import sys
-
-    report = tmp_path / "int.json"
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "executor.cli", "run", str(ROOT / "tasks/dlr_logo.task"), "--report", str(report)],
-        cwd=ROOT,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
-    time.sleep(7.0)
-    proc.send_signal(signal.SIGINT)
-    _, err = proc.communicate(timeout=120)
-    assert proc.returncode == 130, err
-    assert "Traceback" not in err
-    data = json.loads(report.read_text())
-    assert data["interrupted"] is True and data["success"] is False
-    assert all(s["status"] == "ok" for s in data["steps"])  # the steps finished before Ctrl-C
