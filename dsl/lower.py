@@ -27,6 +27,8 @@ ANGLE = {"deg": math.pi / 180.0, "rad": 1.0}
 TIME = {"s": 1.0, "ms": 0.001}
 MAX_DEADLINE_S = 3600.0
 WORKSPACE_M = 3.0  # |x|, |y| beyond this is absurd for a table-top robot
+MAX_OPERATIONS = 100_000  # issue 10.16: a loop expanding past this is an error, not a hang
+MAX_INCLUDE_DEPTH = 32
 
 
 @dataclass(frozen=True)
@@ -52,8 +54,15 @@ class _Ctx:
     filled: dict[str, int] = field(default_factory=dict)  # slot -> line
     include_stack: list[str] = field(default_factory=list)
     sources: dict[str, list[str]] = field(default_factory=dict)
+    expanded: int = 0  # operations expanded so far, failed ones included (MAX_OPERATIONS)
+    loop_span: ast.Span | None = None  # the outermost loop being expanded
+    _seen: set = field(default_factory=set)
 
     def error(self, span: ast.Span, message: str, hint: str = "", severity: str = "error") -> None:
+        key = (span, message, severity)
+        if key in self._seen:  # one diagnostic per place: a loop repeats its body, not its errors
+            return
+        self._seen.add(key)
         self.diagnostics.append(Diagnostic(span, message, hint, severity, self.source_line(span)))
 
     def warn(self, span: ast.Span, message: str, hint: str = "") -> None:
@@ -316,8 +325,28 @@ def _add_step(ctx: _Ctx, ops: list[Op], span: ast.Span, hint: str | None = None,
     ctx.steps.append(Step(len(ctx.steps), tuple(renumbered), span, hint, deadline))
 
 
+class _TooLarge(Exception):
+    """The script expands past a limit; lowering stops with one error."""
+
+    def __init__(self, span: ast.Span, message: str, hint: str) -> None:
+        super().__init__(message)
+        self.span, self.message, self.hint = span, message, hint
+
+
+def _count(ctx: _Ctx, stmt: ast.Stmt) -> None:
+    ctx.expanded += 1
+    if ctx.expanded > MAX_OPERATIONS:
+        raise _TooLarge(
+            ctx.loop_span or stmt.span,
+            f"the script expands to more than {MAX_OPERATIONS:,} operations",
+            "split the task into several scripts, or loop over shorter lists",
+        )
+
+
 def _lower_block(ctx: _Ctx, body: tuple[ast.Stmt, ...], env: dict[str, Value], base: Path) -> None:
     for stmt in body:
+        if isinstance(stmt, ast.MoveBoth | ast.Op):
+            _count(ctx, stmt)
         if isinstance(stmt, ast.Let):
             v = _eval(ctx, stmt.value, env)
             if stmt.name in ARMS:
@@ -335,6 +364,9 @@ def _lower_block(ctx: _Ctx, body: tuple[ast.Stmt, ...], env: dict[str, Value], b
                     'loop over a list: [a, b], objects on SUPPORT, slots "D*", zip(...)',
                 )
                 continue
+            outermost = ctx.loop_span is None
+            if outermost:
+                ctx.loop_span = stmt.span
             for item in it:
                 local = dict(env)
                 if len(stmt.names) == 1:
@@ -345,6 +377,8 @@ def _lower_block(ctx: _Ctx, body: tuple[ast.Stmt, ...], env: dict[str, Value], b
                         break
                     local.update(zip(stmt.names, item, strict=True))
                 _lower_block(ctx, stmt.body, local, base)
+            if outermost:
+                ctx.loop_span = None
         elif isinstance(stmt, ast.MoveBoth):
             _lower_move_both(ctx, stmt, env)
         elif isinstance(stmt, ast.Include):
@@ -394,6 +428,9 @@ def _same_object_or_slot(ctx: _Ctx, stmt: ast.MoveBoth, env) -> tuple[str, str] 
 def _include(ctx: _Ctx, stmt: ast.Include, env, base: Path) -> None:
     path = (base / stmt.path).resolve()
     key = str(path)
+    if len(ctx.include_stack) > MAX_INCLUDE_DEPTH:
+        ctx.error(stmt.span, f"includes nested deeper than {MAX_INCLUDE_DEPTH}", "include fewer levels deep")
+        return
     if key in ctx.include_stack:
         chain = " -> ".join(Path(p).name for p in [*ctx.include_stack[ctx.include_stack.index(key) :], key])
         ctx.error(stmt.span, f"include cycle: {chain}")
@@ -421,7 +458,11 @@ def lower(program: ast.Program, info: SceneInfo, scene_path: str = "", robot: st
     h = program.header
     if h.start is not None and h.start not in info.configurations:
         ctx.error(h.start_span or h.span, f"unknown start configuration '{h.start}'", _did_you_mean(h.start, info.configurations))
-    _lower_block(ctx, program.body, {}, Path(file).resolve().parent)
+    try:
+        _lower_block(ctx, program.body, {}, Path(file).resolve().parent)
+    except _TooLarge as exc:
+        ctx.error(exc.span, exc.message, exc.hint)
+        return OpGraph(file, scene_path, h.robot or robot, h.start, (), (), ()), ctx.diagnostics
     end = ast.Span(file, program.span.end_line, 1, program.span.end_line, 2)
     for arm, held in ctx.held.items():
         if held is not None:

@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import ClassVar
 
 from lark import Lark, Token, Transformer, UnexpectedCharacters, UnexpectedInput, UnexpectedToken, v_args
-from lark.exceptions import UnexpectedEOF
+from lark.exceptions import UnexpectedEOF, VisitError
 from lark.indenter import Indenter
 
 from dsl import ast
@@ -28,7 +28,7 @@ class _TaskIndenter(Indenter):
 @functools.cache
 def _parser() -> Lark:
     return Lark.open_from_package(
-        "dsl", "task.lark", parser="lalr", postlex=_TaskIndenter(), propagate_positions=True, maybe_placeholders=True
+        "dsl", "task.lark", parser="lalr", postlex=_TaskIndenter(), propagate_positions=True, maybe_placeholders=True, cache=True
     )
 
 
@@ -208,16 +208,43 @@ def parse(text: str, file: str = "<task>") -> ast.Program:
     """Parse task text. Raises DSLError with one labelled syntax diagnostic."""
     if not text.endswith("\n"):
         text += "\n"
+    deep = _too_deep(text)
+    if deep:
+        raise DSLError(
+            [
+                Diagnostic(
+                    ast.Span(file, deep, 1, deep, 2), f"blocks nested more than {MAX_NESTING} levels deep", source_line=_line(text, deep)
+                )
+            ]
+        )
     try:
         tree = _parser().parse(text)
     except UnexpectedInput as exc:
         raise DSLError([_syntax_diagnostic(exc, text, file)]) from None
+    except RecursionError:
+        raise DSLError([Diagnostic(ast.Span(file, 1, 1, 1, 2), "blocks are nested too deeply to parse")]) from None
     except Exception as exc:  # the indenter raises plain errors on bad dedents
         line = _guess_line(text, exc)
         raise DSLError(
             [Diagnostic(ast.Span(file, line, 1, line, 2), f"syntax error: {_plain(exc)}", source_line=_line(text, line))]
         ) from None
-    return _ToAst(file).transform(tree)
+    try:
+        return _ToAst(file).transform(tree)
+    except (RecursionError, VisitError):  # a guard behind _too_deep: the transformer recurses per level
+        raise DSLError([Diagnostic(ast.Span(file, 1, 1, 1, 2), "blocks are nested too deeply to parse")]) from None
+
+
+MAX_NESTING = 64  # block levels; the parser and lowering recurse once per level
+
+
+def _too_deep(text: str) -> int:
+    """The first line indented more than MAX_NESTING levels (tabs count 4), or 0."""
+    limit = MAX_NESTING * _TaskIndenter.tab_len
+    for n, line in enumerate(text.split("\n"), 1):
+        stripped = line.lstrip(" \t")
+        if stripped and not stripped.startswith("#") and len(line[: len(line) - len(stripped)].expandtabs(4)) > limit:
+            return n
+    return 0
 
 
 def parse_file(path: str | Path) -> ast.Program:

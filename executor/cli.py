@@ -44,9 +44,32 @@ class _Parser(argparse.ArgumentParser):
         raise SystemExit(2)
 
 
-def build_parser() -> argparse.ArgumentParser:
-    from executor import cmd_bench, cmd_fmt, cmd_reach, cmd_robot, cmd_run, cmd_validate
+# Every sub-command: its module and the one-line help of `bimanual --help`. Only the
+# module of the command being run is imported (issue 10.15: `--help` must not pay for
+# numba, pinocchio and OMPL); the others are listed by their help line alone.
+COMMANDS = {
+    "validate": ("executor.cmd_validate", "check a task script offline and predict each step's strategy"),
+    "run": ("executor.cmd_run", "plan and execute a task in the simulator"),
+    "fmt": ("executor.cmd_fmt", "print a task script in the canonical layout"),
+    "robot": ("executor.cmd_robot", "the robot model at a glance: groups, joints, arms, configurations"),
+    "reach": ("executor.cmd_reach", "reachability map of a support surface (PNG + CSV)"),
+    "bench": ("executor.cmd_bench", "run a benchmark (ik, collision, planning, tasks, validate)"),
+}
 
+
+def _chosen_command(argv: Sequence[str]) -> str | None:
+    """The first word of argv that names a command (options before it are global)."""
+    for word in argv:
+        if not word.startswith("-"):
+            return word if word in COMMANDS else None
+    return None
+
+
+def build_parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
+    """The parser; with ``argv``, only the chosen command's module is imported."""
+    import importlib
+
+    chosen = _chosen_command(sys.argv[1:] if argv is None else argv)
     p = _Parser(
         prog="bimanual",
         description="Plan and execute everyday two-armed manipulation tasks written as short scripts.",
@@ -56,8 +79,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-v", "--verbose", action="store_true", help="log details, including the planners' own messages")
     sub = p.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
-    for mod in (cmd_validate, cmd_run, cmd_fmt, cmd_robot, cmd_reach, cmd_bench):
-        mod.add_parser(sub)
+    for name, (module, help_line) in COMMANDS.items():
+        if name == chosen:
+            importlib.import_module(module).add_parser(sub)
+        else:
+            sub.add_parser(name, help=help_line, add_help=False)
     return p
 
 
@@ -75,7 +101,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 def _main(argv: Sequence[str] | None) -> int:
-    parser = build_parser()
+    parser = build_parser(argv)
     args = parser.parse_args(argv)
     logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
     os.environ.setdefault("BIMANUAL_VERBOSE", "1" if args.verbose else "0")

@@ -17,13 +17,14 @@ BENCHES = {
     "collision": "executor.bench.collision",
     "planning": "executor.bench.planning",
     "tasks": "executor.bench.tasks",
+    "validate": "executor.bench.validate",
 }
 
 
 def add_parser(sub) -> None:
     p = sub.add_parser(
         "bench",
-        help="run a benchmark (ik, collision, planning, tasks)",
+        help="run a benchmark (ik, collision, planning, tasks, validate)",
         description=__doc__,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )

@@ -15,7 +15,7 @@ from robots.spec import RobotSpec, load_robot
 def add_parser(sub) -> None:
     p = sub.add_parser(
         "robot",
-        help="print the robot model summary",
+        help="the robot model at a glance: groups, joints, arms, configurations",
         description="Print a robot's groups, joints with limits, couplings, named configurations "
         "(checked for limits, couplings and -- with --scene -- collisions), TCP frames and collision bodies.",
     )

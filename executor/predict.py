@@ -9,6 +9,7 @@ gets its predicted strategy with the reason (fig. 5.9).
 from __future__ import annotations
 
 import itertools
+from collections import OrderedDict
 from dataclasses import dataclass
 
 import coal
@@ -56,6 +57,30 @@ class World:
         s = self.state.copy()
         s.joints = dict(zip(self.spec.joint_names, map(float, self.q), strict=True))
         return s
+
+
+class CheckerCache:
+    """Collision models by world: a script that returns to a world it was in (a hand that
+    opens and closes, a loop over the same moves) does not build the model again
+    (issue 10.14: validation cost flat in the number of operations)."""
+
+    def __init__(self, spec: RobotSpec, scene: Scene, size: int = 64) -> None:
+        self.spec, self.scene, self.size = spec, scene, size
+        self._models: OrderedDict[tuple, CollisionChecker] = OrderedDict()
+        self.built = 0
+
+    def get(self, state: WorldState, *, wall: bool, moving: list[str], allowed) -> CollisionChecker:
+        key = (frozenset(state.objects.items()), frozenset(state.attachments.items()), wall, tuple(moving), frozenset(allowed))
+        chk = self._models.get(key)
+        if chk is None:
+            chk = CollisionChecker(self.spec, self.scene, state, wall=wall, moving=moving, allowed=allowed)
+            self.built += 1
+            self._models[key] = chk
+            if len(self._models) > self.size:
+                self._models.popitem(last=False)
+        else:
+            self._models.move_to_end(key)
+        return chk
 
 
 POSES_WITH_SOLUTIONS = 4  # stop once this many goal poses have solutions
@@ -160,6 +185,7 @@ def decide(
     forced: Strategy | None,
     forced_by: str,
     chk: CollisionChecker | None = None,
+    checkers: CheckerCache | None = None,
 ) -> Decision:
     """Fig. 5.9 for a two-arm step, with the combined-goal collision check."""
     sit = {}
@@ -188,9 +214,8 @@ def decide(
     # the wall only matters where the thresholds already say "disjoint" (5.1.2)
     outside = all(regions.disjoint(a.side, y, a.carried_radius) for a in sit.values() for y in (a.start_y, a.goal_y))
     if outside and sols["left"] and sols["right"]:
-        walled = CollisionChecker(
-            spec,
-            scene,
+        checkers = checkers or CheckerCache(spec, scene)
+        walled = checkers.get(
             world.state,
             wall=True,
             moving=["left_arm", "right_arm"],
@@ -211,6 +236,7 @@ def predict(
     kin = Kinematics(spec)
     regions = regions_for(spec, scene)
     ik = {s: IKSolver(spec, s) for s in spec.arms}
+    checkers = CheckerCache(spec, scene)
     start = spec.configuration(graph.start or scene.start)
     world = World(spec, scene, start)
     out: list[StepPrediction] = []
@@ -228,21 +254,22 @@ def predict(
         sols: dict[str, list[np.ndarray]] = {}
         ok = True
         allowed = tuple(a for g in goals.values() for a in g.allowed) + world.contact_allowances()
-        chk = CollisionChecker(spec, scene, world.state, wall=False, moving=[spec.arm(op.arm).group for op in step.ops], allowed=allowed)
+        moving = [op for op in step.ops if goals[op.arm].moves]
+        chk = checkers.get(world.state, wall=False, moving=[spec.arm(op.arm).group for op in step.ops], allowed=allowed) if moving else None
         for op in step.ops:
             g = goals[op.arm]
             if not g.moves:
                 sols[op.arm] = []
                 continue
+            assert chk is not None
             found, any_ik = solve_goal(ik, world, g, chk, k=IK_CANDIDATES if step.two_arm else 1)
             sols[op.arm] = found
             if not found:
                 ok = False
                 why = "every IK solution collides" if any_ik else "out of reach: no IK solution"
                 diags.append(Diagnostic(op.span, f"{op.describe()}: {why}", _reach_hint(op, world), source_line=""))
-        moving = [op for op in step.ops if goals[op.arm].moves]
         if step.two_arm and len(moving) == 2:
-            decision = decide(spec, scene, kin, regions, world, step, goals, sols, forced, "forced by --strategy", chk)
+            decision = decide(spec, scene, kin, regions, world, step, goals, sols, forced, "forced by --strategy", chk, checkers)
         elif moving:
             decision = Decision(Strategy.SINGLE, f"one arm ({moving[0].arm}) moves; the other stands still")
         else:

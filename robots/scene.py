@@ -24,7 +24,7 @@ import numpy as np
 import pinocchio as pin
 
 from robots.checks import Checker, load_yaml
-from robots.errors import UnknownNameError
+from robots.errors import InputFileError, Problem, UnknownNameError
 from robots.world import Pose, WorldState
 
 REST_TOLERANCE_M = 0.002  # an object's bottom within 2 mm of a support's top rests on it
@@ -215,6 +215,9 @@ class Scene:
         return WorldState(joints=dict(joints), objects={n: o.pose for n, o in self.objects.items()})
 
 
+MAX_BODIES = 10_000  # issue 10.16: obstacles + objects + slots of one scene
+
+
 def load_scene(path: str | Path) -> Scene:
     """Load and check a scene file; every problem is reported (InputFileError)."""
     path = Path(path)
@@ -228,6 +231,11 @@ def load_scene(path: str | Path) -> Scene:
     )
     c.raise_if_any()
     assert top is not None
+    count = sum(len(top.get(k) or ()) for k in ("obstacles", "objects", "slots") if isinstance(top.get(k), list))
+    if count > MAX_BODIES:
+        raise InputFileError(
+            [Problem(str(path), "", f"{count:,} obstacles, objects and slots: more than {MAX_BODIES:,}, the limit of one scene")]
+        )
     names: dict[str, str] = {}
 
     def claim(name: Any, where: str) -> str | None:
