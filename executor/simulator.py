@@ -16,8 +16,8 @@ import numpy as np
 from executor.predict import World
 from planners.motion import EXECUTION_PADDING_SHARE
 from planners.smoothing import segment_states
-from planners.timing import limit_violations
 from planners.trajectory import Trajectory
+from planners.verify import limit_violations
 from robots.collision import CollisionChecker
 from robots.kinematics import Kinematics
 
@@ -44,7 +44,8 @@ def execute(
             f"trajectory starts {np.degrees(np.max(np.abs(world.q[idx] - traj.start))):.3f} deg away from the robot's configuration"
         )
         return out
-    problems = limit_violations(traj, spec.velocity[idx], spec.acceleration[idx], spec.jerk[idx])
+    # velocity, acceleration and jerk from the positions alone, the robot at rest before and after
+    problems = limit_violations(traj.times, traj.positions, traj.joint_names, spec.velocity[idx], spec.acceleration[idx], spec.jerk[idx])
     q = world.q.copy()
     for k in range(len(traj.times)):
         q[idx] = traj.positions[k]

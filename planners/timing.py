@@ -13,6 +13,7 @@ import itertools
 import numpy as np
 import ruckig
 
+from planners import verify
 from planners.errors import PlannersError
 from planners.trajectory import Trajectory
 
@@ -71,23 +72,12 @@ def time_parameterize(
     return Trajectory(tuple(joint_names), times, P, V, A, dt)
 
 
-def limit_violations(traj: Trajectory, max_velocity, max_acceleration, max_jerk, rel_tol: float = 1e-6) -> list[str]:
-    """Every velocity / acceleration / jerk limit the sampled trajectory breaks."""
-    out = []
-    v = np.max(np.abs(traj.velocities), axis=0)
-    a = np.max(np.abs(traj.accelerations), axis=0)
-    for j, name in enumerate(traj.joint_names):
-        if v[j] > max_velocity[j] * (1 + rel_tol) + 1e-9:
-            out.append(f"{name}: velocity {v[j]:.4f} > {max_velocity[j]:.4f} rad/s")
-        if a[j] > max_acceleration[j] * (1 + rel_tol) + 1e-9:
-            out.append(f"{name}: acceleration {a[j]:.4f} > {max_acceleration[j]:.4f} rad/s^2")
-    if len(traj.times) > 2:
-        dts = np.diff(traj.times)
-        jerk = np.abs(np.diff(traj.accelerations, axis=0)) / dts[:, None]
-        jm = np.max(jerk, axis=0)
-        for j, name in enumerate(traj.joint_names):
-            if jm[j] > max_jerk[j] * (1 + 1e-3) + 1e-6:
-                out.append(f"{name}: jerk {jm[j]:.3f} > {max_jerk[j]:.3f} rad/s^3")
-    if np.any(np.abs(traj.velocities[-1]) > 1e-9):
+def limit_violations(traj: Trajectory, max_velocity, max_acceleration, max_jerk) -> list[str]:
+    """Every velocity / acceleration / jerk limit the sampled trajectory breaks, derived from its
+    positions (planners.verify), and whether it ends at rest."""
+    out = verify.limit_violations(traj.times, traj.positions, traj.joint_names, max_velocity, max_acceleration, max_jerk)
+    if len(traj.times) >= 2 and np.any(
+        np.abs(traj.positions[-1] - traj.positions[-2]) / (traj.times[-1] - traj.times[-2]) > max_acceleration * traj.dt * (1 + 1e-6) + 1e-9
+    ):
         out.append("does not end at rest")
     return out

@@ -56,3 +56,25 @@ def test_limit_violation_is_refused(spec, scenes):
     ex = execute(world, traj, math.radians(1.0))
     assert not ex.ok and any("outside" in p for p in ex.problems)
     np.testing.assert_array_equal(world.q, before)
+
+
+def test_limits_are_judged_from_positions_not_the_velocity_fields(spec, scenes):
+    """Issue 10.20: 20 deg in 20 ms with zeroed velocity and acceleration fields is refused."""
+    from planners.trajectory import Trajectory
+
+    scene = scenes["table_carafe"]
+    world = World(spec, scene, spec.configuration(scene.start))
+    idx = spec.indices("right_arm")
+    names = tuple(spec.joint_names[i] for i in idx)
+    start = world.q[idx].copy()
+    goal = start.copy()
+    goal[0] += np.radians(20.0)
+    positions = np.array([start, (start + goal) / 2, goal])
+    zeros = np.zeros_like(positions)
+    liar = Trajectory(names, np.array([0.0, 0.01, 0.02]), positions, zeros, zeros.copy(), 0.01)
+    before = world.q.copy()
+    ex = execute(world, liar, math.radians(1.0))
+    assert not ex.ok
+    assert any(f"{names[0]}: velocity" in p for p in ex.problems), ex.problems
+    assert any("acceleration" in p for p in ex.problems) and any("jerk" in p for p in ex.problems)
+    np.testing.assert_array_equal(world.q, before)
