@@ -60,6 +60,7 @@ class RunReport:
             "wall_s": self.wall_s,
             "steps": len(self.steps),
             "failed": sum(s.status != "ok" for s in self.steps),
+            "worker_restarts": max((s.worker_restarts for s in self.steps), default=0),
             "collisions": sum(len(s.collisions) for s in self.steps),
             "by_strategy": by,
             "plan_ahead_saving_s": self.plan_ahead_saving_s,

@@ -92,7 +92,8 @@ class Runner:
     # -- workers -----------------------------------------------------------------------
     def start_workers(self) -> None:
         for side in ("left", "right"):
-            self.workers[side] = WorkerHandle(side, self.scene.file, self.spec.name, self.settings.verbose)
+            self.workers[side] = WorkerHandle(side, self.scene.file, self.spec.name, self.settings.verbose, start=False)
+        WorkerHandle.start_all(list(self.workers.values()))
 
     def stop_workers(self) -> None:
         for w in self.workers.values():
@@ -175,6 +176,9 @@ class Runner:
                 if rep.status != "ok":
                     break
             self.report.success = len(self.report.steps) == len(self.task.graph.steps) and all(s.status == "ok" for s in self.report.steps)
+        except WorkerError as exc:  # a worker that cannot be started at all
+            self.report.success = False
+            self.report.notes.append(f"run stopped: {exc}")
         except KeyboardInterrupt:
             self.report.interrupted = True
             raise
@@ -219,7 +223,7 @@ class Runner:
             rep.status, rep.message, rep.collisions = "failed", str(exc), exc.collisions
             self.world.q, self.world.state, self.world.released = snapshot_q, snapshot_state, snapshot_released
         except WorkerError as exc:
-            rep.status, rep.message = "failed", f"{exc} (restarted, and it failed again)"
+            rep.status, rep.message = "failed", str(exc)
             self.world.q, self.world.state, self.world.released = snapshot_q, snapshot_state, snapshot_released
         rep.worker_restarts = sum(w.restarts for w in self.workers.values())
         return rep
@@ -361,11 +365,13 @@ class Runner:
             try:
                 out[s] = self.workers[s].receive(r.deadline_s)
             except WorkerError as exc:
-                log.warning("%s; restarting it and planning once more", exc)
+                log.warning("%s; restarting it and planning again", exc)
+                self.workers[s].synced = r.state.copy()
                 self.workers[s].restart()
-                self.workers[s].sync(r.state)
                 out[s] = plan_with_retry(self.workers[s], r.state, r)
                 out[s].restarted = True
+                note = f"re-planned after: {exc}"
+                out[s].result.message = f"{out[s].result.message}; {note}" if out[s].result.message else note
         return out
 
     def _drain_prefetch(self) -> None:

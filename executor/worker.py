@@ -105,21 +105,51 @@ class PlanAnswer:
 
 
 class WorkerError(RuntimeError):
-    """A worker died or hung; it has been restarted."""
+    """A worker died or hung, and restarting it did not help; the message says what happened."""
+
+
+MAX_ATTEMPTS = 3  # per call: the first try and two restarts
 
 
 class WorkerHandle:
-    """The manager's end of one worker process."""
+    """The manager's end of one worker process.
 
-    def __init__(self, name: str, scene_path: str, robot: str = "justin", verbose: bool = False) -> None:
+    A worker may die at any moment (start-up, idle, sync, mid-plan, while answering):
+    every call notices it, restarts the worker, re-synchronises it to the world it was
+    last given and repeats the call (a plan with the same request and seed, so the
+    same path). Only a worker that fails :data:`MAX_ATTEMPTS` times in a row is an error.
+    """
+
+    def __init__(self, name: str, scene_path: str, robot: str = "justin", verbose: bool = False, *, start: bool = True) -> None:
         self.name, self.scene_path, self.robot, self.verbose = name, scene_path, robot, verbose
         self._ctx = mp.get_context("spawn")
         self.proc: Any = None
         self.conn: Any = None
         self.restarts = 0
-        self.start()
+        self.synced: WorldState | None = None  # the world it was last synchronised to
+        if start:
+            self.start()
 
-    def start(self) -> None:
+    @staticmethod
+    def start_all(handles: list[WorkerHandle]) -> None:
+        """Start several workers at once (each loads the robot and scene in its own process)."""
+        for h in handles:
+            h._launch()
+        for h in handles:
+            try:
+                h._await_ready()
+            except WorkerError as exc:
+                log.warning("%s; starting it again", exc)
+                h.kill()
+                h.restarts += 1
+                h.start()
+
+    # -- process -----------------------------------------------------------------------
+    def _spawn(self) -> None:
+        self._launch()
+        self._await_ready()
+
+    def _launch(self) -> None:
         parent, child = self._ctx.Pipe()
         self.proc = self._ctx.Process(
             target=_serve, args=(child, self.scene_path, self.robot, self.verbose), name=f"planner-{self.name}", daemon=True
@@ -128,12 +158,31 @@ class WorkerHandle:
             self.proc.start()
         child.close()
         self.conn = parent
-        if not self.conn.poll(STARTUP_TIMEOUT_S):
-            self.kill()
-            raise WorkerError(f"planner worker {self.name} did not start within {STARTUP_TIMEOUT_S:.0f} s")
-        msg = self.conn.recv()
+
+    def _await_ready(self) -> None:
+        try:
+            if not self.conn.poll(STARTUP_TIMEOUT_S):
+                raise WorkerError(f"planner worker {self.name} did not start within {STARTUP_TIMEOUT_S:.0f} s")
+            msg = self.conn.recv()
+        except (EOFError, OSError) as exc:
+            raise WorkerError(f"planner worker {self.name} died while starting ({type(exc).__name__})") from None
         if msg[0] != "ready":
             raise WorkerError(f"planner worker {self.name} failed to start: {msg}")
+
+    def start(self) -> None:
+        """Start the process (and re-synchronise it); retried up to MAX_ATTEMPTS times."""
+        for attempt in range(MAX_ATTEMPTS):
+            try:
+                self._spawn()
+                if self.synced is not None:
+                    self._call(("sync", self.synced), 30.0)
+                return
+            except WorkerError as exc:
+                self.kill()
+                if attempt == MAX_ATTEMPTS - 1:
+                    raise WorkerError(f"{exc}; it could not be started in {MAX_ATTEMPTS} attempts") from None
+                log.warning("%s; starting it again", exc)
+                self.restarts += 1
 
     @property
     def pid(self) -> int:
@@ -151,6 +200,7 @@ class WorkerHandle:
         self.restarts += 1
         self.start()
 
+    # -- calls -------------------------------------------------------------------------
     def _call(self, msg: tuple, timeout_s: float) -> tuple:
         try:
             self.conn.send(msg)
@@ -160,20 +210,38 @@ class WorkerHandle:
         except (EOFError, BrokenPipeError, ConnectionResetError, OSError) as exc:
             raise WorkerError(f"planner worker {self.name} died ({type(exc).__name__})") from None
 
+    def _recovering(self, what: str, call):
+        """``call()``, restarting the worker (re-synchronised) after each failure."""
+        for attempt in range(MAX_ATTEMPTS):
+            try:
+                return call()
+            except WorkerError as exc:
+                if attempt == MAX_ATTEMPTS - 1:
+                    raise WorkerError(f"{exc} during {what}; restarted {attempt} times, it failed every time") from None
+                log.warning("%s during %s; restarting it", exc, what)
+                self.restart()
+        raise AssertionError("unreachable")  # pragma: no cover
+
     def sync(self, state: WorldState, timeout_s: float = 30.0) -> None:
-        self._call(("sync", state), timeout_s)
+        self.synced = state.copy()
+        self._recovering("sync", lambda: self._call(("sync", state), timeout_s))
 
     def state(self, timeout_s: float = 30.0) -> WorldState:
-        return self._call(("state",), timeout_s)[1]
+        return self._recovering("a state query", lambda: self._call(("state",), timeout_s))[1]
 
     def send_plan(self, req: PlanRequest) -> None:
         """Start planning (non-blocking); collect with :meth:`receive`."""
-        try:
-            self.conn.send(("plan", req))
-        except (BrokenPipeError, OSError):
-            raise WorkerError(f"planner worker {self.name} died") from None
+
+        def send() -> None:
+            try:
+                self.conn.send(("plan", req))
+            except (BrokenPipeError, ConnectionResetError, OSError) as exc:
+                raise WorkerError(f"planner worker {self.name} died ({type(exc).__name__})") from None
+
+        self._recovering("sending a plan request", send)
 
     def receive(self, deadline_s: float) -> PlanAnswer:
+        """The answer to the last plan request; WorkerError if the worker died or hung meanwhile."""
         t_end = time.perf_counter() + deadline_s + GRACE_S
         while True:
             left = t_end - time.perf_counter()
@@ -181,20 +249,19 @@ class WorkerHandle:
                 raise WorkerError(f"planner worker {self.name} hung (no answer {deadline_s + GRACE_S:.1f} s after the request)")
             try:
                 ready = self.conn.poll(min(left, 0.2))
-            except (EOFError, OSError):
-                raise WorkerError(f"planner worker {self.name} died") from None
-            if ready:
-                try:
-                    msg = self.conn.recv()
-                except (EOFError, OSError):
-                    raise WorkerError(f"planner worker {self.name} died") from None
+                msg = self.conn.recv() if ready else None
+            except (EOFError, OSError) as exc:
+                raise WorkerError(f"planner worker {self.name} died ({type(exc).__name__})") from None
+            if msg is not None:
+                if msg[0] != "result":
+                    raise WorkerError(f"planner worker {self.name} answered {msg[0]!r} to a plan request")
                 return PlanAnswer(msg[1], msg[2], msg[3])
             if not self.proc.is_alive():
                 raise WorkerError(f"planner worker {self.name} died (exit code {self.proc.exitcode})")
 
     def stop(self) -> None:
         try:
-            if self.proc.is_alive():
+            if self.proc is not None and self.proc.is_alive():
                 self._call(("quit",), 5.0)
         except WorkerError:
             pass
@@ -202,16 +269,23 @@ class WorkerHandle:
 
 
 def plan_with_retry(worker: WorkerHandle, state: WorldState, req: PlanRequest) -> PlanAnswer:
-    """Plan on one worker; if it dies or hangs, restart it, re-synchronise, re-plan once."""
-    try:
-        worker.send_plan(req)
-        return worker.receive(req.deadline_s)
-    except WorkerError as exc:
-        log.warning("%s; restarting it and planning once more", exc)
-        worker.restart()
-        worker.sync(state)
-        worker.send_plan(req)
-        ans = worker.receive(req.deadline_s)
-        ans.restarted = True
-        ans.result.message = (ans.result.message + "; " if ans.result.message else "") + f"re-planned after: {exc}"
+    """Plan on one worker; if it dies or hangs, restart it in ``state`` and re-plan (same request, same seed)."""
+    failures: list[str] = []
+    for attempt in range(MAX_ATTEMPTS):
+        try:
+            worker.send_plan(req)
+            ans = worker.receive(req.deadline_s)
+        except WorkerError as exc:
+            failures.append(str(exc))
+            if attempt == MAX_ATTEMPTS - 1:
+                raise WorkerError(f"{exc}; restarted and re-planned {attempt} times, it failed every time") from None
+            log.warning("%s; restarting it and planning again", exc)
+            worker.synced = state.copy()
+            worker.restart()
+            continue
+        if failures:
+            ans.restarted = True
+            note = f"re-planned after: {'; '.join(failures)}"
+            ans.result.message = f"{ans.result.message}; {note}" if ans.result.message else note
         return ans
+    raise AssertionError("unreachable")  # pragma: no cover
