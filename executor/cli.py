@@ -17,6 +17,8 @@ EXAMPLES = """\
 examples:
   bimanual validate tasks/dlr_logo.task            # check a script offline, predict strategies
   bimanual run tasks/dlr_logo.task --seed 1 --report r.json
+  bimanual run tasks/dlr_logo.task --replay dlr.html --timeline dlr.png   # watch it in a browser
+  bimanual view t.json --report r.json -o run.html  # a replay page from a --trajectory file
   bimanual fmt --check tasks/dlr_logo.task
   bimanual robot                                   # the robot model at a glance
   bimanual robot --scene tasks/scenes/cubes_22.yaml
@@ -32,9 +34,10 @@ class UsageError(Exception):
 
 def _user_errors() -> tuple[type[BaseException], ...]:
     from dsl.errors import DSLError
+    from executor.errors import InputError
     from planners.errors import PlannersError
 
-    return (RobotsError, PlannersError, DSLError)
+    return (RobotsError, PlannersError, DSLError, InputError)
 
 
 class _Parser(argparse.ArgumentParser):
@@ -53,6 +56,7 @@ COMMANDS = {
     "fmt": ("executor.cmd_fmt", "print a task script in the canonical layout"),
     "robot": ("executor.cmd_robot", "the robot model at a glance: groups, joints, arms, configurations"),
     "reach": ("executor.cmd_reach", "reachability map of a support surface (PNG + CSV)"),
+    "view": ("executor.cmd_view", "write a run's 3-D replay page (self-contained HTML)"),
     "bench": ("executor.cmd_bench", "run a benchmark (ik, collision, planning, tasks, validate)"),
 }
 

@@ -26,6 +26,7 @@ from executor.progress import Progress
 from executor.regions import regions_for
 from executor.report import RunReport
 from executor.runner import DEFAULT_DEADLINE_S, Runner, RunSettings
+from executor.view import trajectory
 from planners.ompl_backend import PLANNERS
 from robots.textio import write_atomic
 
@@ -55,6 +56,8 @@ def add_parser(sub) -> None:
     p.add_argument("--resolution", type=float, default=1.0, help="collision-check resolution [deg] [default: 1]")
     p.add_argument("--report", metavar="FILE", help="write the run report (JSON) here, also when the run fails")
     p.add_argument("--trajectory", metavar="FILE", help="write time-stamped joint values and every object's pose, 20 frames/s (JSON)")
+    p.add_argument("--replay", metavar="HTML", help="write the run's 3-D replay page: one self-contained HTML file (also on failure)")
+    p.add_argument("--timeline", metavar="PNG", help="write the per-arm timeline (planning and motion, by strategy) as PNG")
     p.add_argument("--explain", action="store_true", help="print the wall, the thresholds and every step's reasoning first")
     p.add_argument(
         "--plan-ahead",
@@ -115,7 +118,7 @@ def _run(args: argparse.Namespace) -> int:
         planner=args.planner,
         deadline_s=args.deadline,
         resolution_rad=math.radians(args.resolution),
-        record=bool(args.trajectory),
+        record=bool(args.trajectory or args.replay or args.timeline),
         verbose=args.verbose,
         plan_ahead=args.plan_ahead,
     )
@@ -134,8 +137,16 @@ def _run(args: argparse.Namespace) -> int:
         bar.close()
         if args.report:
             runner.report.write(args.report)
+        doc = trajectory.document(task, runner.report, runner.frames, args.seed)
         if args.trajectory:
-            write_atomic(args.trajectory, json.dumps({"joint_names": list(task.spec.joint_names), "frames": runner.frames}) + "\n")
+            write_atomic(args.trajectory, json.dumps(doc) + "\n")
+        if (args.replay or args.timeline) and runner.frames:
+            from executor.cmd_view import write_replay, write_timeline_png
+
+            if args.replay:
+                replay = write_replay(doc, str(task.path), args.replay, runner.report.to_json())
+            if args.timeline:
+                write_timeline_png(doc, str(task.path), args.timeline)
     print(report.table())
     t = report.totals()
     by = t["by_strategy"]
@@ -156,6 +167,10 @@ def _run(args: argparse.Namespace) -> int:
     print(f"{verdict}: {args.task}, seed {args.seed}, total planning {t['planning_s']:.2f} s" + (f" ({thesis})" if thesis else ""))
     if args.report:
         print(f"report written to {args.report}")
+    if args.replay and runner.frames:
+        print(f"replay written to {replay} (open it in a browser; it needs no network)")
+    if args.timeline and runner.frames:
+        print(f"timeline written to {args.timeline}")
     return code
 
 

@@ -31,3 +31,7 @@ def handle_sigterm() -> None:
 
     if threading.current_thread() is threading.main_thread():
         signal.signal(signal.SIGTERM, _raise_terminated)
+
+
+class InputError(Exception):
+    """A file handed to the executor (a trajectory, a report) that is broken or does not fit; one line."""

@@ -31,6 +31,9 @@ class StepReport:
     collision_checks: int = 0
     worker_restarts: int = 0
     plan_ahead_saved_s: float = 0.0  # wall-clock: planned while the step before executed
+    file: str = ""  # the script the step comes from (an included file names itself)
+    t_start_s: float = 0.0  # simulated clock when the step's motion began [s]
+    t_end_s: float = 0.0  # ... and when it ended
 
 
 @dataclass

@@ -198,7 +198,8 @@ class Runner:
         if self._prefetch is not None and self._prefetch.step_index != step.index:
             self._drain_prefetch()
         ops = list(step.ops)
-        rep = StepReport(step.index, step.span.line, step.describe(), [o.arm for o in ops], "", "")
+        rep = StepReport(step.index, step.span.line, step.describe(), [o.arm for o in ops], "", "", file=step.span.file)
+        rep.t_start_s = self.clock
         snapshot_q, snapshot_state, snapshot_released = self.world.q.copy(), self.world.state.copy(), dict(self.world.released)
         try:
             goals = {
@@ -226,6 +227,7 @@ class Runner:
             rep.status, rep.message = "failed", str(exc)
             self.world.q, self.world.state, self.world.released = snapshot_q, snapshot_state, snapshot_released
         rep.worker_restarts = sum(w.restarts for w in self.workers.values())
+        rep.t_end_s = self.clock
         return rep
 
     def _single(self, step: Step, op: Op, goal: ArmGoal, rep: StepReport) -> None:

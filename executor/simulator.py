@@ -85,6 +85,7 @@ def execute(
                     "q": [round(float(v), 6) for v in qq],
                     "objects": {n: [round(float(v), 6) for v in pose] for n, pose in objects.items()},
                     "held": sorted(a.object for a in world.state.attachments.values()),
+                    "held_by": {side: a.object for side, a in sorted(world.state.attachments.items())},
                 }
             )
     world.q[idx] = traj.end

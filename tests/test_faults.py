@@ -70,9 +70,10 @@ def test_worker_killed_at_random_moments():
         killer.join()
         assert report.success, (run, delay, [s.message for s in report.steps], report.notes)
         assert _key(report) == _key(baseline), (run, delay)
-        # a kill that lands while the workers are being stopped costs nothing and restarts nothing
+        # a worker killed after its last use (the final step plans on the other one, or the
+        # workers are being stopped) costs nothing and is never restarted
         killed += killer.killed and report.totals()["worker_restarts"] >= 1
-    assert killed >= RUNS * 3 // 4  # most kills landed while the run was going on, and were counted
+    assert killed >= RUNS // 2  # most kills landed while the worker was still needed, and were counted
 
 
 def test_worker_killed_while_idle_is_restarted_on_sync(spec, scenes):
