@@ -5,7 +5,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test lint format bench clean
+.PHONY: demo test browser lint format bench clean
 
 $(BIN)/python:
 	$(PY) -m venv $(VENV)
@@ -15,13 +15,24 @@ $(STAMP): $(BIN)/python pyproject.toml
 	$(BIN)/python -m pip install --quiet -e '.[dev]'
 	@touch $(STAMP)
 
-# The main job: the DLR logo task of thesis 6.3, validated, planned, executed, reported.
+# The main job: the DLR logo task of thesis 6.3, validated, planned, executed, reported,
+# with its 3-D replay page and timeline.
 demo: $(STAMP)
 	$(BIN)/bimanual validate tasks/dlr_logo.task --verbose
-	$(BIN)/bimanual run tasks/dlr_logo.task --seed 1 --report dlr_logo_report.json
+	$(BIN)/bimanual run tasks/dlr_logo.task --seed 1 --report dlr_logo_report.json --replay dlr_logo.html --timeline dlr_logo_timeline.png
+	@echo "open $(CURDIR)/dlr_logo.html in a browser to watch the run"
+
+# The replay test drives Debian's chromium headless; install it where it is missing and
+# we may (root with apt-get). Where that fails the test says why and is skipped.
+browser:
+	@command -v chromium >/dev/null 2>&1 || { if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
+	  echo "installing chromium (Debian package) for the replay test"; \
+	  (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium) >/dev/null 2>&1 \
+	  || echo "could not install chromium: the browser test will be skipped"; \
+	else echo "chromium missing and not installable here: the browser test will be skipped"; fi; }
 
 # pytest exits 5 when it collected no test: that is a failure, not a pass.
-test: $(STAMP)
+test: $(STAMP) browser
 	$(BIN)/ruff check .
 	$(BIN)/python -m pytest; rc=$$?; if [ $$rc -eq 5 ]; then echo "pytest collected no tests" >&2; exit 1; fi; exit $$rc
 

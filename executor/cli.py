@@ -28,8 +28,7 @@ examples:
 """
 
 
-class UsageError(Exception):
-    """Bad command-line usage (exit code 2)."""
+from executor.errors import UsageError  # noqa: E402  (raised by the sub-commands; exit code 2)
 
 
 def _user_errors() -> tuple[type[BaseException], ...]:
@@ -57,7 +56,7 @@ COMMANDS = {
     "robot": ("executor.cmd_robot", "the robot model at a glance: groups, joints, arms, configurations"),
     "reach": ("executor.cmd_reach", "reachability map of a support surface (PNG + CSV)"),
     "view": ("executor.cmd_view", "write a run's 3-D replay page (self-contained HTML)"),
-    "bench": ("executor.cmd_bench", "run a benchmark (ik, collision, planning, tasks, validate)"),
+    "bench": ("executor.cmd_bench", "run a benchmark (ik, collision, planning, tasks, validate, replay)"),
 }
 
 

@@ -18,13 +18,14 @@ BENCHES = {
     "planning": "executor.bench.planning",
     "tasks": "executor.bench.tasks",
     "validate": "executor.bench.validate",
+    "replay": "executor.bench.replay",
 }
 
 
 def add_parser(sub) -> None:
     p = sub.add_parser(
         "bench",
-        help="run a benchmark (ik, collision, planning, tasks, validate)",
+        help="run a benchmark (ik, collision, planning, tasks, validate, replay)",
         description=__doc__,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )

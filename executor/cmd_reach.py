@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from executor.cli import UsageError
+from executor.errors import UsageError
 from executor.progress import Progress
 from robots.collision import CollisionChecker
 from robots.ik import IKSolver

@@ -82,7 +82,7 @@ def run(args: argparse.Namespace) -> int:
 
 def _run(args: argparse.Namespace) -> int:
     if args.deadline <= 0 or not math.isfinite(args.deadline):
-        from executor.cli import UsageError
+        from executor.errors import UsageError
 
         raise UsageError("--deadline must be a positive number of seconds")
     try:

@@ -35,3 +35,7 @@ def handle_sigterm() -> None:
 
 class InputError(Exception):
     """A file handed to the executor (a trajectory, a report) that is broken or does not fit; one line."""
+
+
+class UsageError(Exception):
+    """Bad command-line usage (exit code 2)."""

@@ -320,7 +320,7 @@ def run(args):
         for n in args.cases.split(","):
             match = [c for c in CASES if c.name == n.strip()]
             if not match:
-                from executor.cli import UsageError
+                from executor.errors import UsageError
 
                 raise UsageError(f"unknown case {n!r}; available: {', '.join(names)}")
             chosen += match

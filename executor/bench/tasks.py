@@ -36,7 +36,7 @@ def add_arguments(p) -> None:
 
 
 def run(args):
-    from executor.cli import UsageError
+    from executor.errors import UsageError
 
     tasks = [t.strip() for t in args.tasks.split(",") if t.strip()]
     strategies = [s.strip() for s in args.strategies.split(",") if s.strip()]
