@@ -176,7 +176,15 @@ class Include(Node):
     path: str
 
 
-Stmt = Op | MoveBoth | Let | For | Include
+@dataclass(frozen=True)
+class LateHeader(Node):
+    """A header line (scene, robot, start) written after the first statement: an error."""
+
+    kind: str
+    value: str
+
+
+Stmt = Op | MoveBoth | Let | For | Include | LateHeader
 
 
 @dataclass(frozen=True)

@@ -14,6 +14,7 @@ class Diagnostic:
     hint: str = ""
     severity: str = "error"  # error | warning
     source_line: str = ""
+    notes: tuple[str, ...] = ()  # consequences of this error elsewhere in the script (not errors of their own)
 
     def render(self) -> str:
         head = f"{self.span}: {self.severity}: {self.message}"
@@ -29,6 +30,7 @@ class Diagnostic:
             out.append("    " + " " * (self.span.column - 1) + "^" * max(1, width))
         if self.hint:
             out.append(f"    hint: {self.hint}")
+        out.extend(f"    note: {n}" for n in self.notes)
         return "\n".join(out)
 
     def to_json(self) -> dict:
@@ -39,6 +41,7 @@ class Diagnostic:
             "message": self.message,
             "hint": self.hint,
             "severity": self.severity,
+            "notes": list(self.notes),
         }
 
 

@@ -80,11 +80,14 @@ def _stmt(s: ast.Stmt, depth: int, out: list[Line]) -> None:
         out.append((f"{pad}for {', '.join(s.names)} in {_expr(s.iterable)}:", line))
         for b in s.body:
             _stmt(b, depth + 1, out)
+    elif isinstance(s, ast.LateHeader):
+        out.append((f'{pad}scene "{s.value}"' if s.kind == "scene" else f"{pad}{s.kind} {s.value}", line))
     elif isinstance(s, ast.MoveBoth):
         using = f" using {s.using}" if s.using else ""
         out.append((f"{pad}move_both{using}{_within(s.within)}:", line))
         ops = {"left": s.left, "right": s.right}
-        for label in s.labels if len(set(s.labels)) == 2 else ("left", "right"):
+        labels = s.labels if len(s.labels) == 1 or len(set(s.labels)) == 2 else ("left", "right")
+        for label in labels:
             out.append((f"{pad}{INDENT}{label}: {format_op(ops[label])}", ops[label].span.line))
     else:
         out.append((pad + format_op(s), line))

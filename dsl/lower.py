@@ -8,6 +8,7 @@ Knows nothing of planners; the scene arrives as plain names and positions.
 
 from __future__ import annotations
 
+import dataclasses
 import difflib
 import fnmatch
 import math
@@ -18,6 +19,7 @@ from pathlib import Path
 from dsl import ast
 from dsl.errors import Diagnostic, DSLError
 from dsl.graph import Edge, Op, OpGraph, OpKind, Step, Target
+from dsl.keywords import closest
 from dsl.parser import parse_file
 from robots.textio import read_text
 
@@ -57,6 +59,7 @@ class _Ctx:
     expanded: int = 0  # operations expanded so far, failed ones included (MAX_OPERATIONS)
     loop_span: ast.Span | None = None  # the outermost loop being expanded
     _seen: set = field(default_factory=set)
+    cause: dict[str, int] = field(default_factory=dict)  # object -> the error it was involved in (issue 10.11)
 
     def error(self, span: ast.Span, message: str, hint: str = "", severity: str = "error") -> None:
         key = (span, message, severity)
@@ -64,6 +67,26 @@ class _Ctx:
             return
         self._seen.add(key)
         self.diagnostics.append(Diagnostic(span, message, hint, severity, self.source_line(span)))
+
+    def fail(self, obj: str | None, span: ast.Span, message: str, hint: str = "", *also: str) -> None:
+        """An error about ``obj`` (and ``also``); a later error about them is a note of this one."""
+        n = len(self.diagnostics)
+        self.error(span, message, hint)
+        if len(self.diagnostics) > n:
+            for o in (obj, *also):
+                if o is not None:
+                    self.cause.setdefault(o, n)
+
+    def consequence(self, obj: str, span: ast.Span, message: str) -> bool:
+        """Report ``message`` as a note of the error ``obj`` was involved in, if there was one."""
+        k = self.cause.get(obj)
+        if k is None:
+            return False
+        d = self.diagnostics[k]
+        note = f"line {span.line}: {message} (follows from this error)"
+        if note not in d.notes and len(d.notes) < 5:
+            self.diagnostics[k] = dataclasses.replace(d, notes=(*d.notes, note))
+        return True
 
     def warn(self, span: ast.Span, message: str, hint: str = "") -> None:
         self.error(span, message, hint, "warning")
@@ -86,6 +109,29 @@ def _did_you_mean(name: str, choices) -> str:
     if len(choices) <= 12:
         return "valid: " + ", ".join(sorted(choices))
     return f"{len(choices)} are defined, e.g. " + ", ".join(sorted(choices)[:6])
+
+
+_ARTICLE = {"object": "an object", "slot": "a slot", "support": "a support", "configuration": "a configuration", "arm": "an arm"}
+
+
+def _unknown(ctx: _Ctx, span: ast.Span, what: str, name: str, choices) -> None:
+    """'unknown X', or -- when the name is something else -- what it is (issue 10.12)."""
+    info = ctx.info
+    kinds = {"object": info.objects, "slot": info.slots, "support": info.supports, "configuration": info.configurations}
+    for kind, names in kinds.items():
+        if kind != what and name in names:
+            ctx.error(span, f"{name} is {_ARTICLE[kind]}, not {_ARTICLE.get(what, 'a ' + what)}", _did_you_mean_kind(what, choices))
+            return
+    close_kw = closest(name)
+    hint = f"did you mean `{close_kw}`?" if close_kw and not difflib.get_close_matches(name, list(choices), n=1, cutoff=0.6) else ""
+    ctx.error(span, f"unknown {what} '{name}'", hint or _did_you_mean(name, choices))
+
+
+def _did_you_mean_kind(what: str, choices) -> str:
+    choices = sorted(choices)
+    if not choices:
+        return f"the scene has no {what}"
+    return f"the {what}s are: " + ", ".join(choices[:8]) + (f", ... ({len(choices)} in all)" if len(choices) > 8 else "")
 
 
 def _natural(s: str):
@@ -164,7 +210,7 @@ def _eval(ctx: _Ctx, e: ast.Expr, env: dict[str, Value]) -> Value | None:
         return [tuple(p) for p in zip(*lists, strict=False)]  # type: ignore[arg-type]
     if isinstance(e, ast.ObjectsOn):
         if e.support not in info.supports:
-            ctx.error(e.span, f"unknown support '{e.support}'", _did_you_mean(e.support, info.supports))
+            _unknown(ctx, e.span, "support", e.support, info.supports)
             return None
         objs = [o for o, s in info.object_support.items() if s == e.support]
         if e.nearest is not None:
@@ -206,7 +252,10 @@ def _as_name(ctx: _Ctx, e: ast.Expr, env, what: str, choices) -> str | None:
         ctx.error(e.span, f"expected one {what}, got a list", "loop over it with: for x in LIST:")
         return None
     if v not in choices:
-        ctx.error(e.span, f"unknown {what} '{v}'", _did_you_mean(v, choices))
+        n = len(ctx.diagnostics)
+        _unknown(ctx, e.span, what, v, choices)
+        if what == "object" and len(ctx.diagnostics) > n:
+            ctx.cause.setdefault(v, n)  # its place later is a consequence
         return None
     return v
 
@@ -218,7 +267,10 @@ def _arm(ctx: _Ctx, op: ast.Op, label: str | None) -> str | None:
         ctx.error(op.span, f"'{label}:' line names the {op.arm} arm", f"write just the operation after '{label}:'")
         return None
     if arm is None:
-        ctx.error(op.span, f"'{type(op).__name__.lower()}' needs an arm", "left or right, e.g. grab left cube_1")
+        word = getattr(getattr(op, "object", None), "id", None)
+        typo = closest(word, ARMS) if word else None
+        hint = f"did you mean `{typo}`? e.g. grab {typo} OBJECT" if typo else "left or right, e.g. grab left cube_1"
+        ctx.error(op.span, f"'{type(op).__name__.lower()}' needs an arm", hint)
         return None
     return arm
 
@@ -239,20 +291,26 @@ def _lower_op(ctx: _Ctx, op: ast.Op, env, label: str | None, step_deadline: floa
         if obj is None:
             return []
         other = "right" if arm == "left" else "left"
+        # after an error, go on as if the grab had succeeded: what follows is judged on its own
         if ctx.held[arm] is not None:
             held, at = ctx.held[arm]  # type: ignore[misc]
-            ctx.error(op.span, f"the {arm} hand already holds {held} (grabbed on line {at})", f"place {held} first")
+            ctx.fail(obj, op.span, f"the {arm} hand already holds {held} (grabbed on line {at})", f"place {held} first", held)
+            ctx.held[arm] = (obj, line)
             return []
         if ctx.held[other] is not None and ctx.held[other][0] == obj:  # type: ignore[index]
-            ctx.error(
+            ctx.fail(
+                obj,
                 op.span,
-                f"{obj} is held by the {other} hand (grabbed on line {ctx.held[other][1]})",
+                f"{obj} is held by the {other} hand (grabbed on line {ctx.held[other][1]})",  # type: ignore[index]
                 "a hand-over needs the other hand to place it first",
-            )  # type: ignore[index]
+            )
             return []
         if obj in ctx.placed:
             where, at = ctx.placed[obj]
-            ctx.error(op.span, f"{obj} was already moved to {where} on line {at}", "every object is moved once in a task; grab another one")
+            ctx.fail(
+                obj, op.span, f"{obj} was already moved to {where} on line {at}", "every object is moved once in a task; grab another one"
+            )
+            ctx.held[arm] = (obj, line)
             return []
         ctx.held[arm] = (obj, line)
         return [Op(idx, OpKind.GRAB, arm, op.span, object=obj, deadline_s=deadline)]
@@ -261,38 +319,42 @@ def _lower_op(ctx: _Ctx, op: ast.Op, env, label: str | None, step_deadline: floa
         if v is None:
             return []
         if not isinstance(v, str) or v not in info.objects:
-            ctx.error(op.object.span, f"unknown object '{v}'", _did_you_mean(str(v), info.objects))
+            if not (isinstance(v, str) and ctx.consequence(v, op.object.span, f"unknown object '{v}'")):
+                _unknown(ctx, op.object.span, "object", str(v), info.objects)
             return []
         obj = v
         held = ctx.held[arm]
         if held is None or held[0] != obj:
             now = f"it holds {held[0]}" if held else "it is empty"
-            ctx.error(op.span, f"the {arm} hand does not hold {obj} ({now})", f"grab {arm} {obj} first")
+            message = f"the {arm} hand does not hold {obj} ({now})"
+            if not ctx.consequence(obj, op.span, message):
+                ctx.fail(obj, op.span, message, f"grab {arm} {obj} first")
             return []
+        n0 = len(ctx.diagnostics)
         target: Target | None = None
         if isinstance(op, ast.PlaceOn):
             if op.support not in info.supports:
-                ctx.error(op.span, f"unknown support '{op.support}'", _did_you_mean(op.support, info.supports))
-                return []
+                _unknown(ctx, op.span, "support", op.support, info.supports)
+                return _place_failed(ctx, arm, obj, n0)
             x, y = _convert(ctx, op.at.x, "length"), _convert(ctx, op.at.y, "length")
             if x is None or y is None:
-                return []
+                return _place_failed(ctx, arm, obj, n0)
             if abs(x) > WORKSPACE_M or abs(y) > WORKSPACE_M:
                 ctx.error(op.at.span, f"({x:g}, {y:g}) m is absurd: the robot reaches about 1 m")
-                return []
+                return _place_failed(ctx, arm, obj, n0)
             target = Target(pose=(x, y, info.supports[op.support][2], 0.0), support=op.support)
         elif isinstance(op.target, ast.PoseLiteral):
             pose = _pose(ctx, op.target)
             if pose is None:
-                return []
+                return _place_failed(ctx, arm, obj, n0)
             target = Target(pose=pose)
         else:
             slot = _as_name(ctx, op.target, env, "slot", info.slots)
             if slot is None:
-                return []
+                return _place_failed(ctx, arm, obj, n0)
             if slot in ctx.filled:
                 ctx.error(op.target.span, f"slot {slot} is filled twice (first on line {ctx.filled[slot]})", "choose another slot")
-                return []
+                return _place_failed(ctx, arm, obj, n0)
             ctx.filled[slot] = line
             target = Target(slot=slot)
         ctx.held[arm] = None
@@ -301,7 +363,7 @@ def _lower_op(ctx: _Ctx, op: ast.Op, env, label: str | None, step_deadline: floa
     if isinstance(op, ast.Move):
         if isinstance(op.to, str):
             if op.to not in info.configurations:
-                ctx.error(op.span, f"unknown configuration '{op.to}'", _did_you_mean(op.to, info.configurations))
+                _unknown(ctx, op.span, "configuration", op.to, info.configurations)
                 return []
             return [Op(idx, OpKind.MOVE, arm, op.span, configuration=op.to, deadline_s=deadline)]
         pose = _pose(ctx, op.to)
@@ -313,6 +375,14 @@ def _lower_op(ctx: _Ctx, op: ast.Op, env, label: str | None, step_deadline: floa
     if isinstance(op, ast.Retreat):
         return [Op(idx, OpKind.RETREAT, arm, op.span, deadline_s=deadline)]
     raise AssertionError(f"unhandled operation {op!r}")  # pragma: no cover
+
+
+def _place_failed(ctx: _Ctx, arm: str, obj: str, n0: int) -> list[Op]:
+    """A place whose target is wrong: go on as if it had put the object down (issue 10.11)."""
+    ctx.held[arm] = None
+    if len(ctx.diagnostics) > n0:
+        ctx.cause.setdefault(obj, n0)
+    return []
 
 
 def _add_step(ctx: _Ctx, ops: list[Op], span: ast.Span, hint: str | None = None, deadline: float | None = None) -> None:
@@ -381,6 +451,12 @@ def _lower_block(ctx: _Ctx, body: tuple[ast.Stmt, ...], env: dict[str, Value], b
                 ctx.loop_span = None
         elif isinstance(stmt, ast.MoveBoth):
             _lower_move_both(ctx, stmt, env)
+        elif isinstance(stmt, ast.LateHeader):
+            ctx.error(
+                stmt.span,
+                f"'{stmt.kind}' must come before the first operation",
+                "the header (scene, robot, start) opens the script; move this line to the top",
+            )
         elif isinstance(stmt, ast.Include):
             _include(ctx, stmt, env, base)
         else:
@@ -389,6 +465,14 @@ def _lower_block(ctx: _Ctx, body: tuple[ast.Stmt, ...], env: dict[str, Value], b
 
 
 def _lower_move_both(ctx: _Ctx, stmt: ast.MoveBoth, env) -> None:
+    if len(stmt.labels) == 1:
+        other = "right" if stmt.labels[0] == "left" else "left"
+        ctx.error(
+            stmt.span,
+            f"move_both has a '{stmt.labels[0]}:' line but no '{other}:' line",
+            f"add '    {other}: OPERATION' under it, or write the {stmt.labels[0]} arm's operation alone, without move_both",
+        )
+        return
     if sorted(stmt.labels) != ["left", "right"]:
         ctx.error(stmt.span, f"move_both needs one 'left:' and one 'right:' line, got {' and '.join(repr(x + ':') for x in stmt.labels)}")
         return
@@ -465,7 +549,7 @@ def lower(program: ast.Program, info: SceneInfo, scene_path: str = "", robot: st
         return OpGraph(file, scene_path, h.robot or robot, h.start, (), (), ()), ctx.diagnostics
     end = ast.Span(file, program.span.end_line, 1, program.span.end_line, 2)
     for arm, held in ctx.held.items():
-        if held is not None:
+        if held is not None and held[0] not in ctx.cause:
             ctx.warn(
                 end, f"the script ends with {held[0]} still in the {arm} hand (grabbed on line {held[1]})", f"place {arm} {held[0]} at SLOT"
             )

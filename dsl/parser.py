@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import functools
 import math
+import re
 from pathlib import Path
 from typing import ClassVar
 
@@ -13,6 +14,7 @@ from lark.indenter import Indenter
 
 from dsl import ast
 from dsl.errors import Diagnostic, DSLError
+from dsl.keywords import closest
 from robots.textio import TextFileError, read_text
 
 
@@ -192,8 +194,14 @@ class _ToAst(Transformer):
         label, op = c
         return (str(label), op)
 
+    def late_header(self, meta, c):
+        kind, value, _ = c[0]
+        return ast.LateHeader(kind, value, span=self._s(meta))
+
     def move_both(self, meta, c):
         using, within, a, b = c
+        if b is None:  # one arm line: kept as written, reported by the checks
+            return ast.MoveBoth(a[1], a[1], using, within, (a[0],), span=self._s(meta))
         ops = {}
         labels = (a[0], b[0])
         for label, op in (a, b):
@@ -291,9 +299,20 @@ def _syntax_diagnostic(exc: UnexpectedInput, text: str, file: str) -> Diagnostic
     width = 1
     if isinstance(exc, UnexpectedToken) and exc.token is not None and exc.token.type not in ("_NL", "$END", "_DEDENT", "_INDENT"):
         width = max(1, len(str(exc.token)))
-    return Diagnostic(
-        ast.Span(file, line, col, line, col + width), f"syntax error: {label}", hint=_expected_hint(exc), source_line=_line(text, line)
-    )
+    hint = _keyword_typo(_line(text, line), col) or _expected_hint(exc)
+    return Diagnostic(ast.Span(file, line, col, line, col + width), f"syntax error: {label}", hint=hint, source_line=_line(text, line))
+
+
+def _keyword_typo(source: str, col: int) -> str:
+    """'did you mean `grab`?' when the word at the error, or the one before it, is a misspelt keyword."""
+    words = [(m.start() + 1, m.group()) for m in re.finditer(r"[A-Za-z_][A-Za-z0-9_]*", source)]
+    at = [w for c, w in words if c <= col < c + len(w) or c == col]
+    before = [w for c, w in words if c + len(w) < col]
+    for word in at[-1:] + before[-1:]:
+        close = closest(word)
+        if close:
+            return f"did you mean `{close}`?"
+    return ""
 
 
 def _describe(exc: UnexpectedInput) -> str:

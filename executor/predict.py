@@ -18,13 +18,13 @@ import numpy as np
 from dsl.errors import Diagnostic
 from dsl.graph import Op, OpGraph, OpKind, Step
 from executor.classify import ArmSituation, Decision, Strategy, classify
-from executor.goals import ArmGoal, arm_goal, carried_radius
+from executor.goals import ArmGoal, arm_goal, carried_radius, target_pose
 from executor.regions import regions_for
 from robots.collision import CollisionChecker
 from robots.grasping import tcp_T_object
 from robots.ik import IKSolver
 from robots.kinematics import Kinematics
-from robots.scene import PENETRATION_TOLERANCE_M, Scene, object_placement
+from robots.scene import PENETRATION_TOLERANCE_M, REST_TOLERANCE_M, Scene, object_placement
 from robots.spec import RobotSpec
 from robots.world import Attachment, Pose, WorldState
 
@@ -145,32 +145,87 @@ def apply_op(spec: RobotSpec, scene: Scene, kin: Kinematics, world: World, op: O
     return None
 
 
-def placed_problem(scene: Scene, state: WorldState, name: str) -> str | None:
-    """A placed object must rest on a support and overlap no other object."""
+def placement_problem(scene: Scene, state: WorldState, op: Op) -> str | None:
+    """What is wrong with where a place would put its object, before any IK (issue 10.9, 10.10).
+
+    The point must lie on a support's top face (the named one, for ``place ... on SUPPORT``),
+    the object's footprint inside it; the bottom must rest on that top, neither floating
+    above nor sunk into it; and the object must overlap no other object standing there.
+    """
+    att = state.attachments.get(op.arm)
+    if att is None or op.target is None:
+        return None
+    obj = scene.object(att.object)
+    pose = target_pose(op, scene, state)
+    x, y, z = pose.position
+    where = f"({x:.2f}, {y:.2f})"
+    # the footprint may not hang over the edge (a box's half side, a cylinder's radius)
+    margin = min(obj.type.size[:2]) / 2 if obj.type.shape == "box" else obj.type.size[0]
+    if op.target.support is not None:
+        sup = next(s for s in scene.supports if s.name == op.target.support)
+        if not sup.contains_xy(x, y):
+            return f"{where} is off {sup.name}'s top"
+        if not sup.contains_xy(x, y, margin):
+            return f"{where} is too near the edge of {sup.name}'s top: {att.object} would hang over it"
+    under = [s for s in scene.supports if s.contains_xy(x, y)]
+    if not under:
+        return f"{where} is on no support: nothing under it to stand on"
+    below = [s for s in under if s.top_z() <= z + REST_TOLERANCE_M]
+    if not below:
+        s = min(under, key=lambda s: s.top_z())
+        return f"{att.object} would sink {s.top_z() - z:.3f} m into {s.name} (its top is at z = {s.top_z():.3f} m)"
+    sup = max(below, key=lambda s: s.top_z())
+    if z - sup.top_z() > REST_TOLERANCE_M:
+        return f"{att.object} would float {z - sup.top_z():.2f} m above {sup.name} (its top is at z = {sup.top_z():.3f} m)"
+    if not sup.contains_xy(x, y, margin):
+        return f"{where} is too near the edge of {sup.name}'s top: {att.object} would hang over it"
+    placed = dict(state.objects)
+    placed[att.object] = pose
+    held = {a.object for a in state.attachments.values()}
+    return _overlap(scene, placed, att.object, skip=held)
+
+
+def _overlap(scene: Scene, poses: dict[str, Pose], name: str, skip=()) -> str | None:
     obj = scene.object(name)
-    pose = state.objects[name]
-    if scene.support_under(pose) is None:
-        x, y, z = pose.position
-        return f"{name} would not rest on a support at ({x:.3f}, {y:.3f}, {z:.3f}) m"
     req = coal.CollisionRequest()
     req.security_margin = -PENETRATION_TOLERANCE_M
-    me = object_placement(obj.type, pose)
-    for other, opose in state.objects.items():
-        if other == name or state.holder_of(other):
+    me = object_placement(obj.type, poses[name])
+    for other, opose in poses.items():
+        if other == name or other in skip:
             continue
-        o = scene.object(other)
-        there = object_placement(o.type, opose)
+        there = object_placement(scene.object(other).type, opose)
         res = coal.CollisionResult()
         if coal.collide(
             obj.type.geometry(),
             coal.Transform3s(me.rotation, me.translation),
-            o.type.geometry(),
+            scene.object(other).type.geometry(),
             coal.Transform3s(there.rotation, there.translation),
             req,
             res,
         ):
             return f"{name} would overlap {other} at its target"
     return None
+
+
+def assume_done(scene: Scene, world: World, op: Op) -> None:
+    """The effect of an operation that failed validation, as if it had succeeded (issue 10.11).
+
+    A place puts its object at its target and frees the hand, so that what follows is judged
+    on its own and not as a consequence of the first error.
+    """
+    if op.kind is OpKind.PLACE and op.arm in world.state.attachments and op.target is not None:
+        att = world.state.attachments.pop(op.arm)
+        world.state.objects[att.object] = target_pose(op, scene, world.state)
+        world.released[op.arm] = att.object
+
+
+def placed_problem(scene: Scene, state: WorldState, name: str) -> str | None:
+    """A placed object must rest on a support and overlap no other object."""
+    pose = state.objects[name]
+    if scene.support_under(pose) is None:
+        x, y, z = pose.position
+        return f"{name} would not rest on a support at ({x:.3f}, {y:.3f}, {z:.3f}) m"
+    return _overlap(scene, state.objects, name, skip={o for o in state.objects if state.holder_of(o)})
 
 
 def decide(
@@ -256,16 +311,25 @@ def predict(
         allowed = tuple(a for g in goals.values() for a in g.allowed) + world.contact_allowances()
         moving = [op for op in step.ops if goals[op.arm].moves]
         chk = checkers.get(world.state, wall=False, moving=[spec.arm(op.arm).group for op in step.ops], allowed=allowed) if moving else None
+        failed: set[str] = set()
         for op in step.ops:
             g = goals[op.arm]
             if not g.moves:
                 sols[op.arm] = []
+                continue
+            problem = placement_problem(scene, world.state, op) if op.kind is OpKind.PLACE else None
+            if problem:  # geometry first: IK would only say "collides" or "out of reach"
+                ok = False
+                failed.add(op.arm)
+                sols[op.arm] = []
+                diags.append(Diagnostic(op.span, f"{op.describe()}: {problem}"))
                 continue
             assert chk is not None
             found, any_ik = solve_goal(ik, world, g, chk, k=IK_CANDIDATES if step.two_arm else 1)
             sols[op.arm] = found
             if not found:
                 ok = False
+                failed.add(op.arm)
                 why = "every IK solution collides" if any_ik else "out of reach: no IK solution"
                 diags.append(Diagnostic(op.span, f"{op.describe()}: {why}", _reach_hint(op, world), source_line=""))
         if step.two_arm and len(moving) == 2:
@@ -275,12 +339,14 @@ def predict(
         else:
             decision = Decision(Strategy.HAND, "hands only")
         chosen = {side: s[0] for side, s in sols.items() if s}
-        if ok:
-            for op in step.ops:
-                problem = apply_op(spec, scene, kin, world, op, chosen.get(op.arm))
-                if problem:
-                    ok = False
-                    diags.append(Diagnostic(op.span, problem))
+        for op in step.ops:
+            if op.arm in failed:
+                assume_done(scene, world, op)
+                continue
+            problem = apply_op(spec, scene, kin, world, op, chosen.get(op.arm))
+            if problem:
+                ok = False
+                diags.append(Diagnostic(op.span, problem))
         out.append(StepPrediction(step, decision, chosen, ok))
     return out, diags
 

@@ -7,42 +7,11 @@ from pathlib import Path
 
 import pytest
 
+from dsl import keywords
 from dsl.parser import parse
 
 GRAMMAR = (Path(__file__).resolve().parents[2] / "dsl" / "task.lark").read_text()
-KEYWORDS = sorted(
-    [
-        "scene",
-        "robot",
-        "start",
-        "grab",
-        "place",
-        "at",
-        "on",
-        "move",
-        "to",
-        "home",
-        "retreat",
-        "let",
-        "include",
-        "for",
-        "in",
-        "move_both",
-        "using",
-        "within",
-        "zip",
-        "objects",
-        "nearest",
-        "slots",
-        "left",
-        "right",
-        "open",
-        "close",
-        "parallel",
-        "joint",
-        "sequential",
-    ]
-)
+KEYWORDS = sorted(keywords.KEYWORDS)
 
 
 def test_every_keyword_of_the_grammar_is_tested():
@@ -72,3 +41,11 @@ def test_keyword_prefix_is_a_name(kw, suffix):
     assert loop.body[0].object.id == f"{name}_x" and loop.body[0].arm == "left"
     assert grab.arm is None and grab.object.id == name
     assert both.left.object.id == name and both.right.support == name
+
+
+@pytest.mark.parametrize(
+    "typo, meant",
+    [("grap", "grab"), ("lfet", "left"), ("paralel", "parallel"), ("retret", "retreat"), ("moveboth", "move_both"), ("cube_1", None)],
+)
+def test_did_you_mean(typo, meant):
+    assert keywords.closest(typo) == meant
