@@ -125,15 +125,18 @@ def format_source(text: str, program: ast.Program) -> str:
     """Canonical layout, keeping the source's comments: whole-line comments above the
     statement that follows them, trailing comments at the end of their statement's line."""
     own: dict[int, list[str]] = {}  # source line of the next statement -> comments above it
+    first: dict[int, int] = {}  # source line of a statement -> first line of its comments (or itself)
     trailing: dict[int, str] = {}
     pending: list[tuple[int, str]] = []
-    for i, raw in enumerate(text.splitlines(), 1):
+    lines = text.splitlines()
+    for i, raw in enumerate(lines, 1):
         stripped = raw.strip()
         if stripped.startswith("#"):
             pending.append((i, stripped))
             continue
         if not stripped:
             continue
+        first[i] = pending[0][0] if pending else i
         if pending:
             own.setdefault(i, []).extend(c for _, c in pending)
             pending = []
@@ -144,6 +147,10 @@ def format_source(text: str, program: ast.Program) -> str:
     used: set[int] = set()  # keys of `own` already written
     done: set[int] = set()  # lines whose trailing comment is written
     for line, src in _lines(program):
+        # a blank line that separates groups of statements in the source is kept (one, at most)
+        start = first.get(src, src)
+        if src and start > 1 and not lines[start - 2].strip() and out and out[-1] != "":
+            out.append("")
         if src:
             for k in sorted(x for x in own if x <= src and x not in used):
                 indent = line[: len(line) - len(line.lstrip())]

@@ -6,6 +6,7 @@ Produced by ``dsl.lower.lower``; consumed by the executor. Plain data only.
 from __future__ import annotations
 
 import enum
+import math
 from dataclasses import dataclass, field
 
 from dsl.ast import Span
@@ -58,7 +59,7 @@ class Op:
         if self.kind is OpKind.PLACE:
             return f"place {self.arm} {self.object} at {self.target.describe()}"  # type: ignore[union-attr]
         if self.kind is OpKind.MOVE:
-            dest = self.configuration or "({:.3f}, {:.3f}, {:.3f})".format(*self.pose[:3])  # type: ignore[index]
+            dest = self.configuration or "({:.3f}, {:.3f}, {:.3f} m, {:.0f} deg)".format(*self.pose[:3], math.degrees(self.pose[3]))  # type: ignore[index]
             return f"move {self.arm} to {dest}"
         return f"{self.kind} {self.arm}"
 

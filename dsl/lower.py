@@ -240,6 +240,14 @@ def _eval(ctx: _Ctx, e: ast.Expr, env: dict[str, Value]) -> Value | None:
         if not isinstance(v, list):
             ctx.error(e.span, f"'{e.name}' is not a list", "bind one with: let NAME = [a, b, ...]" if e.name not in env else "")
             return None
+        n = len(v)
+        past = [b for b in (e.start, e.stop) if b is not None and b > n]
+        if past:  # like zip of unequal lists: say that fewer items are used than written
+            ctx.warn(
+                e.span,
+                f"{e.name}[{'' if e.start is None else e.start}:{'' if e.stop is None else e.stop}] goes past the end of '{e.name}' "
+                f"({n} items): {len(v[e.start : e.stop])} are used",
+            )
         return v[e.start : e.stop]
     raise AssertionError(f"unhandled expression {e!r}")  # pragma: no cover
 

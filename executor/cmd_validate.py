@@ -13,11 +13,13 @@ import json
 import sys
 import time
 from collections import Counter
+from pathlib import Path
 
 from dsl.errors import Diagnostic, DSLError
 from executor.classify import Strategy
 from executor.load import load_task, with_source
 from executor.predict import predict
+from executor.report import clip
 from robots.errors import InputFileError
 
 
@@ -38,6 +40,14 @@ def add_parser(sub) -> None:
     )
     p.add_argument("--verbose", action="store_true", help="also print the time taken")
     p.set_defaults(handler=run)
+
+
+OP_COLUMN_MAX = 72
+
+
+def _where(span, task: str) -> str:
+    """The step's line, with its file when it comes from an included script."""
+    return str(span.line) if Path(span.file).resolve() == Path(task).resolve() else f"{Path(span.file).name}:{span.line}"
 
 
 def _result(valid: bool, errors: list[Diagnostic], steps: list[dict], warnings: list[Diagnostic]) -> dict:
@@ -78,6 +88,7 @@ def run(args: argparse.Namespace) -> int:
     steps = [
         {
             "index": p.step.index,
+            "file": p.step.span.file,
             "line": p.step.span.line,
             "op": p.step.describe(),
             "strategy": str(p.decision.strategy),
@@ -104,10 +115,13 @@ def run(args: argparse.Namespace) -> int:
         + ", ".join(f"{s.value} {counts.get(s, 0)}" for s in (Strategy.PARALLEL, Strategy.JOINT, Strategy.SEQUENTIAL))
         + f" (of {len(two)})"
     )
-    print(f"  {'step':>4s} {'line':>4s}  {'operation':44s} {'strategy':10s} reason")
-    for p in predictions:
+    width = min(OP_COLUMN_MAX, max([len(p.step.describe()) for p in predictions] + [9]))
+    where = [_where(p.step.span, str(task.path)) for p in predictions]
+    wl = max([len(w) for w in where] + [4])
+    print(f"  {'step':>4s} {'line':>{wl}s}  {'operation':{width}s} {'strategy':10s} reason")
+    for p, w in zip(predictions, where, strict=True):
         print(
-            f"  {p.step.index:4d} {p.step.span.line:4d}  {p.step.describe()[:44]:44s} {p.decision.strategy.value:10s} {p.decision.reason}"
+            f"  {p.step.index:4d} {w:>{wl}s}  {clip(p.step.describe(), width):{width}s} {p.decision.strategy.value:10s} {p.decision.reason}"
         )
     if args.verbose:
         print(f"validated in {elapsed:.2f} s")

@@ -11,6 +11,11 @@ from robots.textio import write_atomic
 STRATEGIES = ("parallel", "joint", "sequential")
 
 
+def clip(text: str, width: int) -> str:
+    """At most ``width`` characters, an ellipsis where cut (a cut name never reads as another)."""
+    return text if len(text) <= width else text[: width - 1] + "…"
+
+
 @dataclass
 class StepReport:
     index: int
@@ -98,8 +103,9 @@ class RunReport:
             else:
                 lr = "-"
             strat = s.strategy + ("*" if s.escalated_from else "")
+            line = str(s.line) if not s.file or Path(s.file).resolve() == Path(self.task).resolve() else f"{Path(s.file).name}:{s.line}"
             out.append(
-                f"{s.index:4d} {s.line:4d}  {s.op[:40]:40s} {strat:10s} {lr:>13s} {s.planning_s:8.3f} {s.execution_s:8.2f}  {s.status:6s}  {s.reason[:90]}"
+                f"{s.index:4d} {line:>4s}  {clip(s.op, 40):40s} {strat:10s} {lr:>13s} {s.planning_s:8.3f} {s.execution_s:8.2f}  {s.status:6s}  {clip(s.reason, 90)}"
             )
             if s.status != "ok" and s.message:
                 out.append(f"{'':11s}{s.message}")
