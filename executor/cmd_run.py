@@ -19,6 +19,7 @@ import threading
 from pathlib import Path
 
 from dsl.errors import DSLError
+from executor.classify import Strategy
 from executor.errors import Terminated, exit_code_of, handle_sigterm
 from executor.load import load_task, with_source
 from executor.predict import predict
@@ -94,7 +95,8 @@ def _run(args: argparse.Namespace) -> int:
         return 1
     handle_sigterm()
     try:
-        predictions, kin_errors = predict(task.graph, task.spec, task.scene)
+        forced = None if args.strategy == "auto" else Strategy(args.strategy)
+        predictions, kin_errors = predict(task.graph, task.spec, task.scene, forced=forced)
     except KeyboardInterrupt as exc:  # still validating: an empty report says so
         what = _signal_name(exc)
         if args.report:
@@ -123,7 +125,7 @@ def _run(args: argparse.Namespace) -> int:
         plan_ahead=args.plan_ahead,
     )
     bar = Progress(len(task.graph.steps), f"running {Path(args.task).name}")
-    runner = Runner(task, settings, on_step=lambda rep: bar.advance(note=f"{rep.strategy} {rep.status}"))
+    runner = Runner(task, settings, on_step=lambda rep: bar.advance(note=f"{rep.strategy} {rep.status}"), predictions=predictions)
     code, interrupted = 1, ""
     try:
         report = runner.run()

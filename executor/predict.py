@@ -8,6 +8,7 @@ gets its predicted strategy with the reason (fig. 5.9).
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 from collections import OrderedDict
 from dataclasses import dataclass
@@ -37,6 +38,7 @@ class StepPrediction:
     decision: Decision
     goals: dict[str, np.ndarray]  # side -> predicted arm configuration
     ok: bool = True
+    retreat: np.ndarray | None = None  # sequential: the first arm's retreat configuration
 
 
 class World:
@@ -228,6 +230,50 @@ def placed_problem(scene: Scene, state: WorldState, name: str) -> str | None:
     return _overlap(scene, state.objects, name, skip={o for o in state.objects if state.holder_of(o)})
 
 
+@dataclass
+class SequentialPlan:
+    """Fig. 5.8: who goes first, to where, where it retreats, and the second arm's world."""
+
+    first: Op
+    second: Op
+    first_q: np.ndarray  # the first arm's goal configuration
+    retreat_q: np.ndarray  # ... and its retreat out of the shared band
+    retreat_goal: ArmGoal
+    retreat_allowed: tuple
+    plan_world: World  # after the first arm's operation (it stands at its goal)
+    second_world: World  # the first arm at its retreat, its object where it will be
+    second_goal: ArmGoal
+
+
+def sequential_plan(spec, scene, kin, ik, regions, start_q, world: World, step: Step, goals, sols) -> SequentialPlan | None:
+    """The sequential strategy's fixed part, the same for validation and the run (None: no goal for the first arm)."""
+    dist = {}
+    for o in step.ops:  # the arm whose TCP travels less goes first (ties: left)
+        start = kin.tcp_pose(world.q, o.arm).translation
+        dist[o.arm] = abs(goals[o.arm].target_y(kin, world.q, spec) - start[1]) + 1e-3 * (o.arm == "right")
+    a = step.op(min(dist, key=dist.get))
+    b = step.op("right" if a.arm == "left" else "left")
+    if not sols.get(a.arm):
+        return None
+    plan_world = World(spec, scene, world.q)
+    plan_world.state = world.state.copy()
+    plan_world.released = dict(world.released)
+    a_q = sols[a.arm][0]
+    apply_op(spec, scene, kin, plan_world, a, a_q)
+    retreat_op = Op(-1, OpKind.RETREAT, a.arm, a.span)
+    retreat_goal = arm_goal(retreat_op, spec, scene, plan_world.state, plan_world.q, start_q, kin, regions)
+    retreat_allowed = plan_world.contact_allowances()
+    chk = CollisionChecker(spec, scene, plan_world.state, wall=False, moving=[spec.arm(a.arm).group], allowed=retreat_allowed)
+    found, _ = solve_goal(ik, plan_world, retreat_goal, chk, k=1)
+    retreat_q = found[0] if found else world.q[spec.indices(spec.arm(a.arm).group)].copy()  # none: back to where it started
+    b_world = World(spec, scene, plan_world.q)
+    b_world.state = plan_world.state.copy()
+    b_world.released = {k: v for k, v in plan_world.released.items() if k != a.arm}
+    b_world.q[spec.indices(spec.arm(a.arm).group)] = retreat_q
+    b_goal = arm_goal(b, spec, scene, b_world.state, b_world.q, start_q, kin, regions)
+    return SequentialPlan(a, b, a_q, retreat_q, retreat_goal, retreat_allowed, plan_world, b_world, b_goal)
+
+
 def decide(
     spec,
     scene,
@@ -254,6 +300,7 @@ def decide(
             bool(sols[side]),
         )
     combined: bool | None = None
+    pair: dict[str, np.ndarray] = {}
     if sols["left"] and sols["right"]:
         allowed = goals["left"].allowed + goals["right"].allowed + world.contact_allowances()
         chk = chk or CollisionChecker(spec, scene, world.state, wall=False, moving=["left_arm", "right_arm"], allowed=allowed)
@@ -264,11 +311,15 @@ def decide(
             q[li], q[ri] = a, b
             if chk.is_free(q):
                 combined = True
+                pair = {"left": a, "right": b}
                 break
     wall_clear = True
-    # the wall only matters where the thresholds already say "disjoint" (5.1.2)
+    if step.hint and forced is None:
+        forced, forced_by = Strategy(step.hint), f"`using {step.hint}` in the script"
+    # the wall only matters where the thresholds already say "disjoint" (5.1.2), or where
+    # parallel is forced (both arms then plan with it)
     outside = all(regions.disjoint(a.side, y, a.carried_radius) for a in sit.values() for y in (a.start_y, a.goal_y))
-    if outside and sols["left"] and sols["right"]:
+    if (outside or forced is Strategy.PARALLEL) and sols["left"] and sols["right"]:
         checkers = checkers or CheckerCache(spec, scene)
         walled = checkers.get(
             world.state,
@@ -280,9 +331,8 @@ def decide(
         wall_clear = walled.is_free(q)
         q[spec.indices("left_arm")], q[spec.indices("right_arm")] = sols["left"][0], sols["right"][0]
         wall_clear = wall_clear and walled.is_free(q)
-    if step.hint and forced is None:
-        forced, forced_by = Strategy(step.hint), f"`using {step.hint}` in the script"
-    return classify(sit["left"], sit["right"], regions, combined, forced, forced_by, wall_clear)
+    d = classify(sit["left"], sit["right"], regions, combined, forced, forced_by, wall_clear)
+    return dataclasses.replace(d, goal_pair=pair) if d.strategy is Strategy.JOINT and pair else d
 
 
 def predict(
@@ -334,11 +384,55 @@ def predict(
                 diags.append(Diagnostic(op.span, f"{op.describe()}: {why}", _reach_hint(op, world), source_line=""))
         if step.two_arm and len(moving) == 2:
             decision = decide(spec, scene, kin, regions, world, step, goals, sols, forced, "forced by --strategy", chk, checkers)
+            if decision.forced and decision.strategy is Strategy.PARALLEL and not decision.wall_clear:
+                ok = False  # run would plan both arms with the wall and fail: say so now (issue 10.6)
+                diags.append(
+                    Diagnostic(
+                        step.span,
+                        f"{decision.reason.split(';')[0]}: an arm touches the virtual wall at its start or goal, "
+                        "so the two arms cannot be planned apart",
+                        "use joint or sequential for this step (or leave the choice to bimanual)",
+                    )
+                )
         elif moving:
             decision = Decision(Strategy.SINGLE, f"one arm ({moving[0].arm}) moves; the other stands still")
         else:
             decision = Decision(Strategy.HAND, "hands only")
         chosen = {side: s[0] for side, s in sols.items() if s}
+        if decision.goal_pair:  # joint: the pair that is collision-free together
+            chosen = dict(decision.goal_pair)
+        seq = None
+        if decision.strategy is Strategy.SEQUENTIAL and not failed and len(moving) == 2:
+            seq = sequential_plan(spec, scene, kin, ik, regions, start, world, step, goals, sols)
+        if seq is not None:  # the world as the run will leave it: the first arm at its retreat
+            b_chk = checkers.get(
+                seq.second_world.state,
+                wall=False,
+                moving=[spec.arm(seq.second.arm).group],
+                allowed=seq.second_goal.allowed + seq.second_world.contact_allowances(),
+            )
+            found, any_ik = solve_goal(ik, seq.second_world, seq.second_goal, b_chk, k=1)
+            if not found:
+                ok = False
+                why = "collides in every IK solution" if any_ik else "has no IK solution"
+                diags.append(
+                    Diagnostic(
+                        seq.second.span, f"{seq.second.describe()}: after the {seq.first.arm} arm went first and retreated, its goal {why}"
+                    )
+                )
+                out.append(StepPrediction(step, decision, chosen, ok))
+                continue
+            chosen = {seq.first.arm: seq.first_q, seq.second.arm: found[0]}
+            for problem in (
+                apply_op(spec, scene, kin, world, seq.first, seq.first_q),
+                _move_arm(spec, world, seq.first.arm, seq.retreat_q),
+                apply_op(spec, scene, kin, world, seq.second, found[0]),
+            ):
+                if problem:
+                    ok = False
+                    diags.append(Diagnostic(step.span, problem))
+            out.append(StepPrediction(step, decision, chosen, ok, retreat=seq.retreat_q))
+            continue
         for op in step.ops:
             if op.arm in failed:
                 assume_done(scene, world, op)
@@ -349,6 +443,11 @@ def predict(
                 diags.append(Diagnostic(op.span, problem))
         out.append(StepPrediction(step, decision, chosen, ok))
     return out, diags
+
+
+def _move_arm(spec: RobotSpec, world: World, side: str, arm_q: np.ndarray) -> None:
+    """The arm moves on; what it let go of last stays noted (as in the run's retreat)."""
+    world.q[spec.indices(spec.arm(side).group)] = arm_q
 
 
 def _reach_hint(op: Op, world: World) -> str:

@@ -32,7 +32,7 @@ from executor.classify import Decision, Strategy
 from executor.errors import StepFailed
 from executor.goals import ArmGoal, arm_goal
 from executor.load import LoadedTask
-from executor.predict import IK_CANDIDATES, World, apply_op, decide, solve_goal
+from executor.predict import IK_CANDIDATES, StepPrediction, World, apply_op, decide, predict, solve_goal
 from executor.regions import regions_for
 from executor.report import RunReport, StepReport
 from executor.sequential import run_sequential
@@ -73,8 +73,21 @@ class _Prefetch:
 
 
 class Runner:
-    def __init__(self, task: LoadedTask, settings: RunSettings, on_step: Callable[[StepReport], None] | None = None) -> None:
+    def __init__(
+        self,
+        task: LoadedTask,
+        settings: RunSettings,
+        on_step: Callable[[StepReport], None] | None = None,
+        predictions: list[StepPrediction] | None = None,
+    ) -> None:
+        """``predictions``: validate's (executor.predict) for this task and strategy setting;
+        computed here when not given. Their decisions are the strategies the steps run with."""
         self.task, self.settings = task, settings
+        if predictions is None:
+            forced = None if settings.strategy == "auto" else Strategy(settings.strategy)
+            predictions, _ = predict(task.graph, task.spec, task.scene, forced=forced)
+        self._planned: dict[int, Decision] = {p.step.index: p.decision for p in predictions if p.step.two_arm}
+        self._predictions: dict[int, StepPrediction] = {p.step.index: p for p in predictions}
         self.spec, self.scene = task.spec, task.scene
         self.kin = Kinematics(self.spec)
         self.regions = regions_for(self.spec, self.scene)
@@ -205,6 +218,50 @@ class Runner:
             goals = {
                 o.arm: arm_goal(o, self.spec, self.scene, self.world.state, self.world.q, self.start_q, self.kin, self.regions) for o in ops
             }
+            validated = self._validated_goals(step, goals)
+            if validated is not goals:
+                # first to the goal configurations that validation chose (so that the world
+                # runs as it was validated); if that cannot be planned, to any IK solution
+                try:
+                    return self._dispatch(step, validated, rep, snapshot_q, snapshot_state, snapshot_released, reraise=True)
+                except StepFailed as exc:
+                    self.world.q, self.world.state, self.world.released = snapshot_q.copy(), snapshot_state.copy(), dict(snapshot_released)
+                    note = f"the validated goal configuration could not be reached ({exc}); planned to any goal instead"
+                    rep = StepReport(step.index, step.span.line, step.describe(), [o.arm for o in ops], "", "", file=step.span.file)
+                    rep.t_start_s = self.clock
+                    rep.message = note
+            return self._dispatch(step, goals, rep, snapshot_q, snapshot_state, snapshot_released)
+        finally:
+            rep.worker_restarts = sum(w.restarts for w in self.workers.values())
+            rep.t_end_s = self.clock
+
+    def _validated_goals(self, step: Step, goals: dict[str, ArmGoal]) -> dict[str, ArmGoal]:
+        """The goals with the arm configurations validation predicted for this step, where it has them."""
+        pred = self._predictions.get(step.index)
+        if pred is None or not pred.ok:
+            return goals
+        out = dict(goals)
+        for side, g in goals.items():
+            q = pred.goals.get(side)
+            if g.moves and q is not None and g.configuration is None:
+                out[side] = dataclasses.replace(g, poses=(), configuration=np.asarray(q, float))
+        return out if any(out[s] is not goals[s] for s in goals) else goals
+
+    def _dispatch(
+        self,
+        step: Step,
+        goals: dict[str, ArmGoal],
+        rep: StepReport,
+        snapshot_q,
+        snapshot_state,
+        snapshot_released,
+        *,
+        reraise: bool = False,
+    ) -> StepReport:
+        """Plan and execute one step to ``goals``; a failure is reported (or, with ``reraise``, raised)."""
+        ops = list(step.ops)
+        frames, clock = len(self.frames), self.clock
+        try:
             moving = [o for o in ops if goals[o.arm].moves]
             if not moving:
                 rep.strategy, rep.reason = str(Strategy.HAND), "hands only"
@@ -221,13 +278,16 @@ class Runner:
             rep.status = "ok"
         except StepFailed as exc:
             self._drain_prefetch()
-            rep.status, rep.message, rep.collisions = "failed", str(exc), exc.collisions
+            del self.frames[frames:]
+            self.clock = clock
+            if reraise:
+                raise
+            rep.status, rep.collisions = "failed", exc.collisions
+            rep.message = f"{rep.message}; {exc}" if rep.message else str(exc)
             self.world.q, self.world.state, self.world.released = snapshot_q, snapshot_state, snapshot_released
         except WorkerError as exc:
             rep.status, rep.message = "failed", str(exc)
             self.world.q, self.world.state, self.world.released = snapshot_q, snapshot_state, snapshot_released
-        rep.worker_restarts = sum(w.restarts for w in self.workers.values())
-        rep.t_end_s = self.clock
         return rep
 
     def _single(self, step: Step, op: Op, goal: ArmGoal, rep: StepReport) -> None:
@@ -250,20 +310,29 @@ class Runner:
         apply_op(self.spec, self.scene, self.kin, self.world, op, None)
 
     def _two_arm(self, step: Step, goals: dict[str, ArmGoal], rep: StepReport) -> None:
-        decision = self._decide(step, goals)
+        """The validated strategy (issue 10.8: what validate predicted is what runs), planned.
+
+        The rule for a strategy that fails to plan (issue 10.7): one the classifier chose
+        gives way to sequential, which is always possible, and the report says so
+        (``escalated_from`` and ``message``); one the user forced (``--strategy`` or the
+        script's ``using``) is kept, and the step fails with the reason.
+        """
+        live = self._decide(step, goals)  # also the IK solutions the sequential strategy starts from
+        decision = self._planned.get(step.index, live)
         rep.strategy, rep.reason = str(decision.strategy), decision.reason
-        if decision.strategy is Strategy.PARALLEL:
+        if live.strategy is not decision.strategy:
+            rep.message = f"validated as {decision.strategy}; on the world as executed the classifier would say {live.strategy}"
+        if decision.strategy in (Strategy.PARALLEL, Strategy.JOINT):
+            run = self._parallel if decision.strategy is Strategy.PARALLEL else self._joint
             try:
-                return self._parallel(step, goals, rep)
+                return run(step, goals, rep)
             except StepFailed as exc:
-                if self.settings.strategy != "auto":
-                    raise
-                rep.escalated_from, rep.reason = "parallel", f"{rep.reason}; parallel planning failed ({exc}): sequential instead"
-        elif decision.strategy is Strategy.JOINT:
-            try:
-                return self._joint(step, goals, rep)
-            except StepFailed as exc:
-                rep.escalated_from, rep.reason = "joint", f"{rep.reason}; 14-DOF planning failed ({exc}): sequential instead"
+                if decision.forced:
+                    raise StepFailed(f"{decision.strategy} (forced) could not be planned: {exc}", exc.collisions) from None
+                what = "parallel" if decision.strategy is Strategy.PARALLEL else "14-DOF"
+                rep.escalated_from = str(decision.strategy)
+                rep.message = f"{what} planning failed ({exc}): planned sequentially instead"
+                rep.reason = f"{rep.reason}; {rep.message}"
         rep.strategy = str(Strategy.SEQUENTIAL)
         self._sequential(step, goals, rep)
 
@@ -348,7 +417,8 @@ class Runner:
             }
         except KeyError:
             return
-        if not all(g.moves for g in goals.values()) or self._decide(nxt, goals, future).strategy is not Strategy.PARALLEL:
+        planned = self._planned.get(nxt.index) or self._decide(nxt, goals, future)
+        if not all(g.moves for g in goals.values()) or planned.strategy is not Strategy.PARALLEL:
             return
         snapshot = future.snapshot()
         reqs = self._parallel_requests(nxt, goals, future)

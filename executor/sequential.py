@@ -12,57 +12,32 @@ from __future__ import annotations
 import dataclasses
 from typing import TYPE_CHECKING
 
-from dsl.graph import Op, OpKind, Step
+from dsl.graph import Step
 from executor.errors import StepFailed
-from executor.goals import ArmGoal, arm_goal
-from executor.predict import World, apply_op, solve_goal
+from executor.goals import ArmGoal
+from executor.predict import apply_op, sequential_plan
 from executor.report import StepReport
 from executor.worker import plan_with_retry
-from robots.collision import CollisionChecker
 
 if TYPE_CHECKING:
     from executor.runner import Runner
 
 
-def order(r: Runner, step: Step, goals) -> tuple[Op, Op]:
-    """Which arm goes first: the one whose TCP travels less (ties: left)."""
-    dist = {}
-    for o in step.ops:
-        start = r.kin.tcp_pose(r.world.q, o.arm).translation
-        dist[o.arm] = abs(goals[o.arm].target_y(r.kin, r.world.q, r.spec) - start[1]) + 1e-3 * (o.arm == "right")
-    first = min(dist, key=dist.get)
-    a = step.op(first)
-    b = step.op("right" if first == "left" else "left")
-    return a, b  # type: ignore[return-value]
-
-
 def run_sequential(r: Runner, step: Step, goals, rep: StepReport) -> None:
-    a, b = order(r, step, goals)
     deadline = r._deadline(step)
     sols = getattr(r, "_ik_solutions", {}) or {}
-    if not sols.get(a.arm):
-        raise StepFailed(f"{a.describe()}: no collision-free goal configuration")
-    # fix the first arm's goal, apply its effect, and find its retreat out of the band
-    plan_world = World(r.spec, r.scene, r.world.q)
-    plan_world.state = r.world.state.copy()
-    plan_world.released = dict(r.world.released)
-    a_goal_q = sols[a.arm][0]
-    apply_op(r.spec, r.scene, r.kin, plan_world, a, a_goal_q)
-    retreat_op = Op(-1, OpKind.RETREAT, a.arm, a.span)
-    retreat_goal = arm_goal(retreat_op, r.spec, r.scene, plan_world.state, plan_world.q, r.start_q, r.kin, r.regions)
-    retreat_allowed = plan_world.contact_allowances()
-    chk = CollisionChecker(r.spec, r.scene, plan_world.state, wall=False, moving=[r.spec.arm(a.arm).group], allowed=retreat_allowed)
-    retreat_q, _ = solve_goal(r.ik, plan_world, retreat_goal, chk, k=1)
-    if not retreat_q:
-        # no retreat pose: back to where the arm started the step
-        retreat_q = [r.world.q[r.spec.indices(r.spec.arm(a.arm).group)].copy()]
+    seq = sequential_plan(r.spec, r.scene, r.kin, r.ik, r.regions, r.start_q, r.world, step, goals, sols)
+    if seq is None:
+        first = min(step.ops, key=lambda o: not sols.get(o.arm))
+        raise StepFailed(f"{first.describe()}: no collision-free goal configuration")
+    a, b = seq.first, seq.second
+    a_goal_q, retreat_q = seq.first_q, [seq.retreat_q]
+    plan_world, b_world, retreat_goal, retreat_allowed = seq.plan_world, seq.second_world, seq.retreat_goal, seq.retreat_allowed
     a_group = r.spec.arm(a.arm).group
-    # the second arm's world: the first arm at its retreat, its object where it will be
-    b_world = World(r.spec, r.scene, plan_world.q)
-    b_world.state = plan_world.state.copy()
-    b_world.released = {k: v for k, v in plan_world.released.items() if k != a.arm}
-    b_world.q[r.spec.indices(a_group)] = retreat_q[0]
-    b_goal = arm_goal(b, r.spec, r.scene, b_world.state, b_world.q, r.start_q, r.kin, r.regions)
+    b_goal = seq.second_goal
+    pred = r._predictions.get(step.index)
+    if pred is not None and pred.ok and b.arm in pred.goals and goals[b.arm].configuration is not None:
+        b_goal = dataclasses.replace(b_goal, poses=(), configuration=pred.goals[b.arm])  # where validation put it
     # plan: arm A to its goal (worker A), arm B in the virtual world (worker B), at once
     r.sync(a.arm)
     b_snapshot = b_world.snapshot()

@@ -1,0 +1,44 @@
+"""Validation predicts what runs (issue 10.6-10.8): for every task script in the repository, the
+strategy validate predicts for each step is the one the run executes, nothing is escalated, and
+a strategy the script forces is kept -- or validation says why it cannot be."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from executor.cli import main
+from executor.load import load_task
+from executor.predict import predict
+from executor.runner import Runner, RunSettings
+
+ROOT = Path(__file__).resolve().parent.parent
+SCRIPTS = sorted((ROOT / "tasks").glob("*.task")) + sorted((ROOT / "examples").glob("*.task"))
+
+
+@pytest.mark.parametrize("path", SCRIPTS, ids=[p.stem for p in SCRIPTS])
+def test_predicted_strategy_is_executed(path):
+    task = load_task(path)
+    predictions, errors = predict(task.graph, task.spec, task.scene)
+    assert errors == []
+    report = Runner(task, RunSettings(seed=1), predictions=predictions).run()
+    assert report.success, [(s.index, s.message) for s in report.steps if s.status != "ok"]
+    assert [str(p.decision.strategy) for p in predictions] == [s.strategy for s in report.steps]
+    assert not any(s.escalated_from for s in report.steps)
+    # the run went where validation said: the validated goal configurations were reached
+    assert not any("validated goal configuration could not be reached" in s.message for s in report.steps)
+
+
+def test_forced_parallel_onto_the_wall_is_a_validation_error(tmp_path, capsys):
+    scene = (ROOT / "tasks" / "scenes" / "dlr_logo.yaml").as_posix()
+    task = tmp_path / "wall.task"
+    task.write_text(
+        f'scene "{scene}"\nstart cubes_5_2\n\n'
+        "move_both:\n    left: grab cube_5\n    right: grab cube_19\n"
+        "move_both using parallel:\n    left: place cube_5 at L5\n    right: place cube_19 at R1\n"
+    )
+    assert main(["validate", str(task)]) == 1
+    err = capsys.readouterr().err
+    assert "`using parallel` in the script: an arm touches the virtual wall" in err, err
+    assert "hint: use joint or sequential" in err
