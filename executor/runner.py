@@ -417,6 +417,7 @@ class Runner:
             }
         except KeyError:
             return
+        goals = self._validated_goals(nxt, goals)  # the goals that step will plan to
         planned = self._planned.get(nxt.index) or self._decide(nxt, goals, future)
         if not all(g.moves for g in goals.values()) or planned.strategy is not Strategy.PARALLEL:
             return

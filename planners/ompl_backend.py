@@ -23,6 +23,7 @@ from __future__ import annotations
 import atexit
 import gc
 import logging
+import math
 import os
 import time
 from collections.abc import Callable
@@ -58,6 +59,22 @@ PRM_GOAL_ATTEMPTS = 4
 RRT_CONNECT_RANGE_RAD = 0.5
 
 _log_configured = False
+
+
+def _anytime_stop(watched: list, end: float):
+    """A termination condition: at ``end``, or ANYTIME_BUDGET_S after the first solution
+    of the planner in ``watched`` (a list, so that the caller can let go of it)."""
+    first: list[float] = []
+
+    def stop() -> bool:
+        now = time.perf_counter()
+        if now >= end or not watched:
+            return True
+        if not first and math.isfinite(watched[0].bestCost().value()):
+            first.append(now)
+        return bool(first) and now >= first[0] + ANYTIME_BUDGET_S
+
+    return stop
 
 
 def configure_logging(verbose: bool | None = None) -> None:
@@ -197,13 +214,19 @@ def plan_geometric(
         pdef = _problem(si, start, goals)
         planner.setProblemDefinition(pdef)
         planner.setup()
-        ptc = ob.timedPlannerTerminationCondition(max(budget, 1e-3))
         if name in ANYTIME:
-            improved = ob.plannerAndTerminationCondition(
-                ob.exactSolnPlannerTerminationCondition(pdef), ob.timedPlannerTerminationCondition(ANYTIME_BUDGET_S)
-            )
-            ptc = ob.plannerOrTerminationCondition(ptc, improved)
-        planner.solve(ptc)
+            # RRT* and BIT* hand their solution to the problem only when solve() ends, so
+            # "solved" cannot be read from it meanwhile (and the binding cannot take the
+            # intermediate-solution callback): the condition polls the planner's best cost,
+            # notes when it first became finite, and stops ANYTIME_BUDGET_S later (or at
+            # the deadline)
+            watched = [planner]  # emptied after solve(): the condition must not keep the planner alive
+            ptc = ob.PlannerTerminationCondition(_anytime_stop(watched, t0 + budget))
+            planner.solve(ptc)
+            watched.clear()
+            del ptc
+        else:
+            planner.solve(ob.timedPlannerTerminationCondition(max(budget, 1e-3)))
     elapsed = time.perf_counter() - t0
     if not pdef.hasExactSolution():
         return GeometricResult(False, np.empty((0, n)), elapsed, elapsed >= budget * 0.95)

@@ -239,3 +239,31 @@ def test_two_degree_resolution(spec, scenes, obstacles):
     req = _teabox_request(spec, scene, seed=3, resolution_rad=math.radians(2.0))
     res = obstacles.plan(req)
     assert res.solved
+
+
+def test_anytime_planners_stop_half_a_second_after_their_first_solution(spec, scenes):
+    """Issue 10.19: RRT*, BIT* and AORRTC stop ANYTIME_BUDGET_S after a first solution, not at the deadline."""
+    import math
+    import time
+
+    from planners.ompl_backend import ANYTIME_BUDGET_S, _anytime_stop
+
+    class Fake:
+        cost = math.inf
+
+        def bestCost(self):  # OMPL's name
+            return type("Cost", (), {"value": lambda _self: self.cost})()
+
+    fake = Fake()
+    stop = _anytime_stop([fake], time.perf_counter() + 60.0)
+    assert not stop()
+    fake.cost = 1.0
+    assert not stop()  # the first solution is noted now
+    time.sleep(ANYTIME_BUDGET_S + 0.05)
+    assert stop()
+    assert _anytime_stop([], time.perf_counter() + 60.0)()  # a planner let go of: stop
+    scene = scenes["obstacles_case1"]
+    for name in ("RRTstar", "BITstar"):  # end to end, with a deadline far beyond what they need
+        t0 = time.perf_counter()
+        res = MotionPlanner(spec, scene).plan(_teabox_request(spec, scene, seed=1, planner=name, deadline_s=20.0))
+        assert res.solved and time.perf_counter() - t0 < 10.0, name
