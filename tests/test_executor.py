@@ -30,19 +30,24 @@ def crossing_runner():
     runner.stop_workers()
 
 
-def test_worlds_equal_after_a_parallel_step():
+def test_workers_plan_in_the_masters_world():
+    """Thesis 5.1.3: before a planning phase, both workers' worlds are set to the master's.
+
+    Nothing here synchronises them: what each worker holds after the step is the world the
+    runner gave it to plan in, and that must be the master's world before the step.
+    """
     task = load_task(ROOT / "tasks/crossing.task")
     runner = Runner(task, RunSettings(seed=1))
     runner.start_workers()
     try:
+        before = runner.world.snapshot()
         rep = runner.run_step(task.graph.steps[0])
         assert rep.status == "ok" and rep.strategy == "parallel", rep.message
         assert rep.planner_overlap_s > 0  # the two plans really ran at the same time
-        runner.sync()
-        master = runner.world.snapshot()
         left, right = runner.workers["left"].state(), runner.workers["right"].state()
-        assert left == master and right == master
-        assert master.held_by("left") == "cube_left" and master.held_by("right") == "cube_right"
+        assert left == before and right == before
+        assert runner.world.snapshot() != before  # the step changed the master (so the check above can fail)
+        assert runner.world.state.held_by("left") == "cube_left" and runner.world.state.held_by("right") == "cube_right"
     finally:
         runner.stop_workers()
 

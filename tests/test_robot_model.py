@@ -69,10 +69,11 @@ def test_table_5_5_matches_grasp_frames_a2_a3(spec):
     R = np.array([[np.cos(yaw), -np.sin(yaw), 0], [np.sin(yaw), np.cos(yaw), 0], [0, 0, 1]])
     wrist_expected = np.array([0.26, -0.78, 0.77]) + R @ np.array([-0.070, -0.012, 0.390])
     wrist = kin.frame_pose(q, "right_arm_link7").translation
-    assert np.linalg.norm(wrist - wrist_expected) < 0.03
+    assert np.linalg.norm(wrist - wrist_expected) < 0.02  # README: within 2 cm
     hand_axis_expected = R @ np.array([0.350, 0.054, -0.935])  # A.3's second column
     hand_axis = kin.tcp_pose(q, "right").rotation[:, 2]
-    assert np.degrees(np.arccos(np.clip(hand_axis @ hand_axis_expected, -1, 1))) < 2.0
+    hand_axis_expected /= np.linalg.norm(hand_axis_expected)
+    assert np.degrees(np.arccos(np.clip(hand_axis @ hand_axis_expected, -1, 1))) < 1.0  # README: within 1 deg
 
 
 def test_hands_are_mirror_images_in_table_5_2(spec):

@@ -5,6 +5,7 @@ from __future__ import annotations
 import itertools
 
 import numpy as np
+import pytest
 
 from planners.timing import limit_violations, time_parameterize
 from planners.trajectory import Trajectory
@@ -34,8 +35,13 @@ def test_timed_path_respects_limits_and_stays_on_the_path():
         np.testing.assert_allclose(traj.end, path[-1], atol=1e-12)
         assert max(_distance_to_polyline(p, path) for p in traj.positions) < 1e-9
         assert np.all(np.abs(traj.velocities[-1]) < 1e-12) and np.all(np.abs(traj.accelerations[-1]) < 1e-12)
-        # all joints of a segment finish together: 1 segment -> one common duration
-        assert np.all(np.diff(traj.times) <= traj.dt + 1e-12)
+        # samples at the control period (the last one may come sooner: the exact end)
+        assert np.all(np.diff(traj.times)[:-1] == pytest.approx(traj.dt)) and np.diff(traj.times)[-1] <= traj.dt + 1e-12
+        # all joints of a segment start and finish together: every sample lies on the
+        # segment (checked above), and on a one-segment path all joints share the progress
+        if len(path) == 2:
+            progress = (traj.positions - path[0]) / (path[1] - path[0])
+            np.testing.assert_allclose(progress, progress[:, :1].repeat(7, axis=1), atol=1e-9)
 
 
 def test_joints_synchronised():

@@ -19,10 +19,13 @@ def test_dlr_logo_graph():
     assert len(g.ops) == 46 and len(g.steps) == 23
     assert sum(o.kind is OpKind.GRAB for o in g.ops) == 22 == sum(o.kind is OpKind.PLACE for o in g.ops)
     assert all(s.two_arm for s in g.steps)
-    # every grab is followed on its arm by the place of the same object
-    for s in g.steps:
-        for o in s.ops:
-            assert o.span.line > 0 and o.arm in ("left", "right")
+    # every grab is followed on its arm by the place of the same object; both arms end at home
+    for arm in ("left", "right"):
+        *ops, last = [o for o in g.ops if o.arm == arm]
+        assert last.kind is OpKind.HOME
+        assert [o.kind for o in ops] == [OpKind.GRAB, OpKind.PLACE] * (len(ops) // 2)
+        assert all(ops[k].object == ops[k + 1].object for k in range(0, len(ops), 2))
+    assert all(o.span.line > 0 for o in g.ops)
     arm_edges = [e for e in g.edges if e.kind == "arm"]
     assert len(arm_edges) == 46 - 2
     # the first pair is the cubes nearest the table centre (thesis 5.2.1 fn. 5)
