@@ -36,12 +36,14 @@ test: $(STAMP) browser
 	$(BIN)/ruff check .
 	$(BIN)/python -m pytest; rc=$$?; if [ $$rc -eq 5 ]; then echo "pytest collected no tests" >&2; exit 1; fi; exit $$rc
 
-# The figures quoted in the README (about 10 minutes on 2 cores).
-bench: $(STAMP)
+# The figures quoted in the README (about 12 minutes on 2 cores), and its two pictures.
+bench: $(STAMP) browser
 	$(BIN)/bimanual bench ik --json bench_ik.json
 	$(BIN)/bimanual bench collision --json bench_collision.json
 	$(BIN)/bimanual bench planning --runs 20 --json bench_planning.json
 	$(BIN)/bimanual bench tasks --seed 1 --json bench_tasks.json
+	$(BIN)/bimanual bench validate --json bench_validate.json
+	$(BIN)/bimanual bench replay --json bench_replay.json --screenshot docs/dlr_logo_replay.png --timeline docs/dlr_logo_timeline.png
 
 lint: $(STAMP)
 	$(BIN)/ruff check . && $(BIN)/ruff format --check .

@@ -20,7 +20,7 @@ from pathlib import Path
 
 from dsl.errors import DSLError
 from executor.classify import Strategy
-from executor.errors import Terminated, exit_code_of, handle_sigterm
+from executor.errors import Terminated, check_output_paths, exit_code_of, handle_sigterm
 from executor.load import load_task, with_source
 from executor.predict import predict
 from executor.progress import Progress
@@ -86,6 +86,7 @@ def _run(args: argparse.Namespace) -> int:
         from executor.errors import UsageError
 
         raise UsageError("--deadline must be a positive number of seconds")
+    check_output_paths(report=args.report, trajectory=args.trajectory, replay=args.replay, timeline=args.timeline)
     try:
         task = load_task(args.task)
     except DSLError as exc:

@@ -27,9 +27,10 @@ def add_parser(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from executor.errors import InputError
+    from executor.errors import InputError, check_output_paths
     from executor.view import trajectory
 
+    check_output_paths(out=args.out, timeline=args.timeline)
     doc = trajectory.load(args.trajectory)
     report = None
     if args.report:

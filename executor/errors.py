@@ -39,3 +39,22 @@ class InputError(Exception):
 
 class UsageError(Exception):
     """Bad command-line usage (exit code 2)."""
+
+
+def check_output_paths(**paths: str | None) -> None:
+    """Every output file can be written (its folder exists and is writable): UsageError
+    before any work, rather than a run whose report is lost at the end."""
+    import os
+    from pathlib import Path
+
+    for option, path in paths.items():
+        if not path:
+            continue
+        p = Path(path)
+        folder = p.parent if str(p.parent) else Path(".")
+        if p.is_dir():
+            raise UsageError(f"--{option.replace('_', '-')} {path}: is a folder; give a file name")
+        if not folder.is_dir():
+            raise UsageError(f"--{option.replace('_', '-')} {path}: folder {folder} does not exist")
+        if not os.access(folder, os.W_OK):
+            raise UsageError(f"--{option.replace('_', '-')} {path}: folder {folder} is not writable")

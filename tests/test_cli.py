@@ -103,3 +103,20 @@ def test_reach_writes_map_and_csv(tmp_path, capsys):
     assert rows[0].startswith("x_m,y_m,reachable_fraction") and len(rows) > 5
     fractions = [float(r.split(",")[2]) for r in rows[1:]]
     assert 0 < max(fractions) <= 1 and min(fractions) == 0  # far corners are out of reach
+
+
+@pytest.mark.parametrize("option", ["--report", "--trajectory", "--replay", "--timeline"])
+def test_unwritable_output_is_refused_before_planning(option, tmp_path, capsys):
+    code = main(["run", str(ROOT / "tasks/crossing.task"), option, str(tmp_path / "missing" / "out")])
+    err = capsys.readouterr().err
+    assert code == 2 and f"{option} " in err and "does not exist" in err and "Traceback" not in err
+
+
+def test_help_is_fast_to_import():
+    """`bimanual --help` imports none of the heavy modules (issue 10.15): numba, pinocchio, OMPL."""
+    r = subprocess.run(
+        [sys.executable, "-c", "import sys; from executor.cli import main\ntry: main(['--help'])\nexcept SystemExit: pass\n"
+         "print(sorted(m for m in ('numba', 'pinocchio', 'ompl', 'matplotlib', 'lark') if m in sys.modules))"],
+        capture_output=True, text=True, cwd=ROOT, timeout=60,
+    )  # fmt: skip
+    assert r.stdout.strip().splitlines()[-1] == "[]", r.stdout
