@@ -45,6 +45,7 @@ class Decision:
     forced: bool = False  # by --strategy or the script's `using`: kept, never replaced by another
     wall_clear: bool = True  # both arms free of the virtual wall at their starts and goals
     goal_pair: dict | None = None  # joint: the collision-free pair of goal configurations found
+    combined_free: bool | None = None  # the two goal configurations together: free, colliding, unknown
 
 
 def classify(
@@ -76,7 +77,7 @@ def classify(
         if regions.disjoint(arm.side, arm.goal_y, arm.carried_radius) and not regions.disjoint(arm.side, arm.start_y, arm.carried_radius):
             facts.append(f"{arm.side} start y = {arm.start_y:+.2f} m is inside it")
     if forced is not None:
-        return Decision(forced, f"{forced_by}; " + "; ".join(facts), forced=True, wall_clear=wall_clear)
+        return Decision(forced, f"{forced_by}; " + "; ".join(facts), forced=True, wall_clear=wall_clear, combined_free=combined_goal_free)
     disjoint = all(regions.disjoint(a.side, y, a.carried_radius) for a in (left, right) for y in (a.start_y, a.goal_y))
     if disjoint and not wall_clear:  # (a forced parallel step is checked by validation instead)
         facts.append("but an arm touches the virtual wall in its start or goal configuration")

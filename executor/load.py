@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -79,4 +80,4 @@ def _line(path: Path, n: int) -> str:
 def with_source(d: Diagnostic) -> Diagnostic:
     if d.source_line:
         return d
-    return Diagnostic(d.span, d.message, d.hint, d.severity, _line(Path(d.span.file), d.span.line))
+    return dataclasses.replace(d, source_line=_line(Path(d.span.file), d.span.line))

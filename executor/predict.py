@@ -384,12 +384,22 @@ def predict(
                 diags.append(Diagnostic(op.span, f"{op.describe()}: {why}", _reach_hint(op, world), source_line=""))
         if step.two_arm and len(moving) == 2:
             decision = decide(spec, scene, kin, regions, world, step, goals, sols, forced, "forced by --strategy", chk, checkers)
+            if decision.forced and decision.strategy is Strategy.JOINT and decision.combined_free is False:
+                ok = False  # one 14-DOF plan needs both goals at once, and no pair of them is free
+                diags.append(
+                    Diagnostic(
+                        step.span,
+                        f"{decision.strategy} ({decision.reason.split(';')[0]}): the two arms' goal configurations collide with each other, "
+                        "so no 14-DOF plan can reach them together",
+                        "use sequential for this step (or leave the choice to bimanual)",
+                    )
+                )
             if decision.forced and decision.strategy is Strategy.PARALLEL and not decision.wall_clear:
                 ok = False  # run would plan both arms with the wall and fail: say so now (issue 10.6)
                 diags.append(
                     Diagnostic(
                         step.span,
-                        f"{decision.reason.split(';')[0]}: an arm touches the virtual wall at its start or goal, "
+                        f"{decision.strategy} ({decision.reason.split(';')[0]}): an arm touches the virtual wall at its start or goal, "
                         "so the two arms cannot be planned apart",
                         "use joint or sequential for this step (or leave the choice to bimanual)",
                     )
@@ -442,7 +452,28 @@ def predict(
                 ok = False
                 diags.append(Diagnostic(op.span, problem))
         out.append(StepPrediction(step, decision, chosen, ok))
-    return out, diags
+    return out, _once(diags)
+
+
+def _once(diags: list[Diagnostic]) -> list[Diagnostic]:
+    """One diagnostic per place and message: a loop's later iterations become a note of the first."""
+    first: dict[tuple, int] = {}
+    count: dict[tuple, int] = {}
+    out: list[Diagnostic] = []
+    for d in diags:
+        key = (d.span, d.message)
+        if key in first:
+            count[key] += 1
+            continue
+        first[key], count[key] = len(out), 0
+        out.append(d)
+    for key, k in first.items():
+        if count[key]:
+            n = count[key]
+            out[k] = dataclasses.replace(
+                out[k], notes=(*out[k].notes, f"the same in {n} more iteration{'s' if n > 1 else ''} of this loop")
+            )
+    return out
 
 
 def _move_arm(spec: RobotSpec, world: World, side: str, arm_q: np.ndarray) -> None:

@@ -40,5 +40,20 @@ def test_forced_parallel_onto_the_wall_is_a_validation_error(tmp_path, capsys):
     )
     assert main(["validate", str(task)]) == 1
     err = capsys.readouterr().err
-    assert "`using parallel` in the script: an arm touches the virtual wall" in err, err
+    assert "parallel (`using parallel` in the script): an arm touches the virtual wall" in err, err
     assert "hint: use joint or sequential" in err
+
+
+def test_forced_joint_with_colliding_goals_is_a_validation_error(capsys):
+    assert main(["validate", str(ROOT / "tasks" / "dlr_logo.task"), "--strategy", "joint"]) == 1
+    err = capsys.readouterr().err
+    assert "joint (forced by --strategy): the two arms' goal configurations collide with each other" in err, err
+
+
+def test_kinematic_errors_once_per_place(capsys):
+    """A loop that repeats a failing step reports it once, with a note of the other iterations."""
+    assert main(["validate", str(ROOT / "tasks" / "dlr_logo.task"), "--strategy", "parallel"]) == 1
+    err = capsys.readouterr().err
+    errors = [line for line in err.splitlines() if ": error: " in line]
+    assert len(errors) == len(set(errors)) >= 2, err
+    assert "note: the same in 1 more iteration of this loop" in err
