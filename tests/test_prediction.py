@@ -57,3 +57,45 @@ def test_kinematic_errors_once_per_place(capsys):
     errors = [line for line in err.splitlines() if ": error: " in line]
     assert len(errors) == len(set(errors)) >= 2, err
     assert "note: the same in 1 more iteration of this loop" in err
+
+
+def test_retreat_of_an_arm_already_out_of_the_band_runs_as_validated(tmp_path, capsys):
+    scene = (ROOT / "tasks" / "scenes" / "cubes_22.yaml").as_posix()
+    task = tmp_path / "retreat.task"
+    task.write_text(f'scene "{scene}"\nstart cubes_5_2\n\nretreat left\ngrab left cube_9\nretreat left\nretreat right\n')
+    assert main(["validate", str(task)]) == 0
+    assert main(["run", str(task), "--report", str(tmp_path / "r.json")]) == 0
+    out = capsys.readouterr().out
+    assert "SUCCESS" in out and "thesis" not in out.splitlines()[-2]  # no thesis figure beside a task the thesis did not run
+
+
+def test_an_escalation_always_says_why(monkeypatch):
+    """Issue 10.7: a chosen strategy that cannot be planned gives way to sequential, and says why."""
+    from executor.errors import StepFailed
+
+    task = load_task(ROOT / "tasks" / "crossing.task")
+    runner = Runner(task, RunSettings(seed=1))
+
+    def no_joint(self, step, goals, rep):
+        raise StepFailed("14-DOF: timeout (injected)")
+
+    monkeypatch.setattr(Runner, "_joint", no_joint)
+    report = runner.run()
+    joint = [s for s in report.steps if s.escalated_from == "joint"]
+    assert joint and all(s.strategy == "sequential" and s.status == "ok" for s in joint)
+    assert all("14-DOF planning failed (14-DOF: timeout (injected)): planned sequentially instead" in s.message for s in joint)
+
+
+def test_a_forced_strategy_is_never_replaced(monkeypatch):
+    from executor.errors import StepFailed
+
+    task = load_task(ROOT / "tasks" / "crossing.task")
+    runner = Runner(task, RunSettings(seed=1, strategy="joint"))
+
+    def no_joint(self, step, goals, rep):
+        raise StepFailed("14-DOF: timeout (injected)")
+
+    monkeypatch.setattr(Runner, "_joint", no_joint)
+    report = runner.run()
+    assert not report.success and report.steps[0].status == "failed" and report.steps[0].strategy == "joint"
+    assert "joint (forced) could not be planned: 14-DOF: timeout (injected)" in report.steps[0].message
