@@ -56,6 +56,7 @@ class _Ctx:
     filled: dict[str, int] = field(default_factory=dict)  # slot -> line
     include_stack: list[str] = field(default_factory=list)
     sources: dict[str, list[str]] = field(default_factory=dict)
+    root: Path | None = None  # includes must stay inside it (a server's --root)
     expanded: int = 0  # operations expanded so far, failed ones included (MAX_OPERATIONS)
     loop_span: ast.Span | None = None  # the outermost loop being expanded
     _seen: set = field(default_factory=set)
@@ -520,6 +521,9 @@ def _same_object_or_slot(ctx: _Ctx, stmt: ast.MoveBoth, env) -> tuple[str, str] 
 def _include(ctx: _Ctx, stmt: ast.Include, env, base: Path) -> None:
     path = (base / stmt.path).resolve()
     key = str(path)
+    if ctx.root is not None and not path.is_relative_to(ctx.root):
+        ctx.error(stmt.span, f"include {stmt.path!r} leaves the server's root", f"scripts may include only files under {ctx.root}")
+        return
     if len(ctx.include_stack) > MAX_INCLUDE_DEPTH:
         ctx.error(stmt.span, f"includes nested deeper than {MAX_INCLUDE_DEPTH}", "include fewer levels deep")
         return
@@ -542,9 +546,16 @@ def _include(ctx: _Ctx, stmt: ast.Include, env, base: Path) -> None:
     ctx.include_stack.pop()
 
 
-def lower(program: ast.Program, info: SceneInfo, scene_path: str = "", robot: str = "justin") -> tuple[OpGraph, list[Diagnostic]]:
-    """The operation graph of a program, and every diagnostic (errors and warnings)."""
+def lower(
+    program: ast.Program, info: SceneInfo, scene_path: str = "", robot: str = "justin", root: Path | None = None
+) -> tuple[OpGraph, list[Diagnostic]]:
+    """The operation graph of a program, and every diagnostic (errors and warnings).
+
+    ``root``: included files must lie inside this folder (symbolic links resolved), as a
+    server's scripts must.
+    """
     ctx = _Ctx(info)
+    ctx.root = root.resolve() if root is not None else None
     file = program.span.file
     ctx.include_stack.append(str(Path(file).resolve()))
     h = program.header

@@ -15,12 +15,9 @@ import time
 from collections import Counter
 from pathlib import Path
 
-from dsl.errors import Diagnostic, DSLError
 from executor.classify import Strategy
-from executor.load import load_task, with_source
-from executor.predict import predict
 from executor.report import clip
-from robots.errors import InputFileError
+from executor.validation import validate
 
 
 def add_parser(sub) -> None:
@@ -50,61 +47,29 @@ def _where(span, task: str) -> str:
     return str(span.line) if Path(span.file).resolve() == Path(task).resolve() else f"{Path(span.file).name}:{span.line}"
 
 
-def _result(valid: bool, errors: list[Diagnostic], steps: list[dict], warnings: list[Diagnostic]) -> dict:
-    return {
-        "valid": valid,
-        "errors": [{"line": d.span.line, "col": d.span.column, "message": d.message, "file": d.span.file, "hint": d.hint} for d in errors],
-        "warnings": [{"line": d.span.line, "col": d.span.column, "message": d.message, "file": d.span.file} for d in warnings],
-        "steps": steps,
-    }
-
-
 def run(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
-    try:
-        task = load_task(args.task)
-    except DSLError as exc:
-        diags = [with_source(d) for d in exc.diagnostics]
-        errors = [d for d in diags if d.severity == "error"]
-        if args.json:
-            print(json.dumps(_result(False, errors, [], [d for d in diags if d.severity != "error"]), indent=2))
-        else:
-            for d in diags:
-                print(d.render(), file=sys.stderr)
-            print(f"{args.task}: invalid ({len(errors)} error{'s' if len(errors) != 1 else ''})", file=sys.stderr)
-        return 1
-    except InputFileError as exc:
-        if args.json:
-            print(
-                json.dumps(
-                    {"valid": False, "errors": [{"line": 0, "col": 0, "message": str(p)} for p in exc.problems], "steps": []}, indent=2
-                )
-            )
-            return 1
-        raise
-    forced = None if args.strategy == "auto" else Strategy(args.strategy)
-    predictions, kin_errors = predict(task.graph, task.spec, task.scene, forced=forced)
-    kin_errors = [with_source(d) for d in kin_errors]
-    steps = [
-        {
-            "index": p.step.index,
-            "file": p.step.span.file,
-            "line": p.step.span.line,
-            "op": p.step.describe(),
-            "strategy": str(p.decision.strategy),
-            "reason": p.decision.reason,
-        }
-        for p in predictions
-    ]
+    v = validate(args.task, strategy=args.strategy)
     elapsed = time.perf_counter() - t0
-    valid = not kin_errors
     if args.json:
-        print(json.dumps(_result(valid, kin_errors, steps, task.warnings), indent=2))
-        return 0 if valid else 1
-    for d in task.warnings:
-        print(with_source(d).render(), file=sys.stderr)
-    for d in kin_errors:
+        print(json.dumps(v.to_json(), indent=2))
+        return 0 if v.valid else 1
+    if v.task is None:  # the script (or its scene) could not be read, parsed or checked
+        if v.problems and not v.errors:
+            for p in v.problems:
+                print(f"error: {p}", file=sys.stderr)
+            return 1
+        for d in v.warnings + v.errors:
+            print(d.render(), file=sys.stderr)
+        n = len(v.errors)
+        print(f"{args.task}: invalid ({n} error{'s' if n != 1 else ''})", file=sys.stderr)
+        return 1
+    task, predictions = v.task, v.predictions
+    for d in v.warnings:
         print(d.render(), file=sys.stderr)
+    for d in v.errors:
+        print(d.render(), file=sys.stderr)
+    valid = v.valid
     counts = Counter(p.decision.strategy for p in predictions)
     two = [p for p in predictions if p.step.two_arm]
     print(

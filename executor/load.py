@@ -10,7 +10,7 @@ from dsl import ast
 from dsl.errors import Diagnostic, DSLError
 from dsl.graph import OpGraph
 from dsl.lower import lower
-from dsl.parser import parse_file
+from dsl.parser import parse, parse_file
 from executor.sceneinfo import scene_info
 from robots.errors import InputFileError
 from robots.scene import Scene, load_scene
@@ -28,10 +28,14 @@ class LoadedTask:
     warnings: list[Diagnostic]
 
 
-def load_task(path: str | Path) -> LoadedTask:
-    """Parse, check and lower; DSLError with every diagnostic, or InputFileError for the scene."""
+def load_task(path: str | Path, text: str | None = None, root: Path | None = None) -> LoadedTask:
+    """Parse, check and lower; DSLError with every diagnostic, or InputFileError for the scene.
+
+    ``text``: the script's text, as if it were the file at ``path`` (a server's submission).
+    ``root``: the scene and every include must lie inside this folder.
+    """
     path = Path(path)
-    program = parse_file(path)
+    program = parse_file(path) if text is None else parse(text, str(path))
     h = program.header
     if h.scene is None:
         raise DSLError(
@@ -42,6 +46,18 @@ def load_task(path: str | Path) -> LoadedTask:
             ]
         )
     scene_path = (path.parent / h.scene).resolve()
+    if root is not None and not scene_path.is_relative_to(root.resolve()):
+        span = h.scene_span or h.span
+        raise DSLError(
+            [
+                Diagnostic(
+                    span,
+                    f"scene {h.scene!r} leaves the server's root",
+                    f"scenes must lie under {root.resolve()}",
+                    source_line=_src(path, text, span.line),
+                )
+            ]
+        )
     try:
         scene = load_scene(scene_path)
     except InputFileError:
@@ -62,11 +78,18 @@ def load_task(path: str | Path) -> LoadedTask:
         spec = load_robot(robot)
     except Exception as exc:
         raise DSLError([Diagnostic(h.robot_span or h.span, str(exc), source_line=_line(path, (h.robot_span or h.span).line))]) from None
-    graph, diags = lower(program, scene_info(scene, spec), str(scene_path), robot)
+    graph, diags = lower(program, scene_info(scene, spec), str(scene_path), robot, root=root)
     errors = [d for d in diags if d.severity == "error"]
     if errors:
         raise DSLError(diags)
     return LoadedTask(path, program, scene, spec, graph, [d for d in diags if d.severity != "error"])
+
+
+def _src(path: Path, text: str | None, n: int) -> str:
+    if text is None:
+        return _line(path, n)
+    lines = text.splitlines()
+    return lines[n - 1] if 0 < n <= len(lines) else ""
 
 
 def _line(path: Path, n: int) -> str:

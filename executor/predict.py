@@ -336,14 +336,18 @@ def decide(
 
 
 def predict(
-    graph: OpGraph, spec: RobotSpec, scene: Scene, *, forced: Strategy | None = None
+    graph: OpGraph, spec: RobotSpec, scene: Scene, *, forced: Strategy | None = None, initial: World | None = None
 ) -> tuple[list[StepPrediction], list[Diagnostic]]:
+    """Every step's strategy and goal configurations, from the script's start (or ``initial``,
+    the world a served robot is in), and every kinematic problem."""
     kin = Kinematics(spec)
     regions = regions_for(spec, scene)
     ik = {s: IKSolver(spec, s) for s in spec.arms}
     checkers = CheckerCache(spec, scene)
     start = spec.configuration(graph.start or scene.start)
     world = World(spec, scene, start)
+    if initial is not None:
+        world.q, world.state, world.released = initial.q.copy(), initial.state.copy(), dict(initial.released)
     out: list[StepPrediction] = []
     diags: list[Diagnostic] = []
     for step in graph.steps:

@@ -51,6 +51,7 @@ class RunReport:
     success: bool = False
     wall_s: float = 0.0
     interrupted: bool = False
+    cancelled: bool = False
     notes: list[str] = field(default_factory=list)
     plan_ahead_saving_s: float = 0.0  # projected for a real robot: sum min(plan k+1, motion k)
     plan_ahead_saved_s: float = 0.0  # measured here: planning overlapped with simulation
@@ -83,6 +84,7 @@ class RunReport:
             "planner": self.planner,
             "success": self.success,
             "interrupted": self.interrupted,
+            "cancelled": self.cancelled,
             "steps": [asdict(s) for s in self.steps],
             "totals": self.totals(),
             "notes": self.notes,

@@ -22,6 +22,7 @@ import contextlib
 import dataclasses
 import logging
 import math
+import threading
 import time
 from collections.abc import Callable
 
@@ -79,13 +80,21 @@ class Runner:
         settings: RunSettings,
         on_step: Callable[[StepReport], None] | None = None,
         predictions: list[StepPrediction] | None = None,
+        *,
+        initial: World | None = None,
+        cancel: threading.Event | None = None,
+        on_event: Callable[[str, dict], None] | None = None,
     ) -> None:
         """``predictions``: validate's (executor.predict) for this task and strategy setting;
-        computed here when not given. Their decisions are the strategies the steps run with."""
+        computed here when not given. Their decisions are the strategies the steps run with.
+        ``initial``: the world to start from (a served robot's), else the script's start.
+        ``cancel``: set it to stop the run before its next step (the world stays as the last
+        clean step left it). ``on_event(kind, data)``: step events, for a live view."""
         self.task, self.settings = task, settings
+        self.cancel, self.on_event = cancel, on_event
         if predictions is None:
             forced = None if settings.strategy == "auto" else Strategy(settings.strategy)
-            predictions, _ = predict(task.graph, task.spec, task.scene, forced=forced)
+            predictions, _ = predict(task.graph, task.spec, task.scene, forced=forced, initial=initial)
         self._planned: dict[int, Decision] = {p.step.index: p.decision for p in predictions if p.step.two_arm}
         self._predictions: dict[int, StepPrediction] = {p.step.index: p for p in predictions}
         self.spec, self.scene = task.spec, task.scene
@@ -94,6 +103,8 @@ class Runner:
         self.ik = {s: IKSolver(self.spec, s) for s in self.spec.arms}
         self.start_q = self.spec.configuration(task.graph.start or self.scene.start)
         self.world = World(self.spec, self.scene, self.start_q)
+        if initial is not None:
+            self.world.q, self.world.state, self.world.released = initial.q.copy(), initial.state.copy(), dict(initial.released)
         self.workers: dict[str, WorkerHandle] = {}
         self.on_step = on_step
         self.frames: list[dict] = []
@@ -157,6 +168,10 @@ class Runner:
         return min(ds) if ds else self.settings.deadline_s
 
     def _exec(self, traj: Trajectory, allowed, rep: StepReport) -> None:
+        if rep.execution_s == 0.0:  # the step's planning is done: say so once, before its first motion
+            self._emit("planned", {"index": rep.index, "strategy": rep.strategy, "reason": rep.reason,
+                                   "planning_s": rep.planning_s, "planning_s_by_arm": dict(rep.planning_s_by_arm), "t_s": self.clock})  # fmt: skip
+            self._emit("executing", {"index": rep.index, "duration_s": traj.duration, "t_s": self.clock})
         ex = execute(self.world, traj, self.settings.resolution_rad, allowed, self.settings.record, self.clock)
         if not ex.ok:
             raise StepFailed(
@@ -182,10 +197,16 @@ class Runner:
         try:
             self.start_workers()
             for step in self.task.graph.steps:
+                if self.cancel is not None and self.cancel.is_set():
+                    self.report.cancelled = True
+                    self.report.notes.append(f"cancelled before step {step.index}: the world is as step {step.index - 1} left it")
+                    break
+                self._emit("step", {"index": step.index, "line": step.span.line, "op": step.describe(), "t_s": self.clock})
                 rep = self.run_step(step)
                 self.report.steps.append(rep)
                 if self.on_step:
                     self.on_step(rep)
+                self._emit("done" if rep.status == "ok" else "failed", {**dataclasses.asdict(rep), "t_s": self.clock})
                 if rep.status != "ok":
                     break
             self.report.success = len(self.report.steps) == len(self.task.graph.steps) and all(s.status == "ok" for s in self.report.steps)
@@ -201,6 +222,10 @@ class Runner:
             self.report.plan_ahead_saved_s = sum(st.plan_ahead_saved_s for st in self.report.steps)
             self.stop_workers()
         return self.report
+
+    def _emit(self, kind: str, data: dict) -> None:
+        if self.on_event is not None:
+            self.on_event(kind, data)
 
     def _plan_ahead_saving(self) -> float:
         """Thesis 7.1: planning step k+1 while step k executes would save min(plan, motion)."""

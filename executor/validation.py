@@ -1,0 +1,67 @@
+"""Validation as data: what ``bimanual validate --json`` prints and ``POST /api/validate`` answers.
+
+One function for both, so that the command line and the server can never disagree.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from dsl.errors import Diagnostic, DSLError
+from executor.classify import Strategy
+from executor.load import LoadedTask, load_task, with_source
+from executor.predict import StepPrediction, World, predict
+from robots.errors import InputFileError
+
+
+@dataclass
+class Validation:
+    valid: bool
+    errors: list[Diagnostic] = field(default_factory=list)
+    warnings: list[Diagnostic] = field(default_factory=list)
+    problems: list[str] = field(default_factory=list)  # scene / profile problems (no line)
+    task: LoadedTask | None = None
+    predictions: list[StepPrediction] = field(default_factory=list)
+
+    def to_json(self) -> dict:
+        errors = [_diag(d) for d in self.errors] + [{"line": 0, "col": 0, "message": p, "file": "", "hint": ""} for p in self.problems]
+        return {
+            "valid": self.valid,
+            "errors": errors,
+            "warnings": [{k: v for k, v in _diag(d).items() if k != "hint"} for d in self.warnings],
+            "steps": [
+                {
+                    "index": p.step.index,
+                    "file": p.step.span.file,
+                    "line": p.step.span.line,
+                    "op": p.step.describe(),
+                    "strategy": str(p.decision.strategy),
+                    "reason": p.decision.reason,
+                }
+                for p in self.predictions
+            ],
+        }
+
+
+def _diag(d: Diagnostic) -> dict:
+    out = {"line": d.span.line, "col": d.span.column, "message": d.message, "file": d.span.file, "hint": d.hint}
+    if d.notes:
+        out["notes"] = list(d.notes)
+    return out
+
+
+def validate(
+    path: str | Path, text: str | None = None, *, root: Path | None = None, strategy: str = "auto", initial: World | None = None
+) -> Validation:
+    """Parse, check, lower and predict; every problem collected, nothing raised for bad input."""
+    try:
+        task = load_task(path, text, root)
+    except DSLError as exc:
+        diags = [with_source(d) for d in exc.diagnostics]
+        return Validation(False, [d for d in diags if d.severity == "error"], [d for d in diags if d.severity != "error"])
+    except InputFileError as exc:
+        return Validation(False, problems=[str(p) for p in exc.problems])
+    forced = None if strategy == "auto" else Strategy(strategy)
+    predictions, kin_errors = predict(task.graph, task.spec, task.scene, forced=forced, initial=initial)
+    return Validation(not kin_errors, [with_source(d) for d in kin_errors], list(task.warnings), [], task, predictions)
