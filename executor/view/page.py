@@ -24,6 +24,7 @@ from robots.spec import RobotSpec
 HERE = Path(__file__).resolve().parent
 TEMPLATE = HERE / "page.html"
 THREE = HERE / "vendor" / "three.bundle.min.js"
+VIEWER = HERE / "viewer.js"  # the 3-D view, shared with the server's command page
 MOVING_EPS = 1e-6  # [rad] an arm whose joints change less than this between frames stands still
 
 
@@ -160,6 +161,7 @@ def write_page(path: str | Path, data: dict[str, Any]) -> int:
 
     html = TEMPLATE.read_text(encoding="utf-8")
     payload = json.dumps(data, separators=(",", ":")).replace("</", "<\\/")  # never closes the script element
-    html = html.replace("/*__THREE__*/", THREE.read_text(encoding="utf-8")).replace("/*__DATA__*/null", payload)
+    html = html.replace("/*__THREE__*/", THREE.read_text(encoding="utf-8")).replace("/*__VIEWER__*/", VIEWER.read_text(encoding="utf-8"))
+    html = html.replace("/*__DATA__*/null", payload)
     write_atomic(path, html)
     return len(html.encode())

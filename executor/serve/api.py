@@ -1,0 +1,225 @@
+"""The HTTP API of `bimanual serve` (FastAPI): the contract other programs rely on.
+
+Every error is a 4xx with one JSON line ``{"error": "..."}`` (a script that does not
+validate: 422 with the validator's ``errors`` list); the server keeps serving. Blocking
+work (validation, the run itself) never runs on the event loop, so `/api/health` answers
+while a run executes.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import json
+import time
+from pathlib import Path
+from typing import Literal
+
+from fastapi import FastAPI, Request
+from fastapi.exceptions import RequestValidationError
+from fastapi.responses import HTMLResponse, JSONResponse, StreamingResponse
+from pydantic import BaseModel, ConfigDict, Field
+from starlette.concurrency import run_in_threadpool
+
+from executor.serve.service import Conflict, InvalidScript, RobotService
+
+MAX_BODY_BYTES = 1_000_000
+VERSION = "0.1.0"
+PAGE = Path(__file__).resolve().parent / "page.html"
+
+
+class _Body(BaseModel):
+    model_config = ConfigDict(extra="forbid", strict=True)
+
+
+class ValidateBody(_Body):
+    script: str = Field(max_length=MAX_BODY_BYTES)
+    path: str = "script.task"
+
+
+class RunBody(_Body):
+    script: str = Field(max_length=MAX_BODY_BYTES)
+    path: str = "script.task"
+    seed: int = 1
+    strategy: Literal["auto", "parallel", "joint", "sequential"] = "auto"
+    reset: bool = False
+
+
+class OperationBody(_Body):
+    op: Literal["move", "home", "open", "close"]
+    arm: Literal["left", "right"] | None = None
+    to: str | None = None
+
+
+class ResetBody(_Body):
+    scene: str | None = None
+
+
+def _error(status: int, message: str, **extra) -> JSONResponse:
+    return JSONResponse({"error": message, **extra}, status_code=status)
+
+
+class _LimitBody:
+    """ASGI middleware: a request body over MAX_BODY_BYTES is a 413, read no further."""
+
+    def __init__(self, app) -> None:
+        self.app = app
+
+    async def __call__(self, scope, receive, send):
+        if scope["type"] != "http":
+            return await self.app(scope, receive, send)
+        length = dict(scope.get("headers") or []).get(b"content-length")
+        if length is not None and length.isdigit() and int(length) > MAX_BODY_BYTES:
+            return await _error(413, f"request body over {MAX_BODY_BYTES:,} bytes")(scope, receive, send)
+        seen = 0
+
+        async def counted():
+            nonlocal seen
+            msg = await receive()
+            if msg["type"] == "http.request":
+                seen += len(msg.get("body", b""))
+                if seen > MAX_BODY_BYTES:
+                    raise _TooLarge()
+            return msg
+
+        try:
+            await self.app(scope, counted, send)
+        except _TooLarge:
+            await _error(413, f"request body over {MAX_BODY_BYTES:,} bytes")(scope, receive, send)
+
+
+class _TooLarge(Exception):
+    pass
+
+
+def create_app(service: RobotService, robot: str = "justin") -> FastAPI:
+    app = FastAPI(title="bimanual script server", version=VERSION, description=__doc__)
+    app.add_middleware(_LimitBody)
+
+    @app.exception_handler(RequestValidationError)
+    async def bad_request(request: Request, exc: RequestValidationError):
+        err = exc.errors()[0] if exc.errors() else {"loc": (), "msg": "invalid request"}
+        where = ".".join(str(x) for x in err.get("loc", ()) if x != "body")
+        msg = err.get("msg", "invalid request")
+        if err.get("type") == "json_invalid":
+            msg = "the body is not valid JSON (UTF-8)"
+        return _error(422 if err.get("type") != "json_invalid" else 400, f"{where}: {msg}" if where else msg)
+
+    @app.exception_handler(Conflict)
+    async def conflict(request: Request, exc: Conflict):
+        return _error(409 if "run is executing" in str(exc) or "no world" in str(exc) else 400, str(exc))
+
+    @app.exception_handler(KeyError)
+    async def unknown(request: Request, exc: KeyError):
+        return _error(404, f"no run {exc.args[0]!r}")
+
+    @app.exception_handler(InvalidScript)
+    async def invalid(request: Request, exc: InvalidScript):
+        body = exc.validation.to_json()
+        return JSONResponse({"error": "the script is invalid; nothing was queued", "valid": False, "errors": body["errors"]}, status_code=422)
+
+    @app.get("/", response_class=HTMLResponse, include_in_schema=False)
+    async def page():
+        return HTMLResponse(_page_html())
+
+    @app.get("/api/health")
+    async def health():
+        return {"ok": True, "robot": robot, "version": VERSION}
+
+    @app.get("/api/scenes")
+    async def scenes():
+        return {"root": str(service.root), "scenes": service.listing(".yaml")}
+
+    @app.get("/api/tasks")
+    async def tasks():
+        return {"root": str(service.root), "tasks": service.listing(".task")}
+
+    @app.post("/api/validate")
+    async def validate(body: ValidateBody):
+        v = await run_in_threadpool(service.validate, body.script, body.path)
+        return v.to_json()
+
+    @app.post("/api/runs", status_code=202)
+    async def submit(body: RunBody):
+        rec = await run_in_threadpool(service.submit, body.script, body.path, body.seed, body.strategy, body.reset)
+        return {"id": rec.id, "state": rec.state, "steps": rec.steps}
+
+    @app.get("/api/runs")
+    async def runs():
+        return {"runs": [r.summary() | {"report": None} for r in service.runs.values()]}
+
+    @app.get("/api/runs/{run_id}")
+    async def run(run_id: str):
+        return service.get(run_id).summary()
+
+    @app.post("/api/runs/{run_id}/cancel")
+    async def cancel(run_id: str):
+        return service.cancel(run_id).summary()
+
+    @app.get("/api/runs/{run_id}/events")
+    async def events(run_id: str, since: int = 0):
+        rec = service.get(run_id)
+
+        async def stream():
+            k = max(0, since)
+            idle = time.monotonic()
+            while True:
+                while k < len(rec.events):
+                    yield f"event: {rec.events[k]['kind']}\ndata: {json.dumps(rec.events[k])}\n\n"
+                    k += 1
+                    idle = time.monotonic()
+                if rec.finished and k >= len(rec.events) and rec.events and rec.events[-1]["kind"] == "end":
+                    return
+                if time.monotonic() - idle > 15:
+                    yield ": keep-alive\n\n"
+                    idle = time.monotonic()
+                await asyncio.sleep(0.05)
+
+        return StreamingResponse(stream(), media_type="text/event-stream", headers={"Cache-Control": "no-cache"})
+
+    @app.get("/api/runs/{run_id}/trajectory")
+    async def run_trajectory(run_id: str):
+        rec = service.get(run_id)
+        doc = await run_in_threadpool(service.trajectory, rec)
+        if doc is None:
+            return _error(404, f"run {run_id!r} has no trajectory yet (it has not moved)")
+        return doc
+
+    @app.post("/api/operations", status_code=202)
+    async def operation(body: OperationBody):
+        rec = await run_in_threadpool(service.operation, body.op, body.arm, body.to)
+        return {"id": rec.id, "state": rec.state, "steps": rec.steps}
+
+    @app.get("/api/world")
+    async def world():
+        return service.world_json()
+
+    @app.post("/api/world/reset")
+    async def reset(body: ResetBody | None = None):
+        return await run_in_threadpool(service.reset, body.scene if body else None)
+
+    @app.get("/api/model")
+    async def model(scene: str | None = None):
+        """The robot's kinematic tree and collision primitives and a scene, for the page's 3-D view."""
+        return await run_in_threadpool(_model, service, scene)
+
+    return app
+
+
+def _model(service: RobotService, scene: str | None) -> dict:
+    from executor.view.page import robot_model, scene_model
+    from robots.scene import load_scene
+    from robots.spec import load_robot
+
+    path = service.inside(scene, ".yaml") if scene else service.scene_file
+    if path is None:
+        raise Conflict("the robot has no world yet: name a scene")
+    sc = load_scene(path)
+    spec = load_robot(sc.robot)
+    return {"robot": robot_model(spec), "scene": scene_model(spec, sc), "joint_names": list(spec.joint_names)}
+
+
+def _page_html() -> str:
+    from executor.view.page import THREE, VIEWER
+
+    html = PAGE.read_text(encoding="utf-8")
+    return html.replace("/*__THREE__*/", THREE.read_text(encoding="utf-8")).replace("/*__VIEWER__*/", VIEWER.read_text(encoding="utf-8"))
