@@ -303,14 +303,14 @@ def _lower_op(ctx: _Ctx, op: ast.Op, env, label: str | None, step_deadline: floa
         # after an error, go on as if the grab had succeeded: what follows is judged on its own
         if ctx.held[arm] is not None:
             held, at = ctx.held[arm]  # type: ignore[misc]
-            ctx.fail(obj, op.span, f"the {arm} hand already holds {held} (grabbed on line {at})", f"place {held} first", held)
+            ctx.fail(obj, op.span, f"the {arm} hand already holds {held} ({_grabbed(at)})", f"place {held} first", held)
             ctx.held[arm] = (obj, line)
             return []
         if ctx.held[other] is not None and ctx.held[other][0] == obj:  # type: ignore[index]
             ctx.fail(
                 obj,
                 op.span,
-                f"{obj} is held by the {other} hand (grabbed on line {ctx.held[other][1]})",  # type: ignore[index]
+                f"{obj} is held by the {other} hand ({_grabbed(ctx.held[other][1])})",  # type: ignore[index]
                 "a hand-over needs the other hand to place it first",
             )
             return []
@@ -384,6 +384,10 @@ def _lower_op(ctx: _Ctx, op: ast.Op, env, label: str | None, step_deadline: floa
     if isinstance(op, ast.Retreat):
         return [Op(idx, OpKind.RETREAT, arm, op.span, deadline_s=deadline)]
     raise AssertionError(f"unhandled operation {op!r}")  # pragma: no cover
+
+
+def _grabbed(line: int) -> str:
+    return f"grabbed on line {line}" if line else "held before this script"
 
 
 def _place_failed(ctx: _Ctx, arm: str, obj: str, n0: int) -> list[Op]:
@@ -547,7 +551,12 @@ def _include(ctx: _Ctx, stmt: ast.Include, env, base: Path) -> None:
 
 
 def lower(
-    program: ast.Program, info: SceneInfo, scene_path: str = "", robot: str = "justin", root: Path | None = None
+    program: ast.Program,
+    info: SceneInfo,
+    scene_path: str = "",
+    robot: str = "justin",
+    root: Path | None = None,
+    held: dict[str, str] | None = None,
 ) -> tuple[OpGraph, list[Diagnostic]]:
     """The operation graph of a program, and every diagnostic (errors and warnings).
 
@@ -556,6 +565,8 @@ def lower(
     """
     ctx = _Ctx(info)
     ctx.root = root.resolve() if root is not None else None
+    for arm, obj in (held or {}).items():  # a served robot's hands may hold objects already (line 0: before the script)
+        ctx.held[arm] = (obj, 0)
     file = program.span.file
     ctx.include_stack.append(str(Path(file).resolve()))
     h = program.header
@@ -569,9 +580,7 @@ def lower(
     end = ast.Span(file, program.span.end_line, 1, program.span.end_line, 2)
     for arm, held in ctx.held.items():
         if held is not None and held[0] not in ctx.cause:
-            ctx.warn(
-                end, f"the script ends with {held[0]} still in the {arm} hand (grabbed on line {held[1]})", f"place {arm} {held[0]} at SLOT"
-            )
+            ctx.warn(end, f"the script ends with {held[0]} still in the {arm} hand ({_grabbed(held[1])})", f"place {arm} {held[0]} at SLOT")
     edges = []
     last: dict[str, int] = {}
     grabbed_from: dict[str, int] = {}

@@ -56,6 +56,7 @@ COMMANDS = {
     "robot": ("executor.cmd_robot", "the robot model at a glance: groups, joints, arms, configurations"),
     "reach": ("executor.cmd_reach", "reachability map of a support surface (PNG + CSV)"),
     "view": ("executor.cmd_view", "write a run's 3-D replay page (self-contained HTML)"),
+    "serve": ("executor.cmd_serve", "serve the robot: HTTP API, live events and the command page"),
     "bench": ("executor.cmd_bench", "run a benchmark (ik, collision, planning, tasks, validate, replay)"),
 }
 

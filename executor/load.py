@@ -28,11 +28,12 @@ class LoadedTask:
     warnings: list[Diagnostic]
 
 
-def load_task(path: str | Path, text: str | None = None, root: Path | None = None) -> LoadedTask:
+def load_task(path: str | Path, text: str | None = None, root: Path | None = None, held: dict[str, str] | None = None) -> LoadedTask:
     """Parse, check and lower; DSLError with every diagnostic, or InputFileError for the scene.
 
     ``text``: the script's text, as if it were the file at ``path`` (a server's submission).
     ``root``: the scene and every include must lie inside this folder.
+    ``held``: what each hand holds when the script starts (a served robot's world).
     """
     path = Path(path)
     program = parse_file(path) if text is None else parse(text, str(path))
@@ -78,7 +79,7 @@ def load_task(path: str | Path, text: str | None = None, root: Path | None = Non
         spec = load_robot(robot)
     except Exception as exc:
         raise DSLError([Diagnostic(h.robot_span or h.span, str(exc), source_line=_line(path, (h.robot_span or h.span).line))]) from None
-    graph, diags = lower(program, scene_info(scene, spec), str(scene_path), robot, root=root)
+    graph, diags = lower(program, scene_info(scene, spec), str(scene_path), robot, root=root, held=held)
     errors = [d for d in diags if d.severity == "error"]
     if errors:
         raise DSLError(diags)

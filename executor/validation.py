@@ -56,7 +56,8 @@ def validate(
 ) -> Validation:
     """Parse, check, lower and predict; every problem collected, nothing raised for bad input."""
     try:
-        task = load_task(path, text, root)
+        held = {a.side: a.object for a in initial.state.attachments.values()} if initial is not None else None
+        task = load_task(path, text, root, held)
     except DSLError as exc:
         diags = [with_source(d) for d in exc.diagnostics]
         return Validation(False, [d for d in diags if d.severity == "error"], [d for d in diags if d.severity != "error"])

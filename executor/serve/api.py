@@ -19,6 +19,7 @@ from fastapi.exceptions import RequestValidationError
 from fastapi.responses import HTMLResponse, JSONResponse, StreamingResponse
 from pydantic import BaseModel, ConfigDict, Field
 from starlette.concurrency import run_in_threadpool
+from starlette.exceptions import HTTPException as StarletteHTTPException
 
 from executor.serve.service import Conflict, InvalidScript, RobotService
 
@@ -98,11 +99,18 @@ def create_app(service: RobotService, robot: str = "justin") -> FastAPI:
     @app.exception_handler(RequestValidationError)
     async def bad_request(request: Request, exc: RequestValidationError):
         err = exc.errors()[0] if exc.errors() else {"loc": (), "msg": "invalid request"}
-        where = ".".join(str(x) for x in err.get("loc", ()) if x != "body")
-        msg = err.get("msg", "invalid request")
         if err.get("type") == "json_invalid":
-            msg = "the body is not valid JSON (UTF-8)"
-        return _error(422 if err.get("type") != "json_invalid" else 400, f"{where}: {msg}" if where else msg)
+            return _error(400, "the body is not valid JSON (UTF-8 text)")
+        where = ".".join(str(x) for x in err.get("loc", ()) if x not in ("body", "query", "path"))
+        msg = err.get("msg", "invalid request")
+        return _error(422, f"{where}: {msg}" if where else msg)
+
+    @app.exception_handler(StarletteHTTPException)
+    async def http_error(request: Request, exc: StarletteHTTPException):
+        detail = str(exc.detail)
+        if "parsing the body" in detail:
+            detail = "the body is not valid JSON (UTF-8 text)"
+        return _error(exc.status_code, detail if exc.status_code != 404 else f"no such endpoint: {request.method} {request.url.path}")
 
     @app.exception_handler(Conflict)
     async def conflict(request: Request, exc: Conflict):
@@ -115,7 +123,9 @@ def create_app(service: RobotService, robot: str = "justin") -> FastAPI:
     @app.exception_handler(InvalidScript)
     async def invalid(request: Request, exc: InvalidScript):
         body = exc.validation.to_json()
-        return JSONResponse({"error": "the script is invalid; nothing was queued", "valid": False, "errors": body["errors"]}, status_code=422)
+        return JSONResponse(
+            {"error": "the script is invalid; nothing was queued", "valid": False, "errors": body["errors"]}, status_code=422
+        )
 
     @app.get("/", response_class=HTMLResponse, include_in_schema=False)
     async def page():
@@ -177,12 +187,27 @@ def create_app(service: RobotService, robot: str = "justin") -> FastAPI:
         return StreamingResponse(stream(), media_type="text/event-stream", headers={"Cache-Control": "no-cache"})
 
     @app.get("/api/runs/{run_id}/trajectory")
-    async def run_trajectory(run_id: str):
+    async def run_trajectory(run_id: str, since: int = 0):
+        """The run's trajectory (the viewer's format); ``since``: only the frames from that index on."""
         rec = service.get(run_id)
         doc = await run_in_threadpool(service.trajectory, rec)
         if doc is None:
             return _error(404, f"run {run_id!r} has no trajectory yet (it has not moved)")
-        return doc
+        if since > 0:
+            doc = {**doc, "frames": doc["frames"][since:], "first_frame": since}
+        scene = Path(doc["scene"])
+        return {**doc, "scene_rel": scene.relative_to(service.root).as_posix() if scene.is_relative_to(service.root) else None}
+
+    @app.get("/api/file")
+    async def file(path: str):
+        """The text of a task script under the root (the page's 'open')."""
+        from robots.textio import TextFileError, read_text
+
+        full = service.inside(path, ".task")
+        try:
+            return {"path": path, "text": read_text(full)}
+        except (OSError, TextFileError) as exc:
+            return _error(404, f"{path}: {getattr(exc, 'strerror', None) or exc}")
 
     @app.post("/api/operations", status_code=202)
     async def operation(body: OperationBody):
@@ -215,7 +240,8 @@ def _model(service: RobotService, scene: str | None) -> dict:
         raise Conflict("the robot has no world yet: name a scene")
     sc = load_scene(path)
     spec = load_robot(sc.robot)
-    return {"robot": robot_model(spec), "scene": scene_model(spec, sc), "joint_names": list(spec.joint_names)}
+    return {"robot": robot_model(spec), "scene": scene_model(spec, sc), "joint_names": list(spec.joint_names),
+            "configurations": sorted(spec.configurations)}  # fmt: skip
 
 
 def _page_html() -> str:

@@ -109,7 +109,9 @@ class RobotService:
         return full
 
     def listing(self, suffix: str) -> list[str]:
-        return sorted(str(p.relative_to(self.root)) for p in self.root.rglob(f"*{suffix}") if p.is_file() and p.resolve().is_relative_to(self.root))
+        return sorted(
+            str(p.relative_to(self.root)) for p in self.root.rglob(f"*{suffix}") if p.is_file() and p.resolve().is_relative_to(self.root)
+        )
 
     # -- validation and submission ------------------------------------------------------------
     def validate(self, script: str, path: str) -> Validation:
@@ -259,4 +261,3 @@ class RobotService:
             self._wake.notify_all()
         for rec in self.runs.values():
             rec.cancel.set()
-

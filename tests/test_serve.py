@@ -1,0 +1,216 @@
+"""The script server (issue 9): the API in process (the framework's test client) and as a real
+`bimanual serve` subprocess on a free loopback port; confinement to --root; bad input."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import httpx
+import pytest
+from fastapi.testclient import TestClient
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from executor.serve.api import create_app
+from executor.serve.service import RobotService
+
+ROOT = Path(__file__).resolve().parent.parent
+TASKS = ROOT / "tasks"
+GRAB = 'scene "scenes/crossing.yaml"\nstart crossing_5_5\n\nmove_both:\n    left: grab cube_left\n    right: grab cube_right\n'
+PLACE = "move_both:\n    left: place cube_left at near_left\n    right: place cube_right at near_right\n"
+
+
+@pytest.fixture(scope="module")
+def client():
+    service = RobotService(TASKS, "scenes/crossing.yaml")
+    with TestClient(create_app(service)) as c:
+        c.service = service
+        yield c
+    service.close()
+
+
+def _wait(client, run_id: str, timeout_s: float = 120) -> dict:
+    t0 = time.time()
+    while time.time() - t0 < timeout_s:
+        r = client.get(f"/api/runs/{run_id}").json()
+        if r["state"] in ("succeeded", "failed", "cancelled"):
+            return r
+        time.sleep(0.1)
+    raise AssertionError(f"run {run_id} did not finish")
+
+
+def test_health_listings_world(client):
+    assert client.get("/api/health").json() == {"ok": True, "robot": "justin", "version": "0.1.0"}
+    assert "scenes/dlr_logo.yaml" in client.get("/api/scenes").json()["scenes"]
+    assert "dlr_logo.task" in client.get("/api/tasks").json()["tasks"]
+    w = client.post("/api/world/reset", json={"scene": "scenes/crossing.yaml"}).json()
+    assert w["scene"] == "scenes/crossing.yaml" and w["held"] == {"left": None, "right": None} and "cube_left" in w["objects"]
+
+
+def test_validate_is_the_cli_json(client, capsys):
+    from executor.cli import main
+
+    text = (TASKS / "crossing.task").read_text()
+    api = client.post("/api/validate", json={"script": text, "path": "crossing.task"}).json()
+    assert main(["validate", str(TASKS / "crossing.task"), "--json"]) == 0
+    assert api == json.loads(capsys.readouterr().out)
+
+
+def test_run_from_the_world_the_last_one_left_events_trajectory(client):
+    client.post("/api/world/reset", json={"scene": "scenes/crossing.yaml"})
+    r = client.post("/api/runs", json={"script": GRAB, "path": "grab.task"})
+    assert r.status_code == 202
+    first = _wait(client, r.json()["id"])
+    assert first["state"] == "succeeded" and first["report"]["success"], first
+    assert client.get("/api/world").json()["held"] == {"left": "cube_left", "right": "cube_right"}
+    # the next run starts where the robot is: its hands still hold the cubes
+    r = client.post("/api/runs", json={"script": 'scene "scenes/crossing.yaml"\n\n' + PLACE, "path": "place.task"})
+    assert r.status_code == 202, r.json()
+    second = _wait(client, r.json()["id"])
+    assert second["state"] == "succeeded", second
+    events = client.get(f"/api/runs/{second['id']}/events").text
+    kinds = [line.split(": ", 1)[1] for line in events.splitlines() if line.startswith("event: ")]
+    assert kinds[0] == "started" and kinds[-1] == "end" and {"step", "planned", "executing", "done"} <= set(kinds)
+    doc = client.get(f"/api/runs/{second['id']}/trajectory").json()
+    assert doc["format"] == "bimanual-trajectory" and doc["frames"] and doc["steps"][0]["strategy"]
+    assert client.get("/api/world").json()["held"] == {"left": None, "right": None}
+
+
+def test_invalid_script_is_422_and_never_queued(client):
+    before = len(client.get("/api/runs").json()["runs"])
+    r = client.post("/api/runs", json={"script": 'scene "scenes/crossing.yaml"\ngrab left cube_99\n', "path": "bad.task"})
+    assert r.status_code == 422 and r.json()["errors"][0]["message"] == "unknown object 'cube_99'"
+    assert len(client.get("/api/runs").json()["runs"]) == before
+
+
+def test_cancel_mid_run_leaves_a_consistent_world(client):
+    client.post("/api/world/reset", json={"scene": "scenes/cubes_22.yaml"})
+    r = client.post("/api/runs", json={"script": (TASKS / "cubes_22.task").read_text(), "path": "cubes_22.task"})
+    run_id = r.json()["id"]
+    t0 = time.time()
+    while client.get(f"/api/runs/{run_id}").json()["step"] < 2 and time.time() - t0 < 120:
+        time.sleep(0.05)
+    assert client.post(f"/api/runs/{run_id}/cancel").status_code == 200
+    done = _wait(client, run_id)
+    assert done["state"] == "cancelled" and done["report"]["cancelled"] is True
+    steps = done["report"]["steps"]
+    assert 2 <= len(steps) < 23 and all(s["status"] == "ok" for s in steps)
+    world = client.get("/api/world").json()
+    placed = [s for s in steps if s["op"].startswith("place")]
+    for s in placed:  # every finished place left its cube on the table, nothing is in a hand half-way
+        for part in s["op"].split(" | "):
+            name = part.split()[2]
+            assert world["objects"][name]["position"][2] == pytest.approx(0.766, abs=0.003)
+
+
+def test_operations(client):
+    client.post("/api/world/reset", json={"scene": "scenes/cubes_22.yaml"})
+    r = client.post("/api/operations", json={"op": "move", "arm": "left", "to": "table_4_1"})
+    assert r.status_code in (202, 422), r.json()
+    assert client.post("/api/operations", json={"op": "open", "arm": "left"}).status_code == 202
+    r = client.post("/api/operations", json={"op": "home"})
+    assert r.status_code == 202
+    assert _wait(client, r.json()["id"])["state"] == "succeeded"
+    assert client.post("/api/operations", json={"op": "move", "arm": "left"}).status_code == 400  # no 'to'
+
+
+@pytest.mark.parametrize(
+    "script, message",
+    [
+        ('scene "/etc/passwd"\n', "leaves the server's root"),
+        ('scene "../../../etc/hosts.yaml"\n', "leaves the server's root"),
+        ('scene "scenes/crossing.yaml"\ninclude "../../x.task"\n', "leaves the server's root"),
+    ],
+)
+def test_scripts_stay_inside_the_root(client, script, message):
+    v = client.post("/api/validate", json={"script": script, "path": "x.task"}).json()
+    assert not v["valid"] and message in v["errors"][0]["message"]
+
+
+def test_symlink_out_of_the_root_is_refused(tmp_path):
+    root = tmp_path / "root"
+    (root / "scenes").mkdir(parents=True)
+    (root / "scenes" / "out.yaml").symlink_to(TASKS / "scenes" / "crossing.yaml")
+    service = RobotService(root)
+    try:
+        v = service.validate('scene "scenes/out.yaml"\nhome\n', "t.task").to_json()
+        assert not v["valid"] and "leaves the server's root" in v["errors"][0]["message"]
+    finally:
+        service.close()
+
+
+@pytest.mark.parametrize(
+    "method, url, body, status, message",
+    [
+        ("post", "/api/validate", b"{not json", 400, "not valid JSON"),
+        ("post", "/api/validate", b'{"script": "\xff\xfe"}', 400, "not valid JSON"),
+        ("post", "/api/validate", json.dumps({"script": "x", "bogus": 1}).encode(), 422, "bogus: Extra inputs are not permitted"),
+        ("post", "/api/validate", json.dumps({"script": 5}).encode(), 422, "script: Input should be a valid string"),
+        ("post", "/api/runs", json.dumps({"script": "x", "seed": "one"}).encode(), 422, "seed:"),
+        ("post", "/api/runs", json.dumps({"script": "x", "path": "/abs.task"}).encode(), 400, "must be relative"),
+        ("post", "/api/runs", json.dumps({"script": "x", "path": "../up.task"}).encode(), 400, "leaves the server's root"),
+        ("post", "/api/validate", json.dumps({"script": "x" * 1_100_000}).encode(), 413, "over 1,000,000 bytes"),
+        ("get", "/api/runs/nope", None, 404, "no run 'nope'"),
+        ("post", "/api/runs/nope/cancel", None, 404, "no run 'nope'"),
+        ("post", "/api/operations", json.dumps({"op": "dance"}).encode(), 422, "op:"),
+    ],
+)
+def test_bad_input_is_one_line_4xx(client, method, url, body, status, message):
+    r = (
+        getattr(client, method)(url, content=body, headers={"Content-Type": "application/json"})
+        if body is not None
+        else getattr(client, method)(url)
+    )
+    assert r.status_code == status, r.text
+    assert message in r.json()["error"] and "\n" not in r.json()["error"]
+    assert client.get("/api/health").json()["ok"]
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(
+    url=st.sampled_from(["/api/validate", "/api/runs", "/api/operations", "/api/world/reset"]),
+    body=st.recursive(
+        st.none() | st.booleans() | st.integers() | st.text(max_size=20),
+        lambda c: st.lists(c, max_size=3) | st.dictionaries(st.text(max_size=8), c, max_size=4),
+        max_leaves=8,
+    ),
+)
+def test_random_json_never_breaks_the_server(client, url, body):
+    r = client.post(url, json=body)
+    assert r.status_code < 500, r.text
+    if r.status_code >= 400:
+        assert r.json()["error"]
+    assert client.get("/api/health").status_code == 200
+
+
+@pytest.mark.slow
+def test_a_real_server_subprocess(tmp_path):
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "executor.cli", "serve", "--port", "0", "--scene", "scenes/crossing.yaml"],
+        cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
+    )  # fmt: skip
+    try:
+        line = proc.stdout.readline()
+        assert line.startswith("bimanual serve: http://127.0.0.1:"), line + proc.stderr.read()
+        base = line.split()[2].rstrip("/")
+        with httpx.Client(base_url=base, timeout=30) as c:
+            assert c.get("/api/health").json()["ok"]
+            assert "bimanual" in c.get("/").text and "BimanualViewer" in c.get("/").text
+            r = c.post("/api/runs", json={"script": GRAB, "path": "grab.task"})
+            assert r.status_code == 202
+            run_id = r.json()["id"]
+            with c.stream("GET", f"/api/runs/{run_id}/events") as s:  # the live stream, to its end
+                kinds = [ln.split(": ", 1)[1] for ln in s.iter_lines() if ln.startswith("event: ")]
+            assert kinds[-1] == "end" and "done" in kinds
+            assert c.get(f"/api/runs/{run_id}").json()["state"] == "succeeded"
+            assert c.post("/api/validate", content=b"{", headers={"Content-Type": "application/json"}).status_code == 400
+            assert c.get("/api/health").json()["ok"]
+    finally:
+        os.killpg(proc.pid, signal.SIGINT)
+        proc.wait(30)
