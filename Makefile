@@ -44,6 +44,7 @@ bench: $(STAMP) browser
 	$(BIN)/bimanual bench tasks --seed 1 --json bench_tasks.json
 	$(BIN)/bimanual bench validate --json bench_validate.json
 	$(BIN)/bimanual bench replay --json bench_replay.json --screenshot docs/dlr_logo_replay.png --timeline docs/dlr_logo_timeline.png
+	$(BIN)/bimanual bench serve --json bench_serve.json --screenshot docs/serve_page.png
 
 lint: $(STAMP)
 	$(BIN)/ruff check . && $(BIN)/ruff format --check .

@@ -19,13 +19,14 @@ BENCHES = {
     "tasks": "executor.bench.tasks",
     "validate": "executor.bench.validate",
     "replay": "executor.bench.replay",
+    "serve": "executor.bench.serve",
 }
 
 
 def add_parser(sub) -> None:
     p = sub.add_parser(
         "bench",
-        help="run a benchmark (ik, collision, planning, tasks, validate, replay)",
+        help="run a benchmark (ik, collision, planning, tasks, validate, replay, serve)",
         description=__doc__,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )

@@ -61,6 +61,9 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(f"--scene: {exc}") from None
     sock = socket.socket(socket.AF_INET6 if ":" in args.host else socket.AF_INET, socket.SOCK_STREAM)
     sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+    # accepted connections inherit it: without, a keep-alive response waits ~40 ms for the
+    # client's delayed ACK (asyncio sets it only on sockets it creates itself)
+    sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
     try:
         sock.bind((args.host, args.port))
     except OSError as exc:

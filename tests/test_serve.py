@@ -214,3 +214,104 @@ def test_a_real_server_subprocess(tmp_path):
     finally:
         os.killpg(proc.pid, signal.SIGINT)
         proc.wait(30)
+
+
+@pytest.mark.browser
+def test_command_page_in_headless_chromium():
+    """Type a script with a mistake: the diagnostic shows at its line; fix it, run it: the step
+    table fills and the 3-D view changes; no JavaScript error."""
+    from test_view import chromium_path
+
+    exe = chromium_path()
+    if exe is None:
+        pytest.skip("no chromium on this machine (make test installs Debian's package where it can)")
+    sync_api = pytest.importorskip("playwright.sync_api", reason="playwright is not installed")
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "executor.cli", "serve", "--port", "0", "--scene", "scenes/crossing.yaml"],
+        cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
+    )  # fmt: skip
+    try:
+        base = proc.stdout.readline().split()[2]
+        with sync_api.sync_playwright() as p:
+            browser = p.chromium.launch(
+                executable_path=exe, args=["--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader"]
+            )
+            page = browser.new_page(viewport={"width": 1300, "height": 950})
+            errors: list[str] = []
+            page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
+            page.on("pageerror", lambda e: errors.append(str(e)))
+            page.goto(base)
+            page.wait_for_function("window.commandPageReady === true", timeout=30000)
+            page.fill("#path", "mine.task")
+            page.fill("#script", GRAB.replace("grab cube_right", "grab cube_rihgt"))
+            page.dispatch_event("#script", "input")
+            page.wait_for_selector("#diagnostics li.error", timeout=30000)
+            diag = page.inner_text("#diagnostics li.error")
+            assert diag.startswith("6:17: error: unknown object 'cube_rihgt'"), diag
+            assert page.inner_text("#gutter .bad") == "6"  # the line is marked where the mistake is
+            before = page.screenshot(clip={"x": 700, "y": 80, "width": 560, "height": 330})
+            page.fill("#script", GRAB + PLACE)
+            page.dispatch_event("#script", "input")
+            page.wait_for_function("document.getElementById('status').textContent.startsWith('valid')", timeout=30000)
+            page.click("#run")
+            page.wait_for_function("document.querySelectorAll('#steps tr').length >= 2 && "
+                                   "[...document.querySelectorAll('#steps tr')].every(r => r.textContent.includes('ok'))", timeout=120000)  # fmt: skip
+            page.wait_for_function("!window.commandPage.playing && window.commandPage.frames.length > 0", timeout=60000)
+            after = page.screenshot(clip={"x": 700, "y": 80, "width": 560, "height": 330})
+            assert page.evaluate("window.__errors") == []
+            browser.close()
+        assert before != after  # the 3-D view changed: the arms moved the cubes
+        assert errors == [], errors
+    finally:
+        os.killpg(proc.pid, signal.SIGINT)
+        proc.wait(30)
+
+
+def test_a_run_that_dies_leaves_the_server_able_to_take_the_next(client):
+    client.post("/api/world/reset", json={"scene": "scenes/cubes_22.yaml"})
+    run_id = client.post("/api/runs", json={"script": (TASKS / "cubes_22.task").read_text(), "path": "cubes_22.task"}).json()["id"]
+    t0 = time.time()
+    while client.get(f"/api/runs/{run_id}").json()["step"] < 1 and time.time() - t0 < 120:
+        time.sleep(0.05)
+    client.service._procs[run_id].kill()  # the run process (simulator, planners' manager) is gone
+    dead = _wait(client, run_id)
+    assert dead["state"] == "failed" and "the run process died" in dead["report"]["notes"][0]
+    r = client.post("/api/runs", json={"script": GRAB, "path": "grab.task", "reset": True})
+    assert _wait(client, r.json()["id"])["state"] == "succeeded"
+
+
+@pytest.mark.slow
+def test_fifty_event_clients_do_not_stop_the_run():
+    import threading
+
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "executor.cli", "serve", "--port", "0", "--scene", "scenes/crossing.yaml"],
+        cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
+    )  # fmt: skip
+    try:
+        base = proc.stdout.readline().split()[2].rstrip("/")
+        with httpx.Client(base_url=base, timeout=60) as c:
+            run_id = c.post("/api/runs", json={"script": GRAB + PLACE, "path": "mine.task"}).json()["id"]
+        ends: list[bool] = []
+
+        def listen(k: int) -> None:
+            with httpx.Client(base_url=base, timeout=120) as c, c.stream("GET", f"/api/runs/{run_id}/events") as s:
+                for n, ln in enumerate(s.iter_lines()):
+                    if k % 2 and n > 3:
+                        return  # half of them hang up early
+                    if ln == "event: end":
+                        ends.append(True)
+                        return
+
+        threads = [threading.Thread(target=listen, args=(k,)) for k in range(50)]
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join(180)
+        with httpx.Client(base_url=base, timeout=60) as c:
+            assert c.get(f"/api/runs/{run_id}").json()["state"] == "succeeded"
+            assert c.get("/api/health").json()["ok"]
+        assert len(ends) == 25  # every client that stayed saw the end
+    finally:
+        os.killpg(proc.pid, signal.SIGINT)
+        proc.wait(30)

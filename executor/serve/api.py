@@ -16,7 +16,7 @@ from typing import Literal
 
 from fastapi import FastAPI, Request
 from fastapi.exceptions import RequestValidationError
-from fastapi.responses import HTMLResponse, JSONResponse, StreamingResponse
+from fastapi.responses import HTMLResponse, JSONResponse, Response, StreamingResponse
 from pydantic import BaseModel, ConfigDict, Field
 from starlette.concurrency import run_in_threadpool
 from starlette.exceptions import HTTPException as StarletteHTTPException
@@ -131,6 +131,10 @@ def create_app(service: RobotService, robot: str = "justin") -> FastAPI:
     async def page():
         return HTMLResponse(_page_html())
 
+    @app.get("/favicon.ico", include_in_schema=False)
+    async def favicon():
+        return Response(status_code=204)
+
     @app.get("/api/health")
     async def health():
         return {"ok": True, "robot": robot, "version": VERSION}
@@ -190,13 +194,22 @@ def create_app(service: RobotService, robot: str = "justin") -> FastAPI:
     async def run_trajectory(run_id: str, since: int = 0):
         """The run's trajectory (the viewer's format); ``since``: only the frames from that index on."""
         rec = service.get(run_id)
-        doc = await run_in_threadpool(service.trajectory, rec)
-        if doc is None:
+
+        def body() -> str | None:  # serialised off the event loop: a whole run's frames are megabytes
+            doc = service.trajectory(rec)
+            if doc is None:
+                return None
+            if since > 0:
+                doc = {**doc, "frames": doc["frames"][since:], "first_frame": since}
+            scene = Path(doc["scene"])
+            return json.dumps(
+                {**doc, "scene_rel": scene.relative_to(service.root).as_posix() if scene.is_relative_to(service.root) else None}
+            )
+
+        text = await run_in_threadpool(body)
+        if text is None:
             return _error(404, f"run {run_id!r} has no trajectory yet (it has not moved)")
-        if since > 0:
-            doc = {**doc, "frames": doc["frames"][since:], "first_frame": since}
-        scene = Path(doc["scene"])
-        return {**doc, "scene_rel": scene.relative_to(service.root).as_posix() if scene.is_relative_to(service.root) else None}
+        return Response(text, media_type="application/json")
 
     @app.get("/api/file")
     async def file(path: str):

@@ -18,8 +18,6 @@ from pathlib import Path
 from typing import Any
 
 from executor.predict import World
-from executor.report import RunReport
-from executor.runner import Runner, RunSettings
 from executor.validation import Validation, validate
 from executor.view import trajectory
 
@@ -56,8 +54,9 @@ class RunRecord:
     events: list[dict] = field(default_factory=list)
     cancel: threading.Event = field(default_factory=threading.Event)
     created: float = field(default_factory=time.time)
-    runner: Runner | None = None
-    doc: dict | None = None  # the finished run's trajectory document
+    header: dict | None = None  # robot, task, scene, joint names: from the run process
+    frames: list[dict] = field(default_factory=list)  # recorded so far
+    stop: Any = None  # the run process's cancel event
 
     def push(self, kind: str, data: dict) -> None:
         if len(self.events) < MAX_EVENTS:
@@ -90,6 +89,7 @@ class RobotService:
         self.world: World | None = None  # None until the first run or reset
         self.scene_file: Path | None = None
         self._stop = False
+        self._procs: dict = {}
         if scene is not None:
             self.reset(scene)
         self._thread = threading.Thread(target=self._loop, name="bimanual-runs", daemon=True)
@@ -144,6 +144,8 @@ class RobotService:
     def cancel(self, run_id: str) -> RunRecord:
         rec = self.get(run_id)
         rec.cancel.set()
+        if rec.stop is not None:
+            rec.stop.set()
         with self._lock:
             if rec.state == "queued":
                 self._queue.remove(rec)
@@ -225,35 +227,90 @@ class RobotService:
             rec.push("end", {"state": rec.state})
 
     def _execute(self, rec: RunRecord) -> None:
-        initial = self._initial_for(rec.path, rec.script, rec.reset)
-        # validated again from the world as the runs before it left it
-        v = validate(rec.path, rec.script, root=self.root, strategy=rec.strategy, initial=initial)
-        if not v.valid or v.task is None:
-            rec.state = "failed"
-            rec.report = {"success": False, "steps": [], "errors": v.to_json()["errors"],
-                          "notes": ["invalid in the world the runs before it left: nothing was planned"]}  # fmt: skip
-            return
-        task = v.task
-        settings = RunSettings(seed=rec.seed, strategy=rec.strategy, record=True)
-        runner = Runner(task, settings, predictions=v.predictions, initial=initial, cancel=rec.cancel, on_event=rec.push)
-        rec.runner = runner
-        rec.push("started", {"steps": len(task.graph.steps), "from": "the current world" if initial is not None else "the script's start"})
-        report: RunReport = runner.run()
+        """Run ``rec`` in a process of its own (executor/serve/runproc.py) and follow it."""
+        import multiprocessing as mp
+
+        from executor.serve import runproc
+
+        initial = self._initial_for(rec.path, rec.script, rec.reset)  # no run changes the world meanwhile: runs go one by one
+        start = (str(self.scene_file), initial.q.copy(), initial.state.copy(), dict(initial.released)) if initial is not None else None
+        ctx = mp.get_context("spawn")
+        rec.stop = ctx.Event()
+        if rec.cancel.is_set():
+            rec.stop.set()
+        parent, child_end = ctx.Pipe(duplex=False)
+        spec = {
+            "path": str(rec.path),
+            "script": rec.script,
+            "root": str(self.root),
+            "seed": rec.seed,
+            "strategy": rec.strategy,
+            "initial": start,
+        }
+        proc = ctx.Process(target=runproc.child, args=(child_end, spec, rec.stop), name=f"run-{rec.id}")
+        proc.start()
+        child_end.close()
+        self._procs[rec.id] = proc
+        try:
+            self._follow(rec, parent, proc)
+        finally:
+            self._procs.pop(rec.id, None)
+            parent.close()
+            proc.join(10)
+            if proc.is_alive():
+                proc.kill()
+
+    def _follow(self, rec: RunRecord, conn, proc) -> None:
+        while True:
+            try:
+                if not conn.poll(0.2):
+                    if not proc.is_alive():
+                        raise EOFError
+                    continue
+                msg = conn.recv()
+            except (EOFError, OSError):
+                rec.state = "failed"
+                rec.report = {"success": False, "steps": [], "notes": [f"the run process died (exit code {proc.exitcode})"]}
+                return
+            if msg[0] == "invalid":  # the world changed since it was queued
+                rec.state = "failed"
+                rec.report = {"success": False, "steps": [], "errors": msg[1]["errors"],
+                              "notes": ["invalid in the world the runs before it left: nothing was planned"]}  # fmt: skip
+                return
+            if msg[0] == "started":
+                rec.header = msg[1]
+                rec.push("started", {k: msg[1][k] for k in ("steps", "from")})
+            elif msg[0] == "event":
+                _, kind, data, frames = msg
+                rec.frames.extend(frames)
+                rec.push(kind, data)
+            elif msg[0] == "result":
+                _, report, frames, (scene_file, q, state, released) = msg
+                rec.frames.extend(frames)
+                rec.report = report
+                self._set_world(Path(scene_file), q, state, released)
+                rec.state = "cancelled" if report.get("cancelled") else "succeeded" if report.get("success") else "failed"
+                return
+
+    def _set_world(self, scene_file: Path, q, state, released) -> None:
+        from robots.scene import load_scene
+        from robots.spec import load_robot
+
+        sc = load_scene(scene_file)
+        w = World(load_robot(sc.robot), sc, q)
+        w.q, w.state, w.released = q, state, released
         with self._lock:  # the robot is where the run left it (a failed step left it as before that step)
-            self.world = runner.world
-            self.scene_file = Path(task.scene.file).resolve()
-        rec.report = report.to_json()
-        rec.doc = trajectory.document(task, report, runner.frames, rec.seed)
-        rec.state = "cancelled" if report.cancelled else "succeeded" if report.success else "failed"
+            self.world, self.scene_file = w, scene_file
 
     def trajectory(self, rec: RunRecord) -> dict | None:
-        """The run's trajectory (so far, while it runs)."""
-        if rec.doc is not None:
-            return rec.doc
-        r = rec.runner
-        if r is None or not r.frames:
+        """The run's trajectory (so far, while it runs), in the viewer's format."""
+        if rec.header is None or not rec.frames:
             return None
-        return trajectory.document(r.task, r.report, list(r.frames), rec.seed)
+        h = rec.header
+        steps = (rec.report or {}).get("steps") or [e for e in rec.events if e["kind"] in ("done", "failed")]
+        steps = [{k: v for k, v in s.items() if k not in ("seq", "kind", "wall", "t_s")} for s in steps]
+        return {"format": trajectory.FORMAT, "version": trajectory.VERSION, "robot": h["robot"], "task": h["task"], "scene": h["scene"],
+                "seed": rec.seed, "joint_names": h["joint_names"], "frames": rec.frames, "steps": steps}  # fmt: skip
 
     def close(self) -> None:
         with self._lock:
@@ -261,3 +318,9 @@ class RobotService:
             self._wake.notify_all()
         for rec in self.runs.values():
             rec.cancel.set()
+            if rec.stop is not None:
+                rec.stop.set()
+        for proc in list(self._procs.values()):
+            proc.join(5)
+            if proc.is_alive():
+                proc.kill()

@@ -1,0 +1,160 @@
+"""Script server benchmark: a real `bimanual serve` subprocess on a free loopback port.
+
+* ``/api/validate`` requests per second for the DLR logo script with ``--clients``
+  concurrent clients, beside the command line's rate (`bimanual validate` in a loop);
+* ``/api/health`` latency (median, p99, max) polled while the DLR logo runs (target: p99
+  under 50 ms);
+* event latency: a step's "done" event from the runner to the client's event stream.
+
+``--screenshot`` writes the command page during the DLR logo run (the README's picture).
+"""
+
+from __future__ import annotations
+
+import http.client
+import json
+import shutil
+import statistics
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+from executor.errors import UsageError
+
+HELP = "the script server: validate throughput, health latency during a run, event latency"
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def add_arguments(p) -> None:
+    p.add_argument("--clients", type=int, default=8, help="concurrent validate clients [default: 8]")
+    p.add_argument("--seconds", type=float, default=10.0, help="how long the validate load lasts [default: 10]")
+    p.add_argument("--cli-runs", type=int, default=5, help="`bimanual validate` runs for the command line's rate [default: 5]")
+    p.add_argument("--screenshot", metavar="PNG", help="write the command page during the DLR logo run here (needs chromium)")
+
+
+def _percentile(xs: list[float], q: float) -> float:
+    xs = sorted(xs)
+    return xs[min(len(xs) - 1, round(q * (len(xs) - 1)))] if xs else float("nan")
+
+
+def run(args):
+    import httpx
+
+    script = (ROOT / "tasks" / "dlr_logo.task").read_text()
+    proc = subprocess.Popen([sys.executable, "-m", "executor.cli", "serve", "--port", "0"], cwd=ROOT, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, start_new_session=True)  # fmt: skip
+    figures: dict[str, float] = {}
+    try:
+        line = proc.stdout.readline()
+        if not line.startswith("bimanual serve: "):
+            raise UsageError(f"the server did not start: {line}{proc.stderr.read()}")
+        base = line.split()[2].rstrip("/")
+        # 1. validation throughput
+        counts = [0] * args.clients
+        stop = time.perf_counter() + args.seconds
+
+        def client(k: int) -> None:
+            with httpx.Client(base_url=base, timeout=60) as c:
+                while time.perf_counter() < stop:
+                    r = c.post("/api/validate", json={"script": script, "path": "dlr_logo.task"})
+                    if r.status_code == 200 and r.json()["valid"]:
+                        counts[k] += 1
+
+        t0 = time.perf_counter()
+        threads = [threading.Thread(target=client, args=(k,)) for k in range(args.clients)]
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join()
+        rps = sum(counts) / (time.perf_counter() - t0)
+        cli = []
+        for _ in range(args.cli_runs):
+            t = time.perf_counter()
+            subprocess.run(
+                [sys.executable, "-m", "executor.cli", "validate", "tasks/dlr_logo.task"], cwd=ROOT, capture_output=True, check=False
+            )
+            cli.append(time.perf_counter() - t)
+        cli_rate = 1.0 / statistics.median(cli)
+        figures.update(validate_requests_per_s=rps, cli_validations_per_s=cli_rate, validate_ratio_to_cli=rps / cli_rate)
+        # 2. health latency and 3. event latency during a DLR logo run
+        with httpx.Client(base_url=base, timeout=60) as c:
+            c.post("/api/world/reset", json={"scene": "scenes/dlr_logo.yaml"})
+            run_id = c.post("/api/runs", json={"script": script, "path": "dlr_logo.task", "reset": True}).json()["id"]
+        latencies: list[float] = []
+        events: list[float] = []
+        finished = threading.Event()
+
+        def stream() -> None:
+            with httpx.Client(base_url=base, timeout=None) as c, c.stream("GET", f"/api/runs/{run_id}/events") as s:
+                for ln in s.iter_lines():
+                    if ln.startswith("data: "):
+                        ev = json.loads(ln[6:])
+                        if ev["kind"] == "done":
+                            events.append(time.time() - ev["wall"])
+                        if ev["kind"] == "end":
+                            break
+            finished.set()
+
+        threading.Thread(target=stream, daemon=True).start()
+        host, port = base.split("//")[1].split(":")
+        probe = http.client.HTTPConnection(host, int(port), timeout=60)
+        while not finished.is_set():  # one keep-alive connection, as a monitoring client would poll
+            t = time.perf_counter()
+            probe.request("GET", "/api/health")
+            probe.getresponse().read()
+            latencies.append(time.perf_counter() - t)
+            time.sleep(0.01)
+        probe.close()
+        with httpx.Client(base_url=base, timeout=60) as c:
+            state = c.get(f"/api/runs/{run_id}").json()["state"]
+            if args.screenshot:  # a second run for the picture, after the measurement: the browser takes a core
+                second = c.post("/api/runs", json={"script": script, "path": "dlr_logo.task", "reset": True}).json()["id"]
+                _screenshot(base, second, args.screenshot)
+        figures.update(
+            health_median_ms=1e3 * statistics.median(latencies),
+            health_p99_ms=1e3 * _percentile(latencies, 0.99),
+            health_max_ms=1e3 * max(latencies),
+            health_requests=float(len(latencies)),
+            event_latency_median_ms=1e3 * statistics.median(events) if events else float("nan"),
+            event_latency_max_ms=1e3 * max(events) if events else float("nan"),
+            run_succeeded=float(state == "succeeded"),
+        )
+    finally:
+        import os
+        import signal
+
+        os.killpg(proc.pid, signal.SIGINT)
+        proc.wait(30)
+    print(f"script server benchmark ({base}, DLR logo):")
+    print(
+        f"  /api/validate, {args.clients} clients      {rps:7.2f} requests/s   (bimanual validate in a loop: {cli_rate:.2f}/s; ratio {rps / cli_rate:.1f}x, target >= 1)"
+    )
+    print(f"  /api/health during the run    median {figures['health_median_ms']:.1f} ms, p99 {figures['health_p99_ms']:.1f} ms, max "
+          f"{figures['health_max_ms']:.1f} ms over {len(latencies)} requests (target p99 < 50 ms)")  # fmt: skip
+    print(
+        f"  step event latency            median {figures['event_latency_median_ms']:.1f} ms, max {figures['event_latency_max_ms']:.1f} ms ({len(events)} steps)"
+    )
+    print(f"  the run: {state}")
+    if args.screenshot:
+        print(f"screenshot written to {args.screenshot}")
+    return figures, {}
+
+
+def _screenshot(base: str, run_id: str, path: str) -> None:
+    """The command page following the run (``/?follow=ID``), a third of the way in."""
+    from playwright.sync_api import sync_playwright
+
+    exe = shutil.which("chromium")
+    if exe is None:
+        return
+    with sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=exe, args=["--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader"])
+        page = browser.new_page(viewport={"width": 1400, "height": 1000})
+        page.goto(f"{base}/?follow={run_id}&task=dlr_logo.task")
+        page.wait_for_function("window.commandPageReady === true", timeout=60000)
+        page.wait_for_function("document.querySelectorAll('#steps tr').length >= 8", timeout=300000)
+        page.wait_for_timeout(1500)
+        page.screenshot(path=path)
+        browser.close()
