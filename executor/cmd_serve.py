@@ -3,7 +3,7 @@
 One process owns one simulated robot and its world and serves an HTTP JSON API (runs,
 validation, elementary operations, the world, live step events) and, at /, the command
 page: a script editor validated as you type, Run / Cancel, the queue, the step table,
-the live 3-D view and the per-arm timeline. The API's own page is at /docs.
+the live 3-D view and the per-arm timeline. The API's description: /openapi.json.
 
   bimanual serve                               # http://127.0.0.1:8765/, scripts under tasks/
   curl -s localhost:8765/api/health
@@ -70,7 +70,7 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(f"cannot listen on {args.host}:{args.port}: {exc.strerror or exc}") from None
     sock.listen(128)  # connections wait in the backlog until the server's loop takes them
     port = sock.getsockname()[1]
-    print(f"bimanual serve: http://{args.host}:{port}/ (API docs at /docs); scripts under {root.resolve()}; Ctrl-C stops", flush=True)
+    print(f"bimanual serve: http://{args.host}:{port}/ (the API: /openapi.json); scripts under {root.resolve()}; Ctrl-C stops", flush=True)
     config = uvicorn.Config(create_app(service, service.world.spec.name if service.world else "justin"), log_level="warning")
     server = uvicorn.Server(config)
     try:

@@ -58,3 +58,7 @@ def check_output_paths(**paths: str | None) -> None:
             raise UsageError(f"--{option.replace('_', '-')} {path}: folder {folder} does not exist")
         if not os.access(folder, os.W_OK):
             raise UsageError(f"--{option.replace('_', '-')} {path}: folder {folder} is not writable")
+
+
+class Cancelled(Exception):
+    """The run was cancelled before a motion: the world stays as the last clean motion left it."""

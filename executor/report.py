@@ -27,7 +27,7 @@ class StepReport:
     planning_s: float = 0.0  # wall-clock of the planning phase (both arms at once when parallel)
     execution_s: float = 0.0  # motion time in the simulator
     path_length_rad: float = 0.0
-    status: str = "pending"  # ok | failed | not run
+    status: str = "pending"  # ok | failed | cancelled
     collisions: list[dict] = field(default_factory=list)
     planning_s_by_arm: dict[str, float] = field(default_factory=dict)
     planner_overlap_s: float = 0.0  # how long the two worker processes planned at the same time

@@ -30,7 +30,7 @@ import numpy as np
 
 from dsl.graph import Op, Step
 from executor.classify import Decision, Strategy
-from executor.errors import StepFailed
+from executor.errors import Cancelled, StepFailed
 from executor.goals import ArmGoal, arm_goal
 from executor.load import LoadedTask
 from executor.predict import IK_CANDIDATES, StepPrediction, World, apply_op, decide, predict, solve_goal
@@ -168,6 +168,8 @@ class Runner:
         return min(ds) if ds else self.settings.deadline_s
 
     def _exec(self, traj: Trajectory, allowed, rep: StepReport) -> None:
+        if self.cancel is not None and self.cancel.is_set():
+            raise Cancelled()
         if rep.execution_s == 0.0:  # the step's planning is done: say so once, before its first motion
             self._emit("planned", {"index": rep.index, "strategy": rep.strategy, "reason": rep.reason,
                                    "planning_s": rep.planning_s, "planning_s_by_arm": dict(rep.planning_s_by_arm), "t_s": self.clock})  # fmt: skip
@@ -206,7 +208,11 @@ class Runner:
                 self.report.steps.append(rep)
                 if self.on_step:
                     self.on_step(rep)
-                self._emit("done" if rep.status == "ok" else "failed", {**dataclasses.asdict(rep), "t_s": self.clock})
+                kind = {"ok": "done", "cancelled": "cancelled"}.get(rep.status, "failed")
+                self._emit(kind, {**dataclasses.asdict(rep), "t_s": self.clock})
+                if rep.status == "cancelled":
+                    self.report.cancelled = True
+                    self.report.notes.append(f"cancelled during step {step.index}: {rep.message}")
                 if rep.status != "ok":
                     break
             self.report.success = len(self.report.steps) == len(self.task.graph.steps) and all(s.status == "ok" for s in self.report.steps)
@@ -313,6 +319,10 @@ class Runner:
         except WorkerError as exc:
             rep.status, rep.message = "failed", str(exc)
             self.world.q, self.world.state, self.world.released = snapshot_q, snapshot_state, snapshot_released
+        except Cancelled:
+            self._drain_prefetch()
+            rep.status = "cancelled"
+            rep.message = "cancelled before its next motion: the world is as the last clean motion left it"
         return rep
 
     def _single(self, step: Step, op: Op, goal: ArmGoal, rep: StepReport) -> None:

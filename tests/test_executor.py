@@ -184,3 +184,25 @@ def test_plan_ahead_plans_the_next_step_during_execution(tmp_path, capsys):
     assert any(s["plan_ahead_saved_s"] > 0 for s in ahead["steps"])
     key = lambda d: [(s["op"], s["strategy"], s["path_length_rad"]) for s in d["steps"]]  # noqa: E731
     assert key(ahead) == key(plain)  # planned ahead from the predicted world: the same plans
+
+
+def test_cancel_between_two_motions_keeps_what_the_last_clean_motion_did():
+    """A sequential step cancelled after its first arm's motion: that arm's cube is down, the other is still held."""
+    task = load_task(ROOT / "tasks/crossing.task")
+    cancel = threading.Event()
+
+    def on_event(kind, data):
+        if kind == "executing" and data["index"] == 1:
+            cancel.set()  # during the first motion of the sequential step
+
+    runner = Runner(task, RunSettings(seed=1), cancel=cancel, on_event=on_event)
+    report = runner.run()
+    assert report.cancelled and not report.success
+    assert [s.status for s in report.steps] == ["ok", "cancelled"]
+    state = runner.world.state
+    held = [state.held_by(side) for side in ("left", "right")]
+    assert held.count(None) == 1  # the first arm placed its cube, the second arm still holds its own
+    placed = {"cube_left", "cube_right"} - set(held)
+    (cube,) = placed
+    slot = task.scene.slot("cross_left" if cube == "cube_left" else "cross_right")
+    np.testing.assert_allclose(state.objects[cube].position[:2], slot.pose.position[:2], atol=0.01)

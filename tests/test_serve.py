@@ -99,8 +99,8 @@ def test_cancel_mid_run_leaves_a_consistent_world(client):
     assert client.post(f"/api/runs/{run_id}/cancel").status_code == 200
     done = _wait(client, run_id)
     assert done["state"] == "cancelled" and done["report"]["cancelled"] is True
-    steps = done["report"]["steps"]
-    assert 2 <= len(steps) < 23 and all(s["status"] == "ok" for s in steps)
+    steps = [s for s in done["report"]["steps"] if s["status"] == "ok"]  # the last one may have stopped between two motions
+    assert 2 <= len(steps) < 23 and all(s["status"] in ("ok", "cancelled") for s in done["report"]["steps"])
     world = client.get("/api/world").json()
     placed = [s for s in steps if s["op"].startswith("place")]
     for s in placed:  # every finished place left its cube on the table, nothing is in a hand half-way

@@ -40,7 +40,7 @@ def child(conn, spec: dict[str, Any], cancel) -> None:
     def on_event(kind: str, data: dict) -> None:
         nonlocal sent
         frames = []
-        if kind in ("done", "failed") and runner is not None:
+        if kind in ("done", "failed", "cancelled") and runner is not None:
             frames, sent = runner.frames[sent:], len(runner.frames)
         conn.send(("event", kind, data, frames))
 

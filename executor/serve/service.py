@@ -61,7 +61,7 @@ class RunRecord:
     def push(self, kind: str, data: dict) -> None:
         if len(self.events) < MAX_EVENTS:
             self.events.append({"seq": len(self.events), "kind": kind, "wall": time.time(), **data})
-        if kind in ("done", "failed"):
+        if kind in ("done", "failed", "cancelled"):
             self.step = int(data.get("index", self.step)) + 1
 
     @property
@@ -307,7 +307,7 @@ class RobotService:
         if rec.header is None or not rec.frames:
             return None
         h = rec.header
-        steps = (rec.report or {}).get("steps") or [e for e in rec.events if e["kind"] in ("done", "failed")]
+        steps = (rec.report or {}).get("steps") or [e for e in rec.events if e["kind"] in ("done", "failed", "cancelled")]
         steps = [{k: v for k, v in s.items() if k not in ("seq", "kind", "wall", "t_s")} for s in steps]
         return {"format": trajectory.FORMAT, "version": trajectory.VERSION, "robot": h["robot"], "task": h["task"], "scene": h["scene"],
                 "seed": rec.seed, "joint_names": h["joint_names"], "frames": rec.frames, "steps": steps}  # fmt: skip
