@@ -1,9 +1,10 @@
 """The served robot (thesis 6.2, TOP script server): one simulated robot, its world, a run queue.
 
-Runs execute one at a time in a thread of their own, in submission order; each starts
-from the world the previous one left (as on a real robot) unless it asks for a reset, or
-names another scene. Validation and read-only requests never wait for a run: they read
-snapshots taken under a lock that a run holds only while it swaps the world.
+Runs execute one at a time, in submission order, each in a process of its own
+(executor/serve/runproc.py) that one thread of the server follows; each starts from the
+world the previous one left (as on a real robot) unless it asks for a reset, or names
+another scene. Validation and read-only requests never wait for a run: they read
+snapshots taken under a lock that is held only while the world is swapped.
 """
 
 from __future__ import annotations
