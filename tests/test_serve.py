@@ -315,3 +315,11 @@ def test_fifty_event_clients_do_not_stop_the_run():
     finally:
         os.killpg(proc.pid, signal.SIGINT)
         proc.wait(30)
+
+
+def test_a_non_loopback_host_is_warned_about():
+    # an address this machine does not have: the warning comes first, then the bind fails (no traffic at all)
+    r = subprocess.run([sys.executable, "-m", "executor.cli", "serve", "--host", "192.0.2.1", "--port", "1"],
+                       cwd=ROOT, capture_output=True, text=True, timeout=60)  # fmt: skip
+    assert "warning: serving on 192.0.2.1" in r.stderr
+    assert r.returncode == 2 and "cannot listen on 192.0.2.1:1" in r.stderr and "Traceback" not in r.stderr
