@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 import re
@@ -98,6 +99,9 @@ class _ToAst(Transformer):
     def header(self, meta, children):
         fields: dict = {}
         for kind, value, span in children:
+            if kind in fields:  # a header line given twice: the second would silently win
+                first = fields[f"{kind}_span"]
+                raise DSLError([Diagnostic(span, f"'{kind}' is given twice (first on line {first.line})", f"keep one '{kind}' line")])
             fields[kind] = value
             fields[f"{kind}_span"] = span
         return ast.Header(**fields, span=self._s(meta))
@@ -238,7 +242,12 @@ def parse(text: str, file: str = "<task>") -> ast.Program:
         ) from None
     try:
         return _ToAst(file).transform(tree)
-    except (RecursionError, VisitError):  # a guard behind _too_deep: the transformer recurses per level
+    except VisitError as exc:
+        if isinstance(exc.orig_exc, DSLError):  # raised by the transformer itself (a doubled header line)
+            d = exc.orig_exc.diagnostics[0]
+            raise DSLError([dataclasses.replace(d, span=dataclasses.replace(d.span, file=file), source_line=_line(text, d.span.line))]) from None
+        raise DSLError([Diagnostic(ast.Span(file, 1, 1, 1, 2), "blocks are nested too deeply to parse")]) from None
+    except RecursionError:  # a guard behind _too_deep: the transformer recurses per level
         raise DSLError([Diagnostic(ast.Span(file, 1, 1, 1, 2), "blocks are nested too deeply to parse")]) from None
 
 
@@ -286,7 +295,7 @@ def _syntax_diagnostic(exc: UnexpectedInput, text: str, file: str) -> Diagnostic
     if line < 1:
         line, col = len(text.splitlines()) or 1, 1
     label = None
-    word = isinstance(exc, UnexpectedCharacters) and (exc.char.isalpha() or exc.char == "_")
+    word = isinstance(exc, UnexpectedCharacters) and ((exc.char.isascii() and exc.char.isalpha()) or exc.char == "_")
     if isinstance(exc, UnexpectedToken) or word:
         try:
             label = exc.match_examples(_parser().parse, _EXAMPLES, use_accepts=True)
@@ -317,6 +326,8 @@ def _keyword_typo(source: str, col: int) -> str:
 
 def _describe(exc: UnexpectedInput) -> str:
     if isinstance(exc, UnexpectedCharacters):
+        if not exc.char.isascii():
+            return f"unexpected character {exc.char!r}: names are ASCII letters, digits and '_'"
         return f"unexpected character {exc.char!r}"
     if isinstance(exc, UnexpectedEOF):
         return "unexpected end of file"
