@@ -245,7 +245,9 @@ def parse(text: str, file: str = "<task>") -> ast.Program:
     except VisitError as exc:
         if isinstance(exc.orig_exc, DSLError):  # raised by the transformer itself (a doubled header line)
             d = exc.orig_exc.diagnostics[0]
-            raise DSLError([dataclasses.replace(d, span=dataclasses.replace(d.span, file=file), source_line=_line(text, d.span.line))]) from None
+            raise DSLError(
+                [dataclasses.replace(d, span=dataclasses.replace(d.span, file=file), source_line=_line(text, d.span.line))]
+            ) from None
         raise DSLError([Diagnostic(ast.Span(file, 1, 1, 1, 2), "blocks are nested too deeply to parse")]) from None
     except RecursionError:  # a guard behind _too_deep: the transformer recurses per level
         raise DSLError([Diagnostic(ast.Span(file, 1, 1, 1, 2), "blocks are nested too deeply to parse")]) from None

@@ -323,3 +323,14 @@ def test_a_non_loopback_host_is_warned_about():
                        cwd=ROOT, capture_output=True, text=True, timeout=60)  # fmt: skip
     assert "warning: serving on 192.0.2.1" in r.stderr
     assert r.returncode == 2 and "cannot listen on 192.0.2.1:1" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_validate_from_the_current_world(client):
+    client.post("/api/world/reset", json={"scene": "scenes/crossing.yaml"})
+    r = client.post("/api/runs", json={"script": GRAB, "path": "grab.task"})
+    assert _wait(client, r.json()["id"])["state"] == "succeeded"
+    place = 'scene "scenes/crossing.yaml"\n\n' + PLACE
+    from_start = client.post("/api/validate", json={"script": place, "path": "p.task"}).json()
+    from_world = client.post("/api/validate", json={"script": place, "path": "p.task", "from_world": True}).json()
+    assert not from_start["valid"] and "does not hold cube_left" in from_start["errors"][0]["message"]
+    assert from_world["valid"], from_world["errors"]

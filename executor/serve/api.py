@@ -35,6 +35,7 @@ class _Body(BaseModel):
 class ValidateBody(_Body):
     script: str = Field(max_length=MAX_BODY_BYTES)
     path: str = "script.task"
+    from_world: bool = False  # validate from the robot's current world, as a run would start (default: the script's start)
 
 
 class RunBody(_Body):
@@ -149,7 +150,7 @@ def create_app(service: RobotService, robot: str = "justin") -> FastAPI:
 
     @app.post("/api/validate")
     async def validate(body: ValidateBody):
-        v = await run_in_threadpool(service.validate, body.script, body.path)
+        v = await run_in_threadpool(service.validate, body.script, body.path, body.from_world)
         return v.to_json()
 
     @app.post("/api/runs", status_code=202)

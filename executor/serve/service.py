@@ -115,8 +115,10 @@ class RobotService:
         )
 
     # -- validation and submission ------------------------------------------------------------
-    def validate(self, script: str, path: str) -> Validation:
-        return validate(self.inside(path, ".task"), script, root=self.root)
+    def validate(self, script: str, path: str, from_world: bool = False) -> Validation:
+        """As `bimanual validate --json` (from the script's start), or from the current world as a run would."""
+        full = self.inside(path, ".task")
+        return validate(full, script, root=self.root, initial=self._initial_for(full, script, False) if from_world else None)
 
     def submit(self, script: str, path: str, seed: int = 1, strategy: str = "auto", reset: bool = False) -> RunRecord:
         full = self.inside(path, ".task")
