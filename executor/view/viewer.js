@@ -3,6 +3,22 @@
 // and moved by forward kinematics, the scene's obstacles, slots and objects, the virtual
 // wall and the threshold bands; z up, metres, the robot's base frame = world.
 "use strict";
+
+// Every uncaught error of the page is kept (tests read window.__errors) and shown in the
+// page's #errors box: a page that fails says so instead of showing nothing.
+window.__errors = [];
+window.__fail = function (msg) {
+  window.__errors.push(String(msg));
+  const box = document.getElementById("errors");
+  if (box) {
+    box.style.display = "block";
+    box.textContent = "The page hit an error: " + window.__errors.join("\n");
+  }
+};
+window.addEventListener("error", (e) => window.__fail(e.message + (e.filename ? " (" + e.filename + ":" + e.lineno + ")" : "")));
+window.addEventListener("unhandledrejection", (e) => window.__fail(e.reason));
+
+// It is inlined before three.js: THREE is needed only when a view is made.
 window.BimanualViewer = function (container, R, S) {
   // no MSAA and at most 1.5 device pixels per CSS pixel: the page must play smoothly on a
   // software renderer too (headless Chromium, virtual machines)
