@@ -22,7 +22,7 @@ window.addEventListener("unhandledrejection", (e) => window.__fail(e.reason));
 window.BimanualViewer = function (container, R, S) {
   // no MSAA and at most 1.5 device pixels per CSS pixel: the page must play smoothly on a
   // software renderer too (headless Chromium, virtual machines)
-  const renderer = new THREE.WebGLRenderer({ antialias: false, preserveDrawingBuffer: true, powerPreference: "high-performance" });
+  const renderer = new THREE.WebGLRenderer({ antialias: false, powerPreference: "high-performance" });
   renderer.setPixelRatio(Math.min(window.devicePixelRatio || 1, 1.5));
   container.appendChild(renderer.domElement);
   const scene = new THREE.Scene();
