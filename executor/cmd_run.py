@@ -143,13 +143,18 @@ def _run(args: argparse.Namespace) -> int:
         doc = trajectory.document(task, runner.report, runner.frames, args.seed)
         if args.trajectory:
             write_atomic(args.trajectory, json.dumps(doc) + "\n")
+        replay = None
         if (args.replay or args.timeline) and runner.frames:
             from executor.cmd_view import write_replay, write_timeline_png
 
-            if args.replay:
-                replay = write_replay(doc, str(task.path), args.replay, runner.report.to_json())
-            if args.timeline:
-                write_timeline_png(doc, str(task.path), args.timeline)
+            try:  # the report is written already: a page that cannot be written costs only the page
+                if args.replay:
+                    replay = write_replay(doc, str(task.path), args.replay, runner.report.to_json())
+                if args.timeline:
+                    write_timeline_png(doc, str(task.path), args.timeline)
+            except OSError as exc:
+                print(f"error: cannot write the replay or timeline: {exc.strerror or exc}", file=sys.stderr)
+                code = code or 1
     print(report.table())
     t = report.totals()
     by = t["by_strategy"]
@@ -170,7 +175,7 @@ def _run(args: argparse.Namespace) -> int:
     print(f"{verdict}: {args.task}, seed {args.seed}, total planning {t['planning_s']:.2f} s" + (f" ({thesis})" if thesis else ""))
     if args.report:
         print(f"report written to {args.report}")
-    if args.replay and runner.frames:
+    if replay is not None:
         print(f"replay written to {replay} (open it in a browser; it needs no network)")
     if args.timeline and runner.frames:
         print(f"timeline written to {args.timeline}")
