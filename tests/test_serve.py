@@ -334,3 +334,18 @@ def test_validate_from_the_current_world(client):
     from_world = client.post("/api/validate", json={"script": place, "path": "p.task", "from_world": True}).json()
     assert not from_start["valid"] and "does not hold cube_left" in from_start["errors"][0]["message"]
     assert from_world["valid"], from_world["errors"]
+
+
+def test_a_planner_worker_killed_during_a_served_run_is_restarted(client):
+    client.post("/api/world/reset", json={"scene": "scenes/cubes_22.yaml"})
+    run_id = client.post("/api/runs", json={"script": (TASKS / "cubes_22.task").read_text(), "path": "cubes_22.task"}).json()["id"]
+    t0 = time.time()
+    while client.get(f"/api/runs/{run_id}").json()["step"] < 2 and time.time() - t0 < 120:
+        time.sleep(0.05)
+    run_pid = client.service._procs[run_id].pid
+    children = Path(f"/proc/{run_pid}/task/{run_pid}/children").read_text().split()  # the run process's planner workers
+    assert len(children) >= 2, children
+    os.kill(int(children[0]), signal.SIGKILL)
+    done = _wait(client, run_id)
+    assert done["state"] == "succeeded", done["report"].get("notes")
+    assert done["report"]["totals"]["worker_restarts"] >= 1
