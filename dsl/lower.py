@@ -54,6 +54,7 @@ class _Ctx:
     held: dict[str, tuple[str, int] | None] = field(default_factory=lambda: {"left": None, "right": None})
     placed: dict[str, tuple[str, int]] = field(default_factory=dict)  # object -> (where, line)
     filled: dict[str, int] = field(default_factory=dict)  # slot -> line
+    slot_of: dict[str, str] = field(default_factory=dict)  # object -> the slot it was placed in (freed when grabbed again)
     include_stack: list[str] = field(default_factory=list)
     sources: dict[str, list[str]] = field(default_factory=dict)
     root: Path | None = None  # includes must stay inside it (a server's --root)
@@ -314,13 +315,11 @@ def _lower_op(ctx: _Ctx, op: ast.Op, env, label: str | None, step_deadline: floa
                 "a hand-over needs the other hand to place it first",
             )
             return []
-        if obj in ctx.placed:
-            where, at = ctx.placed[obj]
-            ctx.fail(
-                obj, op.span, f"{obj} was already moved to {where} on line {at}", "every object is moved once in a task; grab another one"
-            )
-            ctx.held[arm] = (obj, line)
-            return []
+        # an object placed earlier may be grabbed again (issue 12.1): it is taken from where it
+        # was put, and the slot it filled is free again
+        slot = ctx.slot_of.pop(obj, None)
+        if slot is not None:
+            ctx.filled.pop(slot, None)
         ctx.held[arm] = (obj, line)
         return [Op(idx, OpKind.GRAB, arm, op.span, object=obj, deadline_s=deadline)]
     if isinstance(op, (ast.Place, ast.PlaceOn)):
@@ -365,6 +364,7 @@ def _lower_op(ctx: _Ctx, op: ast.Op, env, label: str | None, step_deadline: floa
                 ctx.error(op.target.span, f"slot {slot} is filled twice (first on line {ctx.filled[slot]})", "choose another slot")
                 return _place_failed(ctx, arm, obj, n0)
             ctx.filled[slot] = line
+            ctx.slot_of[obj] = slot
             target = Target(slot=slot)
         ctx.held[arm] = None
         ctx.placed[obj] = (target.describe(), line)
@@ -495,14 +495,18 @@ def _lower_move_both(ctx: _Ctx, stmt: ast.MoveBoth, env) -> None:
         ctx.error(stmt.span, same[0], same[1])
         return
     # both hands' operations see the world as it was before the step
-    before_held, before_placed, before_filled = dict(ctx.held), dict(ctx.placed), dict(ctx.filled)
+    before_held, before_placed, before_filled, before_slot_of = dict(ctx.held), dict(ctx.placed), dict(ctx.filled), dict(ctx.slot_of)
     left = _lower_op(ctx, stmt.left, env, "left", deadline)
     right = _lower_op(ctx, stmt.right, env, "right", deadline)
     if left and right:
         a, b = left[0], right[0]
         if a.object and a.object == b.object and a.kind is b.kind:
             ctx.error(stmt.span, f"both hands take {a.object} in one move_both", "give each hand its own object")
-            ctx.held, ctx.placed, ctx.filled = before_held, before_placed, before_filled
+            ctx.held, ctx.placed, ctx.filled, ctx.slot_of = before_held, before_placed, before_filled, before_slot_of
+            return
+        if a.object and a.object == b.object:  # one hand puts it down while the other takes it
+            ctx.error(stmt.span, f"{a.object} is put down and taken in one move_both", "place it in one step, grab it in the next")
+            ctx.held, ctx.placed, ctx.filled, ctx.slot_of = before_held, before_placed, before_filled, before_slot_of
             return
         if a.target and b.target and a.target.slot and a.target.slot == b.target.slot:
             ctx.error(stmt.span, f"both hands place into slot {a.target.slot} in one move_both", "give each hand its own slot")

@@ -61,3 +61,22 @@ def test_include(tmp_path, spec, scenes):
     graph, diags = lower(parse_file(tmp_path / "main.task"), scene_info(scenes["cubes_22"], spec))
     assert not diags and len(graph.steps) == 3
     assert graph.ops[0].span.file.endswith("part.task")
+
+
+def test_an_object_moves_again_and_its_slot_is_free_again(spec, scenes):
+    """Issue 12.1: grabbing an object this script placed is legal; the slot it filled is free again."""
+    text = (
+        'scene "x.yaml"\ngrab left cube_9\nplace left cube_9 at l1\ngrab left cube_9\nplace left cube_9 at l2\n'
+        "grab right cube_13\nplace right cube_13 at l1\n"  # l1 is free again
+        "grab left cube_1\nplace left cube_1 at l2\n"  # l2 is not: cube_9 stands there
+    )
+    graph, diags = lower(parse(text, "t.task"), scene_info(scenes["cubes_22"], spec))
+    assert [d.message for d in diags if d.severity == "error"] == ["slot l2 is filled twice (first on line 5)"]
+    assert [o.describe() for o in graph.ops][:6] == [
+        "grab left cube_9",
+        "place left cube_9 at l1",
+        "grab left cube_9",
+        "place left cube_9 at l2",
+        "grab right cube_13",
+        "place right cube_13 at l1",
+    ]
