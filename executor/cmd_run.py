@@ -19,6 +19,7 @@ import threading
 from pathlib import Path
 
 from dsl.errors import DSLError
+from executor.argtypes import positive_float
 from executor.classify import Strategy
 from executor.errors import Terminated, check_output_paths, exit_code_of, handle_sigterm
 from executor.load import load_task, with_source
@@ -54,7 +55,7 @@ def add_parser(sub) -> None:
         default=DEFAULT_DEADLINE_S,
         help=f"planning deadline per step [s] unless the script sets one [default: {DEFAULT_DEADLINE_S:g}]",
     )
-    p.add_argument("--resolution", type=float, default=1.0, help="collision-check resolution [deg] [default: 1]")
+    p.add_argument("--resolution", type=positive_float, default=1.0, help="collision-check resolution [deg] [default: 1]")
     p.add_argument("--report", metavar="FILE", help="write the run report (JSON) here, also when the run fails")
     p.add_argument("--trajectory", metavar="FILE", help="write time-stamped joint values and every object's pose, 20 frames/s (JSON)")
     p.add_argument("--replay", metavar="HTML", help="write the run's 3-D replay page: one self-contained HTML file (also on failure)")

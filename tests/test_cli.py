@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -120,3 +121,24 @@ def test_help_is_fast_to_import():
         capture_output=True, text=True, cwd=ROOT, timeout=60,
     )  # fmt: skip
     assert r.stdout.strip().splitlines()[-1] == "[]", r.stdout
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["bench", "ik", "--poses", "0"], "argument --poses: 0 must be at least 1"),
+        (["bench", "validate", "--sizes", "abc"], "argument --sizes: 'abc' is not a whole number"),
+        (["bench", "planning", "--resolution", "nan"], "argument --resolution: nan must be a positive number"),
+        (["run", "tasks/crossing.task", "--resolution", "0"], "argument --resolution: 0 must be a positive number"),
+    ],
+)
+def test_bad_numbers_are_usage_errors(args, message):
+    r = run(*args)
+    assert r.returncode == 2 and message in r.stderr and "Traceback" not in r.stderr, r.stderr
+
+
+def test_benchmarks_run_from_any_folder(tmp_path):
+    r = subprocess.run([sys.executable, "-m", "executor.cli", "bench", "collision", "--checks", "50", "--repeats", "1"],
+                       capture_output=True, text=True, cwd=tmp_path, timeout=300, env={**os.environ, "PYTHONPATH": str(ROOT)})  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    assert "checks/s" in r.stdout

@@ -10,6 +10,7 @@ import time
 
 import numpy as np
 
+from executor.argtypes import PROJECT, positive_int
 from executor.progress import Progress
 from robots.collision import BACKENDS, CollisionChecker
 from robots.scene import load_scene
@@ -19,9 +20,13 @@ HELP = "collision checks per second: full robot and per arm, both back-ends"
 
 
 def add_arguments(p) -> None:
-    p.add_argument("--scene", default="tasks/scenes/cubes_22.yaml", help="scene file [default: tasks/scenes/cubes_22.yaml]")
-    p.add_argument("--checks", type=int, default=20000, help="configurations per measurement [default: 20000]")
-    p.add_argument("--repeats", type=int, default=3, help="repetitions; the median is reported [default: 3]")
+    p.add_argument(
+        "--scene",
+        default=str(PROJECT / "tasks/scenes/cubes_22.yaml"),
+        help="scene file [default: the project's tasks/scenes/cubes_22.yaml]",
+    )
+    p.add_argument("--checks", type=positive_int, default=20000, help="configurations per measurement [default: 20000]")
+    p.add_argument("--repeats", type=positive_int, default=3, help="repetitions; the median is reported [default: 3]")
 
 
 def _rate(checker: CollisionChecker, Q: list[np.ndarray], repeats: int) -> tuple[float, float]:

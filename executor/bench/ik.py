@@ -11,6 +11,7 @@ import time
 
 import numpy as np
 
+from executor.argtypes import positive_int
 from executor.progress import Progress
 from robots.ik import IKSolver
 from robots.kinematics import Kinematics, pose_error
@@ -21,8 +22,8 @@ HELP = "analytical vs numerical IK: success rate, solves/s, accuracy"
 
 
 def add_arguments(p) -> None:
-    p.add_argument("--poses", type=int, default=10000, help="random reachable poses per arm [default: 10000]")
-    p.add_argument("--numerical-poses", type=int, default=300, help="poses given to the numerical solver [default: 300]")
+    p.add_argument("--poses", type=positive_int, default=10000, help="random reachable poses per arm [default: 10000]")
+    p.add_argument("--numerical-poses", type=positive_int, default=300, help="poses given to the numerical solver [default: 300]")
     p.add_argument("--arm", choices=("left", "right", "both"), default="both")
 
 

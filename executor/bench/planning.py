@@ -22,6 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from executor.argtypes import PROJECT, positive_float, positive_int
 from executor.cmd_bench import ratio
 from executor.progress import Progress
 from planners.motion import MotionPlanner
@@ -36,7 +37,7 @@ from robots.world import Attachment, Pose
 
 HELP = "motion planning on the thesis' scenarios: success, times, path quality"
 
-SCENES = "tasks/scenes"
+SCENES = PROJECT / "tasks" / "scenes"
 
 
 @dataclass(frozen=True)
@@ -50,11 +51,11 @@ class Case:
 
 
 def add_arguments(p) -> None:
-    p.add_argument("--runs", type=int, default=10, help="runs per case [default: 10; the thesis used 100]")
+    p.add_argument("--runs", type=positive_int, default=10, help="runs per case [default: 10; the thesis used 100]")
     p.add_argument("--cases", default="all", help="comma-separated case names, or 'all' [default: all]")
     p.add_argument("--planner", default="RRTConnect", choices=sorted(PLANNERS), help="OMPL planner [default: RRTConnect]")
-    p.add_argument("--resolution", type=float, default=1.0, help="collision-check resolution [deg] [default: 1, as the thesis]")
-    p.add_argument("--deadline", type=float, help="override every case's deadline [s]")
+    p.add_argument("--resolution", type=positive_float, default=1.0, help="collision-check resolution [deg] [default: 1, as the thesis]")
+    p.add_argument("--deadline", type=positive_float, help="override every case's deadline [s]")
 
 
 class _Ctx:

@@ -15,6 +15,7 @@ import tempfile
 import time
 from pathlib import Path
 
+from executor.argtypes import PROJECT, fraction, positive_float, positive_int
 from executor.errors import UsageError
 from executor.load import load_task
 from executor.progress import Progress
@@ -26,13 +27,13 @@ TARGETS = {"size_mb": 10.0, "load_s": 3.0, "fps": 30.0}
 
 
 def add_arguments(p) -> None:
-    p.add_argument("--task", default="tasks/dlr_logo.task", help="task script [default: tasks/dlr_logo.task]")
-    p.add_argument("--runs", type=int, default=3, help="page loads (median) [default: 3]")
-    p.add_argument("--play-s", type=float, default=3.0, help="seconds of playing per frame-rate measurement [default: 3]")
+    p.add_argument("--task", default=str(PROJECT / "tasks/dlr_logo.task"), help="task script [default: the project's tasks/dlr_logo.task]")
+    p.add_argument("--runs", type=positive_int, default=3, help="page loads (median) [default: 3]")
+    p.add_argument("--play-s", type=positive_float, default=3.0, help="seconds of playing per frame-rate measurement [default: 3]")
     p.add_argument("--chromium", default="chromium", help="Chromium executable [default: chromium on PATH]")
     p.add_argument("--out", metavar="HTML", help="keep the page here")
     p.add_argument("--screenshot", metavar="PNG", help="write a screenshot of the page (at --at of the run) here")
-    p.add_argument("--at", type=float, default=0.45, help="where in the run the screenshot is taken, 0..1 [default: 0.45]")
+    p.add_argument("--at", type=fraction, default=0.45, help="where in the run the screenshot is taken, 0..1 [default: 0.45]")
     p.add_argument("--timeline", metavar="PNG", help="write the run's timeline PNG here")
 
 

@@ -21,6 +21,7 @@ import threading
 import time
 from pathlib import Path
 
+from executor.argtypes import positive_float, positive_int
 from executor.errors import UsageError
 
 HELP = "the script server: validate throughput, health latency during a run, event latency"
@@ -28,9 +29,9 @@ ROOT = Path(__file__).resolve().parents[2]
 
 
 def add_arguments(p) -> None:
-    p.add_argument("--clients", type=int, default=8, help="concurrent validate clients [default: 8]")
-    p.add_argument("--seconds", type=float, default=10.0, help="how long the validate load lasts [default: 10]")
-    p.add_argument("--cli-runs", type=int, default=5, help="`bimanual validate` runs for the command line's rate [default: 5]")
+    p.add_argument("--clients", type=positive_int, default=8, help="concurrent validate clients [default: 8]")
+    p.add_argument("--seconds", type=positive_float, default=10.0, help="how long the validate load lasts [default: 10]")
+    p.add_argument("--cli-runs", type=positive_int, default=5, help="`bimanual validate` runs for the command line's rate [default: 5]")
     p.add_argument("--screenshot", metavar="PNG", help="write the command page during the DLR logo run here (needs chromium)")
 
 

@@ -8,8 +8,7 @@ A forced strategy that cannot work (crossed targets behind the wall) fails hones
 
 from __future__ import annotations
 
-from pathlib import Path
-
+from executor.argtypes import PROJECT
 from executor.load import load_task
 from executor.progress import Progress
 from executor.runner import Runner, RunSettings
@@ -44,14 +43,14 @@ def run(args):
         if s not in STRATEGIES:
             raise UsageError(f"unknown strategy {s!r}; available: {', '.join(STRATEGIES)}")
     for t in tasks:
-        if not Path(f"tasks/{t}.task").is_file():
-            raise UsageError(f"no task tasks/{t}.task; available: {', '.join(sorted(p.stem for p in Path('tasks').glob('*.task')))}")
+        if not (PROJECT / "tasks" / f"{t}.task").is_file():
+            raise UsageError(f"no task tasks/{t}.task; available: {', '.join(sorted(p.stem for p in (PROJECT / 'tasks').glob('*.task')))}")
     figures: dict[str, float] = {}
     rows = []
     seed = args.seed or 1
     with Progress(len(tasks) * len(strategies), "task benchmark") as bar:
         for t in tasks:
-            task = load_task(f"tasks/{t}.task")
+            task = load_task(PROJECT / "tasks" / f"{t}.task")
             for s in strategies:
                 report = Runner(task, RunSettings(seed=seed, strategy=s)).run()
                 tot = report.totals()

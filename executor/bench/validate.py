@@ -18,6 +18,7 @@ import tempfile
 import time
 from pathlib import Path
 
+from executor.argtypes import int_list, positive_int
 from executor.load import load_task
 from executor.predict import predict
 
@@ -37,8 +38,8 @@ OPS_PER_BLOCK = 8  # the move_both counts two
 
 
 def add_arguments(p) -> None:
-    p.add_argument("--sizes", default="100,1000,10000", help="operations per generated script [default: 100,1000,10000]")
-    p.add_argument("--repeat", type=int, default=5, help="start-up runs per command (median) [default: 5]")
+    p.add_argument("--sizes", type=int_list, default=[100, 1000, 10000], help="operations per generated script [default: 100,1000,10000]")
+    p.add_argument("--repeat", type=positive_int, default=5, help="start-up runs per command (median) [default: 5]")
 
 
 def script(n_ops: int) -> str:
@@ -61,7 +62,7 @@ def _startup(cmd: list[str], repeat: int) -> float:
 
 def run(args):
     figures: dict[str, float] = {}
-    sizes = [int(s) for s in args.sizes.split(",") if s.strip()]
+    sizes = list(args.sizes)
     exe = [sys.executable, "-m", "executor.cli"]
     help_s = _startup([*exe, "--help"], args.repeat)
     validate_s = _startup([*exe, "validate", "tasks/dlr_logo.task"], args.repeat)
