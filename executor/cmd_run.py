@@ -16,6 +16,7 @@ import math
 import signal
 import sys
 import threading
+from collections import Counter
 from pathlib import Path
 
 from dsl.errors import DSLError
@@ -160,7 +161,10 @@ def _run(args: argparse.Namespace) -> int:
     t = report.totals()
     by = t["by_strategy"]
     used = ", ".join(f"{k} {v['steps']}" for k, v in by.items())
-    print(f"strategies used: {used}")
+    one = Counter(s.strategy for s in report.steps if s.strategy not in by)
+    label = {"single": "one arm", "hand": "hands only"}
+    extra = "".join(f"; {label.get(k, k)} {n}" for k, n in sorted(one.items(), key=lambda kv: kv[0] != "single") if k)
+    print(f"strategies used: {used}{extra}")
     print(
         f"plan-ahead (thesis 7.1): {report.plan_ahead_saved_s:.2f} s of planning ran while the simulator executed the step before; "
         f"on a robot moving in real time it would save up to {report.plan_ahead_saving_s:.2f} s of waiting"
