@@ -57,7 +57,7 @@ COMMANDS = {
     "reach": ("executor.cmd_reach", "reachability map of a support surface (PNG + CSV)"),
     "view": ("executor.cmd_view", "write a run's 3-D replay page (self-contained HTML)"),
     "serve": ("executor.cmd_serve", "serve the robot: HTTP API, live events and the command page"),
-    "bench": ("executor.cmd_bench", "run a benchmark (ik, collision, planning, tasks, validate, replay, serve)"),
+    "bench": ("executor.cmd_bench", "run a benchmark (ik, collision, planning, tasks, motion, validate, replay, serve)"),
 }
 
 

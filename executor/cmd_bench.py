@@ -20,13 +20,14 @@ BENCHES = {
     "validate": "executor.bench.validate",
     "replay": "executor.bench.replay",
     "serve": "executor.bench.serve",
+    "motion": "executor.bench.motion",
 }
 
 
 def add_parser(sub) -> None:
     p = sub.add_parser(
         "bench",
-        help="run a benchmark (ik, collision, planning, tasks, validate, replay, serve)",
+        help="run a benchmark (ik, collision, planning, tasks, motion, validate, replay, serve)",
         description=__doc__,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
