@@ -240,8 +240,9 @@ def test_command_page_in_headless_chromium():
             errors: list[str] = []
             page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
             page.on("pageerror", lambda e: errors.append(str(e)))
-            page.goto(base)
+            page.goto(base + "?task=crossing.task")  # /?task= opens a script under the root
             page.wait_for_function("window.commandPageReady === true", timeout=30000)
+            page.wait_for_function("document.getElementById('script').value.includes('scenes/crossing.yaml')", timeout=30000)
             page.fill("#path", "mine.task")
             page.fill("#script", GRAB.replace("grab cube_right", "grab cube_rihgt"))
             page.dispatch_event("#script", "input")
@@ -259,6 +260,10 @@ def test_command_page_in_headless_chromium():
             page.wait_for_function("!window.commandPage.playing && window.commandPage.frames.length > 0", timeout=60000)
             after = page.screenshot(clip={"x": 700, "y": 80, "width": 560, "height": 330})
             assert page.evaluate("window.__errors") == []
+            run_id = page.evaluate("window.commandPage.run")
+            other = browser.new_page()  # /?follow=ID: another page follows the same run (here: replays its events)
+            other.goto(f"{base}?follow={run_id}")
+            other.wait_for_function("document.querySelectorAll('#steps tr').length >= 2", timeout=60000)
             browser.close()
         assert before != after  # the 3-D view changed: the arms moved the cubes
         assert errors == [], errors

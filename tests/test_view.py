@@ -88,8 +88,23 @@ def _broken(run_dir, tmp_path, change) -> Path:
         (lambda d: d.update(version=7), "version 7 is not supported"),
         (lambda d: d.pop("format") and None, "not a bimanual-trajectory file"),
         (lambda d: d.update(frames=[]), "has no frames"),
+        (lambda d: d["frames"][4].update(t_s=-1.0), "frame 4 goes back in time"),
+        (lambda d: d["frames"].__setitem__(2, [1, 2]), "frame 2 is not {'t_s': number, 'q': [...], ...}"),
+        (lambda d: d["frames"][1]["objects"].update(cube_left=[0, 0]), "the pose of 'cube_left' is not 7 finite numbers"),
     ],
-    ids=["truncated", "joint-count", "nan", "other-robot", "other-joints", "version", "not-ours", "empty"],
+    ids=[
+        "truncated",
+        "joint-count",
+        "nan",
+        "other-robot",
+        "other-joints",
+        "version",
+        "not-ours",
+        "empty",
+        "time-back",
+        "frame-type",
+        "pose",
+    ],
 )
 def test_broken_trajectory_is_one_clear_error(run_dir, tmp_path, capsys, change, message):
     path = _broken(run_dir, tmp_path, change)
