@@ -209,7 +209,25 @@ def test_a_real_server_subprocess(tmp_path):
                 kinds = [ln.split(": ", 1)[1] for ln in s.iter_lines() if ln.startswith("event: ")]
             assert kinds[-1] == "end" and "done" in kinds
             assert c.get(f"/api/runs/{run_id}").json()["state"] == "succeeded"
-            assert c.post("/api/validate", content=b"{", headers={"Content-Type": "application/json"}).status_code == 400
+            assert c.get("/api/world").json()["held"] == {"left": "cube_left", "right": "cube_right"}
+            v = c.post("/api/validate", json={"script": (TASKS / "crossing.task").read_text(), "path": "crossing.task"}).json()
+            assert v["valid"] and len(v["steps"]) == 3
+            assert c.post("/api/world/reset", json={"scene": "scenes/cubes_22.yaml"}).json()["scene"] == "scenes/cubes_22.yaml"
+            op = c.post("/api/operations", json={"op": "open", "arm": "left"})
+            assert op.status_code == 202
+            long = c.post("/api/runs", json={"script": (TASKS / "cubes_22.task").read_text(), "path": "cubes_22.task"}).json()["id"]
+            t0 = time.time()
+            while c.get(f"/api/runs/{long}").json()["step"] < 1 and time.time() - t0 < 120:
+                time.sleep(0.05)
+            c.post(f"/api/runs/{long}/cancel")
+            while c.get(f"/api/runs/{long}").json()["state"] not in ("cancelled", "failed", "succeeded") and time.time() - t0 < 180:
+                time.sleep(0.1)
+            assert c.get(f"/api/runs/{long}").json()["state"] == "cancelled"
+            assert c.get(f"/api/runs/{op.json()['id']}").json()["state"] == "succeeded"
+            for bad in (b"{", b'{"script": 1}', b'{"script": "x", "extra": 1}'):
+                r = c.post("/api/validate", content=bad, headers={"Content-Type": "application/json"})
+                assert 400 <= r.status_code < 500 and r.json()["error"]
+            assert c.get("/api/runs/nope").status_code == 404
             assert c.get("/api/health").json()["ok"]
     finally:
         os.killpg(proc.pid, signal.SIGINT)
