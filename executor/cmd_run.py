@@ -99,7 +99,7 @@ def _run(args: argparse.Namespace) -> int:
     handle_sigterm()
     try:
         forced = None if args.strategy == "auto" else Strategy(args.strategy)
-        predictions, kin_errors = predict(task.graph, task.spec, task.scene, forced=forced)
+        predictions, kin = predict(task.graph, task.spec, task.scene, forced=forced)
     except KeyboardInterrupt as exc:  # still validating: an empty report says so
         what = _signal_name(exc)
         if args.report:
@@ -108,6 +108,10 @@ def _run(args: argparse.Namespace) -> int:
             report.write(args.report)
         print(f"INTERRUPTED ({what}) while validating; nothing was planned", file=sys.stderr)
         return exit_code_of(exc)
+    kin_errors = [d for d in kin if d.severity == "error"]
+    for d in kin:
+        if d.severity != "error":
+            print(with_source(d).render(), file=sys.stderr)
     if kin_errors:
         for d in kin_errors:
             print(with_source(d).render(), file=sys.stderr)

@@ -389,13 +389,16 @@ def predict(
         if step.two_arm and len(moving) == 2:
             decision = decide(spec, scene, kin, regions, world, step, goals, sols, forced, "forced by --strategy", chk, checkers)
             if decision.forced and decision.strategy is Strategy.JOINT and decision.combined_free is False:
-                ok = False  # one 14-DOF plan needs both goals at once, and no pair of them is free
+                # no free pair among the first IK candidates: a warning, not an error -- the
+                # 14-DOF planner searches a larger goal set, and the run will try (a forced
+                # strategy is kept)
                 diags.append(
                     Diagnostic(
                         step.span,
-                        f"{decision.strategy} ({decision.reason.split(';')[0]}): the two arms' goal configurations collide with each other, "
-                        "so no 14-DOF plan can reach them together",
+                        f"{decision.strategy} ({decision.reason.split(';')[0]}): no pair of the arms' first {IK_CANDIDATES} goal "
+                        "configurations each is collision-free together; the 14-DOF plan may fail at this step",
                         "use sequential for this step (or leave the choice to bimanual)",
+                        severity="warning",
                     )
                 )
             if decision.forced and decision.strategy is Strategy.PARALLEL and not decision.wall_clear:

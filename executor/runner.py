@@ -271,6 +271,8 @@ class Runner:
         pred = self._predictions.get(step.index)
         if pred is None or not pred.ok:
             return goals
+        if pred.decision.strategy is Strategy.JOINT and not pred.decision.goal_pair:
+            return goals  # no free pair was found offline (a forced joint step): the planner's own goal set
         out = dict(goals)
         for side, g in goals.items():
             q = pred.goals.get(side)

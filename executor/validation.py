@@ -64,5 +64,7 @@ def validate(
     except InputFileError as exc:
         return Validation(False, problems=[str(p) for p in exc.problems])
     forced = None if strategy == "auto" else Strategy(strategy)
-    predictions, kin_errors = predict(task.graph, task.spec, task.scene, forced=forced, initial=initial)
-    return Validation(not kin_errors, [with_source(d) for d in kin_errors], list(task.warnings), [], task, predictions)
+    predictions, kin = predict(task.graph, task.spec, task.scene, forced=forced, initial=initial)
+    errors = [with_source(d) for d in kin if d.severity == "error"]
+    warnings = list(task.warnings) + [with_source(d) for d in kin if d.severity != "error"]
+    return Validation(not errors, errors, warnings, [], task, predictions)

@@ -44,10 +44,14 @@ def test_forced_parallel_onto_the_wall_is_a_validation_error(tmp_path, capsys):
     assert "hint: use joint or sequential" in err
 
 
-def test_forced_joint_with_colliding_goals_is_a_validation_error(capsys):
-    assert main(["validate", str(ROOT / "tasks" / "dlr_logo.task"), "--strategy", "joint"]) == 1
+def test_forced_joint_without_a_free_goal_pair_is_a_warning(capsys):
+    """The offline check tries 6 x 6 goal pairs; the 14-DOF planner searches more, so validate warns and run tries."""
+    assert main(["validate", str(ROOT / "tasks" / "crossing.task"), "--strategy", "joint"]) == 0
     err = capsys.readouterr().err
-    assert "joint (forced by --strategy): the two arms' goal configurations collide with each other" in err, err
+    assert "warning: joint (forced by --strategy): no pair of the arms' first 6 goal configurations" in err, err
+    task = load_task(ROOT / "tasks" / "crossing.task")
+    report = Runner(task, RunSettings(seed=1, strategy="joint")).run()
+    assert report.success and all(s.strategy == "joint" for s in report.steps)  # and the run finds one
 
 
 def test_kinematic_errors_once_per_place(capsys):
