@@ -13,10 +13,9 @@ import json
 import sys
 import time
 from collections import Counter
-from pathlib import Path
 
 from executor.classify import Strategy
-from executor.report import clip
+from executor.report import clip, where
 from executor.validation import validate
 
 
@@ -40,11 +39,6 @@ def add_parser(sub) -> None:
 
 
 OP_COLUMN_MAX = 72
-
-
-def _where(span, task: str) -> str:
-    """The step's line, with its file when it comes from an included script."""
-    return str(span.line) if Path(span.file).resolve() == Path(task).resolve() else f"{Path(span.file).name}:{span.line}"
 
 
 def run(args: argparse.Namespace) -> int:
@@ -81,10 +75,10 @@ def run(args: argparse.Namespace) -> int:
         + f" (of {len(two)})"
     )
     width = min(OP_COLUMN_MAX, max([len(p.step.describe()) for p in predictions] + [9]))
-    where = [_where(p.step.span, str(task.path)) for p in predictions]
-    wl = max([len(w) for w in where] + [4])
+    lines = [where(p.step.span.file, p.step.span.line, str(task.path)) for p in predictions]
+    wl = max([len(w) for w in lines] + [4])
     print(f"  {'step':>4s} {'line':>{wl}s}  {'operation':{width}s} {'strategy':10s} reason")
-    for p, w in zip(predictions, where, strict=True):
+    for p, w in zip(predictions, lines, strict=True):
         print(
             f"  {p.step.index:4d} {w:>{wl}s}  {clip(p.step.describe(), width):{width}s} {p.decision.strategy.value:10s} {p.decision.reason}"
         )

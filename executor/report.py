@@ -11,6 +11,11 @@ from robots.textio import write_atomic
 STRATEGIES = ("parallel", "joint", "sequential")
 
 
+def where(file: str, line: int, task: str) -> str:
+    """A step's line, with its file's name when it comes from an included script."""
+    return str(line) if not file or Path(file).resolve() == Path(task).resolve() else f"{Path(file).name}:{line}"
+
+
 def clip(text: str, width: int) -> str:
     """At most ``width`` characters, an ellipsis where cut (a cut name never reads as another)."""
     return text if len(text) <= width else text[: width - 1] + "…"
@@ -105,7 +110,7 @@ class RunReport:
             else:
                 lr = "-"
             strat = s.strategy + ("*" if s.escalated_from else "")
-            line = str(s.line) if not s.file or Path(s.file).resolve() == Path(self.task).resolve() else f"{Path(s.file).name}:{s.line}"
+            line = where(s.file, s.line, self.task)
             out.append(
                 f"{s.index:4d} {line:>4s}  {clip(s.op, 40):40s} {strat:10s} {lr:>13s} {s.planning_s:8.3f} {s.execution_s:8.2f}  {s.status:6s}  {clip(s.reason, 90)}"
             )

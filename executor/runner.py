@@ -88,8 +88,8 @@ class Runner:
         """``predictions``: validate's (executor.predict) for this task and strategy setting;
         computed here when not given. Their decisions are the strategies the steps run with.
         ``initial``: the world to start from (a served robot's), else the script's start.
-        ``cancel``: set it to stop the run before its next step (the world stays as the last
-        clean step left it). ``on_event(kind, data)``: step events, for a live view."""
+        ``cancel``: set it to stop the run before its next motion (the world stays as the last
+        clean motion left it). ``on_event(kind, data)``: step events, for a live view."""
         self.task, self.settings = task, settings
         self.cancel, self.on_event = cancel, on_event
         if predictions is None:

@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import signal
@@ -33,6 +34,30 @@ def client():
         c.service = service
         yield c
     service.close()
+
+
+@contextlib.contextmanager
+def _served():
+    """A real `bimanual serve` subprocess on a free loopback port (its first line says which)."""
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "executor.cli", "serve", "--port", "0", "--scene", "scenes/crossing.yaml"],
+        cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
+    )  # fmt: skip
+    try:
+        yield proc
+    finally:
+        os.killpg(proc.pid, signal.SIGINT)
+        proc.wait(30)
+
+
+def _cubes_22_run_at_step(client, k: int) -> str:
+    """A run of the 22-cube task from the scene's start, once it has finished k steps: its id."""
+    client.post("/api/world/reset", json={"scene": "scenes/cubes_22.yaml"})
+    run_id = client.post("/api/runs", json={"script": (TASKS / "cubes_22.task").read_text(), "path": "cubes_22.task"}).json()["id"]
+    t0 = time.time()
+    while client.get(f"/api/runs/{run_id}").json()["step"] < k and time.time() - t0 < 120:
+        time.sleep(0.05)
+    return run_id
 
 
 def _wait(client, run_id: str, timeout_s: float = 120) -> dict:
@@ -90,12 +115,7 @@ def test_invalid_script_is_422_and_never_queued(client):
 
 
 def test_cancel_mid_run_leaves_a_consistent_world(client):
-    client.post("/api/world/reset", json={"scene": "scenes/cubes_22.yaml"})
-    r = client.post("/api/runs", json={"script": (TASKS / "cubes_22.task").read_text(), "path": "cubes_22.task"})
-    run_id = r.json()["id"]
-    t0 = time.time()
-    while client.get(f"/api/runs/{run_id}").json()["step"] < 2 and time.time() - t0 < 120:
-        time.sleep(0.05)
+    run_id = _cubes_22_run_at_step(client, 2)
     assert client.post(f"/api/runs/{run_id}/cancel").status_code == 200
     done = _wait(client, run_id)
     assert done["state"] == "cancelled" and done["report"]["cancelled"] is True
@@ -191,11 +211,7 @@ def test_random_json_never_breaks_the_server(client, url, body):
 
 @pytest.mark.slow
 def test_a_real_server_subprocess(tmp_path):
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "executor.cli", "serve", "--port", "0", "--scene", "scenes/crossing.yaml"],
-        cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
-    )  # fmt: skip
-    try:
+    with _served() as proc:
         line = proc.stdout.readline()
         assert line.startswith("bimanual serve: http://127.0.0.1:"), line + proc.stderr.read()
         base = line.split()[2].rstrip("/")
@@ -229,9 +245,6 @@ def test_a_real_server_subprocess(tmp_path):
                 assert 400 <= r.status_code < 500 and r.json()["error"]
             assert c.get("/api/runs/nope").status_code == 404
             assert c.get("/api/health").json()["ok"]
-    finally:
-        os.killpg(proc.pid, signal.SIGINT)
-        proc.wait(30)
 
 
 @pytest.mark.browser
@@ -244,11 +257,7 @@ def test_command_page_in_headless_chromium():
     if exe is None:
         pytest.skip("no chromium on this machine (make test installs Debian's package where it can)")
     sync_api = pytest.importorskip("playwright.sync_api", reason="playwright is not installed")
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "executor.cli", "serve", "--port", "0", "--scene", "scenes/crossing.yaml"],
-        cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
-    )  # fmt: skip
-    try:
+    with _served() as proc:
         base = proc.stdout.readline().split()[2]
         with sync_api.sync_playwright() as p:
             browser = p.chromium.launch(
@@ -285,17 +294,10 @@ def test_command_page_in_headless_chromium():
             browser.close()
         assert before != after  # the 3-D view changed: the arms moved the cubes
         assert errors == [], errors
-    finally:
-        os.killpg(proc.pid, signal.SIGINT)
-        proc.wait(30)
 
 
 def test_a_run_that_dies_leaves_the_server_able_to_take_the_next(client):
-    client.post("/api/world/reset", json={"scene": "scenes/cubes_22.yaml"})
-    run_id = client.post("/api/runs", json={"script": (TASKS / "cubes_22.task").read_text(), "path": "cubes_22.task"}).json()["id"]
-    t0 = time.time()
-    while client.get(f"/api/runs/{run_id}").json()["step"] < 1 and time.time() - t0 < 120:
-        time.sleep(0.05)
+    run_id = _cubes_22_run_at_step(client, 1)
     client.service._procs[run_id].kill()  # the run process (simulator, planners' manager) is gone
     dead = _wait(client, run_id)
     assert dead["state"] == "failed" and "the run process died" in dead["report"]["notes"][0]
@@ -307,11 +309,7 @@ def test_a_run_that_dies_leaves_the_server_able_to_take_the_next(client):
 def test_fifty_event_clients_do_not_stop_the_run():
     import threading
 
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "executor.cli", "serve", "--port", "0", "--scene", "scenes/crossing.yaml"],
-        cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
-    )  # fmt: skip
-    try:
+    with _served() as proc:
         base = proc.stdout.readline().split()[2].rstrip("/")
         with httpx.Client(base_url=base, timeout=60) as c:
             run_id = c.post("/api/runs", json={"script": GRAB + PLACE, "path": "mine.task"}).json()["id"]
@@ -335,9 +333,6 @@ def test_fifty_event_clients_do_not_stop_the_run():
             assert c.get(f"/api/runs/{run_id}").json()["state"] == "succeeded"
             assert c.get("/api/health").json()["ok"]
         assert len(ends) == 25  # every client that stayed saw the end
-    finally:
-        os.killpg(proc.pid, signal.SIGINT)
-        proc.wait(30)
 
 
 def test_a_non_loopback_host_is_warned_about():
@@ -360,11 +355,7 @@ def test_validate_from_the_current_world(client):
 
 
 def test_a_planner_worker_killed_during_a_served_run_is_restarted(client):
-    client.post("/api/world/reset", json={"scene": "scenes/cubes_22.yaml"})
-    run_id = client.post("/api/runs", json={"script": (TASKS / "cubes_22.task").read_text(), "path": "cubes_22.task"}).json()["id"]
-    t0 = time.time()
-    while client.get(f"/api/runs/{run_id}").json()["step"] < 2 and time.time() - t0 < 120:
-        time.sleep(0.05)
+    run_id = _cubes_22_run_at_step(client, 2)
     run_pid = client.service._procs[run_id].pid
     children = Path(f"/proc/{run_pid}/task/{run_pid}/children").read_text().split()  # the run process's planner workers
     assert len(children) >= 2, children

@@ -20,6 +20,7 @@ def child(conn, spec: dict[str, Any], cancel) -> None:
     from executor.predict import World
     from executor.runner import Runner, RunSettings
     from executor.validation import validate
+    from executor.view import trajectory
     from robots.scene import load_scene
     from robots.spec import load_robot
 
@@ -46,9 +47,8 @@ def child(conn, spec: dict[str, Any], cancel) -> None:
 
     settings = RunSettings(seed=spec["seed"], strategy=spec["strategy"], record=True)
     runner = Runner(task, settings, predictions=v.predictions, initial=initial, cancel=cancel, on_event=on_event)
-    conn.send(("started", {"steps": len(task.graph.steps), "from": "the current world" if initial is not None else "the script's start",
-                           "robot": task.spec.name, "task": str(task.path), "scene": str(Path(task.scene.file).resolve()),
-                           "joint_names": list(task.spec.joint_names)}))  # fmt: skip
+    origin = "the current world" if initial is not None else "the script's start"
+    conn.send(("started", {"steps": len(task.graph.steps), "from": origin, **trajectory.header(task)}))
     report = runner.run()
     w = runner.world
     conn.send(

@@ -309,11 +309,10 @@ class RobotService:
         """The run's trajectory (so far, while it runs), in the viewer's format."""
         if rec.header is None or not rec.frames:
             return None
-        h = rec.header
         steps = (rec.report or {}).get("steps") or [e for e in rec.events if e["kind"] in ("done", "failed", "cancelled")]
         steps = [{k: v for k, v in s.items() if k not in ("seq", "kind", "wall", "t_s")} for s in steps]
-        return {"format": trajectory.FORMAT, "version": trajectory.VERSION, "robot": h["robot"], "task": h["task"], "scene": h["scene"],
-                "seed": rec.seed, "joint_names": h["joint_names"], "frames": rec.frames, "steps": steps}  # fmt: skip
+        head = {k: rec.header[k] for k in ("robot", "task", "scene", "joint_names")}
+        return trajectory.make(head, rec.seed, rec.frames, steps)
 
     def close(self) -> None:
         with self._lock:

@@ -38,17 +38,17 @@ MAX_BYTES = 500_000_000  # a trajectory is data we wrote; far larger than any ta
 
 def document(task, report, frames: list[dict], seed: int) -> dict[str, Any]:
     """The trajectory file's content for a run (its report's steps with their intervals)."""
-    return {
-        "format": FORMAT,
-        "version": VERSION,
-        "robot": task.spec.name,
-        "task": str(task.path),
-        "scene": str(Path(task.scene.file).resolve()),
-        "seed": seed,
-        "joint_names": list(task.spec.joint_names),
-        "frames": frames,
-        "steps": [asdict(s) for s in report.steps],
-    }
+    return make(header(task), seed, frames, [asdict(s) for s in report.steps])
+
+
+def header(task) -> dict[str, Any]:
+    """What a trajectory says of its task: robot, script, scene and joint names."""
+    return {"robot": task.spec.name, "task": str(task.path), "scene": str(Path(task.scene.file).resolve()),
+            "joint_names": list(task.spec.joint_names)}  # fmt: skip
+
+
+def make(head: dict[str, Any], seed: int, frames: list[dict], steps: list[dict]) -> dict[str, Any]:
+    return {"format": FORMAT, "version": VERSION, **head, "seed": seed, "frames": frames, "steps": steps}
 
 
 def load(path: str | Path) -> dict[str, Any]:
