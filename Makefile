@@ -15,9 +15,16 @@ $(STAMP): $(BIN)/python pyproject.toml
 	$(BIN)/python -m pip install --quiet -e '.[dev]'
 	@touch $(STAMP)
 
+# The IK kernel compiled ahead of time (robots/srs_aot.py): commands then start without
+# numba. Without a C compiler this only warns; the JIT kernel serves.
+AOT := $(VENV)/.srs_aot
+$(AOT): $(STAMP) robots/srs_kernel.py robots/srs_aot.py
+	$(BIN)/python -m robots.srs_aot
+	@touch $(AOT)
+
 # The main job: the DLR logo task of thesis 6.3, validated, planned, executed, reported,
 # with its 3-D replay page and timeline.
-demo: $(STAMP)
+demo: $(AOT)
 	$(BIN)/bimanual validate tasks/dlr_logo.task --verbose
 	$(BIN)/bimanual run tasks/dlr_logo.task --seed 1 --report dlr_logo_report.json --replay dlr_logo.html --timeline dlr_logo_timeline.png
 	@echo "open $(CURDIR)/dlr_logo.html in a browser to watch the run"
@@ -32,12 +39,12 @@ browser:
 	else echo "chromium missing and not installable here: the browser test will be skipped"; fi; }
 
 # pytest exits 5 when it collected no test: that is a failure, not a pass.
-test: $(STAMP) browser
+test: $(AOT) browser
 	$(BIN)/ruff check .
 	$(BIN)/python -m pytest; rc=$$?; if [ $$rc -eq 5 ]; then echo "pytest collected no tests" >&2; exit 1; fi; exit $$rc
 
 # The figures quoted in the README (about 12 minutes on 2 cores), and its two pictures.
-bench: $(STAMP) browser
+bench: $(AOT) browser
 	$(BIN)/bimanual bench ik --json bench_ik.json
 	$(BIN)/bimanual bench collision --json bench_collision.json
 	$(BIN)/bimanual bench planning --runs 20 --json bench_planning.json

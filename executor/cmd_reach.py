@@ -18,10 +18,9 @@ import numpy as np
 from executor.errors import UsageError
 from executor.progress import Progress
 from robots.collision import CollisionChecker
-from robots.ik import IKSolver
+from robots.ik import IKSolver, warm_up
 from robots.scene import load_scene
 from robots.spec import load_robot
-from robots.srs_kernel import warm_up
 from robots.world import Pose
 
 

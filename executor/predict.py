@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import dataclasses
 import itertools
-from collections import OrderedDict
 from dataclasses import dataclass
 
 import coal
@@ -62,26 +61,27 @@ class World:
 
 
 class CheckerCache:
-    """Collision models by world: a script that returns to a world it was in (a hand that
-    opens and closes, a loop over the same moves) does not build the model again
-    (issue 10.14: validation cost flat in the number of operations)."""
+    """One collision model per setting (wall, moving groups), pointed at each world in turn.
 
-    def __init__(self, spec: RobotSpec, scene: Scene, size: int = 64) -> None:
-        self.spec, self.scene, self.size = spec, scene, size
-        self._models: OrderedDict[tuple, CollisionChecker] = OrderedDict()
+    A checker's geometry is built once per script; a new world only moves objects and
+    switches pairs (:meth:`CollisionChecker.retarget`), so validation costs no model
+    build per step (issue 10.14/10.15). A checker returned by :meth:`get` checks that
+    world until the next :meth:`get` with the same setting.
+    """
+
+    def __init__(self, spec: RobotSpec, scene: Scene) -> None:
+        self.spec, self.scene = spec, scene
+        self._models: dict[tuple, CollisionChecker] = {}
         self.built = 0
 
     def get(self, state: WorldState, *, wall: bool, moving: list[str], allowed) -> CollisionChecker:
-        key = (frozenset(state.objects.items()), frozenset(state.attachments.items()), wall, tuple(moving), frozenset(allowed))
+        key = (wall, tuple(moving))
         chk = self._models.get(key)
         if chk is None:
-            chk = CollisionChecker(self.spec, self.scene, state, wall=wall, moving=moving, allowed=allowed)
+            chk = self._models[key] = CollisionChecker(self.spec, self.scene, state, wall=wall, moving=moving, allowed=allowed)
             self.built += 1
-            self._models[key] = chk
-            if len(self._models) > self.size:
-                self._models.popitem(last=False)
         else:
-            self._models.move_to_end(key)
+            chk.retarget(state, allowed)
         return chk
 
 
@@ -245,7 +245,9 @@ class SequentialPlan:
     second_goal: ArmGoal
 
 
-def sequential_plan(spec, scene, kin, ik, regions, start_q, world: World, step: Step, goals, sols) -> SequentialPlan | None:
+def sequential_plan(
+    spec, scene, kin, ik, regions, start_q, world: World, step: Step, goals, sols, checkers: CheckerCache | None = None
+) -> SequentialPlan | None:
     """The sequential strategy's fixed part, the same for validation and the run (None: no goal for the first arm)."""
     dist = {}
     for o in step.ops:  # the arm whose TCP travels less goes first (ties: left)
@@ -263,7 +265,8 @@ def sequential_plan(spec, scene, kin, ik, regions, start_q, world: World, step: 
     retreat_op = Op(-1, OpKind.RETREAT, a.arm, a.span)
     retreat_goal = arm_goal(retreat_op, spec, scene, plan_world.state, plan_world.q, start_q, kin, regions)
     retreat_allowed = plan_world.contact_allowances()
-    chk = CollisionChecker(spec, scene, plan_world.state, wall=False, moving=[spec.arm(a.arm).group], allowed=retreat_allowed)
+    checkers = checkers or CheckerCache(spec, scene)
+    chk = checkers.get(plan_world.state, wall=False, moving=[spec.arm(a.arm).group], allowed=retreat_allowed)
     found, _ = solve_goal(ik, plan_world, retreat_goal, chk, k=1)
     retreat_q = found[0] if found else world.q[spec.indices(spec.arm(a.arm).group)].copy()  # none: back to where it started
     b_world = World(spec, scene, plan_world.q)
@@ -420,7 +423,7 @@ def predict(
             chosen = dict(decision.goal_pair)
         seq = None
         if decision.strategy is Strategy.SEQUENTIAL and not failed and len(moving) == 2:
-            seq = sequential_plan(spec, scene, kin, ik, regions, start, world, step, goals, sols)
+            seq = sequential_plan(spec, scene, kin, ik, regions, start, world, step, goals, sols, checkers)
         if seq is not None:  # the world as the run will leave it: the first arm at its retreat
             b_chk = checkers.get(
                 seq.second_world.state,

@@ -56,9 +56,9 @@ def _serve(conn, scene_path: str, robot: str, verbose: bool) -> None:
     import numpy as np
 
     from planners.motion import MotionPlanner
+    from robots.ik import warm_up
     from robots.scene import load_scene
     from robots.spec import load_robot
-    from robots.srs_kernel import warm_up
 
     spec = load_robot(robot)
     scene = load_scene(scene_path)

@@ -25,6 +25,7 @@ collision. Back-end choice: see ``bimanual bench collision`` and the README.
 from __future__ import annotations
 
 import logging
+import threading
 from collections.abc import Iterable
 from dataclasses import dataclass
 
@@ -40,7 +41,6 @@ log = logging.getLogger(__name__)
 
 TOUCH_TOLERANCE_M = 0.002
 BACKENDS = ("broadphase", "pairs")
-_ROBOT_PAIRS: dict[tuple[int, int], list[tuple[int, int]]] = {}  # robot self-collision pairs per robot
 
 
 @dataclass(frozen=True)
@@ -60,6 +60,92 @@ class _Body:
     kind: str  # "robot" | "object" | "obstacle" | "wall"
     link: str | None = None
     side: str | None = None  # for held objects: the holding side
+
+
+def _below(model: pin.Model, joint: int, joints: set[int]) -> bool:
+    """True when ``joint`` is one of ``joints`` or moves with one of them."""
+    while joint > 0:
+        if joint in joints:
+            return True
+        joint = model.parents[joint]
+    return False
+
+
+@dataclass(frozen=True)
+class _RobotPart:
+    """What every checker of one robot (at one padding) shares: built once."""
+
+    spec: RobotSpec
+    model: pin.GeometryModel  # the padded robot bodies only
+    bodies: tuple[_Body, ...]
+    self_pairs: np.ndarray  # (n, n) bool: robot pairs checked
+    hand_mask: dict[str, np.ndarray]  # side -> which robot bodies belong to its hand
+    on_arm: np.ndarray  # which robot bodies move with an arm
+
+
+_ROBOT_PARTS: dict[tuple[int, float], _RobotPart] = {}
+
+
+def _robot_part(spec: RobotSpec, pad: float) -> _RobotPart:
+    key = (id(spec), pad)
+    part = _ROBOT_PARTS.get(key)
+    if part is not None and part.spec is spec:
+        return part
+    model = spec.model
+    gm = pin.GeometryModel()
+    bodies = []
+    for go in spec.geometry.geometryObjects:
+        link = model.frames[go.parentFrame].name
+        g = go.geometry
+        if isinstance(g, coal.Cylinder) and spec.cylinders_as_capsules:
+            g = coal.Capsule(g.radius + pad, 2 * g.halfLength)
+        elif isinstance(g, coal.Cylinder):
+            g = coal.Cylinder(g.radius + pad, 2 * g.halfLength + 2 * pad)
+        elif isinstance(g, coal.Box):
+            g = coal.Box(*(2 * g.halfSide + 2 * pad))
+        elif isinstance(g, coal.Sphere):
+            g = coal.Sphere(g.radius + pad)
+        gm.addGeometryObject(pin.GeometryObject(go.name, go.parentJoint, go.parentFrame, go.placement, g))
+        bodies.append(_Body(link, "robot", link=link))
+    hand_links = {side: set(a.hand_links) for side, a in spec.arms.items()}
+    joints = [go.parentJoint for go in gm.geometryObjects]
+    arm_joints = {model.getJointId(j) for a in spec.arms.values() for j in spec.group(a.group)}
+    n = len(bodies)
+    pairs = np.zeros((n, n), dtype=bool)
+    for i in range(n):
+        for j in range(i + 1, n):
+            li, lj, ji, jj = bodies[i].link, bodies[j].link, joints[i], joints[j]
+            if ji == jj or model.parents[ji] == jj or model.parents[jj] == ji:
+                continue  # one rigid body, or parent and child (adjacent)
+            if frozenset((li, lj)) in spec.disabled_pairs or any(li in hl and lj in hl for hl in hand_links.values()):
+                continue
+            pairs[i, j] = True
+    part = _RobotPart(
+        spec,
+        gm,
+        tuple(bodies),
+        pairs,
+        {side: np.array([b.link in links for b in bodies], dtype=bool) for side, links in hand_links.items()},
+        np.array([_below(model, j, arm_joints) for j in joints], dtype=bool),
+    )
+    _ROBOT_PARTS[key] = part
+    return part
+
+
+_SCRATCH = threading.local()
+
+
+def _scratch_data(model: pin.Model) -> pin.Data:
+    """One pinocchio ``Data`` per model and thread, shared by the checkers of that thread.
+
+    A query fills it and is done with it (forward kinematics, then the geometry
+    placements); creating one per checker cost ~1 ms, as much as a check of every pair.
+    """
+    cache = _SCRATCH.__dict__.setdefault("data", {})
+    entry = cache.get(id(model))
+    if entry is None or entry[0] is not model:
+        entry = cache[id(model)] = (model, model.createData())
+    return entry[1]
 
 
 class CollisionChecker:
@@ -95,143 +181,122 @@ class CollisionChecker:
             raise ValueError(f"unknown collision backend {backend!r}; available: {', '.join(BACKENDS)}")
         self.spec, self.scene, self.backend = spec, scene, backend
         self.model = spec.model
-        self.data = self.model.createData()
+        self.data = _scratch_data(self.model)
         self.wall = scene.wall.enabled if wall is None else wall
         self.n_checks = 0
         self._to_pin = np.array([self.model.idx_qs[self.model.getJointId(j)] for j in spec.joint_names])
         self._identity = bool(np.array_equal(self._to_pin, np.arange(self.model.nq)))
-        gm = pin.GeometryModel()
-        bodies: list[_Body] = []
         pad = spec.padding_m if padding is None else padding
-        link_of: dict[int, str] = {}
-        for go in spec.geometry.geometryObjects:
-            link = self.model.frames[go.parentFrame].name
-            g = go.geometry
-            if isinstance(g, coal.Cylinder) and spec.cylinders_as_capsules:
-                g = coal.Capsule(g.radius + pad, 2 * g.halfLength)
-            elif isinstance(g, coal.Cylinder):
-                g = coal.Cylinder(g.radius + pad, 2 * g.halfLength + 2 * pad)
-            elif isinstance(g, coal.Box):
-                g = coal.Box(*(2 * g.halfSide + 2 * pad))
-            elif isinstance(g, coal.Sphere):
-                g = coal.Sphere(g.radius + pad)
-            gid = gm.addGeometryObject(pin.GeometryObject(go.name, go.parentJoint, go.parentFrame, go.placement, g))
-            link_of[gid] = link
-            bodies.append(_Body(link, "robot", link=link))
+        robot = self._robot = _robot_part(spec, pad)
+        # The model holds every body a world of this scene can have; a world (object
+        # poses, what each hand holds, allowed contacts) only sets placements and which
+        # pairs are active (:meth:`retarget`), so one checker serves a whole script.
+        gm = robot.model.copy()  # the robot's padded bodies, built once per robot and padding
+        bodies: list[_Body] = list(robot.bodies)
         for ob in scene.obstacles:
             gm.addGeometryObject(pin.GeometryObject(f"obstacle:{ob.name}", 0, 0, ob.pose.to_se3(), ob.geometry()))
             bodies.append(_Body(f"obstacle:{ob.name}", "obstacle"))
-        holder = {a.object: side for side, a in state.attachments.items()}
         ignored = set(ignore)
+        self._objects: list[tuple[int, str]] = []  # (body index, object name)
         for name, obj in scene.objects.items():
-            if name in ignored:
-                continue
-            side = holder.get(name)
-            if side is not None:
-                tcp = self.model.frames[self.model.getFrameId(spec.arm(side).tcp)]
-                placement = tcp.placement * state.attachments[side].tcp_T_object.to_se3() * obj.type.center_offset()
-                gm.addGeometryObject(
-                    pin.GeometryObject(
-                        f"object:{name}",
-                        tcp.parentJoint,
-                        tcp.parentFrame if hasattr(tcp, "parentFrame") else 0,
-                        placement,
-                        obj.type.geometry(),
-                    )
+            if name not in ignored:
+                self._objects.append(
+                    (gm.addGeometryObject(pin.GeometryObject(f"object:{name}", 0, 0, pin.SE3.Identity(), obj.type.geometry())), name)
                 )
-            else:
-                pose = state.objects.get(name, obj.pose)
-                gm.addGeometryObject(pin.GeometryObject(f"object:{name}", 0, 0, object_placement(obj.type, pose), obj.type.geometry()))
-            bodies.append(_Body(f"object:{name}", "object", side=side))
+                bodies.append(_Body(f"object:{name}", "object"))
         if self.wall:
             gm.addGeometryObject(pin.GeometryObject("wall", 0, 0, scene.wall.pose(), scene.wall.geometry()))
             bodies.append(_Body("wall", "wall"))
         self.geometry_model = gm
         self.bodies = bodies
 
-        moving_joints = self._joints_of(moving) if moving is not None else None
-        arm_joints = self._joints_of(a.group for a in spec.arms.values())
-        moves = [self._moves(gm.geometryObjects[i].parentJoint, moving_joints) for i in range(len(bodies))]
-        on_arm = [self._moves(gm.geometryObjects[i].parentJoint, arm_joints) for i in range(len(bodies))]
-        hand_links = {side: set(a.hand_links) for side, a in spec.arms.items()}
-        allowed = {(o, s) for o, s in allowed}
-        disabled = spec.disabled_pairs
-
-        # Robot bodies come first, in the same order for every checker of a robot: their
-        # self-collision pairs are computed once per robot and cached.
-        n_robot = sum(1 for b in bodies if b.kind == "robot")
-        joints = [gm.geometryObjects[i].parentJoint for i in range(len(bodies))]
-        key = (id(spec), n_robot)
-        if key not in _ROBOT_PAIRS:
-            _ROBOT_PAIRS[key] = [
-                (i, j)
-                for i in range(n_robot)
-                for j in range(i + 1, n_robot)
-                if self._robot_pair_checked(joints[i], joints[j], bodies[i].link, bodies[j].link, hand_links, disabled)
-            ]
-        pairs = [(i, j) for i, j in _ROBOT_PAIRS[key] if moving_joints is None or moves[i] or moves[j]]
-        allowed_links = {o: set().union(*(hand_links[s] for oo, s in allowed if oo == o)) for o, _ in allowed}
-        for j in range(n_robot, len(bodies)):
-            b = bodies[j]
-            obj = b.name.split(":", 1)[1] if b.kind == "object" else None
-            skip_links = set(hand_links[b.side]) if b.side else set()  # a held object vs its hand (6.1.1)
-            skip_links |= allowed_links.get(obj, set())
-            for i in range(n_robot):
-                if moving_joints is not None and not (moves[i] or moves[j]):
-                    continue
-                if b.kind == "wall" and not on_arm[i]:
-                    continue  # the wall is a device between the arms only
-                if bodies[i].link in skip_links:
-                    continue
-                pairs.append((i, j))
-            for k in range(n_robot, j):  # static vs static never changes; a held object vs the world does
-                if (b.side or bodies[k].side) and (moving_joints is None or moves[k] or moves[j]):
-                    if "wall" in (b.name, bodies[k].name) and not (on_arm[k] if b.name == "wall" else on_arm[j]):
-                        continue
-                    pairs.append((k, j))
-        for i, j in pairs:
-            gm.addCollisionPair(pin.CollisionPair(i, j))
-        self.pairs = pairs
+        n, n_robot = len(bodies), len(robot.bodies)
+        self._moving_joints = self._joints_of(moving) if moving is not None else None
+        kind = np.array([b.kind for b in bodies])
+        self._is_object, self._is_wall = kind == "object", kind == "wall"
+        robot_moves = np.array([self._moves(go.parentJoint, self._moving_joints) for go in robot.model.geometryObjects], dtype=bool)
+        # Every pair some world can activate: robot pairs that can move, the robot and what
+        # it may hold against the world; never the static world among itself.
+        superset = np.zeros((n, n), dtype=bool)
+        superset[:n_robot, :n_robot] = robot.self_pairs
+        if self._moving_joints is not None:
+            superset[:n_robot, :n_robot] &= robot_moves[:, None] | robot_moves[None, :]
+        superset[:n_robot, n_robot:] = True
+        superset[:, self._is_wall] &= np.concatenate([robot.on_arm, self._is_object[n_robot:]])[:, None]
+        superset[np.ix_(self._is_object, self._is_object | (kind == "obstacle") | self._is_wall)] = True
+        superset[np.ix_(kind == "obstacle", self._is_object)] = True
+        superset = np.triu(superset, 1)
+        gm.setCollisionPairs(superset)
+        self._superset = superset
+        self._pair_k = np.full((n, n), -1)
+        self._pair_k[superset] = np.arange(int(superset.sum()))  # row-major: the order of gm.collisionPairs
+        self._robot_moves = robot_moves
         self.geometry_data = pin.GeometryData(gm)
-        for k, (i, j) in enumerate(pairs):
-            req = self.geometry_data.collisionRequests[k]
-            if bodies[i].kind == "object" or bodies[j].kind == "object":
-                req.security_margin = -TOUCH_TOLERANCE_M
-            req.num_max_contacts = 1
+        # contacts of a movable object are tolerated up to TOUCH_TOLERANCE_M
+        margins = np.where(self._is_object[:, None] | self._is_object[None, :], -TOUCH_TOLERANCE_M, 0.0)
+        self.geometry_data.setSecurityMargins(gm, margins, True, False)
         self._manager = None
         if backend == "broadphase":
             self._manager = pin.BroadPhaseManager_DynamicAABBTreeCollisionManager(self.model, gm, self.geometry_data)
+        self.target: tuple | None = None
+        self.retarget(state, allowed)
+
+    def retarget(self, state: WorldState, allowed: Iterable[tuple[str, str]] = ()) -> None:
+        """Check another world of the same scene: object poses, what the hands hold, allowed contacts.
+
+        Which pairs are checked (module docstring) is one upper-triangular matrix; the
+        geometry and the broad phase are kept.
+        """
+        allowed = frozenset(allowed)
+        key = (frozenset(state.objects.items()), frozenset(state.attachments.items()), allowed)
+        if key == self.target:
+            return
+        spec, gm, robot = self.spec, self.geometry_model, self._robot
+        holder = {a.object: side for side, a in state.attachments.items()}
+        n, n_robot = len(self.bodies), len(robot.bodies)
+        moves = np.zeros(n, dtype=bool)
+        moves[:n_robot] = self._robot_moves
+        on_arm = np.zeros(n, dtype=bool)
+        on_arm[:n_robot] = robot.on_arm
+        held = np.zeros(n, dtype=bool)
+        active = np.zeros((n, n), dtype=bool)
+        active[:n_robot, :] = True  # robot vs robot: the superset is the selection
+        active[n_robot:, n_robot:] = True
+        allowed_sides: dict[str, set[str]] = {}
+        for o, side in allowed:
+            allowed_sides.setdefault(o, set()).add(side)
+        for j, name in self._objects:
+            obj, side, go = self.scene.objects[name], holder.get(name), gm.geometryObjects[j]
+            self.bodies[j] = _Body(f"object:{name}", "object", side=side)
+            if side is not None:
+                tcp = self.model.frames[self.model.getFrameId(spec.arm(side).tcp)]
+                go.parentJoint, go.parentFrame = tcp.parentJoint, tcp.parentFrame
+                go.placement = tcp.placement * state.attachments[side].tcp_T_object.to_se3() * obj.type.center_offset()
+                held[j] = on_arm[j] = True
+                moves[j] = self._moves(tcp.parentJoint, self._moving_joints)
+            else:
+                go.parentJoint, go.parentFrame = 0, 0
+                go.placement = object_placement(obj.type, state.objects.get(name, obj.pose))
+            for s in allowed_sides.get(name, set()) | ({side} if side else set()):
+                active[:n_robot, j] &= ~robot.hand_mask[s]  # a held object vs its hand (6.1.1); an allowed contact
+        if self._moving_joints is not None:  # only pairs in which something moves
+            active &= moves[:, None] | moves[None, :]
+        static = ~held
+        static[:n_robot] = False
+        active &= ~(static[:, None] & static[None, :])  # static vs static never changes
+        active[:, self._is_wall] &= on_arm[:, None]  # the wall is a device between the arms only
+        active &= self._superset
+        self.geometry_data.setActiveCollisionPairs(gm, active, True)
+        self.pairs = np.argwhere(active)  # (n_pairs, 2) body indices of the active pairs
+        self._active_k = self._pair_k[active]
+        self.target = key
 
     # -- pair selection ---------------------------------------------------------------
     def _joints_of(self, groups: Iterable[str]) -> set[int]:
         return {self.model.getJointId(j) for g in groups for j in self.spec.group(g)}
 
     def _moves(self, joint: int, joints: set[int] | None) -> bool:
-        if joints is None:
-            return True
-        while joint > 0:
-            if joint in joints:
-                return True
-            joint = self.model.parents[joint]
-        return False
-
-    def _robot_pair_checked(self, ji: int, jj: int, li, lj, hand_links, disabled) -> bool:
-        if ji == jj or self.model.parents[ji] == jj or self.model.parents[jj] == ji:
-            return False  # one rigid body, or parent and child (adjacent)
-        if frozenset((li, lj)) in disabled:
-            return False
-        return not any(li in hl and lj in hl for hl in hand_links.values())
-
-    @staticmethod
-    def _held_by_hand(obj: _Body, other: _Body, hand_links) -> bool:
-        return obj.kind == "object" and obj.side is not None and other.kind == "robot" and other.link in hand_links[obj.side]
-
-    @staticmethod
-    def _allowed(obj: _Body, other: _Body, hand_links, allowed) -> bool:
-        if obj.kind != "object" or other.kind != "robot":
-            return False
-        name = obj.name.split(":", 1)[1]
-        return any(o == name and other.link in hand_links[s] for o, s in allowed)
+        return True if joints is None else _below(self.model, joint, joints)
 
     # -- queries ---------------------------------------------------------------------
     def _pin_q(self, q: np.ndarray) -> np.ndarray:
@@ -252,8 +317,8 @@ class CollisionChecker:
         """Every colliding pair at q (slower than :meth:`is_free`; for reports)."""
         pin.computeCollisions(self.model, self.data, self.geometry_model, self.geometry_data, self._pin_q(q), False)
         out = []
-        for k, (i, j) in enumerate(self.pairs):
-            if self.geometry_data.collisionResults[k].isCollision():
+        for k, (i, j) in zip(self._active_k, self.pairs, strict=True):
+            if self.geometry_data.collisionResults[int(k)].isCollision():
                 out.append(Contact(self.bodies[i].name, self.bodies[j].name))
         return out
 

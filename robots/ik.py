@@ -25,9 +25,11 @@ import pinocchio as pin
 
 from robots.kinematics import Kinematics
 from robots.spec import RobotSpec
-from robots.srs_kernel import srs_solve
+from robots.srs_aot import load as _load_kernel
 
 log = logging.getLogger(__name__)
+
+srs_solve, KERNEL = _load_kernel()  # compiled ahead of time where built, else numba's JIT
 
 # psi grids tried in turn until one gives a solution [number of samples over 2 pi]
 PSI_GRIDS = (36, 360, 2880)
@@ -219,3 +221,26 @@ class IKSolver:
         if max_solutions is not None:
             sols = sols[:max_solutions]
         return IKResult(sols, cand)
+
+
+def warm_up() -> None:
+    """Load the kernel (JIT: compile or load from numba's cache) before timing anything."""
+    z = np.zeros(3)
+    eye = np.eye(3)
+    axes = np.array([[0, 0, 1.0], [0, 1.0, 0], [0, 0, 1.0], [1.0, 0, 0], [0, 0, 1.0], [0, 1.0, 0], [1.0, 0, 0]])
+    srs_solve(
+        axes,
+        z,
+        np.array([0, 0, 0.4]),
+        np.array([0, 0, 0.39]),
+        z,
+        eye,
+        z,
+        eye,
+        -np.ones(7),
+        np.ones(7),
+        eye,
+        np.array([0, 0, 0.7]),
+        2,
+        np.empty((16, 7)),
+    )

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 from numba import njit
 
 TWO_PI = 2.0 * math.pi
@@ -217,16 +216,22 @@ def srs_solve(axes, S, u0, f0, w_local, Xr, Xp, R7_0, lower, upper, Rt, pt, n_ps
             psi = -math.pi + TWO_PI * k / n_psi
             R03 = _mm(_rot(vhat, psi), R_ref)
             ns, s0, s1, m_sh = _euler3(R03, a1, a2, a3, e3)
-            if ns == 0:
+            in_limits = 0  # shoulder branches within the limits (bits); the wrist only for those
+            for i in range(ns):
+                sh = s0 if i == 0 else s1
+                q1, q2, q3 = _wrap(sh[0]), _wrap(sh[1]), _wrap(sh[2])
+                if lower[0] <= q1 <= upper[0] and lower[1] <= q2 <= upper[1] and lower[2] <= q3 <= upper[2]:
+                    in_limits |= 1 << i
+            if in_limits == 0:
                 continue
             Rw = _mm(_tr(_mm(R03, R4)), R7)
             nw, w0, w1, m_wr = _euler3(Rw, a5, a6, a7, e7)
             verify = min(m_sh, m_wr) < 1e-4
             for i in range(ns):
+                if not in_limits & (1 << i):
+                    continue
                 sh = s0 if i == 0 else s1
                 q1, q2, q3 = _wrap(sh[0]), _wrap(sh[1]), _wrap(sh[2])
-                if q1 < lower[0] or q1 > upper[0] or q2 < lower[1] or q2 > upper[1] or q3 < lower[2] or q3 > upper[2]:
-                    continue
                 for j in range(nw):
                     wr = w0 if j == 0 else w1
                     q5, q6, q7 = _wrap(wr[0]), _wrap(wr[1]), _wrap(wr[2])
@@ -248,26 +253,3 @@ def srs_solve(axes, S, u0, f0, w_local, Xr, Xp, R7_0, lower, upper, Rt, pt, n_ps
                     out[count, 6] = q7
                     count += 1
     return count
-
-
-def warm_up() -> None:
-    """Compile (or load from the cache) before timing anything."""
-    z = np.zeros(3)
-    eye = np.eye(3)
-    axes = np.array([[0, 0, 1.0], [0, 1.0, 0], [0, 0, 1.0], [1.0, 0, 0], [0, 0, 1.0], [0, 1.0, 0], [1.0, 0, 0]])
-    srs_solve(
-        axes,
-        z,
-        np.array([0, 0, 0.4]),
-        np.array([0, 0, 0.39]),
-        z,
-        eye,
-        z,
-        eye,
-        -np.ones(7),
-        np.ones(7),
-        eye,
-        np.array([0, 0, 0.7]),
-        2,
-        np.empty((16, 7)),
-    )

@@ -98,3 +98,53 @@ def test_numerical_ik_agrees(spec):
             pe, oe = pose_error(kin.tcp_pose(qq, "left"), T)
             assert pe < 1e-6 and oe < 1e-6
     assert ok >= 15
+
+
+def test_ahead_of_time_kernel_equals_the_jit_kernel(spec):
+    """The AOT build (robots/srs_aot.py) is the JIT kernel's code: the same solutions, bit for bit."""
+    import importlib
+
+    from robots import srs_aot, srs_kernel
+
+    try:
+        aot = importlib.import_module(f"robots.{srs_aot.module_name()}").srs_solve
+    except ImportError:
+        pytest.skip("the IK kernel is not compiled ahead of time here (make builds it; it needs a C compiler)")
+    kin = Kinematics(spec)
+    ik = IKSolver(spec, "right")
+    q, targets = _random_targets(spec, kin, "right", 300, seed=11)
+    targets += [pin.SE3(t.rotation, t.translation * 1.6) for t in targets[:50]]  # some out of reach
+    mount = kin.frame_pose(q, ik.arm.mount)
+    s = ik.srs
+    for t in targets:
+        local = mount.actInv(t)
+        args = (s.axes, s.S, s.u0, s.f0, s.w_local, s.X_7_tcp.rotation, s.X_7_tcp.translation, s.R7_0, s.lower, s.upper,
+                np.ascontiguousarray(local.rotation), np.ascontiguousarray(local.translation), 360)  # fmt: skip
+        out_a, out_j = np.empty((2880, 7)), np.empty((2880, 7))
+        n_a, n_j = aot(*args, out_a), srs_kernel.srs_solve(*args, out_j)
+        assert n_a == n_j
+        np.testing.assert_array_equal(out_a[:n_a], out_j[:n_j])
+
+
+def test_validate_starts_without_numba(tmp_path):
+    """With the AOT kernel built, `bimanual validate` never imports numba (issue 10.15)."""
+    import subprocess
+    import sys
+
+    from robots import srs_aot
+
+    if srs_aot.load()[1] != "aot":
+        pytest.skip("the IK kernel is not compiled ahead of time here (make builds it; it needs a C compiler)")
+    code = (
+        "import sys, contextlib, io\n"
+        "from executor.cli import main\n"
+        "sys.argv = ['bimanual', 'validate', 'tasks/dlr_logo.task']\n"
+        "with contextlib.redirect_stdout(io.StringIO()):\n"
+        "    try:\n        main()\n    except SystemExit as e:\n        assert e.code in (0, None), e.code\n"
+        "print(sorted(m for m in sys.modules if m.split('.')[0] in ('numba', 'llvmlite', 'matplotlib')))\n"
+    )
+    from executor.argtypes import PROJECT
+
+    out = subprocess.run([sys.executable, "-c", code], cwd=PROJECT, capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "[]"

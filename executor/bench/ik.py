@@ -13,10 +13,9 @@ import numpy as np
 
 from executor.argtypes import positive_int
 from executor.progress import Progress
-from robots.ik import IKSolver
+from robots.ik import IKSolver, warm_up
 from robots.kinematics import Kinematics, pose_error
 from robots.spec import load_robot
-from robots.srs_kernel import warm_up
 
 HELP = "analytical vs numerical IK: success rate, solves/s, accuracy"
 

@@ -29,10 +29,10 @@ from planners.motion import MotionPlanner
 from planners.ompl_backend import PLANNERS
 from planners.request import PlanRequest, PlanResult, PoseGoal
 from robots.grasping import grasp_poses, place_poses, tcp_T_object
+from robots.ik import warm_up
 from robots.kinematics import Kinematics
 from robots.scene import Scene, load_scene
 from robots.spec import RobotSpec, load_robot
-from robots.srs_kernel import warm_up
 from robots.world import Attachment, Pose
 
 HELP = "motion planning on the thesis' scenarios: success, times, path quality"
