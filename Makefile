@@ -5,7 +5,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test browser lint format bench clean
+.PHONY: demo test browser lint format bench clean pyc
 
 $(BIN)/python:
 	$(PY) -m venv $(VENV)
@@ -22,9 +22,14 @@ $(AOT): $(STAMP) robots/srs_kernel.py robots/srs_aot.py
 	$(BIN)/python -m robots.srs_aot
 	@touch $(AOT)
 
+# Byte-code of our own modules, written once here: where PYTHONDONTWRITEBYTECODE is set
+# every command would otherwise compile them anew (~40 ms of each start-up).
+pyc: $(AOT)
+	@$(BIN)/python -m compileall -q dsl executor planners robots
+
 # The main job: the DLR logo task of thesis 6.3, validated, planned, executed, reported,
 # with its 3-D replay page and timeline.
-demo: $(AOT)
+demo: pyc
 	$(BIN)/bimanual validate tasks/dlr_logo.task --verbose
 	$(BIN)/bimanual run tasks/dlr_logo.task --seed 1 --report dlr_logo_report.json --replay dlr_logo.html --timeline dlr_logo_timeline.png
 	@echo "open $(CURDIR)/dlr_logo.html in a browser to watch the run"
@@ -39,12 +44,12 @@ browser:
 	else echo "chromium missing and not installable here: the browser test will be skipped"; fi; }
 
 # pytest exits 5 when it collected no test: that is a failure, not a pass.
-test: $(AOT) browser
+test: pyc browser
 	$(BIN)/ruff check .
 	$(BIN)/python -m pytest; rc=$$?; if [ $$rc -eq 5 ]; then echo "pytest collected no tests" >&2; exit 1; fi; exit $$rc
 
 # The figures quoted in the README (about 12 minutes on 2 cores), and its two pictures.
-bench: $(AOT) browser
+bench: pyc browser
 	$(BIN)/bimanual bench ik --json bench_ik.json
 	$(BIN)/bimanual bench collision --json bench_collision.json
 	$(BIN)/bimanual bench planning --runs 20 --json bench_planning.json

@@ -57,6 +57,13 @@ def add_parser(sub) -> None:
         help=f"planning deadline per step [s] unless the script sets one [default: {DEFAULT_DEADLINE_S:g}]",
     )
     p.add_argument("--resolution", type=positive_float, default=1.0, help="collision-check resolution [deg] [default: 1]")
+    p.add_argument(
+        "--timing",
+        choices=["continuous", "segments"],
+        default="continuous",
+        help="continuous: the arms pass the corners of their paths at speed (blends, checked for collisions); "
+        "segments: every straight piece from rest to rest (the arm stops at every corner) [default: continuous]",
+    )
     p.add_argument("--report", metavar="FILE", help="write the run report (JSON) here, also when the run fails")
     p.add_argument("--trajectory", metavar="FILE", help="write time-stamped joint values and every object's pose, 20 frames/s (JSON)")
     p.add_argument("--replay", metavar="HTML", help="write the run's 3-D replay page: one self-contained HTML file (also on failure)")
@@ -103,7 +110,7 @@ def _run(args: argparse.Namespace) -> int:
     except KeyboardInterrupt as exc:  # still validating: an empty report says so
         what = _signal_name(exc)
         if args.report:
-            report = RunReport(str(task.path), args.seed, args.strategy, args.planner, interrupted=True)
+            report = RunReport(str(task.path), args.seed, args.strategy, args.planner, interrupted=True, timing=args.timing)
             report.notes.append(f"interrupted ({what}) while validating: nothing was planned")
             report.write(args.report)
         print(f"INTERRUPTED ({what}) while validating; nothing was planned", file=sys.stderr)
@@ -130,6 +137,7 @@ def _run(args: argparse.Namespace) -> int:
         record=bool(args.trajectory or args.replay or args.timeline),
         verbose=args.verbose,
         plan_ahead=args.plan_ahead,
+        timing=args.timing,
     )
     bar = Progress(len(task.graph.steps), f"running {Path(args.task).name}")
     runner = Runner(task, settings, on_step=lambda rep: bar.advance(note=f"{rep.strategy} {rep.status}"), predictions=predictions)
@@ -169,6 +177,9 @@ def _run(args: argparse.Namespace) -> int:
     label = {"single": "one arm", "hand": "hands only"}
     extra = "".join(f"; {label.get(k, k)} {n}" for k, n in sorted(one.items(), key=lambda kv: kv[0] != "single") if k)
     print(f"strategies used: {used}{extra}")
+    corners, stops = sum(s.corners for s in report.steps), sum(s.corner_stops for s in report.steps)
+    dev = max((s.max_deviation_rad for s in report.steps), default=0.0)
+    print(f"timing {report.timing}: {corners} path corners, the arm stops at {stops}; largest blend deviation {dev:.3f} rad")
     print(
         f"plan-ahead (thesis 7.1): {report.plan_ahead_saved_s:.2f} s of planning ran while the simulator executed the step before; "
         f"on a robot moving in real time it would save up to {report.plan_ahead_saving_s:.2f} s of waiting"

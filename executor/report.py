@@ -44,6 +44,16 @@ class StepReport:
     file: str = ""  # the script the step comes from (an included file names itself)
     t_start_s: float = 0.0  # simulated clock when the step's motion began [s]
     t_end_s: float = 0.0  # ... and when it ended
+    corners: int = 0  # interior corners of the step's planned paths
+    corner_stops: int = 0  # ... where the arm stops (all of them with --timing segments)
+    max_deviation_rad: float = 0.0  # largest distance of a blended corner from its path
+
+    def add_paths(self, *results) -> None:
+        """Count the corners of the planned paths this step executes (planners' PlanResults)."""
+        for r in results:
+            self.corners += r.corners
+            self.corner_stops += r.corner_stops
+            self.max_deviation_rad = max(self.max_deviation_rad, r.max_deviation_rad)
 
 
 @dataclass
@@ -58,6 +68,7 @@ class RunReport:
     interrupted: bool = False
     cancelled: bool = False
     notes: list[str] = field(default_factory=list)
+    timing: str = "continuous"  # continuous | segments (RunSettings.timing)
     plan_ahead_saving_s: float = 0.0  # projected for a real robot: sum min(plan k+1, motion k)
     plan_ahead_saved_s: float = 0.0  # measured here: planning overlapped with simulation
 
@@ -87,6 +98,7 @@ class RunReport:
             "seed": self.seed,
             "strategy_override": self.strategy_override,
             "planner": self.planner,
+            "timing": self.timing,
             "success": self.success,
             "interrupted": self.interrupted,
             "cancelled": self.cancelled,

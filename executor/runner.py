@@ -61,6 +61,7 @@ class RunSettings:
     record: bool = False
     verbose: bool = False
     plan_ahead: bool = False  # thesis 7.1: plan the next step while this one executes
+    timing: str = "continuous"  # continuous (corners blended) | segments (rest to rest on every piece)
 
 
 @dataclasses.dataclass
@@ -111,7 +112,7 @@ class Runner:
         self.clock = 0.0  # simulated time [s]
         self._prefetch: _Prefetch | None = None
         self._steps = list(task.graph.steps)
-        self.report = RunReport(str(task.path), settings.seed, settings.strategy, settings.planner)
+        self.report = RunReport(str(task.path), settings.seed, settings.strategy, settings.planner, timing=settings.timing)
 
     # -- workers -----------------------------------------------------------------------
     def start_workers(self) -> None:
@@ -158,7 +159,8 @@ class Runner:
             goal = PoseGoal(poses)
         allowed = tuple(a for g in goals for a in g.allowed) + tuple(allowed)
         return PlanRequest(groups, world.q.copy(), goal, world.snapshot(), wall=wall, allowed=allowed,
-                           resolution_rad=self.settings.resolution_rad, deadline_s=deadline, planner=self.settings.planner, seed=seed)  # fmt: skip
+                           resolution_rad=self.settings.resolution_rad, deadline_s=deadline, planner=self.settings.planner, seed=seed,
+                           timing=self.settings.timing)  # fmt: skip
 
     def _seed(self, step: Step, k: int) -> int:
         return (self.settings.seed * 7919 + step.index * 16 + k) & 0x7FFFFFFF
@@ -343,6 +345,7 @@ class Runner:
         rep.planning_s_by_arm = {side: ans.elapsed_s}
         r = self._check(ans, side)
         rep.path_length_rad, rep.collision_checks = r.path_length_rad, r.collision_checks
+        rep.add_paths(r)
         self._exec(r.trajectory, req.allowed, rep)
         apply_op(self.spec, self.scene, self.kin, self.world, op, None)
 
@@ -425,6 +428,7 @@ class Runner:
         rep.planner_overlap_s = max(0.0, min(a.started + a.elapsed_s, b.started + b.elapsed_s) - max(a.started, b.started))
         rl, rr = self._check(a, "left"), self._check(b, "right")
         rep.path_length_rad = rl.path_length_rad + rr.path_length_rad
+        rep.add_paths(rl, rr)
         rep.collision_checks = rl.collision_checks + rr.collision_checks
         merged = rl.trajectory.merge(rr.trajectory)
         self._plan_next(step, merged)
@@ -516,6 +520,7 @@ class Runner:
         rep.planning_s_by_arm = {"both": ans.elapsed_s}
         r = self._check(ans, "14-DOF")
         rep.path_length_rad, rep.collision_checks = r.path_length_rad, r.collision_checks
+        rep.add_paths(r)
         self._exec(r.trajectory, req.allowed, rep)
         for o in step.ops:
             apply_op(self.spec, self.scene, self.kin, self.world, o, None)

@@ -79,6 +79,7 @@ def run_sequential(r: Runner, step: Step, goals, rep: StepReport) -> None:
     rep.planning_s_by_arm = {a.arm: plan_a, b.arm: answers[b.arm].elapsed_s}
     rep.planning_s = max(plan_a, answers[b.arm].elapsed_s)
     rep.path_length_rad = ra.path_length_rad + rr.path_length_rad + rb.path_length_rad
+    rep.add_paths(ra, rr, rb)
     rep.collision_checks = ra.collision_checks + rr.collision_checks + rb.collision_checks
     rep.reason += f"; {a.arm} arm first (shorter reach), then retreats to y = {float(r._tcp_y(retreat_q[0], a.arm)):+.2f} m"
     # execute: A, A's effect, A's retreat, B, B's effect; while one arm moves, the

@@ -15,6 +15,7 @@ import time
 
 import numpy as np
 
+from planners.blend import MAX_DEVIATION_RAD, time_continuous
 from planners.errors import InvalidRequestError
 from planners.ompl_backend import PLANNERS, plan_geometric
 from planners.request import JointGoal, PlanRequest, PlanResult, PlanStatus, PoseGoal, Timings
@@ -27,6 +28,8 @@ from robots.scene import Scene
 from robots.spec import RobotSpec
 
 log = logging.getLogger(__name__)
+
+TIMINGS = ("continuous", "segments")  # see PlanRequest.timing
 
 MAX_GOALS = 16  # goal configurations handed to the planner (nearest first)
 STRAIGHT_LINE_GOALS = 4  # goals tried with the direct segment first
@@ -75,6 +78,8 @@ class MotionPlanner:
             raise InvalidRequestError(f"deadline must be positive, got {req.deadline_s} s")
         if req.planner not in PLANNERS:
             raise InvalidRequestError(f"unknown planner {req.planner!r}; available: {', '.join(PLANNERS)}")
+        if req.timing not in TIMINGS:
+            raise InvalidRequestError(f"unknown timing {req.timing!r}; available: {', '.join(TIMINGS)}")
         if req.resolution_rad <= 0:
             raise InvalidRequestError(f"resolution must be positive, got {req.resolution_rad} rad")
         idx = self._indices(req.groups)
@@ -175,25 +180,31 @@ class MotionPlanner:
             timings.smoothing_s += time.perf_counter() - t0
 
         t0 = time.perf_counter()
-        traj = time_parameterize(
-            path,
+        names, limits = (
             tuple(self.spec.joint_names[i] for i in idx),
-            self.spec.velocity[idx],
-            self.spec.acceleration[idx],
-            self.spec.jerk[idx],
-            self.dt,
+            (self.spec.velocity[idx], self.spec.acceleration[idx], self.spec.jerk[idx]),
         )
-        problems = limit_violations(traj, self.spec.velocity[idx], self.spec.acceleration[idx], self.spec.jerk[idx])
-        problems += self._verify_collisions(req, idx, path, traj, segment_free)
+        if req.timing == "continuous":
+            traj, blend = time_continuous(path, names, *limits, self.dt, is_valid, req.resolution_rad)
+            result.corners, result.corner_stops, result.max_deviation_rad = blend.corners, blend.stops, blend.max_deviation_rad
+            tolerance = MAX_DEVIATION_RAD
+        else:
+            traj = time_parameterize(path, names, *limits, self.dt)
+            result.corners = result.corner_stops = max(0, len(path) - 2)
+            result.max_deviation_rad, tolerance = 0.0, 1e-6
+        problems = limit_violations(traj, *limits)
+        problems += self._verify_collisions(req, idx, path, traj, segment_free, tolerance)
         timings.timing_s += time.perf_counter() - t0
         return path, traj, problems
 
-    def _verify_collisions(self, req: PlanRequest, idx: np.ndarray, path: np.ndarray, traj: Trajectory, segment_free) -> list[str]:
-        """The timed motion stays on the checked path, and both are collision-free."""
+    def _verify_collisions(
+        self, req: PlanRequest, idx: np.ndarray, path: np.ndarray, traj: Trajectory, segment_free, tolerance: float
+    ) -> list[str]:
+        """The timed motion stays within ``tolerance`` of the checked path, and both are collision-free."""
         out = []
         dev = max((_distance_to_path(p, path) for p in traj.positions), default=0.0)
-        if dev > 1e-6:
-            out.append(f"timed trajectory leaves the path by {dev:.2e} rad")
+        if dev > tolerance * (1 + 1e-9):
+            out.append(f"timed trajectory leaves the path by {dev:.2e} rad (at most {tolerance:.2e})")
         for k in range(len(path) - 1):
             if not segment_free(path[k], path[k + 1]):
                 out.append(f"path segment {k} collides at the resolution")

@@ -68,6 +68,8 @@ class PlanRequest:
         seed: random seed; the same request and seed give the same path.
         smooth: shortcut and reduce the path.
         ignore: objects to leave out of the world (e.g. the one being placed virtually).
+        timing: "continuous" (corners blended, planners/blend.py) or "segments" (every
+            straight piece from rest to rest, planners/timing.py).
     """
 
     groups: tuple[str, ...]
@@ -82,6 +84,7 @@ class PlanRequest:
     seed: int = 0
     smooth: bool = True
     ignore: tuple[str, ...] = ()
+    timing: str = "continuous"
 
 
 @dataclass
@@ -114,6 +117,9 @@ class PlanResult:
     message: str = ""
     goal_index: int = -1  #: which goal configuration the path reached
     straight_line: bool = False  #: solved by the direct segment
+    corners: int = 0  #: interior corners of the timed path
+    corner_stops: int = 0  #: corners the arm stops at (all of them with segments timing)
+    max_deviation_rad: float = 0.0  #: largest distance of the timed motion from the path
 
     @property
     def solved(self) -> bool:

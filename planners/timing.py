@@ -1,7 +1,8 @@
-"""Time parameterisation with Ruckig (thesis 6.2).
+"""Time parameterisation with Ruckig (thesis 6.2): ``segments`` timing.
 
-Every straight segment of the geometric path is timed from rest to rest with
-*phase* synchronisation: all joints start and stop together and the motion stays on
+The default, ``continuous`` timing, blends the corners (planners/blend.py). Here every
+straight segment of the geometric path is timed from rest to rest with *phase*
+synchronisation: all joints start and stop together and the motion stays on
 the segment that was collision-checked. Velocity, acceleration and jerk limits come
 from the robot profile. The result is sampled at a fixed control period.
 """

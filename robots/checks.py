@@ -22,6 +22,11 @@ def suggest(name: str, choices: Iterable[str]) -> str:
     return f" (did you mean {close[0]!r}?)" if close else ""
 
 
+# libyaml's parser where PyYAML was built with it (the wheels are): ~10x faster than the
+# pure-Python one, which was a tenth of `bimanual validate`'s start-up; same safe subset
+_SAFE_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+
 def load_yaml(path: Path) -> Any:
     """Parse a YAML file; unreadable files and syntax errors become an InputFileError."""
     try:
@@ -31,7 +36,7 @@ def load_yaml(path: Path) -> Any:
     except TextFileError as exc:
         raise InputFileError([Problem(str(path), "", exc.detail)]) from None
     try:
-        return yaml.safe_load(text)
+        return yaml.load(text, Loader=_SAFE_LOADER)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f"line {mark.line + 1}, column {mark.column + 1}" if mark else ""

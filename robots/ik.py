@@ -16,6 +16,7 @@ the seed configuration; ``collision_free`` filters them through a callback.
 
 from __future__ import annotations
 
+import functools
 import logging
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -168,12 +169,16 @@ class IKSolver:
         self.arm = spec.arm(side)
         self.idx = spec.indices(self.arm.group)
         self.kin = Kinematics(spec)
-        self.dls = DLSSolver(spec, side)
         self.srs = SRSSolver(spec, side) if (method or self.arm.ik) == "srs" else None
         if self.srs is not None and not self.srs.applies():
             log.warning("%s arm is not shoulder-elbow-spherical-wrist: using the numerical IK", side)
             self.srs = None
         self.method = "srs" if self.srs is not None else "dls"
+
+    @functools.cached_property
+    def dls(self) -> DLSSolver:
+        """The numerical solver, built when first needed (SRS arms never need it)."""
+        return DLSSolver(self.spec, self.side)
 
     def solve(
         self,

@@ -94,12 +94,14 @@ def _wrap(t):
 
 
 @njit(cache=True)
-def _euler3(R, a, b, c, e):
+def _euler3(R, a, b, c, e, lo2, hi2):
     """Both solutions (t1, t2, t3) of Rot(a,t1) Rot(b,t2) Rot(c,t3) = R, for a ⟂ b ⟂ c.
 
     ``e`` is a unit vector perpendicular to c. Returns (count, sol0, sol1, margin):
     margin is the smallest |a x Rot(b,t2) c| -- near 0 the two outer axes align
-    (a singularity), where t1 and t3 are only determined together.
+    (a singularity), where t1 and t3 are only determined together. A branch whose
+    t2 (wrapped) lies outside [lo2, hi2] is dropped by the caller: its t1 and t3 are
+    not computed (left 0), its margin still counts.
     """
     bc = _cross(b, c)
     alpha, beta = _dot(a, c), _dot(a, bc)
@@ -122,6 +124,13 @@ def _euler3(R, a, b, c, e):
         y = _mv(Rb, c)
         ay = _cross(a, y)
         margin = min(margin, math.sqrt(_dot(ay, ay)))
+        w2 = _wrap(t2)
+        if w2 < lo2 or w2 > hi2:
+            if k == 0:
+                out0 = (0.0, t2, 0.0)
+            else:
+                out1 = (0.0, t2, 0.0)
+            continue
         t1 = _angle_about(a, y, x)
         # t3 from the remainder Rot(c, t3) = Rot(b,t2)^T Rot(a,t1)^T R, robust also
         # where t1 is ill-defined (then t1 = 0 and t3 takes the whole rotation)
@@ -215,7 +224,7 @@ def srs_solve(axes, S, u0, f0, w_local, Xr, Xp, R7_0, lower, upper, Rt, pt, n_ps
         for k in range(n_psi):
             psi = -math.pi + TWO_PI * k / n_psi
             R03 = _mm(_rot(vhat, psi), R_ref)
-            ns, s0, s1, m_sh = _euler3(R03, a1, a2, a3, e3)
+            ns, s0, s1, m_sh = _euler3(R03, a1, a2, a3, e3, lower[1], upper[1])
             in_limits = 0  # shoulder branches within the limits (bits); the wrist only for those
             for i in range(ns):
                 sh = s0 if i == 0 else s1
@@ -225,7 +234,7 @@ def srs_solve(axes, S, u0, f0, w_local, Xr, Xp, R7_0, lower, upper, Rt, pt, n_ps
             if in_limits == 0:
                 continue
             Rw = _mm(_tr(_mm(R03, R4)), R7)
-            nw, w0, w1, m_wr = _euler3(Rw, a5, a6, a7, e7)
+            nw, w0, w1, m_wr = _euler3(Rw, a5, a6, a7, e7, lower[5], upper[5])
             verify = min(m_sh, m_wr) < 1e-4
             for i in range(ns):
                 if not in_limits & (1 << i):

@@ -23,5 +23,10 @@ def test_no_task_moves_faster_than_its_lower_bound(tmp_path):
     out = tmp_path / "m.json"
     assert main(["bench", "motion", "--tasks", "crossing", "--json", str(out)]) == 0
     f = json.loads(out.read_text())
-    assert f["crossing.lower_bound_s"] > 0 and f["crossing.ratio"] >= 1.0
-    assert f["total.ratio"] == pytest.approx(f["crossing.ratio"])
+    assert f["crossing.lower_bound_s"] > 0
+    for timing in ("segments", "continuous"):
+        assert f[f"crossing.{timing}.ratio"] >= 1.0
+        assert f[f"all.{timing}.ratio"] == pytest.approx(f[f"crossing.{timing}.ratio"])
+    # blending the corners never makes this task slower, and stays within its bound
+    assert f["crossing.continuous.motion_s"] < f["crossing.segments.motion_s"]
+    assert 0.0 <= f["crossing.continuous.max_deviation_rad"] <= 0.15

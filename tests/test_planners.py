@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import math
 import subprocess
@@ -209,6 +210,24 @@ def test_bad_requests_raise(spec, scenes, obstacles):
         )
     with pytest.raises(InvalidRequestError, match="deadline"):
         obstacles.plan(_teabox_request(spec, scene, deadline_s=0.0))
+    with pytest.raises(InvalidRequestError, match="unknown timing 'smooth'; available: continuous, segments"):
+        obstacles.plan(dataclasses.replace(_teabox_request(spec, scene), timing="smooth"))
+
+
+def test_both_timings_on_one_plan(spec, scenes):
+    """The same path: segments stops at every corner, continuous blends them within the bound and is faster."""
+    scene = scenes["obstacles_case3"]
+    res = {
+        t: MotionPlanner(spec, scene).plan(dataclasses.replace(_teabox_request(spec, scene, seed=11), timing=t))
+        for t in ("segments", "continuous")
+    }
+    seg, con = res["segments"], res["continuous"]
+    assert seg.solved and con.solved
+    np.testing.assert_array_equal(seg.path, con.path)
+    assert seg.corners == seg.corner_stops == len(seg.path) - 2 > 0
+    assert con.corners == seg.corners and con.corner_stops < con.corners
+    assert 0 < con.max_deviation_rad <= 0.15
+    assert con.trajectory.duration < seg.trajectory.duration
 
 
 def test_ompl_quiet_and_no_leak_report_at_exit():

@@ -1,0 +1,86 @@
+"""Continuous timing (planners/blend.py): limits, ends at rest, bounded deviation, shrinking."""
+
+from __future__ import annotations
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from planners.blend import MAX_DEVIATION_RAD, time_continuous
+from planners.motion import _distance_to_path
+from planners.timing import time_parameterize
+from planners.verify import limit_violations
+
+V, A, J = np.full(7, 1.57), np.full(7, 3.14), np.full(7, 31.4)
+NAMES = tuple(f"j{i}" for i in range(7))
+
+
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 2**31 - 1), k=st.integers(2, 8), scale=st.floats(0.02, 1.5))
+def test_random_paths_keep_every_limit_and_end_at_rest_on_the_path(seed, k, scale):
+    rng = np.random.default_rng(seed)
+    path = np.cumsum(rng.normal(0.0, scale, (k, 7)), axis=0)
+    v, a, j = V * rng.uniform(0.3, 1.0, 7), A * rng.uniform(0.3, 1.0, 7), J * rng.uniform(0.3, 1.0, 7)
+    traj, stats = time_continuous(path, NAMES, v, a, j, 0.01)
+    assert limit_violations(traj.times, traj.positions, NAMES, v, a, j) == []  # from positions alone, at rest around
+    np.testing.assert_array_equal(traj.positions[0], path[0])
+    np.testing.assert_array_equal(traj.positions[-1], path[-1])
+    assert not traj.velocities[0].any() and not traj.velocities[-1].any()
+    dev = max(_distance_to_path(p, path) for p in traj.positions)
+    assert dev <= MAX_DEVIATION_RAD + 1e-9
+    assert stats.max_deviation_rad <= MAX_DEVIATION_RAD
+    assert stats.corners == k - 2 and 0 <= stats.stops <= stats.corners
+
+
+def test_same_path_same_trajectory():
+    path = np.cumsum(np.random.default_rng(4).normal(0.0, 0.6, (6, 7)), axis=0)
+    a, _ = time_continuous(path, NAMES, V, A, J, 0.01)
+    b, _ = time_continuous(path.copy(), NAMES, V, A, J, 0.01)
+    np.testing.assert_array_equal(a.times, b.times)
+    np.testing.assert_array_equal(a.positions, b.positions)
+
+
+def test_straight_path_is_the_rest_to_rest_segment():
+    path = np.array([np.zeros(7), np.linspace(0.2, 1.0, 7)])
+    c, stats = time_continuous(path, NAMES, V, A, J, 0.01)
+    s = time_parameterize(path, NAMES, V, A, J)
+    assert abs(c.duration - s.duration) < 1e-6
+    assert stats.corners == 0 and stats.max_deviation_rad == 0.0
+
+
+def test_corners_blended_save_time():
+    rng = np.random.default_rng(1)
+    total_c = total_s = 0.0
+    for _ in range(20):
+        path = np.cumsum(rng.normal(0.0, 0.5, (5, 7)), axis=0)
+        total_c += time_continuous(path, NAMES, V, A, J, 0.01)[0].duration
+        total_s += time_parameterize(path, NAMES, V, A, J).duration
+    assert total_c < 0.95 * total_s
+
+
+def test_a_blend_that_would_collide_is_shrunk_down_to_a_stop():
+    """An obstacle inside the corner: the blend cutting it is refused, slower and smaller ones tried."""
+    names, v, a, j = ("x", "y"), np.full(2, 1.0), np.full(2, 2.0), np.full(2, 20.0)
+    path = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]])
+    free, _ = time_continuous(path, names, v, a, j, 0.01)
+    cut = min(np.linalg.norm(free.positions - [1.0, 0.0], axis=1))
+    assert cut > 0.01  # without the obstacle the motion does cut the corner
+
+    # a small obstacle where the full-speed blend passes (off the path): a slower, smaller blend goes by it
+    k = int(np.argmin(np.linalg.norm(free.positions - [1.0, 0.0], axis=1)))
+    centre = free.positions[k]
+    radius = 0.5 * min(centre[1], 1.0 - centre[0])
+    disc = lambda q: np.linalg.norm(q - centre) > radius  # noqa: E731
+    traj, stats = time_continuous(path, names, v, a, j, 0.01, is_valid=disc, resolution_rad=0.002)
+    assert all(disc(p) for p in traj.positions)
+    assert stats.shrunk == 1 and stats.stops == 0
+    assert free.duration <= traj.duration < time_parameterize(path, names, v, a, j).duration
+
+    # everything off the path near the corner blocked: no blend fits, the arm stops there
+    def corner_only(q):
+        return abs(q[1]) < 1e-9 or abs(q[0] - 1.0) < 1e-9 or not (q[0] > 0.5 and q[1] < 0.5)
+
+    traj, stats = time_continuous(path, names, v, a, j, 0.01, is_valid=corner_only, resolution_rad=0.002)
+    assert all(corner_only(p) for p in traj.positions)
+    assert stats.shrunk == 1 and stats.stops == 1
+    assert abs(traj.duration - time_parameterize(path, names, v, a, j).duration) < 1e-6  # the segments timing exactly
