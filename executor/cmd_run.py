@@ -72,8 +72,13 @@ def add_parser(sub) -> None:
     p.add_argument(
         "--plan-ahead",
         action="store_true",
-        help="plan the next (parallel) step while this one executes (thesis 7.1); on this 2-core machine the simulator "
-        "then competes with the planners for the CPU, so it pays off only when execution does not compute",
+        help="plan the next step (any strategy) while this one executes, from the world it will leave (thesis 7.1); "
+        "used only if that world comes about. It pays off when execution takes time: with --realtime",
+    )
+    p.add_argument(
+        "--realtime",
+        action="store_true",
+        help="execute at the robot's speed: every motion takes its duration of wall-clock time, as on the real robot",
     )
     p.add_argument("--verbose", action="store_true", help="show the planners' own log lines")
     p.set_defaults(handler=run)
@@ -138,6 +143,7 @@ def _run(args: argparse.Namespace) -> int:
         verbose=args.verbose,
         plan_ahead=args.plan_ahead,
         timing=args.timing,
+        realtime=args.realtime,
     )
     bar = Progress(len(task.graph.steps), f"running {Path(args.task).name}")
     runner = Runner(task, settings, on_step=lambda rep: bar.advance(note=f"{rep.strategy} {rep.status}"), predictions=predictions)
@@ -184,6 +190,12 @@ def _run(args: argparse.Namespace) -> int:
         f"plan-ahead (thesis 7.1): {report.plan_ahead_saved_s:.2f} s of planning ran while the simulator executed the step before; "
         f"on a robot moving in real time it would save up to {report.plan_ahead_saving_s:.2f} s of waiting"
     )
+    if args.realtime and report.steps:
+        motion, first = sum(s.execution_s for s in report.steps), report.steps[0].planning_s
+        print(
+            f"real time: wall-clock {report.wall_s:.2f} s for {motion:.2f} s of motion and {first:.2f} s of planning the first step "
+            f"({report.wall_s / (motion + first) - 1:+.1%}; the rest of the planning {'ran during motion' if args.plan_ahead else 'waited'})"
+        )
     verdict = (
         f"INTERRUPTED ({interrupted}) after {len(report.steps)} of {len(task.graph.steps)} steps"
         if interrupted

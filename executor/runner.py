@@ -18,7 +18,6 @@ The master world is changed only by motions that ran clean in the simulator.
 
 from __future__ import annotations
 
-import contextlib
 import dataclasses
 import logging
 import math
@@ -29,6 +28,7 @@ from collections.abc import Callable
 import numpy as np
 
 from dsl.graph import Op, Step
+from executor.ahead import PlanAhead, Recorded
 from executor.classify import Decision, Strategy
 from executor.errors import Cancelled, StepFailed
 from executor.goals import ArmGoal, arm_goal
@@ -38,7 +38,7 @@ from executor.regions import regions_for
 from executor.report import RunReport, StepReport
 from executor.sequential import run_sequential
 from executor.simulator import execute
-from executor.worker import PlanAnswer, WorkerError, WorkerHandle, plan_with_retry
+from executor.worker import PlanAnswer, WorkerError, WorkerHandle
 from planners.request import JointGoal, PlanRequest, PlanResult, PoseGoal
 from planners.trajectory import Trajectory
 from robots.collision import CollisionChecker
@@ -61,17 +61,8 @@ class RunSettings:
     record: bool = False
     verbose: bool = False
     plan_ahead: bool = False  # thesis 7.1: plan the next step while this one executes
+    realtime: bool = False  # execute at the robot's speed (wall-clock paced), as the real robot would
     timing: str = "continuous"  # continuous (corners blended) | segments (rest to rest on every piece)
-
-
-@dataclasses.dataclass
-class _Prefetch:
-    """Plans of the next step, sent to the workers before this step executed."""
-
-    step_index: int
-    snapshot: object  # the predicted world they were planned in
-    reqs: dict
-    sent: float  # perf_counter when sent
 
 
 class Runner:
@@ -110,7 +101,7 @@ class Runner:
         self.on_step = on_step
         self.frames: list[dict] = []
         self.clock = 0.0  # simulated time [s]
-        self._prefetch: _Prefetch | None = None
+        self.ahead = PlanAhead(self.workers)  # every sync and plan goes through it (plan-ahead)
         self._steps = list(task.graph.steps)
         self.report = RunReport(str(task.path), settings.seed, settings.strategy, settings.planner, timing=settings.timing)
 
@@ -127,7 +118,11 @@ class Runner:
     def sync(self, *sides: str, state=None) -> None:
         snap = state or self.world.snapshot()
         for s in sides or ("left", "right"):
-            self.workers[s].sync(snap)
+            self.ahead.sync(s, snap)
+
+    def plan_one(self, side: str, req: PlanRequest, state=None) -> PlanAnswer:
+        """Plan on one worker, synced to ``state`` (default: the master world) -- or take its early answer."""
+        return self.ahead.plan({side: (state or self.world.snapshot(), req)})[side]
 
     # -- requests --------------------------------------------------------------------------
     def _request(
@@ -170,13 +165,20 @@ class Runner:
         return min(ds) if ds else self.settings.deadline_s
 
     def _exec(self, traj: Trajectory, allowed, rep: StepReport) -> None:
+        if self.ahead.recording:  # a dry run (plan-ahead) never moves anything
+            raise Recorded()
         if self.cancel is not None and self.cancel.is_set():
             raise Cancelled()
         if rep.execution_s == 0.0:  # the step's planning is done: say so once, before its first motion
             self._emit("planned", {"index": rep.index, "strategy": rep.strategy, "reason": rep.reason,
                                    "planning_s": rep.planning_s, "planning_s_by_arm": dict(rep.planning_s_by_arm), "t_s": self.clock})  # fmt: skip
             self._emit("executing", {"index": rep.index, "duration_s": traj.duration, "t_s": self.clock})
+        t0 = time.perf_counter()
         ex = execute(self.world, traj, self.settings.resolution_rad, allowed, self.settings.record, self.clock)
+        if self.settings.realtime and ex.ok:  # the motion takes as long as it would on the robot
+            pause = ex.duration_s - (time.perf_counter() - t0)
+            if pause > 0:
+                (self.cancel.wait if self.cancel is not None else time.sleep)(pause)
         if not ex.ok:
             raise StepFailed(
                 "; ".join(ex.problems)
@@ -241,11 +243,10 @@ class Runner:
         return float(sum(min(s[k + 1].planning_s, s[k].execution_s) for k in range(len(s) - 1)))
 
     def run_step(self, step: Step) -> StepReport:
-        if self._prefetch is not None and self._prefetch.step_index != step.index:
-            self._drain_prefetch()
         ops = list(step.ops)
         rep = StepReport(step.index, step.span.line, step.describe(), [o.arm for o in ops], "", "", file=step.span.file)
         rep.t_start_s = self.clock
+        saved = self.ahead.saved_s
         snapshot_q, snapshot_state, snapshot_released = self.world.q.copy(), self.world.state.copy(), dict(self.world.released)
         try:
             goals = {
@@ -267,6 +268,7 @@ class Runner:
         finally:
             rep.worker_restarts = sum(w.restarts for w in self.workers.values())
             rep.t_end_s = self.clock
+            rep.plan_ahead_saved_s = self.ahead.saved_s - saved
 
     def _validated_goals(self, step: Step, goals: dict[str, ArmGoal]) -> dict[str, ArmGoal]:
         """The goals with the arm configurations validation predicted for this step, where it has them."""
@@ -300,19 +302,14 @@ class Runner:
             moving = [o for o in ops if goals[o.arm].moves]
             if not moving:
                 rep.strategy, rep.reason = str(Strategy.HAND), "hands only"
-                for o in ops:
-                    apply_op(self.spec, self.scene, self.kin, self.world, o, None)
+                self.perform(step, [("op", o) for o in ops], rep)
             elif len(moving) == 1:
                 rep.strategy, rep.reason = str(Strategy.SINGLE), f"one arm ({moving[0].arm}) moves"
-                self._single(step, moving[0], goals[moving[0].arm], rep)
-                for o in ops:
-                    if o is not moving[0]:
-                        apply_op(self.spec, self.scene, self.kin, self.world, o, None)
+                self._single(step, moving[0], goals[moving[0].arm], rep, [o for o in ops if o is not moving[0]])
             else:
                 self._two_arm(step, goals, rep)
             rep.status = "ok"
         except StepFailed as exc:
-            self._drain_prefetch()
             del self.frames[frames:]
             self.clock = clock
             if reraise:
@@ -324,12 +321,11 @@ class Runner:
             rep.status, rep.message = "failed", str(exc)
             self.world.q, self.world.state, self.world.released = snapshot_q, snapshot_state, snapshot_released
         except Cancelled:
-            self._drain_prefetch()
             rep.status = "cancelled"
             rep.message = "cancelled before its next motion: the world is as the last clean motion left it"
         return rep
 
-    def _single(self, step: Step, op: Op, goal: ArmGoal, rep: StepReport) -> None:
+    def _single(self, step: Step, op: Op, goal: ArmGoal, rep: StepReport, others: list[Op]) -> None:
         side = op.arm
         self.sync(side)
         req = self._request(
@@ -340,14 +336,13 @@ class Runner:
             deadline=self._deadline(step),
             allowed=self.world.contact_allowances(),
         )
-        ans = plan_with_retry(self.workers[side], self.world.snapshot(), req)
+        ans = self.plan_one(side, req)
         rep.planning_s = ans.elapsed_s
         rep.planning_s_by_arm = {side: ans.elapsed_s}
         r = self._check(ans, side)
         rep.path_length_rad, rep.collision_checks = r.path_length_rad, r.collision_checks
         rep.add_paths(r)
-        self._exec(r.trajectory, req.allowed, rep)
-        apply_op(self.spec, self.scene, self.kin, self.world, op, None)
+        self.perform(step, [("move", r.trajectory, req.allowed), ("op", op), *(("op", o) for o in others)], rep)
 
     def _two_arm(self, step: Step, goals: dict[str, ArmGoal], rep: StepReport) -> None:
         """The validated strategy (issue 10.8: what validate predicted is what runs), planned.
@@ -409,19 +404,9 @@ class Runner:
         }
 
     def _parallel(self, step: Step, goals, rep: StepReport) -> None:
-        pre = self._prefetch
-        if pre is not None and pre.step_index == step.index and pre.snapshot == self.world.snapshot():
-            # planned while the previous step executed (thesis 7.1)
-            self._prefetch = None
-            reqs = pre.reqs
-            waited_from = time.perf_counter()
-            answers = self._receive_both(reqs)
-            rep.plan_ahead_saved_s = max(0.0, min(max(a.elapsed_s for a in answers.values()), waited_from - pre.sent))
-        else:
-            self._drain_prefetch()
-            self.sync()
-            reqs = self._parallel_requests(step, goals, self.world)
-            answers = self._plan_both(reqs)
+        self.sync()
+        reqs = self._parallel_requests(step, goals, self.world)
+        answers = self._plan_both(reqs)
         rep.planning_s_by_arm = {s: a.elapsed_s for s, a in answers.items()}
         rep.planning_s = max(rep.planning_s_by_arm.values())  # thesis 5.2.1.3: the slower arm
         a, b = answers["left"], answers["right"]
@@ -431,79 +416,50 @@ class Runner:
         rep.add_paths(rl, rr)
         rep.collision_checks = rl.collision_checks + rr.collision_checks
         merged = rl.trajectory.merge(rr.trajectory)
-        self._plan_next(step, merged)
-        self._exec(merged, reqs["left"].allowed + reqs["right"].allowed, rep)
-        for o in step.ops:
-            apply_op(self.spec, self.scene, self.kin, self.world, o, None)
-
-    def _plan_next(self, step: Step, traj: Trajectory) -> None:
-        """Send the next step's plans to the workers, from the world this step will end in.
-
-        Only a parallel step that follows a parallel step is planned ahead; if the world
-        turns out different (this step failed), the answers are drained and discarded.
-        """
-        if not self.settings.plan_ahead or step.index + 1 >= len(self._steps):
-            return
-        nxt = self._steps[step.index + 1]
-        if not nxt.two_arm:
-            return
-        future = World(self.spec, self.scene, self.world.q)
-        future.state, future.released = self.world.state.copy(), dict(self.world.released)
-        future.q[[self.spec.joint_index(j) for j in traj.joint_names]] = traj.end
-        for o in step.ops:
-            apply_op(self.spec, self.scene, self.kin, future, o, None)
-        try:
-            goals = {
-                o.arm: arm_goal(o, self.spec, self.scene, future.state, future.q, self.start_q, self.kin, self.regions) for o in nxt.ops
-            }
-        except KeyError:
-            return
-        goals = self._validated_goals(nxt, goals)  # the goals that step will plan to
-        planned = self._planned.get(nxt.index) or self._decide(nxt, goals, future)
-        if not all(g.moves for g in goals.values()) or planned.strategy is not Strategy.PARALLEL:
-            return
-        snapshot = future.snapshot()
-        reqs = self._parallel_requests(nxt, goals, future)
-        try:
-            for s in ("left", "right"):
-                self.workers[s].sync(snapshot)
-            for s, r in reqs.items():
-                self.workers[s].send_plan(r)
-        except WorkerError:
-            return  # noticed and handled by the next step's own planning
-        self._prefetch = _Prefetch(nxt.index, snapshot, reqs, time.perf_counter())
-
-    def _receive_both(self, reqs: dict[str, PlanRequest]) -> dict[str, PlanAnswer]:
-        out = {}
-        for s, r in reqs.items():
-            try:
-                out[s] = self.workers[s].receive(r.deadline_s)
-            except WorkerError as exc:
-                log.warning("%s; restarting it and planning again", exc)
-                self.workers[s].synced = r.state.copy()
-                self.workers[s].restart()
-                out[s] = plan_with_retry(self.workers[s], r.state, r)
-                out[s].restarted = True
-                note = f"re-planned after: {exc}"
-                out[s].result.message = f"{out[s].result.message}; {note}" if out[s].result.message else note
-        return out
-
-    def _drain_prefetch(self) -> None:
-        """Collect and drop plans made ahead for a world that did not come about."""
-        pre, self._prefetch = self._prefetch, None
-        if pre is None:
-            return
-        for s, r in pre.reqs.items():
-            try:
-                self.workers[s].receive(r.deadline_s)
-            except WorkerError:
-                self.workers[s].restart()
+        self.perform(step, [("move", merged, reqs["left"].allowed + reqs["right"].allowed), *(("op", o) for o in step.ops)], rep)
 
     def _plan_both(self, reqs: dict[str, PlanRequest]) -> dict[str, PlanAnswer]:
-        for s, r in reqs.items():
-            with contextlib.suppress(WorkerError):  # a dead worker is noticed on receive
-                self.workers[s].send_plan(r)
-        return self._receive_both(reqs)
+        """Both requests at once, each on its side's worker (synced to the request's world)."""
+        return self.ahead.plan({s: (r.state, r) for s, r in reqs.items()})
+
+    # -- execution -----------------------------------------------------------------------------
+    def perform(self, step: Step, actions: list[tuple], rep: StepReport) -> None:
+        """Run a fully planned step: ("move", trajectory, allowed contacts) and ("op", Op) in order.
+
+        With plan-ahead, the next step is planned first, from the world these actions will
+        leave, while they execute.
+        """
+        if self.settings.plan_ahead:
+            self._plan_ahead(step, actions)
+        for act in actions:
+            if act[0] == "move":
+                self._exec(act[1], act[2], rep)
+            else:
+                apply_op(self.spec, self.scene, self.kin, self.world, act[1], None)
+
+    def _plan_ahead(self, step: Step, actions: list[tuple]) -> None:
+        """Dry-run the next step on the predicted world: its requests go to the workers (executor/ahead.py)."""
+        if step.index + 1 >= len(self._steps) or self.ahead.pending:
+            return
+        nxt = self._steps[step.index + 1]
+        future = World(self.spec, self.scene, self.world.q)
+        future.state, future.released = self.world.state.copy(), dict(self.world.released)
+        for act in actions:
+            if act[0] == "move":
+                future.q[[self.spec.joint_index(j) for j in act[1].joint_names]] = act[1].end
+            else:
+                apply_op(self.spec, self.scene, self.kin, future, act[1], None)
+        master, solutions, recording = self.world, getattr(self, "_ik_solutions", None), self.ahead.recording
+        self.world, self.ahead.recording = future, True
+        try:
+            self.run_step(nxt)  # a step without motion goes on to plan the one after it
+        except Recorded:
+            pass
+        except Exception as exc:  # the step will meet (and report) it when it runs for real
+            log.debug("planning step %d ahead stopped: %s", nxt.index, exc)
+        finally:
+            self.world, self.ahead.recording = master, recording
+            self._ik_solutions = solutions
 
     def _joint(self, step: Step, goals, rep: StepReport) -> None:
         self.sync("left")
@@ -515,15 +471,13 @@ class Runner:
             deadline=self._deadline(step),
             allowed=self.world.contact_allowances(),
         )
-        ans = plan_with_retry(self.workers["left"], self.world.snapshot(), req)
+        ans = self.plan_one("left", req)
         rep.planning_s = ans.elapsed_s
         rep.planning_s_by_arm = {"both": ans.elapsed_s}
         r = self._check(ans, "14-DOF")
         rep.path_length_rad, rep.collision_checks = r.path_length_rad, r.collision_checks
         rep.add_paths(r)
-        self._exec(r.trajectory, req.allowed, rep)
-        for o in step.ops:
-            apply_op(self.spec, self.scene, self.kin, self.world, o, None)
+        self.perform(step, [("move", r.trajectory, req.allowed), *(("op", o) for o in step.ops)], rep)
 
     def _sequential(self, step: Step, goals, rep: StepReport) -> None:
         run_sequential(self, step, goals, rep)

@@ -15,9 +15,8 @@ from typing import TYPE_CHECKING
 from dsl.graph import Step
 from executor.errors import StepFailed
 from executor.goals import ArmGoal
-from executor.predict import apply_op, sequential_plan
+from executor.predict import sequential_plan
 from executor.report import StepReport
-from executor.worker import plan_with_retry
 
 if TYPE_CHECKING:
     from executor.runner import Runner
@@ -40,8 +39,7 @@ def run_sequential(r: Runner, step: Step, goals, rep: StepReport) -> None:
         b_goal = dataclasses.replace(b_goal, poses=(), configuration=pred.goals[b.arm])  # where validation put it
     # plan: arm A to its goal (worker A), arm B in the virtual world (worker B), at once
     r.sync(a.arm)
-    b_snapshot = b_world.snapshot()
-    r.workers[b.arm].sync(b_snapshot)
+    r.sync(b.arm, state=b_world.snapshot())
     req_a = r._request(
         (a_group,),
         [dataclasses.replace(goals[a.arm], poses=(), configuration=a_goal_q)],
@@ -63,7 +61,7 @@ def run_sequential(r: Runner, step: Step, goals, rep: StepReport) -> None:
     ra = r._check(answers[a.arm], a.arm)
     rb = r._check(answers[b.arm], b.arm)
     # then arm A's retreat, in its world after its operation
-    r.workers[a.arm].sync(plan_world.snapshot())
+    r.sync(a.arm, state=plan_world.snapshot())
     req_r = r._request(
         (a_group,),
         [ArmGoal(a.arm, configuration=retreat_q[0], carried=retreat_goal.carried)],
@@ -73,7 +71,7 @@ def run_sequential(r: Runner, step: Step, goals, rep: StepReport) -> None:
         allowed=retreat_allowed,
         world=plan_world,
     )
-    ans_r = plan_with_retry(r.workers[a.arm], plan_world.snapshot(), req_r)
+    ans_r = r.plan_one(a.arm, req_r, plan_world.snapshot())
     rr = r._check(ans_r, f"{a.arm} retreat")
     plan_a = answers[a.arm].elapsed_s + ans_r.elapsed_s
     rep.planning_s_by_arm = {a.arm: plan_a, b.arm: answers[b.arm].elapsed_s}
@@ -85,8 +83,8 @@ def run_sequential(r: Runner, step: Step, goals, rep: StepReport) -> None:
     # execute: A, A's effect, A's retreat, B, B's effect; while one arm moves, the
     # other may rest against the object it is about to take or has just let go of
     allowed = req_a.allowed + req_b.allowed + req_r.allowed
-    r._exec(ra.trajectory, allowed, rep)
-    apply_op(r.spec, r.scene, r.kin, r.world, a, None)
-    r._exec(rr.trajectory, allowed, rep)
-    r._exec(rb.trajectory, allowed, rep)
-    apply_op(r.spec, r.scene, r.kin, r.world, b, None)
+    r.perform(
+        step,
+        [("move", ra.trajectory, allowed), ("op", a), ("move", rr.trajectory, allowed), ("move", rb.trajectory, allowed), ("op", b)],
+        rep,
+    )

@@ -45,7 +45,7 @@ from planners.errors import PlannersError
 from planners.trajectory import Trajectory
 
 MAX_DEVIATION_RAD = 0.15  # default bound on a blend's distance from the path [rad]
-BLEND_RADIUS_RAD = 0.6  # largest distance from a corner at which its blend begins or ends [rad]
+BLEND_RADIUS_RAD = 1.0  # largest distance from a corner at which its blend begins or ends [rad]
 SEGMENT_SHARE = 0.5  # a blend takes at most this share of each adjoining segment
 SPEED_LEVELS = (1.0, 0.75, 0.55, 0.4, 0.28, 0.18, 0.1, 0.0)  # corner speed factors tried in turn; last: stop
 
@@ -81,11 +81,15 @@ class _Straight:
         self.a, self.e = a, (d / self.length if self.length > 0 else np.zeros_like(d))
         inp = ruckig.InputParameter(1)
         inp.current_position, inp.target_position = [0.0], [self.length]
-        inp.current_velocity, inp.target_velocity = [min(speed_a, limits[0])], [min(speed_b, limits[0])]
+        top = float(limits[0]) * (1 - 1e-9)  # at the limit exactly, Ruckig may refuse the input
+        inp.current_velocity, inp.target_velocity = [min(speed_a, top)], [min(speed_b, top)]
         inp.current_acceleration = inp.target_acceleration = [0.0]
         inp.max_velocity, inp.max_acceleration, inp.max_jerk = ([float(x)] for x in limits)
         self.traj = ruckig.Trajectory(1)
-        self.ok = otg1.calculate(inp, self.traj) in (ruckig.Result.Working, ruckig.Result.Finished)
+        try:
+            self.ok = otg1.calculate(inp, self.traj) in (ruckig.Result.Working, ruckig.Result.Finished)
+        except ruckig.RuckigError:  # an input it cannot time: the corners around it are slowed
+            self.ok = False
         self.duration = self.traj.duration if self.ok else 0.0
         ext = self.traj.position_extrema[0]
         # a profile that cannot slow down (or speed up) in time runs past the segment's end
@@ -97,62 +101,142 @@ class _Straight:
 
 
 class _Blend:
-    """From (start, v_in) to (start + tau (v_in + v_out) / 2, v_out) along a smoothstep in velocity."""
+    """From (start, v_in) to (start + tau (v_in + v_out) / 2, v_out): the velocity follows
+    one S-curve h for every joint, v = v_in + (v_out - v_in) h(t / tau), h with a
+    trapezoidal derivative (jerk ramps of ``rho`` tau at both ends)."""
 
-    def __init__(self, start: np.ndarray, v_in: np.ndarray, v_out: np.ndarray, tau: float) -> None:
-        self.start, self.v_in, self.dv, self.duration = start, v_in, v_out - v_in, tau
+    def __init__(self, start: np.ndarray, v_in: np.ndarray, v_out: np.ndarray, tau: float, rho: float) -> None:
+        self.start, self.v_in, self.dv, self.duration, self.rho = start, v_in, v_out - v_in, tau, rho
 
     def at_time(self, t: float):
         tau = self.duration
         x = min(max(t / tau, 0.0), 1.0)
-        p = self.start + self.v_in * (x * tau) + self.dv * (tau * (x**3 - 0.5 * x**4))
-        v = self.v_in + self.dv * (3 * x**2 - 2 * x**3)
-        acc = self.dv * ((6 * x - 6 * x**2) / tau)
-        return p, v, acc
+        H, h, a = _s_curve(x, self.rho)
+        return self.start + tau * (self.v_in * x + self.dv * H), self.v_in + self.dv * h, self.dv * (a / tau)
 
 
-def blend_time(dv: np.ndarray, amax: np.ndarray, jmax: np.ndarray) -> float:
-    """Shortest smoothstep blend time for a velocity change dv: peak accel 1.5|dv|/tau, peak jerk 6|dv|/tau^2."""
+def _s_curve(x: float, rho: float) -> tuple[float, float, float]:
+    """Integral H, value h and slope h' of the normalised S-curve at x in [0, 1]: h' rises
+    linearly over [0, rho] to 1 / (1 - rho), stays, falls over [1 - rho, 1]; h(1) = 1, H(1) = 1/2."""
+    A = 1.0 / (1.0 - rho)
+
+    def first(u):  # the jerk ramp at the start
+        return A * u**3 / (6 * rho), A * u**2 / (2 * rho), A * u / rho
+
+    if x <= rho:
+        return first(x)
+    H1, h1, _ = first(rho)
+    if x <= 1.0 - rho:
+        u = x - rho
+        return H1 + h1 * u + A * u**2 / 2, h1 + A * u, A
+    # the end mirrors the start: h(x) = 1 - h(1 - x)
+    u = 1.0 - x
+    Hu, hu, au = first(u)
+    H_mid = H1 + h1 * (1 - 2 * rho) + A * (1 - 2 * rho) ** 2 / 2  # H(1 - rho)
+    return H_mid + (x - 1 + rho) - (H1 - Hu), 1.0 - hu, au
+
+
+def blend_time(dv: np.ndarray, amax: np.ndarray, jmax: np.ndarray) -> tuple[float, float]:
+    """Shortest S-curve blend (tau, rho) for a velocity change dv within the joints' limits.
+
+    Peak acceleration |dv| / (tau (1 - rho)), peak jerk |dv| / (tau^2 rho (1 - rho)): with
+    D = max |dv| / a and E = max |dv| / j, tau = D + E / D (acceleration reaches its limit)
+    or, when E > D^2, the triangle tau = 2 sqrt(E).
+    """
     d = np.abs(dv)
-    return float(max(np.max(1.5 * d / amax), np.max(np.sqrt(6.0 * d / jmax)), 1e-9))
+    D, E = float(np.max(d / amax)), float(np.max(d / jmax))
+    if D <= 1e-12:
+        return 1e-9, 0.5
+    if E <= D * D:
+        tau = D + E / D
+        return tau, max((E / D) / tau, 1e-9)
+    return 2.0 * np.sqrt(E), 0.5
+
+
+def _speed_change_distance(u: float, w: float, acc: float, jerk: float) -> float:
+    """Shortest distance over which a 1-D jerk-limited profile changes speed from u to w."""
+    dv = abs(w - u)
+    T = dv / acc + acc / jerk if dv >= acc * acc / jerk else 2.0 * np.sqrt(dv / jerk)
+    return 0.5 * T * (u + w)
 
 
 @dataclass
 class _Corner:
     speed: float  # factor of the full speed along both segments
     tau: float
+    rho: float
     r_in: float
     r_out: float
 
 
-def _corner(path, i, factor, e, v_full, lengths, amax, jmax, cap: float) -> _Corner | None:
-    """Corner i's blend at speed factor ``factor`` x its largest fitting speed (None: a stop)."""
-    if factor <= 0.0:
-        return None
+class _Geometry:
+    """The path's segments and the blend a corner gets at a given speed."""
 
-    def blend(s):
-        tau = blend_time(s * (v_full[i] * e[i] - v_full[i - 1] * e[i - 1]), amax, jmax)
-        return tau, 0.5 * tau * s * v_full[i - 1], 0.5 * tau * s * v_full[i]
+    def __init__(self, path, vmax, amax, jmax) -> None:
+        d = np.diff(path, axis=0)
+        self.path, self.amax, self.jmax = path, amax, jmax
+        self.lengths = np.linalg.norm(d, axis=1)
+        self.e = d / self.lengths[:, None]
+        self.limits = [_axis_limits(ek, vmax, amax, jmax) for ek in self.e]  # along each segment
+        self.v_full = np.array([lim[0] for lim in self.limits])  # full speed along each segment [rad/s]
 
-    room_in = min(BLEND_RADIUS_RAD, SEGMENT_SHARE * lengths[i - 1])
-    room_out = min(BLEND_RADIUS_RAD, SEGMENT_SHARE * lengths[i])
+    def corner(self, i: int, s: float) -> _Corner | None:
+        """Corner i passed at ``s`` x the full speed of its segments (None: a stop)."""
+        if s <= 1e-6:
+            return None
+        dv = s * (self.v_full[i] * self.e[i] - self.v_full[i - 1] * self.e[i - 1])
+        tau, rho = blend_time(dv, self.amax, self.jmax)
+        return _Corner(s, tau, rho, 0.5 * tau * s * self.v_full[i - 1], 0.5 * tau * s * self.v_full[i])
 
-    def fits(s):
-        _, r_in, r_out = blend(s)
-        return r_in <= room_in and r_out <= room_out
+    def fastest_fitting(self, i: int) -> float:
+        """The largest speed factor whose blend fits near corner i (the blend grows with the speed)."""
+        room_in = min(BLEND_RADIUS_RAD, SEGMENT_SHARE * self.lengths[i - 1])
+        room_out = min(BLEND_RADIUS_RAD, SEGMENT_SHARE * self.lengths[i])
 
-    hi = cap
-    if not fits(hi):  # the blend grows with the speed: bisect for the largest that fits
-        lo = 0.0
-        for _ in range(40):
-            mid = 0.5 * (lo + hi)
-            lo, hi = (mid, hi) if fits(mid) else (lo, mid)
-        hi = lo
-    s = factor * hi
-    if s <= 1e-6:
-        return None
-    tau, r_in, r_out = blend(s)
-    return _Corner(s, tau, r_in, r_out)
+        def fits(s):
+            c = self.corner(i, s)
+            return c is None or (c.r_in <= room_in and c.r_out <= room_out)
+
+        return _largest(fits, 1.0)
+
+    def piece_fits(self, k: int, a: _Corner | None, b: _Corner | None) -> bool:
+        """Can the straight piece on segment k change speed from corner a's to corner b's in its room?"""
+        room = self.lengths[k] - (a.r_out if a else 0.0) - (b.r_in if b else 0.0)
+        u, w = (a.speed if a else 0.0) * self.v_full[k], (b.speed if b else 0.0) * self.v_full[k]
+        return room >= 0 and _speed_change_distance(u, w, self.limits[k][1], self.limits[k][2]) <= room * (1 - 1e-6)
+
+
+def _largest(ok: Callable[[float], bool], hi: float) -> float:
+    """The largest s in [0, hi] with ok(s), for ok true below some threshold (bisection)."""
+    if ok(hi):
+        return hi
+    lo = 0.0
+    for _ in range(40):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if ok(mid) else (lo, mid)
+    return lo
+
+
+def _plan_speeds(g: _Geometry, level: list[int]) -> list[_Corner | None]:
+    """Corner speeds: each corner's level x its fastest fitting blend, then lowered where a
+    straight piece could not speed up (forward pass) or slow down (backward pass) in time."""
+    m = len(g.path)
+    speed = [0.0] * m
+    for i in range(1, m - 1):
+        speed[i] = SPEED_LEVELS[level[i]] * g.fastest_fitting(i)
+    corners: list[_Corner | None] = [None] + [g.corner(i, speed[i]) for i in range(1, m - 1)] + [None]
+    for order in (range(1, m - 1), range(m - 2, 0, -1)):
+        for i in order:
+            if corners[i] is None:
+                continue
+            k, other = (i - 1, i - 1) if order.step == 1 else (i, i + 1)  # segment, its other corner
+
+            def fits(s, i=i, k=k, other=other, forward=order.step == 1):
+                c = g.corner(i, s)
+                return g.piece_fits(k, corners[other], c) if forward else g.piece_fits(k, c, corners[other])
+
+            corners[i] = g.corner(i, _largest(fits, corners[i].speed))
+    return corners
 
 
 def _samples(piece, dt: float) -> np.ndarray:
@@ -198,17 +282,14 @@ def time_continuous(
     if m == 1:
         return Trajectory.hold(joint_names, path[0], dt), BlendStats(0, 0, 0, 0.0)
     vmax, amax, jmax = (np.asarray(x, float) for x in (max_velocity, max_acceleration, max_jerk))
-    d = np.diff(path, axis=0)
-    lengths = np.linalg.norm(d, axis=1)
-    e = d / lengths[:, None]
-    limits = [_axis_limits(ek, vmax, amax, jmax) for ek in e]
-    v_full = np.array([lim[0] for lim in limits])  # full speed along each segment [rad/s]
+    g = _Geometry(path, vmax, amax, jmax)
+    e, v_full, limits = g.e, g.v_full, g.limits
     level = [0] * m
     stop = len(SPEED_LEVELS) - 1
     otg1 = ruckig.Ruckig(1)
-    checked: dict[tuple[int, int], tuple[bool, float]] = {}  # blend checks by (corner, level)
+    checked: dict[tuple, tuple[bool, float]] = {}  # blend checks by (corner, its exact speed)
     while True:
-        corners = [None] + [_corner(path, i, SPEED_LEVELS[level[i]], e, v_full, lengths, amax, jmax, 1.0) for i in range(1, m - 1)] + [None]
+        corners = _plan_speeds(g, level)
         pieces: list = []
         bad: set[int] = set()
         devs = [0.0]
@@ -225,12 +306,13 @@ def time_continuous(
             if b is None:
                 continue
             i = k + 1
-            blend = _Blend(end, b.speed * v_full[k] * e[k], b.speed * v_full[i] * e[i], b.tau)
-            if (i, level[i]) not in checked:
+            blend = _Blend(end, b.speed * v_full[k] * e[k], b.speed * v_full[i] * e[i], b.tau, b.rho)
+            key = (i, b.speed)
+            if key not in checked:
                 P = _samples(blend, dt)
                 dev = float(np.max(np.minimum(_distance_to_segment(P, path[k], path[i]), _distance_to_segment(P, path[i], path[i + 1]))))
-                checked[(i, level[i])] = (dev <= max_deviation_rad and (is_valid is None or _states_free(P, is_valid, resolution_rad)), dev)
-            ok, dev = checked[(i, level[i])]
+                checked[key] = (dev <= max_deviation_rad and (is_valid is None or _states_free(P, is_valid, resolution_rad)), dev)
+            ok, dev = checked[key]
             devs.append(dev)
             if not ok:
                 bad.add(i)

@@ -176,7 +176,7 @@ class MotionPlanner:
         if req.smooth and len(path) > 2:
             t0 = time.perf_counter()
             budget = min(SMOOTH_MAX_S, max(0.0, SMOOTH_SHARE * (deadline - t0)))
-            path = smooth(path, segment_free, req.seed + attempt, budget)
+            path = smooth(path, segment_free, req.seed + attempt, budget, self.spec.velocity[idx])
             timings.smoothing_s += time.perf_counter() - t0
 
         t0 = time.perf_counter()

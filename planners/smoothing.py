@@ -66,8 +66,21 @@ def reduce_vertices(path: np.ndarray, segment_free: SegmentCheck) -> np.ndarray:
     return np.array(out)
 
 
-MAX_SHORTCUT_ATTEMPTS = 40
-MAX_SHORTCUT_FAILS = 8
+MAX_SHORTCUT_ATTEMPTS = 120
+MAX_SHORTCUT_FAILS = 25
+CORNER_COST_S = 0.3  # what a corner costs the timed motion [s], in the time cost of a path
+
+
+def time_cost(path: np.ndarray, vmax: np.ndarray) -> float:
+    """A path's motion time at full speed (the slowest joint of each segment) plus a cost per corner.
+
+    Shortest in joint space is not fastest: a shortcut that saves a little length for two
+    more corners makes the arm slower (and the slowest joint, not the Euclidean length, sets
+    a segment's time).
+    """
+    if len(path) < 2:
+        return 0.0
+    return float(np.sum(np.max(np.abs(np.diff(path, axis=0)) / vmax, axis=1)) + CORNER_COST_S * (len(path) - 2))
 
 
 def shortcut(
@@ -77,10 +90,12 @@ def shortcut(
     deadline: float,
     max_fails: int = MAX_SHORTCUT_FAILS,
     max_attempts: int = MAX_SHORTCUT_ATTEMPTS,
+    vmax: np.ndarray | None = None,
 ) -> np.ndarray:
     """Random shortcuts between points anywhere on the path (not only vertices).
 
-    Bounded by attempts, so that the same seed gives the same path on any machine;
+    A shortcut is taken when it is shorter (or, with ``vmax``, when it lowers the path's
+    :func:`time_cost`) and collision-free. Bounded by attempts, so that the same seed gives the same path on any machine;
     ``deadline`` is only a safety net (when it cuts smoothing short, determinism is lost).
     """
     fails = attempts = 0
@@ -99,7 +114,12 @@ def shortcut(
             continue
         p1 = path[i1] + (s1 - cum[i1]) / max(seg_len[i1], 1e-12) * (path[i1 + 1] - path[i1])
         p2 = path[i2] + (s2 - cum[i2]) / max(seg_len[i2], 1e-12) * (path[i2 + 1] - path[i2])
-        if np.linalg.norm(p2 - p1) >= s2 - s1 - 1e-9 or not segment_free(p1, p2):
+        candidate = np.vstack([path[: i1 + 1], p1[None], p2[None], path[i2 + 1 :]])
+        if vmax is not None:
+            worse = time_cost(candidate, vmax) >= time_cost(path, vmax) - 1e-9
+        else:
+            worse = np.linalg.norm(p2 - p1) >= s2 - s1 - 1e-9
+        if worse or not segment_free(p1, p2):
             fails += 1
             continue
         # The pieces kept of the two cut segments are checked again: their states at the
@@ -107,16 +127,16 @@ def shortcut(
         if not (segment_free(path[i1], p1) and segment_free(p2, path[i2 + 1])):
             fails += 1
             continue
-        path = np.vstack([path[: i1 + 1], p1[None], p2[None], path[i2 + 1 :]])
+        path = candidate
         fails = 0
     return path
 
 
-def smooth(path: np.ndarray, segment_free: SegmentCheck, seed: int, time_s: float) -> np.ndarray:
-    """Vertex reduction, then random shortcuts, then vertex reduction again."""
+def smooth(path: np.ndarray, segment_free: SegmentCheck, seed: int, time_s: float, vmax: np.ndarray | None = None) -> np.ndarray:
+    """Vertex reduction, then random shortcuts (by time cost with ``vmax``), then vertex reduction again."""
     deadline = time.perf_counter() + time_s
     path = reduce_vertices(path, segment_free)
     if len(path) > 2 and time.perf_counter() < deadline:
-        path = shortcut(path, segment_free, np.random.default_rng(seed), deadline)
+        path = shortcut(path, segment_free, np.random.default_rng(seed), deadline, vmax=vmax)
         path = reduce_vertices(path, segment_free)
     return path

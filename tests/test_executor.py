@@ -186,6 +186,64 @@ def test_plan_ahead_plans_the_next_step_during_execution(tmp_path, capsys):
     assert key(ahead) == key(plain)  # planned ahead from the predicted world: the same plans
 
 
+def test_plan_ahead_covers_every_strategy_and_changes_no_plan():
+    """Crossing runs parallel, joint and sequential steps: each after the first is planned while the one before
+    executes (thesis 7.1), and the run is the same run as without plan-ahead."""
+    task = load_task(ROOT / "tasks/crossing.task")
+    plain = Runner(task, RunSettings(seed=1)).run()
+    ahead = Runner(task, RunSettings(seed=1, plan_ahead=True)).run()
+    assert plain.success and ahead.success
+    assert sorted(s.strategy for s in ahead.steps) == ["joint", "parallel", "sequential"]
+    assert all(s.plan_ahead_saved_s > 0 for s in ahead.steps[1:]), [s.plan_ahead_saved_s for s in ahead.steps]
+    assert ahead.steps[0].plan_ahead_saved_s == 0  # nothing ran before the first step
+    key = lambda r: [(s.strategy, s.path_length_rad, s.execution_s, s.corners) for s in r.steps]  # noqa: E731
+    assert key(ahead) == key(plain)
+
+
+def test_an_early_answer_for_another_world_is_dropped(spec, scenes):
+    """Plan-ahead sent a request for a world that did not come about: the real request is planned anew."""
+    from executor.ahead import PlanAhead, Recorded
+
+    scene = scenes["table_carafe"]
+    w = WorkerHandle("ahead", scene.file)
+    try:
+        ahead = PlanAhead({"right": w})
+        state = scene.initial_state(dict(zip(spec.joint_names, spec.configuration(scene.start), strict=True)))
+        goal = PoseGoal({"right": grasp_poses(scene.object("carafe"), step_deg=30.0)})
+        base = PlanRequest(("right_arm",), spec.configuration(scene.start), goal, state, allowed=(("carafe", "right"),), seed=1)
+        ahead.sync("right", state)
+        ahead.recording = True
+        with pytest.raises(Recorded):
+            ahead.plan({"right": (state, base)})
+        ahead.recording = False
+        other = PlanRequest(base.groups, base.start, goal, state, allowed=base.allowed, seed=2)  # not what was sent
+        got = ahead.plan({"right": (state, other)})["right"]
+        assert got.result.solved and not ahead.pending and ahead.saved_s == 0
+        fresh = plan_with_retry(w, state, other)
+        np.testing.assert_array_equal(got.result.path, fresh.result.path)  # the answer to *this* request
+        # the same request sent ahead is answered from the early plan
+        ahead.recording = True
+        with pytest.raises(Recorded):
+            ahead.plan({"right": (state, other)})
+        ahead.recording = False
+        time.sleep(0.5)
+        again = ahead.plan({"right": (state, other)})["right"]
+        np.testing.assert_array_equal(again.result.path, fresh.result.path)
+        assert ahead.saved_s > 0
+    finally:
+        w.stop()
+
+
+def test_realtime_paces_execution_at_the_robots_speed():
+    task = load_task(ROOT / "examples/two_cubes.task")
+    t0 = time.perf_counter()
+    rep = Runner(task, RunSettings(seed=1, realtime=True, plan_ahead=True)).run()
+    wall = time.perf_counter() - t0
+    motion = sum(s.execution_s for s in rep.steps)
+    assert rep.success and motion > 2.0
+    assert wall >= motion  # every motion took its own duration of wall-clock time
+
+
 def test_cancel_between_two_motions_keeps_what_the_last_clean_motion_did():
     """A sequential step cancelled after its first arm's motion: that arm's cube is down, the other is still held."""
     task = load_task(ROOT / "tasks/crossing.task")
