@@ -309,9 +309,14 @@ def time_continuous(
             blend = _Blend(end, b.speed * v_full[k] * e[k], b.speed * v_full[i] * e[i], b.tau, b.rho)
             key = (i, b.speed)
             if key not in checked:
-                P = _samples(blend, dt)
-                dev = float(np.max(np.minimum(_distance_to_segment(P, path[k], path[i]), _distance_to_segment(P, path[i], path[i + 1]))))
-                checked[key] = (dev <= max_deviation_rad and (is_valid is None or _states_free(P, is_valid, resolution_rad)), dev)
+                # the deviation on a 4x finer grid, plus what the curve can do between two of its
+                # points (half the step at the blend's top speed): a bound on the whole curve
+                fine = _samples(blend, dt / 4)
+                step = 0.5 * max(float(np.linalg.norm(blend.v_in)), float(np.linalg.norm(blend.v_in + blend.dv))) * dt / 4
+                dist = np.minimum(_distance_to_segment(fine, path[k], path[i]), _distance_to_segment(fine, path[i], path[i + 1]))
+                dev = float(np.max(dist)) + step
+                ok = dev <= max_deviation_rad and (is_valid is None or _states_free(_samples(blend, dt), is_valid, resolution_rad))
+                checked[key] = (ok, dev)
             ok, dev = checked[key]
             devs.append(dev)
             if not ok:

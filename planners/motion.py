@@ -24,6 +24,7 @@ from planners.timing import DEFAULT_DT, limit_violations, time_parameterize
 from planners.trajectory import Trajectory
 from robots.collision import CollisionChecker
 from robots.ik import IKSolver
+from robots.kinematics import Kinematics
 from robots.scene import Scene
 from robots.spec import RobotSpec
 
@@ -33,6 +34,13 @@ TIMINGS = ("continuous", "segments")  # see PlanRequest.timing
 
 MAX_GOALS = 16  # goal configurations handed to the planner (nearest first)
 STRAIGHT_LINE_GOALS = 4  # goals tried with the direct segment first
+LIFTED_CANDIDATES = 12  # free one-corner paths compared by their timed duration
+LIFTS_M = tuple(
+    sorted(
+        ((dx, dy, dz) for dz in (0.03, 0.06, 0.1, 0.15, 0.2, 0.3) for dx in (0.0, -0.1, 0.1, -0.2, 0.2) for dy in (0.0, -0.1, 0.1)),
+        key=lambda o: (o[0] ** 2 + o[1] ** 2 + o[2] ** 2, o),
+    )
+)  # hand lifts tried for the one-corner path over the midpoint [m]
 IK_PER_POSE = 6  # IK solutions kept per TCP pose (nearest to the start first)
 SMOOTH_SHARE = 0.5  # at most this share of the time left after planning goes to smoothing
 #: a safety net only: smoothing is bounded by its attempts (planners.smoothing), which
@@ -51,6 +59,7 @@ class MotionPlanner:
     def __init__(self, spec: RobotSpec, scene: Scene, dt: float = DEFAULT_DT) -> None:
         self.spec, self.scene, self.dt = spec, scene, dt
         self._ik = {side: IKSolver(spec, side) for side in spec.arms}
+        self._kin = Kinematics(spec)
 
     # -- helpers ------------------------------------------------------------------------
     def _indices(self, groups: tuple[str, ...]) -> np.ndarray:
@@ -145,7 +154,12 @@ class MotionPlanner:
             for k, g in enumerate(goals[:STRAIGHT_LINE_GOALS]):
                 if segment_free(start, g):
                     path, result.goal_index, result.straight_line = np.array([start, g]), k, True
+                    result.path_source = "straight line"
                     break
+        if path is None and attempt == 0 and req.over_the_top:  # then over the top: one corner, above the joint-space midpoint
+            path, k = self._lifted_path(req, idx, start, goals, segment_free, deadline)
+            if path is not None:
+                result.goal_index, result.straight_line, result.path_source = k, False, "over the top"
         if path is None:
             result.straight_line = False
             remaining = deadline - time.perf_counter()
@@ -170,6 +184,7 @@ class MotionPlanner:
                 return self._fail(result, st, f"{req.planner} found no path within {remaining:.3g} s", checker)
             path = geo.path
             result.goal_index = int(np.argmin([np.linalg.norm(path[-1] - g) for g in goals]))
+            result.path_source = req.planner
         timings.planning_s += time.perf_counter() - t0
         result.raw_waypoints = len(path)
 
@@ -196,6 +211,51 @@ class MotionPlanner:
         problems += self._verify_collisions(req, idx, path, traj, segment_free, tolerance)
         timings.timing_s += time.perf_counter() - t0
         return path, traj, problems
+
+    def _lifted_path(self, req: PlanRequest, idx: np.ndarray, start: np.ndarray, goals, segment_free, deadline: float):
+        """A path over the top, before any search: (path, goal index) or (None, -1).
+
+        Pick and place between tables: the straight joint-space line dips the hand into the
+        table or the cubes between. One corner above the joint-space midpoint (start -> m ->
+        goal), every moving hand lifted by each of ``LIFTS_M`` in turn, the first free one
+        taken: a single gentle corner is far quicker to run than a search's path (a
+        lift-over-lower path with two right-angle corners was not: measured, left out).
+        """
+        full = np.asarray(req.start, float).copy()
+        sides = [self._side_of(g) for g in req.groups]
+        names = tuple(self.spec.joint_names[i] for i in idx)
+        limits = (self.spec.velocity[idx], self.spec.acceleration[idx], self.spec.jerk[idx])
+
+        def lifted(q_arms: np.ndarray, lift) -> np.ndarray | None:
+            q = full.copy()
+            q[idx] = q_arms
+            out = q.copy()
+            for side in sides:
+                target = self._kin.tcp_pose(q, side)
+                target.translation = target.translation + np.asarray(lift, float)
+                res = self._ik[side].solve(q, target, max_solutions=1)  # the solution nearest q
+                if not res.found:
+                    return None
+                out[self.spec.indices(self.spec.arm(side).group)] = res.best
+            return out[idx]
+
+        for k, g in enumerate(goals[:STRAIGHT_LINE_GOALS]):
+            for fractions in ((0.5,), (1 / 3, 2 / 3)):  # one corner; else an arch of two
+                free = []
+                for lift in LIFTS_M:
+                    if time.perf_counter() >= deadline:  # the deadline covers this as well
+                        return None, -1
+                    via = [lifted(start + f * (g - start), lift) for f in fractions]
+                    if any(v is None for v in via):
+                        continue
+                    path = np.array([start, *via, g])
+                    if all(segment_free(a, b) for a, b in itertools.pairwise(path)):
+                        free.append(path)
+                        if len(free) == LIFTED_CANDIDATES:
+                            break
+                if free:  # the quickest to run of the first few
+                    return min(free, key=lambda p: time_continuous(p, names, *limits, self.dt)[0].duration), k
+        return None, -1
 
     def _verify_collisions(
         self, req: PlanRequest, idx: np.ndarray, path: np.ndarray, traj: Trajectory, segment_free, tolerance: float

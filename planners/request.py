@@ -70,6 +70,8 @@ class PlanRequest:
         ignore: objects to leave out of the world (e.g. the one being placed virtually).
         timing: "continuous" (corners blended, planners/blend.py) or "segments" (every
             straight piece from rest to rest, planners/timing.py).
+        over_the_top: when the straight line collides, try a path of one or two corners above
+            the joint-space middle before the planner (off: the planner itself, e.g. to test it).
     """
 
     groups: tuple[str, ...]
@@ -85,6 +87,7 @@ class PlanRequest:
     smooth: bool = True
     ignore: tuple[str, ...] = ()
     timing: str = "continuous"
+    over_the_top: bool = True
 
 
 @dataclass
@@ -117,6 +120,7 @@ class PlanResult:
     message: str = ""
     goal_index: int = -1  #: which goal configuration the path reached
     straight_line: bool = False  #: solved by the direct segment
+    path_source: str = ""  #: "straight line", "over the top" (one or two corners above the middle) or the OMPL planner
     corners: int = 0  #: interior corners of the timed path
     corner_stops: int = 0  #: corners the arm stops at (all of them with segments timing)
     max_deviation_rad: float = 0.0  #: largest distance of the timed motion from the path

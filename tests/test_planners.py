@@ -161,13 +161,15 @@ def test_start_in_collision(spec, scenes):
 def test_prm_reuses_its_roadmap(spec, scenes):
     scene = scenes["obstacles_case1"]
     planner = MotionPlanner(spec, scene)
-    base = _teabox_request(spec, scene, seed=2, planner="PRM", deadline_s=3.0)
+    base = _teabox_request(spec, scene, seed=2, planner="PRM", deadline_s=3.0, over_the_top=False)
     first = planner.plan(base)
     assert first.solved, first.message
     goal = JointGoal((tuple(first.path[-1]),))
     before = {k: v.queries for k, v in _ROADMAPS.items()}
     res = planner.plan(
-        PlanRequest(("right_arm",), base.start, goal, base.state, allowed=base.allowed, planner="PRM", seed=4, deadline_s=3.0)
+        PlanRequest(
+            ("right_arm",), base.start, goal, base.state, allowed=base.allowed, planner="PRM", seed=4, deadline_s=3.0, over_the_top=False
+        )
     )
     assert res.solved
     assert not res.straight_line
@@ -177,8 +179,8 @@ def test_prm_reuses_its_roadmap(spec, scenes):
 @pytest.mark.parametrize("name", ["RRTstar", "BITstar", "AORRTC"])
 def test_optimal_planners_run(spec, scenes, name):
     scene = scenes["obstacles_case1"]
-    res = MotionPlanner(spec, scene).plan(_teabox_request(spec, scene, seed=1, planner=name, deadline_s=2.0))
-    assert res.solved, res.message
+    res = MotionPlanner(spec, scene).plan(_teabox_request(spec, scene, seed=1, planner=name, deadline_s=2.0, over_the_top=False))
+    assert res.solved and res.path_source == name, res.message
 
 
 def test_fourteen_dof_plan(spec, scenes):
@@ -212,6 +214,30 @@ def test_bad_requests_raise(spec, scenes, obstacles):
         obstacles.plan(_teabox_request(spec, scene, deadline_s=0.0))
     with pytest.raises(InvalidRequestError, match="unknown timing 'smooth'; available: continuous, segments"):
         obstacles.plan(dataclasses.replace(_teabox_request(spec, scene), timing="smooth"))
+
+
+def test_over_the_top_before_any_search(spec, scenes):
+    """The teabox behind the obstacle: the straight line collides, one corner above the middle clears it."""
+    scene = scenes["obstacles_case4"]
+    objects = scene.initial_state({})
+    goal = PoseGoal({"right": grasp_poses(scene.object("teabox_2"), step_deg=10.0)})
+    req = PlanRequest(("right_arm",), spec.configuration(scene.start), goal, objects, allowed=(("teabox_2", "right"),), seed=1)
+    res = MotionPlanner(spec, scene).plan(req)
+    assert res.solved and res.path_source == "over the top" and not res.straight_line
+    assert len(res.path) in (3, 4)  # one corner, or an arch of two
+    # the straight line really collides, and the path does not
+    checker = CollisionChecker(spec, scene, objects, wall=False, allowed=req.allowed)
+    idx, q = spec.indices("right_arm"), req.start.copy()
+
+    def free(a, b):
+        for s in segment_states(a, b, req.resolution_rad):
+            q[idx] = s
+            if not checker.is_free(q):
+                return False
+        return True
+
+    assert not free(res.path[0], res.path[-1])
+    assert all(free(a, b) for a, b in itertools.pairwise(res.path))
 
 
 def test_both_timings_on_one_plan(spec, scenes):
@@ -249,7 +275,7 @@ def _subprocess_plan() -> None:
     scene = load_scene(ROOT / "tasks/scenes/obstacles_case1.yaml")
     planner = MotionPlanner(spec, scene)
     res = planner.plan(_teabox_request(spec, scene, seed=3))
-    planner.plan(_teabox_request(spec, scene, seed=3, planner="PRM"))  # solved or not: its roadmap stays cached
+    planner.plan(_teabox_request(spec, scene, seed=3, planner="PRM", over_the_top=False))  # solved or not: its roadmap stays cached
     print("solved" if res.solved and _ROADMAPS else f"{res.status} {len(_ROADMAPS)}")
 
 
@@ -284,5 +310,5 @@ def test_anytime_planners_stop_half_a_second_after_their_first_solution(spec, sc
     scene = scenes["obstacles_case1"]
     for name in ("RRTstar", "BITstar"):  # end to end, with a deadline far beyond what they need
         t0 = time.perf_counter()
-        res = MotionPlanner(spec, scene).plan(_teabox_request(spec, scene, seed=1, planner=name, deadline_s=20.0))
+        res = MotionPlanner(spec, scene).plan(_teabox_request(spec, scene, seed=1, planner=name, deadline_s=20.0, over_the_top=False))
         assert res.solved and time.perf_counter() - t0 < 10.0, name

@@ -54,6 +54,11 @@ def add_arguments(p) -> None:
     p.add_argument("--runs", type=positive_int, default=10, help="runs per case [default: 10; the thesis used 100]")
     p.add_argument("--cases", default="all", help="comma-separated case names, or 'all' [default: all]")
     p.add_argument("--planner", default="RRTConnect", choices=sorted(PLANNERS), help="OMPL planner [default: RRTConnect]")
+    p.add_argument(
+        "--search-only",
+        action="store_true",
+        help="no over-the-top path before the search: the OMPL planner alone (to compare planners)",
+    )
     p.add_argument("--resolution", type=positive_float, default=1.0, help="collision-check resolution [deg] [default: 1, as the thesis]")
     p.add_argument("--deadline", type=positive_float, help="override every case's deadline [s]")
 
@@ -84,6 +89,7 @@ def _req(ctx, args, case, groups, start, goal, state, *, wall, allowed, seed) ->
         deadline_s=args.deadline or case.deadline_s,
         planner=args.planner,
         seed=seed,
+        over_the_top=not args.search_only,
     )
 
 
@@ -266,7 +272,7 @@ def _run_case(ctx, case, args, bar) -> dict[str, float]:
     rng = np.random.default_rng(args.seed)
     planner = ctx.planners.get(case.scene) or (ctx.scene(case.scene) and ctx.planners[case.scene])
     ok = attempted = 0
-    plan_s, smooth_s, lengths, raw_wp, wp, durations, straight = [], [], [], [], [], [], 0
+    plan_s, smooth_s, lengths, raw_wp, wp, durations, straight, over = [], [], [], [], [], [], 0, 0
     checks = 0
     busy = 0.0
     statuses: dict[str, int] = {}
@@ -289,6 +295,7 @@ def _run_case(ctx, case, args, bar) -> dict[str, float]:
             wp.append(sum(len(r.path) for r in results))
             durations.append(max(r.trajectory.duration for r in results))
             straight += all(r.straight_line for r in results)
+            over += any(r.path_source == "over the top" for r in results)
         bar.advance(note=case.name)
     total_plan = sum(plan_s)
     return {
@@ -306,6 +313,7 @@ def _run_case(ctx, case, args, bar) -> dict[str, float]:
         "median_waypoints": _pct(wp, 50),
         "median_duration_s": _pct(durations, 50),
         "straight_line_share": straight / ok if ok else float("nan"),
+        "over_the_top_share": over / ok if ok else float("nan"),
         "checks_per_s": checks / busy if busy > 0 else float("nan"),
         "_statuses": statuses,  # type: ignore[dict-item]
     }
@@ -338,7 +346,8 @@ def run(args):
             for k, v in case.thesis.items():
                 thesis[f"{case.name}.{k}"] = v
             rows.append((case, stats, statuses))
-    print(f"planning benchmark: {args.planner}, resolution {args.resolution:g} deg, {args.runs} runs per case, seed {args.seed}")
+    first = "" if args.search_only else " (after the straight line and the over-the-top path)"
+    print(f"planning benchmark: {args.planner}{first}, resolution {args.resolution:g} deg, {args.runs} runs per case, seed {args.seed}")
     print(
         f"{'case':22s} {'ok':>6s} {'plan+smooth median/p95/max [s]':>32s} {'smooth med':>10s} {'share':>6s} {'len':>6s} {'wp':>9s} {'motion':>7s} {'checks/s':>9s}  thesis"
     )
@@ -355,4 +364,8 @@ def run(args):
             print(f"{'':22s} outcomes: {', '.join(f'{k} {v}' for k, v in sorted(statuses.items()))}")
         if case.note:
             print(f"{'':22s} {case.note}; straight line solved {s['straight_line_share']:.0%} of the runs")
+        if s["over_the_top_share"] > 0:
+            print(
+                f"{'':22s} over the top (one or two corners above the middle, no search): {s['over_the_top_share']:.0%} of the solved runs"
+            )
     return figures, thesis
