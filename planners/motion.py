@@ -34,7 +34,8 @@ TIMINGS = ("continuous", "segments")  # see PlanRequest.timing
 
 MAX_GOALS = 16  # goal configurations handed to the planner (nearest first)
 STRAIGHT_LINE_GOALS = 4  # goals tried with the direct segment first
-LIFTED_CANDIDATES = 12  # free one-corner paths compared by their timed duration
+LIFTED_CANDIDATES = 4  # free over-the-top paths compared by their timed duration
+OVER_THE_TOP_TRIES = 240  # candidate over-the-top paths at most, before the search
 LIFTS_M = tuple(
     sorted(
         ((dx, dy, dz) for dz in (0.03, 0.06, 0.1, 0.15, 0.2, 0.3) for dx in (0.0, -0.1, 0.1, -0.2, 0.2) for dy in (0.0, -0.1, 0.1)),
@@ -216,36 +217,43 @@ class MotionPlanner:
         """A path over the top, before any search: (path, goal index) or (None, -1).
 
         Pick and place between tables: the straight joint-space line dips the hand into the
-        table or the cubes between. One corner above the joint-space midpoint (start -> m ->
-        goal), every moving hand lifted by each of ``LIFTS_M`` in turn, the first free one
-        taken: a single gentle corner is far quicker to run than a search's path (a
-        lift-over-lower path with two right-angle corners was not: measured, left out).
+        table or the cubes between. Tried in turn, for the nearest goals: one corner
+        above the joint-space midpoint (start -> m -> goal), then an arch of two corners at a
+        third and two thirds, every moving hand moved by each offset of ``LIFTS_M`` (through
+        IK, the solution nearest the joint-space point). Of the first ``LIFTED_CANDIDATES``
+        free paths of a kind the quickest to run is taken: a gentle corner or two run far
+        faster than a search's path. At most ``OVER_THE_TOP_TRIES`` candidates in all (a
+        bound by count, so the same request gives the same path on any machine), then the
+        planner searches with what is left of the deadline. (A lift-over-lower path with two
+        right-angle corners was slower to run than the search's: measured, left out.)
         """
         full = np.asarray(req.start, float).copy()
         sides = [self._side_of(g) for g in req.groups]
         names = tuple(self.spec.joint_names[i] for i in idx)
         limits = (self.spec.velocity[idx], self.spec.acceleration[idx], self.spec.jerk[idx])
 
-        def lifted(q_arms: np.ndarray, lift) -> np.ndarray | None:
+        def lifted(q_arms: np.ndarray, offset) -> np.ndarray | None:
             q = full.copy()
             q[idx] = q_arms
             out = q.copy()
             for side in sides:
                 target = self._kin.tcp_pose(q, side)
-                target.translation = target.translation + np.asarray(lift, float)
+                target.translation = target.translation + np.asarray(offset, float)
                 res = self._ik[side].solve(q, target, max_solutions=1)  # the solution nearest q
                 if not res.found:
                     return None
                 out[self.spec.indices(self.spec.arm(side).group)] = res.best
             return out[idx]
 
-        for k, g in enumerate(goals[:STRAIGHT_LINE_GOALS]):
-            for fractions in ((0.5,), (1 / 3, 2 / 3)):  # one corner; else an arch of two
+        tries = 0
+        for fractions in ((0.5,), (1 / 3, 2 / 3)):  # one corner; else an arch of two
+            for k, g in enumerate(goals[:STRAIGHT_LINE_GOALS]):
                 free = []
-                for lift in LIFTS_M:
-                    if time.perf_counter() >= deadline:  # the deadline covers this as well
-                        return None, -1
-                    via = [lifted(start + f * (g - start), lift) for f in fractions]
+                for offset in LIFTS_M:
+                    if tries >= OVER_THE_TOP_TRIES or time.perf_counter() >= deadline:
+                        break
+                    tries += 1
+                    via = [lifted(start + f * (g - start), offset) for f in fractions]
                     if any(v is None for v in via):
                         continue
                     path = np.array([start, *via, g])
