@@ -19,6 +19,7 @@ examples:
   bimanual run tasks/dlr_logo.task --seed 1 --report r.json
   bimanual run tasks/dlr_logo.task --replay dlr.html --timeline dlr.png   # watch it in a browser
   bimanual view t.json --report r.json -o run.html  # a replay page from a --trajectory file
+  bimanual run tasks/crossing.task --export out/    # every motion as ROS JointTrajectory YAML + CSV
   bimanual fmt --check tasks/dlr_logo.task
   bimanual robot                                   # the robot model at a glance
   bimanual robot --scene tasks/scenes/cubes_22.yaml
@@ -56,6 +57,7 @@ COMMANDS = {
     "robot": ("executor.cmd_robot", "the robot model at a glance: groups, joints, arms, configurations"),
     "reach": ("executor.cmd_reach", "reachability map of a support surface (PNG + CSV)"),
     "view": ("executor.cmd_view", "write a run's 3-D replay page (self-contained HTML)"),
+    "export": ("executor.cmd_export", "a trajectory file's motions as ROS JointTrajectory YAML and CSV"),
     "serve": ("executor.cmd_serve", "serve the robot: HTTP API, live events and the command page"),
     "bench": ("executor.cmd_bench", "run a benchmark (ik, collision, planning, tasks, motion, validate, replay, serve)"),
 }

@@ -22,7 +22,7 @@ from pathlib import Path
 from dsl.errors import DSLError
 from executor.argtypes import positive_float
 from executor.classify import Strategy
-from executor.errors import Terminated, check_output_paths, exit_code_of, handle_sigterm
+from executor.errors import Terminated, check_output_paths, exit_code_of, handle_sigterm, prepare_output_dir
 from executor.load import load_task, with_source
 from executor.predict import predict
 from executor.progress import Progress
@@ -68,6 +68,11 @@ def add_parser(sub) -> None:
     p.add_argument("--trajectory", metavar="FILE", help="write time-stamped joint values and every object's pose, 20 frames/s (JSON)")
     p.add_argument("--replay", metavar="HTML", help="write the run's 3-D replay page: one self-contained HTML file (also on failure)")
     p.add_argument("--timeline", metavar="PNG", help="write the per-arm timeline (planning and motion, by strategy) as PNG")
+    p.add_argument(
+        "--export",
+        metavar="DIR",
+        help="write every executed motion as a ROS trajectory_msgs/JointTrajectory (YAML) and as CSV, 100 Hz (also on failure)",
+    )
     p.add_argument("--explain", action="store_true", help="print the wall, the thresholds and every step's reasoning first")
     p.add_argument(
         "--plan-ahead",
@@ -101,6 +106,8 @@ def _run(args: argparse.Namespace) -> int:
 
         raise UsageError("--deadline must be a positive number of seconds")
     check_output_paths(report=args.report, trajectory=args.trajectory, replay=args.replay, timeline=args.timeline)
+    if args.export:
+        prepare_output_dir("--export", args.export)
     try:
         task = load_task(args.task)
     except DSLError as exc:
@@ -144,6 +151,7 @@ def _run(args: argparse.Namespace) -> int:
         plan_ahead=args.plan_ahead,
         timing=args.timing,
         realtime=args.realtime,
+        keep_motions=bool(args.export),
     )
     bar = Progress(len(task.graph.steps), f"running {Path(args.task).name}")
     runner = Runner(task, settings, on_step=lambda rep: bar.advance(note=f"{rep.strategy} {rep.status}"), predictions=predictions)
@@ -174,6 +182,13 @@ def _run(args: argparse.Namespace) -> int:
                     write_timeline_png(doc, str(task.path), args.timeline)
             except OSError as exc:
                 print(f"error: cannot write the replay or timeline: {exc.strerror or exc}", file=sys.stderr)
+                code = code or 1
+        exported = 0
+        if args.export:
+            try:
+                exported = _export(runner, task, Path(args.export))
+            except OSError as exc:
+                print(f"error: cannot write the exported motions: {exc.strerror or exc}", file=sys.stderr)
                 code = code or 1
     print(report.table())
     t = report.totals()
@@ -211,7 +226,22 @@ def _run(args: argparse.Namespace) -> int:
         print(f"replay written to {replay} (open it in a browser; it needs no network)")
     if args.timeline and runner.frames:
         print(f"timeline written to {args.timeline}")
+    if args.export:
+        print(f"{exported} motions exported to {args.export} (ROS JointTrajectory YAML and CSV, 100 Hz)")
     return code
+
+
+def _export(runner, task, out: Path) -> int:
+    """Every executed motion as step<index>_<k>.yaml / .csv (executor/export.py)."""
+    from executor.export import write_motion
+
+    count: Counter = Counter()
+    ops = {s.index: s.describe() for s in task.graph.steps}
+    for index, traj in runner.motions:
+        count[index] += 1
+        write_motion(out, f"step{index:03d}_{count[index]}", traj.joint_names, traj.times, traj.positions, traj.velocities,
+                     traj.accelerations, note=f"step {index}: {ops.get(index, '')}, motion {count[index]}")  # fmt: skip
+    return sum(count.values())
 
 
 def _ignore_signals() -> None:

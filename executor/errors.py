@@ -60,5 +60,21 @@ def check_output_paths(**paths: str | None) -> None:
             raise UsageError(f"--{option.replace('_', '-')} {path}: folder {folder} is not writable")
 
 
+def prepare_output_dir(option: str, path: str) -> None:
+    """An export folder: created if missing (with its parents); UsageError if it is a file or not writable."""
+    import os
+    from pathlib import Path
+
+    p = Path(path)
+    if p.exists() and not p.is_dir():
+        raise UsageError(f"{option} {path}: is a file; give a folder")
+    try:
+        p.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise UsageError(f"{option} {path}: cannot create the folder: {exc.strerror or exc}") from None
+    if not os.access(p, os.W_OK):
+        raise UsageError(f"{option} {path}: folder is not writable")
+
+
 class Cancelled(Exception):
     """The run was cancelled before a motion: the world stays as the last clean motion left it."""

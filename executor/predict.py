@@ -343,7 +343,7 @@ def predict(
 ) -> tuple[list[StepPrediction], list[Diagnostic]]:
     """Every step's strategy and goal configurations, from the script's start (or ``initial``,
     the world a served robot is in), and every kinematic problem."""
-    kin = Kinematics(spec)
+    kin = Kinematics.shared(spec)
     regions = regions_for(spec, scene)
     ik = {s: IKSolver(spec, s) for s in spec.arms}
     checkers = CheckerCache(spec, scene)

@@ -46,7 +46,7 @@ class Regions:
 
 def hand_extent(spec: RobotSpec, side: str) -> float:
     """Largest distance of the hand's padded bodies from the TCP's approach axis [m]."""
-    kin = Kinematics(spec)
+    kin = Kinematics.shared(spec)
     q = spec.neutral()
     arm = spec.arm(side)
     if "open" in spec.hand_configurations.get(arm.hand, {}):

@@ -62,6 +62,7 @@ class RunSettings:
     verbose: bool = False
     plan_ahead: bool = False  # thesis 7.1: plan the next step while this one executes
     realtime: bool = False  # execute at the robot's speed (wall-clock paced), as the real robot would
+    keep_motions: bool = False  # keep every executed trajectory (Runner.motions), e.g. to export them
     timing: str = "continuous"  # continuous (corners blended) | segments (rest to rest on every piece)
 
 
@@ -100,6 +101,7 @@ class Runner:
         self.workers: dict[str, WorkerHandle] = {}
         self.on_step = on_step
         self.frames: list[dict] = []
+        self.motions: list[tuple[int, Trajectory]] = []  # (step index, executed trajectory), with keep_motions
         self.clock = 0.0  # simulated time [s]
         self.ahead = PlanAhead(self.workers)  # every sync and plan goes through it (plan-ahead)
         self._steps = list(task.graph.steps)
@@ -189,6 +191,8 @@ class Runner:
         rep.execution_s += ex.duration_s
         self.clock += ex.duration_s
         self.frames.extend(ex.frames)
+        if self.settings.keep_motions:
+            self.motions.append((rep.index, traj))
 
     def _check(self, ans: PlanAnswer, side: str) -> PlanResult:
         r = ans.result
@@ -297,7 +301,7 @@ class Runner:
     ) -> StepReport:
         """Plan and execute one step to ``goals``; a failure is reported (or, with ``reraise``, raised)."""
         ops = list(step.ops)
-        frames, clock = len(self.frames), self.clock
+        frames, motions, clock = len(self.frames), len(self.motions), self.clock
         try:
             moving = [o for o in ops if goals[o.arm].moves]
             if not moving:
@@ -310,7 +314,7 @@ class Runner:
                 self._two_arm(step, goals, rep)
             rep.status = "ok"
         except StepFailed as exc:
-            del self.frames[frames:]
+            del self.frames[frames:], self.motions[motions:]
             self.clock = clock
             if reraise:
                 raise

@@ -64,7 +64,7 @@ class SRSSolver:
         self.spec, self.side = spec, side
         self.idx = spec.indices(arm.group)
         self.lower, self.upper = spec.lower[self.idx], spec.upper[self.idx]
-        kin = Kinematics(spec)
+        kin = Kinematics.shared(spec)
         model, data = kin.model, kin.data
         q0 = kin.pin_q(spec.neutral())
         q0[kin._to_pin[self.idx]] = 0.0
@@ -168,7 +168,7 @@ class IKSolver:
         self.spec, self.side = spec, side
         self.arm = spec.arm(side)
         self.idx = spec.indices(self.arm.group)
-        self.kin = Kinematics(spec)
+        self.kin = Kinematics.shared(spec)
         self.srs = SRSSolver(spec, side) if (method or self.arm.ik) == "srs" else None
         if self.srs is not None and not self.srs.applies():
             log.warning("%s arm is not shoulder-elbow-spherical-wrist: using the numerical IK", side)

@@ -2,15 +2,29 @@
 
 from __future__ import annotations
 
+import threading
+
 import numpy as np
 import pinocchio as pin
 
 from robots.errors import UnknownNameError
 from robots.spec import RobotSpec
 
+_SHARED = threading.local()
+
 
 class Kinematics:
     """FK for one robot. Owns its own ``pin.Data``; not shared between threads."""
+
+    @staticmethod
+    def shared(spec: RobotSpec) -> Kinematics:
+        """One instance per robot and thread, for users that finish with it within each call
+        (every method here does): building one costs a ``pin.Data`` (~1-2 ms)."""
+        cache = _SHARED.__dict__.setdefault("kin", {})
+        kin = cache.get(id(spec))
+        if kin is None or kin.spec is not spec:
+            kin = cache[id(spec)] = Kinematics(spec)
+        return kin
 
     def __init__(self, spec: RobotSpec) -> None:
         self.spec = spec
