@@ -55,7 +55,7 @@ class PlanAhead:
         self.workers = workers
         self.pending: dict[str, _Pending] = {}
         self.recording = False  # inside a dry run: send, remember, stop
-        self.saved_s = 0.0  # planning time that ran ahead, since the last reset
+        self.saved_s = 0.0  # wall-clock planning time that ran ahead (a counter; the runner takes differences)
 
     def sync(self, side: str, state: WorldState) -> None:
         if side in self.pending:
@@ -83,6 +83,7 @@ class PlanAhead:
             with contextlib.suppress(WorkerError):  # a dead worker is noticed on receive
                 self.workers[side].send_plan(req)
         out: dict[str, PlanAnswer] = {}
+        saved = 0.0  # wall-clock: the workers plan at once, so the longest early wait counts
         for side, (state, req) in reqs.items():
             try:
                 out[side] = self.workers[side].receive(req.deadline_s)
@@ -97,7 +98,8 @@ class PlanAhead:
                 out[side].result.message = f"{out[side].result.message}; {note}" if out[side].result.message else note
                 continue
             if side in early:
-                self.saved_s += max(0.0, min(out[side].elapsed_s, asked - early[side].sent))
+                saved = max(saved, min(out[side].elapsed_s, asked - early[side].sent))
+        self.saved_s += saved
         return out
 
     def drain(self, side: str | None = None) -> None:
