@@ -81,10 +81,32 @@ def run_sequential(r: Runner, step: Step, goals, rep: StepReport) -> None:
     rep.collision_checks = ra.collision_checks + rr.collision_checks + rb.collision_checks
     rep.reason += f"; {a.arm} arm first (shorter reach), then retreats to y = {float(r._tcp_y(retreat_q[0], a.arm)):+.2f} m"
     # execute: A, A's effect, A's retreat, B, B's effect; while one arm moves, the
-    # other may rest against the object it is about to take or has just let go of
+    # other may rest against the object it is about to take or has just let go of.
+    # B sets off while A retreats when the two motions together are free (checked here
+    # with the planning padding, then by the simulator): B was planned against A at its
+    # retreat, not against A on its way there.
     allowed = req_a.allowed + req_b.allowed + req_r.allowed
-    r.perform(
-        step,
-        [("move", ra.trajectory, allowed), ("op", a), ("move", rr.trajectory, allowed), ("move", rb.trajectory, allowed), ("op", b)],
-        rep,
-    )
+    together = rr.trajectory.merge(rb.trajectory)
+    if _free_together(r, plan_world, together, allowed):
+        rep.reason += f"; the {b.arm} arm sets off while the {a.arm} arm retreats (checked together)"
+        last = [("move", together, allowed)]
+    else:
+        last = [("move", rr.trajectory, allowed), ("move", rb.trajectory, allowed)]
+    r.perform(step, [("move", ra.trajectory, allowed), ("op", a), *last, ("op", b)], rep)
+
+
+def _free_together(r: Runner, world, traj, allowed) -> bool:
+    """Is the two-arm motion collision-free in ``world`` at the planning resolution (planning padding)?"""
+    from planners.motion import MotionPlanner
+    from robots.collision import CollisionChecker
+
+    groups = [r.spec.arm(s).group for s in r.spec.arms]
+    chk = CollisionChecker(r.spec, r.scene, world.state, wall=False, moving=groups, allowed=allowed)
+    idx = [r.spec.joint_index(j) for j in traj.joint_names]
+    q = world.q.copy()
+
+    def free(x):
+        q[idx] = x
+        return chk.is_free(q)
+
+    return MotionPlanner.trajectory_collision(traj, free, r.settings.resolution_rad) is None

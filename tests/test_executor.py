@@ -200,6 +200,39 @@ def test_plan_ahead_covers_every_strategy_and_changes_no_plan():
     assert key(ahead) == key(plain)
 
 
+def test_second_arm_sets_off_while_the_first_retreats_when_that_is_free():
+    """Sequential steps: the second arm's motion overlaps the first arm's retreat where the two
+    together are collision-free (checked before, and again by the simulator), so the step is
+    shorter than its three motions one after the other."""
+    from executor.sequential import _free_together
+
+    task = load_task(ROOT / "tasks/crossing.task")
+    rep = Runner(task, RunSettings(seed=1, strategy="sequential", keep_motions=True))
+    report = rep.run()
+    assert report.success
+    overlapped = [s for s in report.steps if "sets off while" in s.reason]
+    assert overlapped, [s.reason for s in report.steps]
+    for s in overlapped:
+        motions = [t for i, t in rep.motions if i == s.index]
+        assert len(motions) == 2  # the first arm's way there; then its retreat and the second arm, at once
+        assert {j.split("_arm")[0] for j in motions[1].joint_names} == {"left", "right"}
+    # the check itself: standing still is free, a hand driven into the table is not
+    import pinocchio as pin
+
+    from planners.trajectory import Trajectory
+    from robots.ik import IKSolver
+
+    spec, world = task.spec, rep.world
+    ik = IKSolver(spec, "right")
+    names = tuple(spec.joint_names[i] for i in np.concatenate([spec.indices("left_arm"), spec.indices("right_arm")]))
+    now = world.q[[spec.joint_index(j) for j in names]]
+    sunk = now.copy()
+    sunk[7:] = ik.solve(world.q, pin.SE3(np.diag([1.0, -1.0, -1.0]), np.array([0.6, -0.3, 0.70]))).best
+    z = np.zeros((2, 14))
+    assert _free_together(rep, world, Trajectory(names, np.array([0.0, 0.5]), np.array([now, now]), z, z, 0.01), ())
+    assert not _free_together(rep, world, Trajectory(names, np.array([0.0, 0.5]), np.array([now, sunk]), z, z, 0.01), ())
+
+
 def test_an_early_answer_for_another_world_is_dropped(spec, scenes):
     """Plan-ahead sent a request for a world that did not come about: the real request is planned anew."""
     from executor.ahead import PlanAhead, Recorded

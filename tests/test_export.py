@@ -56,9 +56,10 @@ def test_run_exports_every_motion_at_the_control_rate(tmp_path, spec, capsys):
     traj = tmp_path / "t.json"
     assert main(["run", str(ROOT / "tasks/crossing.task"), "--seed", "1", "--export", str(out), "--trajectory", str(traj)]) == 0
     yamls = sorted(out.glob("*.yaml"))
-    # crossing: a parallel step (1 motion), a sequential one (first arm, its retreat, second arm), a joint one
-    assert len(yamls) == 5 and len(sorted(out.glob("*.csv"))) == 5
-    assert "5 motions exported" in capsys.readouterr().out
+    # crossing: a parallel step (1 motion), a sequential one (first arm; then its retreat with the
+    # second arm setting off at once), a joint one
+    assert len(yamls) == 4 and len(sorted(out.glob("*.csv"))) == 4
+    assert "4 motions exported" in capsys.readouterr().out
     for y in yamls:
         msg = _check_joint_trajectory(y, spec)
         _check_csv(y.with_suffix(".csv"), msg)
