@@ -73,10 +73,12 @@ class Zip(Node):
 
 @dataclass(frozen=True)
 class ObjectsOn(Node):
-    """Objects resting on a support at the start, nearest first to ``nearest``'s centre."""
+    """Objects resting on a support at the start (of one type, if ``of_type``), nearest first
+    to ``nearest``'s centre (never ``nearest`` itself)."""
 
     support: str
     nearest: str | None = None
+    of_type: str | None = None
 
 
 @dataclass(frozen=True)

@@ -28,7 +28,7 @@ def _expr(e: ast.Expr) -> str:
     if isinstance(e, ast.Zip):
         return "zip(" + ", ".join(_expr(x) for x in e.items) + ")"
     if isinstance(e, ast.ObjectsOn):
-        return f"objects on {e.support}" + (f" nearest {e.nearest}" if e.nearest else "")
+        return f"objects on {e.support}" + (f" of type {e.of_type}" if e.of_type else "") + (f" nearest {e.nearest}" if e.nearest else "")
     if isinstance(e, ast.SlotsMatching):
         return f'slots "{e.pattern}"'
     if isinstance(e, ast.Slice):

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 KEYWORDS = (
     "scene", "robot", "start", "grab", "place", "at", "on", "move", "to", "home", "retreat", "let", "include", "for", "in",
-    "move_both", "using", "within", "zip", "objects", "nearest", "slots", "left", "right", "open", "close",
+    "move_both", "using", "within", "zip", "objects", "of", "type", "nearest", "slots", "left", "right", "open", "close",
     "parallel", "joint", "sequential",
 )  # fmt: skip
 

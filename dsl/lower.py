@@ -15,6 +15,7 @@ import math
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 from dsl import ast
 from dsl.errors import Diagnostic, DSLError
@@ -43,6 +44,7 @@ class SceneInfo:
     slots: dict[str, tuple[float, float, float]]
     configurations: tuple[str, ...]
     default_start: str = ""
+    object_types: dict[str, str] = field(default_factory=dict)  # object -> its type's name
 
 
 @dataclass
@@ -189,10 +191,14 @@ def _pose(ctx: _Ctx, p: ast.PoseLiteral) -> tuple[float, float, float, float] | 
 Value = str | tuple | list
 
 
+FAILED: Any = type("Failed", (), {"__repr__": lambda self: "<failed binding>"})()  # a let whose value had an error
+
+
 def _eval(ctx: _Ctx, e: ast.Expr, env: dict[str, Value]) -> Value | None:
     info = ctx.info
     if isinstance(e, ast.Name):
-        return env.get(e.id, e.id)
+        v = env.get(e.id, e.id)
+        return None if v is FAILED else v  # its binding failed (reported there): skip what uses it
     if isinstance(e, ast.ListExpr):
         out = [_eval(ctx, x, env) for x in e.items]
         return None if any(v is None for v in out) else out
@@ -215,6 +221,13 @@ def _eval(ctx: _Ctx, e: ast.Expr, env: dict[str, Value]) -> Value | None:
             _unknown(ctx, e.span, "support", e.support, info.supports)
             return None
         objs = [o for o, s in info.object_support.items() if s == e.support]
+        if e.of_type is not None:
+            types = sorted(set(info.object_types.values()))
+            if e.of_type not in types:
+                ctx.error(e.span, f"unknown object type '{e.of_type}'; this scene has: {', '.join(types) or 'none'}",
+                          _did_you_mean(e.of_type, types))  # fmt: skip
+                return None
+            objs = [o for o in objs if info.object_types.get(o) == e.of_type]
         if e.nearest is not None:
             ref = info.supports.get(e.nearest) or info.slots.get(e.nearest) or info.objects.get(e.nearest)
             if ref is None:
@@ -225,11 +238,12 @@ def _eval(ctx: _Ctx, e: ast.Expr, env: dict[str, Value]) -> Value | None:
                 )
                 return None
             # thesis 5.2.1 fn. 5: the next cube is the one nearest the table's centre
+            objs = [o for o in objs if o != e.nearest]  # nearest to a cube: the others
             objs.sort(key=lambda o: (math.hypot(info.objects[o][0] - ref[0], info.objects[o][1] - ref[1]), _natural(o)))
         else:
             objs.sort(key=_natural)
         if not objs:
-            ctx.warn(e.span, f"no object stands on '{e.support}'")
+            ctx.warn(e.span, f"no object {f'of type {e.of_type} ' if e.of_type else ''}stands on '{e.support}'")
         return objs
     if isinstance(e, ast.SlotsMatching):
         names = sorted((s for s in info.slots if fnmatch.fnmatchcase(s, e.pattern)), key=_natural)
@@ -239,6 +253,8 @@ def _eval(ctx: _Ctx, e: ast.Expr, env: dict[str, Value]) -> Value | None:
         return names
     if isinstance(e, ast.Slice):
         v = env.get(e.name)
+        if v is FAILED:
+            return None
         if not isinstance(v, list):
             ctx.error(e.span, f"'{e.name}' is not a list", "bind one with: let NAME = [a, b, ...]" if e.name not in env else "")
             return None
@@ -434,8 +450,8 @@ def _lower_block(ctx: _Ctx, body: tuple[ast.Stmt, ...], env: dict[str, Value], b
             v = _eval(ctx, stmt.value, env)
             if stmt.name in ARMS:
                 ctx.error(stmt.span, f"'{stmt.name}' names an arm and cannot be bound")
-            elif v is not None:
-                env[stmt.name] = v
+            else:  # a value that failed is reported once, at its let; what uses it is skipped
+                env[stmt.name] = FAILED if v is None else v
         elif isinstance(stmt, ast.For):
             it = _eval(ctx, stmt.iterable, env)
             if it is None:

@@ -151,7 +151,8 @@ class _ToAst(Transformer):
         return ast.Zip(tuple(c), span=self._s(meta))
 
     def objects_on(self, meta, c):
-        return ast.ObjectsOn(str(c[0]), str(c[1]) if c[1] is not None else None, span=self._s(meta))
+        support, of_type, nearest = (str(x) if x is not None else None for x in c)
+        return ast.ObjectsOn(support, nearest, of_type, span=self._s(meta))
 
     def slots_matching(self, meta, c):
         return ast.SlotsMatching(c[0][1:-1], span=self._s(meta))

@@ -27,4 +27,5 @@ def scene_info(scene: Scene, spec: RobotSpec) -> SceneInfo:
         slots={n: s.pose.position for n, s in scene.slots.items()},
         configurations=tuple(spec.configurations),
         default_start=scene.start,
+        object_types={n: o.type.name for n, o in scene.objects.items()},
     )

@@ -123,6 +123,9 @@ def run(args):
         )
         for k, (m, b) in by.items():
             figures[f"strategy.{timing}.{k}.ratio"] = ratio(m, b)
+    if "dlr_logo" in names:
+        r = figures["dlr_logo.continuous.ratio"]
+        print(f"  target (issue 11): dlr_logo continuous at most 1.50x the lower bound: {r:.2f}x, {'met' if r <= 1.5 else 'NOT met'}")
     print(
         "  every executed sample was checked by the simulator: limits from positions, collisions with coal (a failed step would show FAILED)"
     )

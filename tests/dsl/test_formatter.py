@@ -52,7 +52,7 @@ exprs = (
         ),
         max_leaves=4,
     )
-    | st.builds(ast.ObjectsOn, st.sampled_from(["table", "side_table_left"]), st.none() | st.just("table"))
+    | st.builds(ast.ObjectsOn, st.sampled_from(["table", "side_table_left"]), st.none() | st.just("table"), st.none() | st.just("cube"))
     | st.builds(ast.SlotsMatching, st.sampled_from(["D*", "l?"]))
 )
 withins = st.none() | quantity(st.sampled_from([None, "s", "ms"]))

@@ -80,3 +80,37 @@ def test_an_object_moves_again_and_its_slot_is_free_again(spec, scenes):
         "grab right cube_13",
         "place right cube_13 at l1",
     ]
+
+
+def test_objects_of_a_type_and_nearest_never_itself(spec, scenes):
+    """`objects on SUPPORT of type T nearest REF` (issue 12.4): only that type; REF itself is never in the list."""
+    import dataclasses
+
+    info = scene_info(scenes["dlr_logo"], spec)
+    assert set(info.object_types.values()) == {"cube"}
+    # a second type on the same table, as a scene with cylinders would have it
+    info = dataclasses.replace(info, object_types={**info.object_types, "cube_3": "cylinder"})
+
+    def names(expr):
+        text = f'scene "x.yaml"\nlet xs = {expr}\nfor c, s in zip(xs, slots "*"):\n    grab left c\n    place left c at s\n'
+        graph, diags = lower(parse(text, "t.task"), info)
+        return [o.object for o in graph.ops if o.kind is OpKind.GRAB], diags
+
+    every, _ = names("objects on side_table_left")
+    cubes, diags = names("objects on side_table_left of type cube")
+    assert not [d for d in diags if d.severity == "error"]
+    assert "cube_3" in every and "cube_3" not in cubes and set(cubes) == set(every) - {"cube_3"}
+    cylinders, _ = names("objects on side_table_left of type cylinder")
+    assert cylinders == ["cube_3"]
+    near, _ = names("objects on side_table_left nearest cube_1")
+    assert "cube_1" not in near and set(near) == set(every) - {"cube_1"}
+    _, diags = names("objects on side_table_left of type cub")
+    errors = [d for d in diags if d.severity == "error"]
+    assert len(errors) == 1 and "unknown object type 'cub'" in errors[0].message and "cube" in (errors[0].hint or "")
+
+
+def test_a_failed_let_is_reported_once_and_what_uses_it_is_skipped(spec, scenes):
+    text = 'scene "x.yaml"\nlet a = objects on side_table_lft\nfor c, s in zip(a, slots "D*"):\n    grab left c\n    place left c at s\ngrab left a\nlet b = a[0:2]\n'
+    _, diags = lower(parse(text, "t.task"), scene_info(scenes["dlr_logo"], spec))
+    errors = [d for d in diags if d.severity == "error"]
+    assert len(errors) == 1 and "unknown support 'side_table_lft'" in errors[0].message, [d.message for d in diags]
