@@ -9,7 +9,7 @@ import numpy as np
 from robots.collision import CollisionChecker
 from robots.kinematics import Kinematics
 from robots.scene import load_scene
-from robots.spec import RobotSpec, load_robot
+from robots.spec import DEFAULT_ROBOT, RobotSpec, load_robot
 
 
 def add_parser(sub) -> None:
@@ -19,7 +19,7 @@ def add_parser(sub) -> None:
         description="Print a robot's groups, joints with limits, couplings, named configurations "
         "(checked for limits, couplings and -- with --scene -- collisions), TCP frames and collision bodies.",
     )
-    p.add_argument("--robot", default="justin", help="robot name (a folder under robots/) or profile path [default: justin]")
+    p.add_argument("--robot", default=DEFAULT_ROBOT, help=f"robot name (a folder under robots/) or profile path [default: {DEFAULT_ROBOT}]")
     p.add_argument("--scene", help="also check every named configuration for collisions in this scene file")
     p.set_defaults(handler=run)
 

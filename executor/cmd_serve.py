@@ -43,6 +43,7 @@ def run(args: argparse.Namespace) -> int:
     from executor.errors import UsageError
     from executor.serve.api import create_app
     from executor.serve.service import Conflict, RobotService
+    from robots.spec import DEFAULT_ROBOT
 
     root = Path(args.root)
     if not root.is_dir():
@@ -71,7 +72,7 @@ def run(args: argparse.Namespace) -> int:
     sock.listen(128)  # connections wait in the backlog until the server's loop takes them
     port = sock.getsockname()[1]
     print(f"bimanual serve: http://{args.host}:{port}/ (the API: /openapi.json); scripts under {root.resolve()}; Ctrl-C stops", flush=True)
-    config = uvicorn.Config(create_app(service, service.world.spec.name if service.world else "justin"), log_level="warning")
+    config = uvicorn.Config(create_app(service, service.world.spec.name if service.world else DEFAULT_ROBOT), log_level="warning")
     server = uvicorn.Server(config)
     try:
         server.run(sockets=[sock])

@@ -25,7 +25,7 @@ from robots.grasping import tcp_T_object
 from robots.ik import IKSolver
 from robots.kinematics import Kinematics
 from robots.scene import PENETRATION_TOLERANCE_M, REST_TOLERANCE_M, Scene, object_placement
-from robots.spec import RobotSpec
+from robots.spec import HAND_CLOSED, HAND_OPEN, RobotSpec
 from robots.world import Attachment, Pose, WorldState
 
 IK_CANDIDATES = 6  # per pose, for the combined-goal check
@@ -128,10 +128,11 @@ def apply_op(spec: RobotSpec, scene: Scene, kin: Kinematics, world: World, op: O
         world.state.attachments[side] = Attachment(
             obj.name, side, tcp_T_object(kin.tcp_pose(world.q, side), world.state.objects[obj.name].to_se3())
         )
-        if "cube3" in spec.hand_configurations.get(hand, {}) and obj.type.shape == "box":
-            world.q[spec.indices(hand)] = spec.hand_configuration(hand, "cube3")
-        elif "closed" in spec.hand_configurations.get(hand, {}):
-            world.q[spec.indices(hand)] = spec.hand_configuration(hand, "closed")
+        # the grasp the profile gives this object shape, else the closed hand
+        shapes = [spec.arm(side).hand_shape(obj.type.shape), spec.arm(side).hand_shape(HAND_CLOSED)]
+        name = next((n for n in shapes if n in spec.hand_configurations.get(hand, {})), None)
+        if name is not None:
+            world.q[spec.indices(hand)] = spec.hand_configuration(hand, name)
     elif op.kind is OpKind.PLACE:
         att = world.state.attachments.pop(side)
         pose = Pose.from_se3(kin.tcp_pose(world.q, side) * att.tcp_T_object.to_se3())
@@ -141,7 +142,7 @@ def apply_op(spec: RobotSpec, scene: Scene, kin: Kinematics, world: World, op: O
         # placed would touch them (a script says `open` where it wants that)
         return placed_problem(scene, world.state, att.object)
     elif op.kind in (OpKind.OPEN, OpKind.CLOSE):
-        name = "open" if op.kind is OpKind.OPEN else "closed"
+        name = spec.arm(side).hand_shape(HAND_OPEN if op.kind is OpKind.OPEN else HAND_CLOSED)
         if name in spec.hand_configurations.get(hand, {}):
             world.q[spec.indices(hand)] = spec.hand_configuration(hand, name)
     return None
@@ -306,10 +307,10 @@ def decide(
     pair: dict[str, np.ndarray] = {}
     if sols["left"] and sols["right"]:
         allowed = goals["left"].allowed + goals["right"].allowed + world.contact_allowances()
-        chk = chk or CollisionChecker(spec, scene, world.state, wall=False, moving=["left_arm", "right_arm"], allowed=allowed)
+        chk = chk or CollisionChecker(spec, scene, world.state, wall=False, moving=list(spec.arm_groups), allowed=allowed)
         combined = False
         q = world.q.copy()
-        li, ri = spec.indices("left_arm"), spec.indices("right_arm")
+        li, ri = spec.indices(spec.arm("left").group), spec.indices(spec.arm("right").group)
         for a, b in itertools.islice(itertools.product(sols["left"][:IK_CANDIDATES], sols["right"][:IK_CANDIDATES]), 36):
             q[li], q[ri] = a, b
             if chk.is_free(q):
@@ -327,12 +328,12 @@ def decide(
         walled = checkers.get(
             world.state,
             wall=True,
-            moving=["left_arm", "right_arm"],
+            moving=list(spec.arm_groups),
             allowed=goals["left"].allowed + goals["right"].allowed + world.contact_allowances(),
         )
         q = world.q.copy()
         wall_clear = walled.is_free(q)
-        q[spec.indices("left_arm")], q[spec.indices("right_arm")] = sols["left"][0], sols["right"][0]
+        q[spec.indices(spec.arm("left").group)], q[spec.indices(spec.arm("right").group)] = sols["left"][0], sols["right"][0]
         wall_clear = wall_clear and walled.is_free(q)
     d = classify(sit["left"], sit["right"], regions, combined, forced, forced_by, wall_clear)
     return dataclasses.replace(d, goal_pair=pair) if d.strategy is Strategy.JOINT and pair else d

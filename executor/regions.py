@@ -17,7 +17,7 @@ import numpy as np
 
 from robots.kinematics import Kinematics
 from robots.scene import Scene
-from robots.spec import RobotSpec
+from robots.spec import HAND_OPEN, RobotSpec
 
 MARGIN_M = 0.02  # beyond the hand's padded extent [m]
 
@@ -49,8 +49,9 @@ def hand_extent(spec: RobotSpec, side: str) -> float:
     kin = Kinematics.shared(spec)
     q = spec.neutral()
     arm = spec.arm(side)
-    if "open" in spec.hand_configurations.get(arm.hand, {}):
-        q[spec.indices(arm.hand)] = spec.hand_configuration(arm.hand, "open")
+    open_hand = arm.hand_shape(HAND_OPEN)
+    if open_hand in spec.hand_configurations.get(arm.hand, {}):
+        q[spec.indices(arm.hand)] = spec.hand_configuration(arm.hand, open_hand)
     tcp = kin.tcp_pose(q, side)
     best = 0.0
     links = set(arm.hand_links)

@@ -379,7 +379,7 @@ class Runner:
         world = world or self.world
         forced = None if self.settings.strategy == "auto" else Strategy(self.settings.strategy)
         allowed = tuple(a for g in goals.values() for a in g.allowed) + world.contact_allowances()
-        chk = CollisionChecker(self.spec, self.scene, world.state, wall=False, moving=["left_arm", "right_arm"], allowed=allowed)
+        chk = CollisionChecker(self.spec, self.scene, world.state, wall=False, moving=list(self.spec.arm_groups), allowed=allowed)
         sols = {side: solve_goal(self.ik, world, g, chk, k=IK_CANDIDATES)[0] for side, g in goals.items()}
         if world is self.world:
             self._ik_solutions = sols
@@ -468,7 +468,7 @@ class Runner:
     def _joint(self, step: Step, goals, rep: StepReport) -> None:
         self.sync("left")
         req = self._request(
-            ("left_arm", "right_arm"),
+            self.spec.arm_groups,
             [goals["left"], goals["right"]],
             wall=False,
             seed=self._seed(step, 2),

@@ -27,6 +27,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from planners.request import PlanRequest, PlanResult, PlanStatus
+from robots.spec import DEFAULT_ROBOT
 from robots.world import WorldState
 
 log = logging.getLogger(__name__)
@@ -120,7 +121,7 @@ class WorkerHandle:
     same path). Only a worker that fails :data:`MAX_ATTEMPTS` times in a row is an error.
     """
 
-    def __init__(self, name: str, scene_path: str, robot: str = "justin", verbose: bool = False, *, start: bool = True) -> None:
+    def __init__(self, name: str, scene_path: str, robot: str = DEFAULT_ROBOT, verbose: bool = False, *, start: bool = True) -> None:
         self.name, self.scene_path, self.robot, self.verbose = name, scene_path, robot, verbose
         self._ctx = mp.get_context("spawn")
         self.proc: Any = None

@@ -25,6 +25,7 @@ import pinocchio as pin
 
 from robots.checks import Checker, load_yaml
 from robots.errors import InputFileError, Problem, UnknownNameError
+from robots.spec import DEFAULT_ROBOT
 from robots.world import Pose, WorldState
 
 REST_TOLERANCE_M = 0.002  # an object's bottom within 2 mm of a support's top rests on it
@@ -300,7 +301,7 @@ def load_scene(path: str | Path) -> Scene:
             if center and size and enabled is not None:
                 wall = VirtualWall(tuple(center), tuple(size), enabled)  # type: ignore[arg-type]
 
-    robot = c.string(top.get("robot", "justin"), "robot") or "justin"
+    robot = c.string(top.get("robot", DEFAULT_ROBOT), "robot") or DEFAULT_ROBOT
     start = c.string(top.get("start", "cubes_5_2"), "start") or "cubes_5_2"
     notes = top.get("notes") or []
     scene = Scene(

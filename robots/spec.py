@@ -20,9 +20,18 @@ ROBOTS_DIR = Path(__file__).resolve().parent
 SIDES = ("left", "right")
 
 
+HAND_OPEN, HAND_CLOSED = "open", "closed"  # the hand states the task language names (open / close, an empty grasp)
+
+
 @dataclass(frozen=True)
 class ArmSpec:
-    """One arm: its joint group, hand, IK frame (mount), TCP frame and hand bodies."""
+    """One arm: its joint group, hand, IK frame (mount), TCP frame and hand bodies.
+
+    ``hand_shapes`` maps what the executor needs of the hand -- ``open``, ``closed`` and,
+    per object shape (``box``, ``cylinder``), the grasp it closes to -- onto the names of the
+    hand's configurations in the profile (``hand_shapes:`` of the arm; ``open`` and
+    ``closed`` default to configurations of those names).
+    """
 
     side: str
     group: str
@@ -31,6 +40,11 @@ class ArmSpec:
     tcp: str
     hand_links: tuple[str, ...]
     ik: str  # "srs" (analytical) or "dls" (numerical)
+    hand_shapes: tuple[tuple[str, str], ...] = ((HAND_OPEN, HAND_OPEN), (HAND_CLOSED, HAND_CLOSED))
+
+    def hand_shape(self, kind: str) -> str | None:
+        """The hand configuration's name for ``kind`` (open, closed, an object shape), or None."""
+        return dict(self.hand_shapes).get(kind)
 
 
 @dataclass(frozen=True)
@@ -89,6 +103,11 @@ class RobotSpec:
             raise UnknownNameError("group", name, self.groups)
         return self.groups[name]
 
+    @property
+    def arm_groups(self) -> tuple[str, ...]:
+        """The arms' joint groups, left first (the profile's ``arms``)."""
+        return tuple(self.arms[s].group for s in sorted(self.arms))
+
     def arm(self, side: str) -> ArmSpec:
         if side not in self.arms:
             raise UnknownNameError("arm", side, self.arms)
@@ -133,7 +152,23 @@ class RobotSpec:
         return self.apply_couplings(np.clip(np.zeros(self.nq), self.lower, self.upper))
 
 
-def load_robot(name_or_path: str | Path = "justin") -> RobotSpec:
+def _shapes(c, raw, where: str) -> dict[str, str]:
+    """An arm's ``hand_shapes`` mapping (kind -> hand configuration name); checked as strings."""
+    if raw is None:
+        return {}
+    m = c.mapping(raw, where)
+    out = {}
+    for k, v in (m or {}).items():
+        name = c.string(v, f"{where}.{k}")
+        if name:
+            out[str(k)] = name
+    return out
+
+
+DEFAULT_ROBOT = "justin"  # the robot of a scene that names none, and of `bimanual robot`
+
+
+def load_robot(name_or_path: str | Path = DEFAULT_ROBOT) -> RobotSpec:
     """Load a robot by name (a folder under ``robots/``) or by its profile path.
 
     Raises:
@@ -190,7 +225,7 @@ def _from_profile(path: Path) -> RobotSpec:
         if side not in SIDES:
             c.error(p, f"arm names are {', '.join(SIDES)}")
             continue
-        a = c.mapping(a, p, required=("group", "hand", "mount", "tcp", "hand_links"), optional=("ik",))
+        a = c.mapping(a, p, required=("group", "hand", "mount", "tcp", "hand_links"), optional=("ik", "hand_shapes"))
         if a is None or any(k not in a for k in ("group", "hand", "mount", "tcp", "hand_links")):
             continue
         c.string(a["group"], f"{p}.group", groups)
@@ -208,6 +243,7 @@ def _from_profile(path: Path) -> RobotSpec:
             a["tcp"],
             tuple(links),
             c.string(a.get("ik", "srs"), f"{p}.ik", ("srs", "dls")) or "dls",
+            tuple({HAND_OPEN: HAND_OPEN, HAND_CLOSED: HAND_CLOSED, **_shapes(c, a.get("hand_shapes"), f"{p}.hand_shapes")}.items()),
         )
 
     couplings = []

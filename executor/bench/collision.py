@@ -44,7 +44,7 @@ def run(args):
     scene = load_scene(args.scene)
     q0 = spec.configuration(scene.start)
     rng = np.random.default_rng(args.seed)
-    idx = np.concatenate([spec.indices("left_arm"), spec.indices("right_arm")])
+    idx = np.concatenate([spec.indices(g) for g in spec.arm_groups])
     Q = []
     for _ in range(args.checks):
         q = q0.copy()
@@ -58,7 +58,7 @@ def run(args):
     )
     with Progress(2 * len(BACKENDS), "collision benchmark") as bar:
         for backend in BACKENDS:
-            for mode, moving in (("full", None), ("group", ["right_arm"])):
+            for mode, moving in (("full", None), ("group", [spec.arm("right").group])):
                 checker = CollisionChecker(spec, scene, state, wall=True, moving=moving, backend=backend)
                 rate, free = _rate(checker, Q, args.repeats)
                 figures[f"{backend}_{mode}_checks_per_s"] = rate

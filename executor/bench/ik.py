@@ -11,10 +11,11 @@ import time
 
 import numpy as np
 
-from executor.argtypes import positive_int
+from executor.argtypes import PROJECT, positive_int
 from executor.progress import Progress
 from robots.ik import IKSolver, warm_up
 from robots.kinematics import Kinematics, pose_error
+from robots.scene import load_scene
 from robots.spec import load_robot
 
 HELP = "analytical vs numerical IK: success rate, solves/s, accuracy"
@@ -26,9 +27,11 @@ def add_arguments(p) -> None:
     p.add_argument("--arm", choices=("left", "right", "both"), default="both")
 
 
-def poses(spec, kin, side: str, n: int, rng: np.random.Generator, start: str = "cubes_5_2"):
+def poses(spec, kin, side: str, n: int, rng: np.random.Generator, start: str | None = None):
+    """Random reachable TCP poses of one arm: its joints at random, the rest at ``start``
+    (default: the 22-cube scene's start configuration)."""
     idx = spec.indices(spec.arm(side).group)
-    q = spec.configuration(start)
+    q = spec.configuration(start or load_scene(PROJECT / "tasks" / "scenes" / "cubes_22.yaml").start)
     out = []
     for _ in range(n):
         qq = q.copy()

@@ -108,7 +108,9 @@ def _one_arm_table(ctx, case, runs, rng, args) -> Iterator[list[PlanRequest]]:
         state = scene.initial_state({})
         state.objects["carafe"] = pose
         goal = PoseGoal({"right": grasp_poses(obj, pose, 30.0)})
-        req = _req(ctx, args, case, ("right_arm",), q0, goal, state, wall=False, allowed=[("carafe", "right")], seed=args.seed + k)
+        req = _req(
+            ctx, args, case, (ctx.spec.arm("right").group,), q0, goal, state, wall=False, allowed=[("carafe", "right")], seed=args.seed + k
+        )
         if not _reachable(planner, req):
             continue
         k += 1
@@ -116,7 +118,7 @@ def _one_arm_table(ctx, case, runs, rng, args) -> Iterator[list[PlanRequest]]:
 
 
 def _reachable(planner: MotionPlanner, req: PlanRequest) -> bool:
-    side = "right" if "right_arm" in req.groups else "left"
+    side = next(s for s, a in planner.spec.arms.items() if a.group in req.groups)
     ik = planner._ik[side]
     chk = planner.checker(req)
     return any(ik.solve(req.start, p.to_se3(), collision_free=chk.is_free, max_solutions=1).found for p in req.goal.poses[side])
@@ -140,7 +142,9 @@ def _shifted(
         if not all(scene.support_under(p) is not None for p in state.objects.values()):
             continue
         goal = PoseGoal({"right": grasp_poses(scene.object(target), state.objects[target], step)})
-        req = _req(ctx, args, case, ("right_arm",), q0, goal, state, wall=False, allowed=[(target, "right")], seed=args.seed + k)
+        req = _req(
+            ctx, args, case, (ctx.spec.arm("right").group,), q0, goal, state, wall=False, allowed=[(target, "right")], seed=args.seed + k
+        )
         if not _reachable(planner, req):
             continue
         k += 1
@@ -180,9 +184,7 @@ def _transit_requests(ctx, case, k, args, *, joint: bool):
     goals = {"left": grasp_poses(scene.object(lc)), "right": grasp_poses(scene.object(rc))}
     allowed = [(lc, "left"), (rc, "right")]
     if joint:
-        return [
-            _req(ctx, args, case, ("left_arm", "right_arm"), q0, PoseGoal(goals), state, wall=False, allowed=allowed, seed=args.seed + k)
-        ]
+        return [_req(ctx, args, case, ctx.spec.arm_groups, q0, PoseGoal(goals), state, wall=False, allowed=allowed, seed=args.seed + k)]
     return [
         _req(ctx, args, case, (f"{s}_arm",), q0, PoseGoal({s: goals[s]}), state, wall=True, allowed=allowed, seed=args.seed + k)
         for s in ("left", "right")
@@ -212,7 +214,7 @@ def _cubes_transfer(ctx, case, runs, rng, args):
         if not res.solved:
             continue
         q = transit.start.copy()
-        q[np.concatenate([spec.indices("left_arm"), spec.indices("right_arm")])] = res.trajectory.end
+        q[np.concatenate([spec.indices(g) for g in spec.arm_groups])] = res.trajectory.end
         lc, rc = pairs[k % len(pairs)]
         state = scene.initial_state({})
         goals = {}
@@ -220,7 +222,7 @@ def _cubes_transfer(ctx, case, runs, rng, args):
             X = tcp_T_object(kin.tcp_pose(q, side), scene.object(cube).pose.to_se3())
             state.attachments[side] = Attachment(cube, side, X)
             goals[side] = place_poses(scene.object(cube), X, scene.slot(slot).pose)
-        yield [_req(ctx, args, case, ("left_arm", "right_arm"), q, PoseGoal(goals), state, wall=False, allowed=[], seed=args.seed + k)]
+        yield [_req(ctx, args, case, ctx.spec.arm_groups, q, PoseGoal(goals), state, wall=False, allowed=[], seed=args.seed + k)]
 
 
 CASES = [

@@ -45,7 +45,7 @@ def add_arguments(p) -> None:
 def script(n_ops: int) -> str:
     """A valid script of about n_ops operations (a multiple of 8)."""
     scene = (ROOT / "tasks" / "scenes" / "cubes_22.yaml").as_posix()
-    lines = [f'scene "{scene}"', "start cubes_5_2", ""]
+    lines = [f'scene "{scene}"', ""]  # from the scene's start
     for _ in range(max(1, n_ops // OPS_PER_BLOCK)):
         lines.extend(BLOCK)
     return "\n".join(lines) + "\n"

@@ -22,6 +22,7 @@ from starlette.concurrency import run_in_threadpool
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
 from executor.serve.service import Conflict, InvalidScript, RobotService
+from robots.spec import DEFAULT_ROBOT
 
 MAX_BODY_BYTES = 1_000_000
 VERSION = "0.1.0"
@@ -93,7 +94,7 @@ class _TooLarge(Exception):
     pass
 
 
-def create_app(service: RobotService, robot: str = "justin") -> FastAPI:
+def create_app(service: RobotService, robot: str = DEFAULT_ROBOT) -> FastAPI:
     app = FastAPI(title="bimanual script server", version=VERSION, description=__doc__)
     app.add_middleware(_LimitBody)
 

@@ -18,6 +18,8 @@ groups:
 # The two arms the executor plans for. `mount` is the frame the arm's IK works in
 # (the torso is held fixed during arm IK); `ik: srs` selects the analytical
 # shoulder-elbow-wrist solver, anything else falls back to damped least squares.
+# `hand_shapes`: the hand configuration (under `hands:`) a grasp of each object shape
+# closes to; `open` and `closed` are the configurations of those names.
 arms:
   left:
     group: left_arm
@@ -27,6 +29,7 @@ arms:
     hand_links: [left_arm_link7, left_palm, left_f1_link1, left_f1_link2, left_f2_link1, left_f2_link2,
                  left_f3_link1, left_f3_link2, left_f4_link1, left_f4_link2]
     ik: srs
+    hand_shapes: {box: cube3}
   right:
     group: right_arm
     hand: right_hand
@@ -35,6 +38,7 @@ arms:
     hand_links: [right_arm_link7, right_palm, right_f1_link1, right_f1_link2, right_f2_link1, right_f2_link2,
                  right_f3_link1, right_f3_link2, right_f4_link1, right_f4_link2]
     ik: srs
+    hand_shapes: {box: cube3}
 
 # q_torso_4 = -(q_torso_2 + q_torso_3): the thesis' start configurations all satisfy
 # it (table 5.2: 0, 1.19, 44.70, -45.89 deg); it keeps the shoulders level.
