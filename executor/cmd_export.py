@@ -23,12 +23,13 @@ def add_parser(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from executor.errors import prepare_output_dir
+    from executor.errors import check_output_dir, make_output_dir
     from executor.export import export_document
     from executor.view import trajectory
 
+    check_output_dir("--out", args.out)
     doc = trajectory.load(args.trajectory)
-    prepare_output_dir("--out", args.out)
+    make_output_dir("--out", args.out)
     written = export_document(doc, Path(args.out))
     print(f"{len(written) // 2} motions exported to {args.out} (ROS JointTrajectory YAML and CSV, from 20 frames/s)")
     return 0

@@ -22,7 +22,7 @@ from pathlib import Path
 from dsl.errors import DSLError
 from executor.argtypes import positive_float
 from executor.classify import Strategy
-from executor.errors import Terminated, check_output_paths, exit_code_of, handle_sigterm, prepare_output_dir
+from executor.errors import Terminated, check_output_dir, check_output_paths, exit_code_of, handle_sigterm
 from executor.load import load_task, with_source
 from executor.predict import predict
 from executor.progress import Progress
@@ -107,7 +107,7 @@ def _run(args: argparse.Namespace) -> int:
         raise UsageError("--deadline must be a positive number of seconds")
     check_output_paths(report=args.report, trajectory=args.trajectory, replay=args.replay, timeline=args.timeline)
     if args.export:
-        prepare_output_dir("--export", args.export)
+        check_output_dir("--export", args.export)
     try:
         task = load_task(args.task)
     except DSLError as exc:
@@ -235,6 +235,7 @@ def _export(runner, task, out: Path) -> int:
     """Every executed motion as step<index>_<k>.yaml / .csv (executor/export.py)."""
     from executor.export import write_motion
 
+    out.mkdir(parents=True, exist_ok=True)
     count: Counter = Counter()
     ops = {s.index: s.describe() for s in task.graph.steps}
     for index, traj in runner.motions:

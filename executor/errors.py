@@ -60,20 +60,32 @@ def check_output_paths(**paths: str | None) -> None:
             raise UsageError(f"--{option.replace('_', '-')} {path}: folder {folder} is not writable")
 
 
-def prepare_output_dir(option: str, path: str) -> None:
-    """An export folder: created if missing (with its parents); UsageError if it is a file or not writable."""
+def check_output_dir(option: str, path: str) -> None:
+    """An export folder can be written: UsageError before any work if it is a file or, where
+    it does not exist yet, if its nearest existing parent is not a writable folder (the folder
+    itself is made only when there is something to write: see :func:`make_output_dir`)."""
     import os
     from pathlib import Path
 
     p = Path(path)
     if p.exists() and not p.is_dir():
         raise UsageError(f"{option} {path}: is a file; give a folder")
+    parent = p
+    while not parent.exists():
+        parent = parent.parent
+    if not parent.is_dir() or not os.access(parent, os.W_OK):
+        raise UsageError(f"{option} {path}: {parent} is not a writable folder")
+
+
+def make_output_dir(option: str, path: str) -> None:
+    """Create an export folder (and its parents), checked first."""
+    from pathlib import Path
+
+    check_output_dir(option, path)
     try:
-        p.mkdir(parents=True, exist_ok=True)
+        Path(path).mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise UsageError(f"{option} {path}: cannot create the folder: {exc.strerror or exc}") from None
-    if not os.access(p, os.W_OK):
-        raise UsageError(f"{option} {path}: folder is not writable")
 
 
 class Cancelled(Exception):
