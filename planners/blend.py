@@ -10,25 +10,29 @@ timing of industrial controllers:
   acceleration and jerk limits (scaled by the segment's direction), from the speed the
   previous blend left with to the speed the next one needs. Exactly on the checked segment.
 * **Blends** leave the incoming segment at distance r_in before the corner, with velocity
-  v_in along it, and join the outgoing one r_out after it, with v_out along that one. The
-  velocity moves from v_in to v_out along a smoothstep, v(t) = v_in + (v_out - v_in)
-  h(t / tau) with h(x) = 3x^2 - 2x^3: acceleration and jerk are zero at both ends (they
-  join the straight pieces without a jump in acceleration), the velocity is a convex mix of
-  two velocities within the limits, the peak acceleration is 1.5 |dv| / tau and the peak
-  jerk 6 |dv| / tau^2 -- tau is the shortest blend time meeting both, per joint. The blend
-  covers tau (v_in + v_out) / 2, so r_in = tau |v_in| / 2 and r_out = tau |v_out| / 2.
+  v_in along it, and join the outgoing one r_out after it, with v_out along that one. Every
+  joint's velocity follows one S-curve, v(t) = v_in + (v_out - v_in) h(t / tau), whose
+  derivative h' is a trapezoid (it rises over rho tau, stays, falls over rho tau):
+  acceleration is zero at both ends (the blend joins the straight pieces without a jump in
+  acceleration), the velocity is a convex mix of two velocities within the limits, the peak
+  acceleration is |dv| / (tau (1 - rho)) and the peak jerk |dv| / (tau^2 rho (1 - rho)).
+  :func:`blend_time` gives the shortest tau meeting both for every joint. h is symmetric,
+  so the blend covers tau (v_in + v_out) / 2: r_in = tau |v_in| / 2, r_out = tau |v_out| / 2.
 
 Velocity, acceleration **and jerk** limits are met by construction in both kinds of piece
 (and verified from the sampled positions, planners/verify.py, before the planner returns).
 
-A corner's speed starts at the full speed along its segments (the fastest velocity along
-each that keeps every joint within its limit), lowered until its blend fits in
-``SEGMENT_SHARE`` of each adjoining segment and ``BLEND_RADIUS_RAD`` of the corner. Only
-the blends leave the checked path, so only they are checked: their distance from the
-path stays below ``max_deviation_rad`` (Euclidean, joint space) and every sample, and every
+A corner's speed starts at the largest whose blend fits in ``SEGMENT_SHARE`` of each
+adjoining segment and ``BLEND_RADIUS_RAD`` of the corner (at most the full speed along its
+segments: the fastest velocity along each that keeps every joint within its limit), then
+is lowered where a straight piece could not speed up or slow down between two blends in its
+length (a forward and a backward pass with the exact jerk-limited distance). Only the
+blends leave the checked path, so only they are checked: their distance from the path stays
+below ``max_deviation_rad`` (Euclidean, joint space; on a grid four times finer than the
+samples, plus what the curve can do between two grid points) and every sample, and every
 state between consecutive samples at the planning resolution, is collision-free (the
 planner's checker, with its padding). A corner whose blend fails, or whose straight
-neighbours cannot reach its speed without running past their segment, is slowed
+neighbours still cannot reach its speed without running past their segment, is slowed
 (``SPEED_LEVELS``; a slower corner has a smaller blend) down to stopping at the corner, as
 ``segments`` timing does. The same path, limits and checker give the same trajectory.
 """
