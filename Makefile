@@ -51,6 +51,7 @@ test: pyc browser
 # The figures quoted in the README (about 12 minutes on 2 cores), and its two pictures.
 bench: pyc browser
 	$(BIN)/bimanual bench ik --json bench_ik.json
+	$(BIN)/bimanual bench ik --robot panda_dual --json bench_ik_panda.json
 	$(BIN)/bimanual bench collision --json bench_collision.json
 	$(BIN)/bimanual bench planning --runs 20 --json bench_planning.json
 	$(BIN)/bimanual bench tasks --seed 1 --json bench_tasks.json

@@ -62,7 +62,8 @@ def arm_goal(
     idx = spec.indices(spec.arm(side).group)
     if op.kind is OpKind.GRAB:
         obj = scene.object(op.object)  # type: ignore[arg-type]
-        return ArmGoal(side, grasp_poses(obj, state.objects[obj.name]), allowed=((obj.name, side),))
+        height = spec.grasp_heights.get(obj.type.name)  # the robot's own hand, where its profile says
+        return ArmGoal(side, grasp_poses(obj, state.objects[obj.name], height=height), allowed=((obj.name, side),))
     if op.kind is OpKind.PLACE:
         att = state.attachments[side]
         obj = scene.object(att.object)

@@ -8,13 +8,15 @@ from robots.scene import MovableObject
 from robots.world import Pose
 
 
-def grasp_poses(obj: MovableObject, at: Pose | None = None, step_deg: float | None = None) -> tuple[Pose, ...]:
+def grasp_poses(obj: MovableObject, at: Pose | None = None, step_deg: float | None = None, height: float | None = None) -> tuple[Pose, ...]:
     """World TCP poses that grasp ``obj`` standing at ``at`` (default: its own pose).
 
-    One pose per grasp family and rotation step about the object's z axis.
+    One pose per grasp family and rotation step about the object's z axis; ``height``
+    (a robot's ``grasp_heights_m`` for this object type) puts the TCP that high above the
+    object's bottom.
     """
     base = (at or obj.pose).to_se3()
-    return tuple(Pose.from_se3(base * g) for grasp in obj.type.grasps for g in grasp.poses(step_deg))
+    return tuple(Pose.from_se3(base * g) for grasp in obj.type.grasps for g in grasp.poses(step_deg, height))
 
 
 def tcp_T_object(tcp_world: pin.SE3, object_world: pin.SE3) -> Pose:

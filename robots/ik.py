@@ -17,6 +17,7 @@ the seed configuration; ``collision_free`` filters them through a callback.
 from __future__ import annotations
 
 import functools
+import itertools
 import logging
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -122,43 +123,66 @@ class SRSSolver:
         return out[:n], 8 * n_psi
 
 
-class DLSSolver:
-    """Damped-least-squares IK on the arm joints from several seeds (any robot)."""
+_AXES = {"JointModelRX": (1.0, 0.0, 0.0), "JointModelRY": (0.0, 1.0, 0.0), "JointModelRZ": (0.0, 0.0, 1.0)}
 
-    def __init__(self, spec: RobotSpec, side: str, *, damping: float = 1e-3, max_iter: int = 100, restarts: int = 8) -> None:
+
+class DLSSolver:
+    """Damped-least-squares IK on the arm joints from several seeds (any serial arm).
+
+    The chain (each arm joint's placement in its parent joint's frame, its axis, the TCP's
+    placement) is read from the model once; the iterations run compiled
+    (``robots/dls_kernel.py``). Seeds: the current arm values, then ``restarts`` random
+    configurations within the limits (seeded: the same call gives the same solutions).
+    """
+
+    def __init__(self, spec: RobotSpec, side: str, *, damping: float = 0.002, max_iter: int = 40, restarts: int = 64) -> None:
         self.spec, self.side = spec, side
         self.arm = spec.arm(side)
         self.idx = spec.indices(self.arm.group)
-        self.kin = Kinematics(spec)
+        self.kin = Kinematics.shared(spec)
         self.damping, self.max_iter, self.restarts = damping, max_iter, restarts
+        model = spec.model
+        jids = [model.getJointId(j) for j in spec.group(self.arm.group)]
+        for a, b in itertools.pairwise(jids):
+            if model.parents[b] != a:
+                raise ValueError(f"{self.arm.group} is not a serial chain (joint {model.names[b]} does not follow {model.names[a]})")
+        self._parent = model.parents[jids[0]]
+        self.joint_R = np.array([model.jointPlacements[j].rotation for j in jids])
+        self.joint_p = np.array([model.jointPlacements[j].translation for j in jids])
+        axes = []
+        for j in jids:
+            jm = model.joints[j].extract()
+            name = type(jm).__name__
+            if name == "JointModelRevoluteUnaligned":
+                axes.append(np.asarray(jm.axis, float))
+            elif name in _AXES:
+                axes.append(np.array(_AXES[name]))
+            else:
+                raise ValueError(f"joint {model.names[j]} is {name}: the numerical IK takes revolute joints only")
+        self.axes = np.array(axes)
+        tcp = model.frames[model.getFrameId(self.arm.tcp)]
+        if tcp.parentJoint != jids[-1]:
+            raise ValueError(f"TCP frame {self.arm.tcp} does not hang on the arm's last joint")
+        self.tcp_R, self.tcp_p = np.ascontiguousarray(tcp.placement.rotation), np.ascontiguousarray(tcp.placement.translation)
+        self.lower, self.upper = spec.lower[self.idx].copy(), spec.upper[self.idx].copy()
 
-    def solve(self, q_full: np.ndarray, target_world: pin.SE3, rng: np.random.Generator, tol: float = 1e-10) -> tuple[np.ndarray, int]:
-        lo, hi = self.spec.lower[self.idx], self.spec.upper[self.idx]
-        found, tries = [], 0
-        seeds = [q_full[self.idx]] + [rng.uniform(lo, hi) for _ in range(self.restarts)]
-        q = q_full.copy()
-        fid = self.kin.frame_id(self.arm.tcp)
-        model, data = self.kin.model, self.kin.data
-        cols = self.kin._to_pin[self.idx]
-        for seed in seeds:
-            tries += 1
-            q[self.idx] = seed
-            for _ in range(self.max_iter):
-                pq = self.kin.pin_q(q)
-                pin.forwardKinematics(model, data, pq)
-                cur = pin.updateFramePlacement(model, data, fid)
-                err = pin.log6(cur.actInv(target_world)).vector  # in the TCP frame
-                if err @ err < tol * tol:
-                    found.append(q[self.idx].copy())
-                    break
-                J = pin.computeFrameJacobian(model, data, pq, fid, pin.LOCAL)[:, cols]
-                Jl = pin.Jlog6(cur.actInv(target_world))
-                Je = Jl @ J
-                dq = np.linalg.solve(Je.T @ Je + self.damping * np.eye(len(self.idx)), Je.T @ err)
-                q[self.idx] = np.clip(q[self.idx] + dq, lo, hi)
-            if found and len(found) >= 1 and tries > 1:
-                break
-        return (np.array(found) if found else np.empty((0, len(self.idx)))), tries
+    def solve(self, q_full: np.ndarray, target_world: pin.SE3, rng: np.random.Generator, tol: float = 1e-9) -> tuple[np.ndarray, int]:
+        """At most one solution (the first seed that converges to ``tol`` m and rad), and the seeds tried."""
+        from robots.dls_kernel import dls_solve
+
+        kin = self.kin
+        pin.forwardKinematics(kin.model, kin.data, kin.pin_q(q_full))
+        base = kin.data.oMi[self._parent]
+        seeds = np.vstack(
+            [np.clip(q_full[self.idx], self.lower, self.upper)[None], rng.uniform(self.lower, self.upper, (self.restarts, len(self.idx)))]
+        )
+        out = np.empty((1, len(self.idx)))
+        n, tried = dls_solve(
+            np.ascontiguousarray(base.rotation), np.ascontiguousarray(base.translation), self.joint_R, self.joint_p, self.axes,
+            self.tcp_R, self.tcp_p, self.lower, self.upper, np.ascontiguousarray(target_world.rotation),
+            np.ascontiguousarray(target_world.translation), seeds, self.max_iter, tol, tol, self.damping, out,
+        )  # fmt: skip
+        return out[:n].copy(), tried
 
 
 class IKSolver:

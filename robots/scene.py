@@ -44,14 +44,21 @@ class Grasp:
     #: further, as thesis A.2/A.3's cube grasps, tilted ~20 deg, do)
     tilts_deg: tuple[float, ...] = (0.0,)
 
-    def poses(self, step_deg: float | None = None) -> list[pin.SE3]:
-        """All TCP poses in the object frame, one every ``step_deg`` [deg] about z, per tilt."""
+    def poses(self, step_deg: float | None = None, height: float | None = None) -> list[pin.SE3]:
+        """All TCP poses in the object frame, one every ``step_deg`` [deg] about z, per tilt.
+
+        ``height``: the TCP's height above the object's bottom for this robot's hand (the
+        profile's ``grasp_heights_m``), instead of the one that fits Justin's hand.
+        """
         step = step_deg or self.yaw_step_deg
         lo, hi = self.yaw_range_deg
         n = max(1, round((hi - lo) / step))
+        tcp = self.tcp_in_object.to_se3()
+        if height is not None:
+            tcp = pin.SE3(tcp.rotation, np.array([tcp.translation[0], tcp.translation[1], height]))
         out = []
         for tilt in self.tilts_deg:
-            base = self.tcp_in_object.to_se3() * pin.SE3(pin.utils.rotate("x", math.radians(tilt)), np.zeros(3))
+            base = tcp * pin.SE3(pin.utils.rotate("x", math.radians(tilt)), np.zeros(3))
             for k in range(n):
                 a = math.radians(lo + k * step)
                 out.append(pin.SE3(pin.utils.rotate("z", a), np.zeros(3)) * base)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import logging
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
 
@@ -83,6 +83,9 @@ class RobotSpec:
     padding_m: float
     cylinders_as_capsules: bool
     disabled_pairs: frozenset[frozenset[str]]
+    #: object type -> TCP height above the object's bottom in a grasp with this robot's hand
+    #: (profile ``grasp_heights_m``; absent: the object type's own, sized for Justin's hand)
+    grasp_heights: Mapping[str, float] = field(default_factory=lambda: MappingProxyType({}))
 
     @property
     def nq(self) -> int:
@@ -191,7 +194,7 @@ def _from_profile(path: Path) -> RobotSpec:
         raw,
         "",
         required=("name", "urdf", "groups", "arms", "limits", "collision", "configurations"),
-        optional=("description", "couplings", "hands"),
+        optional=("description", "couplings", "hands", "grasp_heights_m"),
     )
     c.raise_if_any()
     assert top is not None
@@ -258,8 +261,8 @@ def _from_profile(path: Path) -> RobotSpec:
         couplings.append(Coupling(cp["joint"], tuple(cp["sources"] or ()), gain or 0.0))
 
     lim = c.mapping(top["limits"], "limits", required=("acceleration_rad_s2", "jerk_rad_s3"))
-    acc = c.number(c.get(lim, "acceleration_rad_s2"), "limits.acceleration_rad_s2", positive=True) if lim else None
-    jerk = c.number(c.get(lim, "jerk_rad_s3"), "limits.jerk_rad_s3", positive=True) if lim else None
+    acc = _per_joint(c, c.get(lim, "acceleration_rad_s2"), "limits.acceleration_rad_s2", joints, groups) if lim else None
+    jerk = _per_joint(c, c.get(lim, "jerk_rad_s3"), "limits.jerk_rad_s3", joints, groups) if lim else None
 
     col = c.mapping(top["collision"], "collision", required=("padding_m",), optional=("cylinders_as_capsules", "disabled_pairs"))
     padding = c.number(c.get(col, "padding_m"), "collision.padding_m", low=0.0, high=0.1) if col else None
@@ -278,6 +281,8 @@ def _from_profile(path: Path) -> RobotSpec:
     upper = np.array([model.upperPositionLimit[model.idx_qs[model.getJointId(j)]] for j in joints])
     velocity = np.array([model.velocityLimit[model.idx_vs[model.getJointId(j)]] for j in joints])
 
+    # values in the profile: degrees for revolute joints, metres for prismatic ones
+    prismatic = np.array([model.joints[model.getJointId(j)].shortname() in _PRISMATIC for j in joints])
     hands: dict[str, dict[str, np.ndarray]] = {}
     for hand, confs in (c.mapping(top.get("hands") or {}, "hands", optional=list(groups)) or {}).items():
         n = len(groups.get(hand, ()))
@@ -285,9 +290,9 @@ def _from_profile(path: Path) -> RobotSpec:
         for cname, vals in (c.mapping(confs, f"hands.{hand}") or {}).items():
             v = c.numbers(vals, f"hands.{hand}.{cname}", length=n)
             if v is not None:
-                hands[hand][cname] = np.radians(v)
+                hands[hand][cname] = _to_si(v, prismatic[[joints.index(j) for j in groups[hand]]])
 
-    spec_partial = dict(joints=joints, groups=groups, hands=hands)
+    spec_partial = dict(joints=joints, groups=groups, hands=hands, prismatic=prismatic)
     configurations: dict[str, np.ndarray] = {}
     for cname, conf in (c.mapping(top["configurations"], "configurations") or {}).items():
         q = _configuration(c, f"configurations.{cname}", conf, spec_partial)
@@ -306,8 +311,8 @@ def _from_profile(path: Path) -> RobotSpec:
         lower=lower,
         upper=upper,
         velocity=velocity,
-        acceleration=np.full(len(joints), acc),
-        jerk=np.full(len(joints), jerk),
+        acceleration=acc,
+        jerk=jerk,
         groups=MappingProxyType(groups),
         arms=MappingProxyType(arms),
         couplings=tuple(couplings),
@@ -316,6 +321,7 @@ def _from_profile(path: Path) -> RobotSpec:
         padding_m=float(padding),
         cylinders_as_capsules=capsules,
         disabled_pairs=frozenset(disabled),
+        grasp_heights=MappingProxyType(_grasp_heights(c, top.get("grasp_heights_m"))),
     )
     # Coupled joints are derived, so a configuration only has to give its sources;
     # a given value that disagrees with the coupling is an error (checked below).
@@ -355,5 +361,46 @@ def _configuration(c: Checker, path: str, conf, spec: dict) -> np.ndarray | None
             if v is None:
                 ok = False
                 continue
-            q[idx] = np.radians(v)
+            q[idx] = _to_si(v, spec["prismatic"][idx])
     return q if ok else None
+
+
+_PRISMATIC = ("JointModelPX", "JointModelPY", "JointModelPZ", "JointModelPrismaticUnaligned")
+
+
+def _grasp_heights(c: Checker, raw) -> dict[str, float]:
+    out = {}
+    for name, h in (c.mapping(raw, "grasp_heights_m") or {} if raw is not None else {}).items():
+        v = c.number(h, f"grasp_heights_m.{name}", low=0.0, high=1.0)
+        if v is not None:
+            out[str(name)] = v
+    return out
+
+
+def _to_si(values, prismatic: np.ndarray) -> np.ndarray:
+    """Profile values to joint values: degrees -> rad for revolute joints, metres stay metres."""
+    v = np.asarray(values, float)
+    return np.where(prismatic, v, np.radians(v))
+
+
+def _per_joint(c: Checker, value, path: str, joints: tuple[str, ...], groups: dict) -> np.ndarray | None:
+    """A limit for every joint: one positive number for all, or per group a number or a list."""
+    if not isinstance(value, dict):
+        x = c.number(value, path, positive=True)
+        return None if x is None else np.full(len(joints), x)
+    default = value.get("default")
+    out = np.full(len(joints), np.nan if default is None else float(default))
+    for gname, v in value.items():
+        if gname == "default":
+            continue
+        if gname not in groups:
+            c.error(f"{path}.{gname}", f"unknown group; groups: {', '.join(groups)}")
+            continue
+        idx = [joints.index(j) for j in groups[gname]]
+        vals = c.numbers(v if isinstance(v, list) else [v] * len(idx), f"{path}.{gname}", length=len(idx))
+        if vals is not None:
+            out[idx] = vals
+    if np.any(~np.isfinite(out) | (out <= 0)):
+        c.error(path, "every joint needs a positive limit: give a 'default' or every group")
+        return None
+    return out

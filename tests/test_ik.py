@@ -148,3 +148,37 @@ def test_validate_starts_without_numba(tmp_path):
     out = subprocess.run([sys.executable, "-c", code], cwd=PROJECT, capture_output=True, text=True, timeout=120)
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip() == "[]"
+
+
+@pytest.mark.parametrize("robot", ["justin", "panda_dual"])
+def test_numerical_ik_on_random_reachable_poses(robot):
+    """The compiled damped-least-squares solver (any serial arm; the Panda's own IK, issue 13):
+    nearly every random reachable pose, exact to 1e-8, inside the limits, the same twice."""
+    from robots.spec import load_robot
+
+    spec = load_robot(robot)
+    kin = Kinematics(spec)
+    rng = np.random.default_rng(5)
+    start = next(iter(spec.configurations))
+    for side in spec.arms:
+        ik = IKSolver(spec, side, method="dls")
+        idx = ik.idx
+        q0 = spec.configuration(start)
+        ok = 0
+        for k in range(300):
+            qq = q0.copy()
+            qq[idx] = rng.uniform(spec.lower[idx], spec.upper[idx])
+            target = kin.tcp_pose(qq, side)
+            res = ik.solve(q0, target, seed=k)
+            if not res.found:
+                continue
+            ok += 1
+            sol = res.solutions[0]
+            assert np.all(sol >= spec.lower[idx] - 1e-12) and np.all(sol <= spec.upper[idx] + 1e-12)
+            qs = q0.copy()
+            qs[idx] = sol
+            pe, oe = pose_error(kin.tcp_pose(qs, side), target)
+            assert pe < 1e-8 and oe < 1e-8
+            again = ik.solve(q0, target, seed=k)
+            np.testing.assert_array_equal(again.solutions, res.solutions)
+        assert ok >= 294, f"{robot} {side}: {ok}/300"  # >= 98 % here; bench ik measures 10,000 per arm

@@ -14,7 +14,7 @@ from executor.predict import predict
 from executor.runner import Runner, RunSettings
 
 ROOT = Path(__file__).resolve().parent.parent
-SCRIPTS = sorted((ROOT / "tasks").glob("*.task")) + sorted((ROOT / "examples").glob("*.task"))
+SCRIPTS = sorted((ROOT / "tasks").rglob("*.task")) + sorted((ROOT / "examples").glob("*.task"))  # both robots
 
 
 @pytest.mark.parametrize("path", SCRIPTS, ids=[p.stem for p in SCRIPTS])

@@ -27,6 +27,8 @@ from pathlib import Path
 
 import numpy as np
 
+from robots.urdf_writer import Urdf, fmt, rpy
+
 HERE = Path(__file__).resolve().parent
 DEG = math.pi / 180.0
 
@@ -106,65 +108,9 @@ HEAD_LIMITS_DEG = {"head_pan": (-45.0, 45.0), "head_tilt": (-25.0, 45.0)}  # [IA
 HEAD_MASSES = (0.5, 2.0)  # [kg] [EST]
 
 
-def _fmt(v) -> str:
-    return " ".join(f"{x:.12g}" if abs(x) > 1e-12 else "0" for x in v)
-
-
-def _rpy(R: np.ndarray) -> tuple[float, float, float]:
-    """URDF roll-pitch-yaw (R = Rz(yaw) Ry(pitch) Rx(roll))."""
-    pitch = math.atan2(-R[2, 0], math.hypot(R[0, 0], R[1, 0]))
-    if abs(math.cos(pitch)) < 1e-9:
-        return (math.atan2(-R[1, 2], R[1, 1]), pitch, 0.0)
-    return (math.atan2(R[2, 1], R[2, 2]), pitch, math.atan2(R[1, 0], R[0, 0]))
-
-
 def _rot_y(a: float) -> np.ndarray:
     c, s = math.cos(a), math.sin(a)
     return np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]])
-
-
-class _Urdf:
-    def __init__(self) -> None:
-        self.parts: list[str] = []
-
-    def link(self, name: str, mass: float = 0.0, com=(0, 0, 0), geoms=()) -> None:
-        out = [f'  <link name="{name}">']
-        if mass > 0:
-            i = max(mass * 0.002, 1e-4)  # [EST] inertia of a ~0.1 m body
-            out += [
-                "    <inertial>",
-                f'      <origin xyz="{_fmt(com)}"/>',
-                f'      <mass value="{mass:.6g}"/>',
-                f'      <inertia ixx="{i:.3g}" iyy="{i:.3g}" izz="{i:.3g}" ixy="0" ixz="0" iyz="0"/>',
-                "    </inertial>",
-            ]
-        for g in geoms:
-            out += [
-                "    <collision>",
-                f'      <origin xyz="{_fmt(g[1])}" rpy="{_fmt(g[2])}"/>',
-                "      <geometry>",
-                f"        {g[0]}",
-                "      </geometry>",
-                "    </collision>",
-            ]
-        out.append("  </link>")
-        self.parts.append("\n".join(out))
-
-    def joint(self, name, parent, child, xyz=(0, 0, 0), rpy=(0, 0, 0), axis=None, limit=None, vel=0.0, kind="revolute", mimic=None) -> None:
-        out = [
-            f'  <joint name="{name}" type="{kind if axis is not None else "fixed"}">',
-            f'    <parent link="{parent}"/>',
-            f'    <child link="{child}"/>',
-            f'    <origin xyz="{_fmt(xyz)}" rpy="{_fmt(rpy)}"/>',
-        ]
-        if axis is not None:
-            out.append(f'    <axis xyz="{_fmt(axis)}"/>')
-            lo, hi = limit
-            out.append(f'    <limit lower="{lo * DEG:.8f}" upper="{hi * DEG:.8f}" velocity="{vel:.6g}" effort="100"/>')
-        if mimic:
-            out.append(f'    <mimic joint="{mimic}" multiplier="1" offset="0"/>')
-        out.append("  </joint>")
-        self.parts.append("\n".join(out))
 
 
 def _capsule_geom(z0: float, z1: float, r: float):
@@ -172,10 +118,10 @@ def _capsule_geom(z0: float, z1: float, r: float):
 
 
 def _box_geom(size, center):
-    return (f'<box size="{_fmt(size)}"/>', center, (0, 0, 0))
+    return (f'<box size="{fmt(size)}"/>', center, (0, 0, 0))
 
 
-def _arm(u: _Urdf, side: str) -> None:
+def _arm(u: Urdf, side: str) -> None:
     sign = 1.0 if side == "left" else -1.0
     sx, sy, sz = SHOULDER_IN_TORSO4
     # Right: Rot_y(150 deg) [T]. Left: the mirror image across the torso's
@@ -190,7 +136,7 @@ def _arm(u: _Urdf, side: str) -> None:
         axes = tuple((-a[0], a[1], -a[2]) for a in RIGHT_AXES)
     prev, prev_z = "torso_link4", None
     u.link(f"{side}_arm_mount")
-    u.joint(f"{side}_arm_mount_joint", prev, f"{side}_arm_mount", (sx, sy, sign * sz), _rpy(R))
+    u.joint(f"{side}_arm_mount_joint", prev, f"{side}_arm_mount", (sx, sy, sign * sz), rpy(R))
     prev, prev_z = f"{side}_arm_mount", 0.0
     for k in range(7):
         name = f"{side}_arm_link{k + 1}"
@@ -205,7 +151,7 @@ def _arm(u: _Urdf, side: str) -> None:
     _hand(u, side, prev, WRIST - prev_z)
 
 
-def _hand(u: _Urdf, side: str, parent: str, z0: float) -> None:
+def _hand(u: Urdf, side: str, parent: str, z0: float) -> None:
     # Palm: a box from the flange to the knuckles [EST], the thesis models hands as boxes.
     palm_len = FINGER_BASE - 0.085
     u.link(f"{side}_palm", PALM_MASS, (0, 0, 0.02), [_box_geom((0.10, 0.095, palm_len), (0, 0, 0.085 - PALM_OFFSET + palm_len / 2))])
@@ -233,7 +179,7 @@ def _hand(u: _Urdf, side: str, parent: str, z0: float) -> None:
 
 
 def build() -> str:
-    u = _Urdf()
+    u = Urdf()
     u.link("base_link", 0.0, geoms=[_box_geom((0.50, 0.50, 0.60), (-0.05, 0, 0.30))])  # [EST] mobile base
     u.link("torso_link1", TORSO_MASSES[0], (0, 0, 0.05), [_box_geom((0.22, 0.22, 0.12), (0, 0, -0.03))])
     u.joint("torso_1", "base_link", "torso_link1", (0, 0, TORSO_HEIGHT), axis=(0, 0, 1), limit=TORSO_LIMITS_DEG["torso_1"], vel=TORSO_VEL)
@@ -251,7 +197,7 @@ def build() -> str:
     u.joint(
         "torso_4", "torso_link3", "torso_link4_pitch", (0, 0, TORSO_LINK), axis=(0, 1, 0), limit=TORSO_LIMITS_DEG["torso_4"], vel=TORSO_VEL
     )
-    u.joint("torso_link4_frame", "torso_link4_pitch", "torso_link4", rpy=_rpy(R4))
+    u.joint("torso_link4_frame", "torso_link4_pitch", "torso_link4", rpy=rpy(R4))
     for side in ("left", "right"):
         _arm(u, side)
     u.link("head_link1", HEAD_MASSES[0])

@@ -1,0 +1,164 @@
+"""Compiled core of the numerical IK (numba): damped least squares on a serial chain.
+
+Any arm: the chain is given as arrays read once from the pinocchio model (each joint's
+fixed placement in its parent joint's frame and its axis; the TCP's placement in the last
+joint's frame), so forward kinematics, the Jacobian and the 6 x 6 solve of every iteration
+run compiled -- the pinocchio-driven loop in Python spent ~2 ms per solve on call overhead.
+Restarts from the given seeds; a solution is kept when position and orientation errors are
+below the tolerance, inside the joint limits (clamped at every step). Used by
+``robots/ik.py`` (``NumericSolver``); the maths is in the functions below.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True)
+def _rotation(axis, angle, out):
+    x, y, z = axis[0], axis[1], axis[2]
+    c, s = math.cos(angle), math.sin(angle)
+    C = 1.0 - c
+    out[0, 0] = c + x * x * C
+    out[0, 1] = x * y * C - z * s
+    out[0, 2] = x * z * C + y * s
+    out[1, 0] = y * x * C + z * s
+    out[1, 1] = c + y * y * C
+    out[1, 2] = y * z * C - x * s
+    out[2, 0] = z * x * C - y * s
+    out[2, 1] = z * y * C + x * s
+    out[2, 2] = c + z * z * C
+
+
+@njit(cache=True)
+def _mm(A, B):
+    """3 x 3 product without BLAS (numba's ``@`` would need scipy)."""
+    C = np.empty((3, 3))
+    for i in range(3):
+        for j in range(3):
+            C[i, j] = A[i, 0] * B[0, j] + A[i, 1] * B[1, j] + A[i, 2] * B[2, j]
+    return C
+
+
+@njit(cache=True)
+def _mv(A, v):
+    out = np.empty(3)
+    for i in range(3):
+        out[i] = A[i, 0] * v[0] + A[i, 1] * v[1] + A[i, 2] * v[2]
+    return out
+
+
+@njit(cache=True)
+def _fk(q, base_R, base_p, joint_R, joint_p, axes, tcp_R, tcp_p, origins, zs):
+    """TCP rotation and position; fills every joint's origin and axis in the base frame."""
+    R = base_R.copy()
+    p = base_p.copy()
+    Rj = np.empty((3, 3))
+    for i in range(q.shape[0]):
+        p = p + _mv(R, joint_p[i])
+        R = _mm(R, joint_R[i])
+        origins[i] = p
+        zs[i] = _mv(R, axes[i])
+        _rotation(axes[i], q[i], Rj)
+        R = _mm(R, Rj)
+    return _mm(R, tcp_R), p + _mv(R, tcp_p)
+
+
+@njit(cache=True)
+def _error(R, p, Rt, pt, e):
+    """Position error and a rotation-vector-like orientation error (half the column crosses)."""
+    for k in range(3):
+        e[k] = pt[k] - p[k]
+    e[3] = e[4] = e[5] = 0.0
+    for c in range(3):
+        a0, a1, a2 = R[0, c], R[1, c], R[2, c]
+        b0, b1, b2 = Rt[0, c], Rt[1, c], Rt[2, c]
+        e[3] += 0.5 * (a1 * b2 - a2 * b1)
+        e[4] += 0.5 * (a2 * b0 - a0 * b2)
+        e[5] += 0.5 * (a0 * b1 - a1 * b0)
+
+
+@njit(cache=True)
+def _solve6(A, b):
+    """A x = b for a symmetric positive definite 6 x 6 A (Cholesky); b is overwritten."""
+    n = 6
+    L = np.zeros((n, n))
+    for i in range(n):
+        for j in range(i + 1):
+            s = A[i, j]
+            for k in range(j):
+                s -= L[i, k] * L[j, k]
+            if i == j:
+                L[i, i] = math.sqrt(max(s, 1e-300))
+            else:
+                L[i, j] = s / L[j, j]
+    for i in range(n):
+        s = b[i]
+        for k in range(i):
+            s -= L[i, k] * b[k]
+        b[i] = s / L[i, i]
+    for i in range(n - 1, -1, -1):
+        s = b[i]
+        for k in range(i + 1, n):
+            s -= L[k, i] * b[k]
+        b[i] = s / L[i, i]
+    return b
+
+
+@njit(cache=True)
+def dls_solve(base_R, base_p, joint_R, joint_p, axes, tcp_R, tcp_p, lower, upper, Rt, pt, seeds, max_iter, tol_p, tol_r, damping, out):
+    """Write converged solutions (one per seed at most) into ``out``; return (count, seeds tried)."""
+    n = lower.shape[0]
+    origins = np.empty((n, 3))
+    zs = np.empty((n, 3))
+    e = np.empty(6)
+    J = np.empty((6, n))
+    A = np.empty((6, 6))
+    count = 0
+    tried = 0
+    for s in range(seeds.shape[0]):
+        if count >= out.shape[0]:
+            break
+        tried += 1
+        q = seeds[s].copy()
+        for _ in range(max_iter):
+            R, p = _fk(q, base_R, base_p, joint_R, joint_p, axes, tcp_R, tcp_p, origins, zs)
+            _error(R, p, Rt, pt, e)
+            ep = math.sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2])
+            er = math.sqrt(e[3] * e[3] + e[4] * e[4] + e[5] * e[5])
+            if ep < tol_p and er < tol_r:
+                # the half-cross error also vanishes where the hand is turned by 180 deg: a
+                # solution needs every axis to point the target's way
+                aligned = 0.0
+                for a in range(3):
+                    for c in range(3):
+                        aligned += R[a, c] * Rt[a, c]
+                if aligned > 3.0 - 1e-6:
+                    for i in range(n):
+                        out[count, i] = q[i]
+                    count += 1
+                break  # converged, or stuck turned about: the next seed
+            for i in range(n):
+                z = zs[i]
+                d0, d1, d2 = p[0] - origins[i, 0], p[1] - origins[i, 1], p[2] - origins[i, 2]
+                J[0, i] = z[1] * d2 - z[2] * d1
+                J[1, i] = z[2] * d0 - z[0] * d2
+                J[2, i] = z[0] * d1 - z[1] * d0
+                J[3, i], J[4, i], J[5, i] = z[0], z[1], z[2]
+            # dq = J^T (J J^T + lambda^2 I)^-1 e
+            for a in range(6):
+                for b in range(6):
+                    acc = 0.0
+                    for i in range(n):
+                        acc += J[a, i] * J[b, i]
+                    A[a, b] = acc + (damping * damping if a == b else 0.0)
+            y = _solve6(A, e.copy())
+            for i in range(n):
+                dq = 0.0
+                for a in range(6):
+                    dq += J[a, i] * y[a]
+                q[i] = min(max(q[i] + dq, lower[i]), upper[i])
+    return count, tried

@@ -1,0 +1,91 @@
+# Two Franka Emika Panda arms on a fixed stand: what the code needs beyond the URDF.
+# Sources as in generate_urdf.py: [FE] Franka's robot and interface specifications,
+# [EST] our estimate with its reason.
+name: panda_dual
+urdf: panda_dual.urdf
+description: "Two Franka Emika Panda arms (7 DOF, parallel grippers) on a fixed stand"
+
+groups:
+  left_arm: [left_arm_1, left_arm_2, left_arm_3, left_arm_4, left_arm_5, left_arm_6, left_arm_7]
+  right_arm: [right_arm_1, right_arm_2, right_arm_3, right_arm_4, right_arm_5, right_arm_6, right_arm_7]
+  left_hand: [left_finger_1, left_finger_2]
+  right_hand: [right_finger_1, right_finger_2]
+
+# The Panda has offsets at the elbow and the wrist (not shoulder-elbow-wrist): IK is the
+# compiled damped least squares with restarts (robots/dls_kernel.py).
+arms:
+  left:
+    group: left_arm
+    hand: left_hand
+    mount: left_arm_mount
+    tcp: left_tcp
+    hand_links: [left_link7, left_hand, left_finger_1_link, left_finger_2_link]
+    ik: dls
+    hand_shapes: {box: cube}
+  right:
+    group: right_arm
+    hand: right_hand
+    mount: right_arm_mount
+    tcp: right_tcp
+    hand_links: [right_link7, right_hand, right_finger_1_link, right_finger_2_link]
+    ik: dls
+    hand_shapes: {box: cube}
+
+limits:
+  # [FE] per joint (the URDF carries the velocity limits); fingers [EST] gentle
+  acceleration_rad_s2:
+    left_arm: [15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 20.0]
+    right_arm: [15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 20.0]
+    default: 1.0
+  jerk_rad_s3:
+    left_arm: [7500.0, 3750.0, 5000.0, 6250.0, 7500.0, 10000.0, 10000.0]
+    right_arm: [7500.0, 3750.0, 5000.0, 6250.0, 7500.0, 10000.0, 10000.0]
+    default: 10.0
+
+collision:
+  padding_m: 0.01
+  cylinders_as_capsules: true
+  # Bodies that meet where two joint origins coincide (joints 1-2 and 5-6 share a point):
+  # they touch by construction, as adjacent links do.
+  disabled_pairs:
+    - [left_link0, left_link2]
+    - [right_link0, right_link2]
+    - [left_link4, left_link6]
+    - [right_link4, right_link6]
+    - [left_link5, left_link7]
+    - [right_link5, right_link7]
+    - [left_link5, left_hand]
+    - [right_link5, right_hand]
+    - [stand, left_link0]
+    - [stand, right_link0]
+    # [EST] our straight capsules overlap at the elbow (upper arm and forearm, 0.0825 m
+    # apart) and at the wrist (forearm and flange) in the ready pose and wherever the arm
+    # bends; the real links' shapes leave room there. A known limit of this model: a hand
+    # folded back onto its own forearm is not seen.
+    - [left_link2, left_link4]
+    - [right_link2, right_link4]
+    - [left_link4, left_link7]
+    - [right_link4, right_link7]
+
+hands:
+  # Finger positions [m] (prismatic joints: metres, not degrees).
+  left_hand:
+    open: [0.04, 0.04]
+    closed: [0.0, 0.0]
+    cube: [0.03, 0.03]  # a 6 cm cube between the fingers
+  right_hand:
+    open: [0.04, 0.04]
+    closed: [0.0, 0.0]
+    cube: [0.03, 0.03]
+
+configurations:
+  ready:  # [FE] the arm's ready pose, hand open, pointing down
+    left_arm: [0, -45, 0, -135, 0, 90, 45]
+    right_arm: [0, -45, 0, -135, 0, 90, 45]
+    left_hand: open
+    right_hand: open
+
+# [EST] The TCP sits between the fingertips (0.1034 m in front of the flange [FE]); a top
+# grasp of a 6 cm cube holds it 0.035 m above its bottom, the fingertips 5 mm lower.
+grasp_heights_m:
+  cube: 0.035

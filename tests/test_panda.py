@@ -1,0 +1,71 @@
+"""A second robot end to end (issue 13, items 1-2 in part): two Franka Emika Panda arms on a stand."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from executor.cli import main
+from executor.load import load_task
+from robots.collision import CollisionChecker
+from robots.kinematics import Kinematics
+from robots.scene import load_scene
+from robots.spec import load_robot
+
+ROOT = Path(__file__).resolve().parent.parent
+SCENE = ROOT / "tasks/scenes/panda/cubes.yaml"
+TASK = ROOT / "tasks/panda/cubes.task"
+
+
+@pytest.fixture(scope="module")
+def panda():
+    return load_robot("panda_dual")
+
+
+def test_profile_and_model(panda):
+    assert panda.arm_groups == ("left_arm", "right_arm") and len(panda.joint_names) == 18
+    assert {a.ik for a in panda.arms.values()} == {"dls"}  # not shoulder-elbow-wrist: the numerical IK
+    np.testing.assert_allclose(panda.acceleration[panda.indices("right_arm")], [15, 7.5, 10, 12.5, 15, 20, 20])
+    assert panda.velocity[panda.indices("left_arm")][4] == pytest.approx(2.61)
+    q = panda.configuration("ready")
+    assert not panda.limit_violations(q)
+    # the fingers are prismatic: metres, not degrees
+    np.testing.assert_allclose(panda.hand_configuration("left_hand", "open"), [0.04, 0.04])
+    # [FE]'s ready pose: the TCP 0.3069 m in front of the base, 0.4869 m above it, pointing down
+    tcp = Kinematics(panda).tcp_pose(q, "right")
+    np.testing.assert_allclose(tcp.translation, [0.3069, -0.30, 0.80 + 0.4869], atol=2e-3)
+    assert tcp.rotation[2, 2] == pytest.approx(-1.0)
+
+
+def test_ready_is_free_in_its_scene(panda):
+    scene = load_scene(SCENE)
+    chk = CollisionChecker(panda, scene, scene.initial_state({}), wall=False)
+    assert chk.is_free(panda.configuration(scene.start)), chk.contacts(panda.configuration(scene.start))
+
+
+def test_grasps_fit_the_pandas_hand(panda):
+    """The profile's grasp height puts the TCP between the fingertips around the cube."""
+    from executor.goals import arm_goal
+    from executor.regions import regions_for
+
+    task = load_task(TASK)
+    op = task.graph.ops[0]
+    q = panda.configuration("ready")
+    kin = Kinematics(panda)
+    goal = arm_goal(op, panda, task.scene, task.scene.initial_state({}), q, q, kin, regions_for(panda, task.scene))
+    cube = task.scene.object(op.object)
+    heights = {round(p.position[2] - cube.pose.position[2], 6) for p in goal.poses}
+    assert 0.035 in heights
+
+
+@pytest.mark.parametrize("strategy", ["auto", "sequential"])
+def test_the_pandas_run_the_cube_task(tmp_path, strategy, capsys):
+    report = tmp_path / "r.json"
+    assert main(["run", str(TASK), "--seed", "1", "--strategy", strategy, "--report", str(report)]) == 0
+    data = json.loads(report.read_text())
+    assert data["success"] and all(s["status"] == "ok" and not s["collisions"] for s in data["steps"])
+    used = {s["strategy"] for s in data["steps"]}
+    assert used == ({"parallel", "joint"} if strategy == "auto" else {"sequential"})
