@@ -55,6 +55,7 @@ bench: pyc browser
 	$(BIN)/bimanual bench collision --json bench_collision.json
 	$(BIN)/bimanual bench planning --runs 20 --json bench_planning.json
 	$(BIN)/bimanual bench tasks --seed 1 --json bench_tasks.json
+	$(BIN)/bimanual bench tasks --seed 1 --robot panda_dual --json bench_tasks_panda.json
 	$(BIN)/bimanual bench motion --seed 1 --json bench_motion.json
 	$(BIN)/bimanual bench validate --json bench_validate.json
 	$(BIN)/bimanual bench replay --json bench_replay.json --screenshot docs/dlr_logo_replay.png --timeline docs/dlr_logo_timeline.png

@@ -61,11 +61,27 @@ def test_grasps_fit_the_pandas_hand(panda):
     assert 0.035 in heights
 
 
-@pytest.mark.parametrize("strategy", ["auto", "sequential"])
-def test_the_pandas_run_the_cube_task(tmp_path, strategy, capsys):
+@pytest.mark.parametrize(
+    "name, strategy, used",
+    [
+        ("cubes", "auto", {"parallel", "joint"}),
+        ("cubes", "sequential", {"sequential"}),
+        ("crossing", "auto", {"parallel", "joint", "sequential"}),
+        ("logo", "auto", {"parallel", "joint", "sequential"}),
+    ],
+)
+def test_the_pandas_run_their_tasks(tmp_path, name, strategy, used):
+    """The cube, crossing and logo-like tasks on the dual Panda: success, 0 collisions, and all
+    three strategies where the scene calls for them (issue 13.2)."""
     report = tmp_path / "r.json"
-    assert main(["run", str(TASK), "--seed", "1", "--strategy", strategy, "--report", str(report)]) == 0
+    assert main(["run", str(ROOT / f"tasks/panda/{name}.task"), "--seed", "1", "--strategy", strategy, "--report", str(report)]) == 0
     data = json.loads(report.read_text())
     assert data["success"] and all(s["status"] == "ok" and not s["collisions"] for s in data["steps"])
-    used = {s["strategy"] for s in data["steps"]}
-    assert used == ({"parallel", "joint"} if strategy == "auto" else {"sequential"})
+    assert {s["strategy"] for s in data["steps"]} == used
+
+
+def test_bench_tasks_takes_a_robot(tmp_path):
+    out = tmp_path / "t.json"
+    assert main(["bench", "tasks", "--robot", "panda_dual", "--tasks", "panda/cubes", "--strategies", "auto", "--json", str(out)]) == 0
+    assert json.loads(out.read_text())["panda/cubes.auto.success"] == 1.0
+    assert main(["bench", "tasks", "--robot", "no_such_robot"]) == 2

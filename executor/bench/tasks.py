@@ -30,21 +30,28 @@ THESIS = {
 
 
 def add_arguments(p) -> None:
-    p.add_argument("--tasks", default=",".join(TASKS), help=f"comma-separated task names under tasks/ [default: {','.join(TASKS)}]")
+    p.add_argument(
+        "--tasks",
+        default="",
+        help=f"comma-separated task names under tasks/ (e.g. panda/cubes) [default: {','.join(TASKS)}; with --robot, every task of that robot]",
+    )
+    p.add_argument("--robot", default="", help="the tasks under tasks/ whose scene names this robot (e.g. panda_dual)")
     p.add_argument("--strategies", default=",".join(STRATEGIES), help=f"comma-separated [default: {','.join(STRATEGIES)}]")
 
 
 def run(args):
     from executor.errors import UsageError
 
-    tasks = [t.strip() for t in args.tasks.split(",") if t.strip()]
+    tasks = [t.strip() for t in args.tasks.split(",") if t.strip()] or (_tasks_of(args.robot) if args.robot else list(TASKS))
+    if not tasks:
+        raise UsageError(f"no task under tasks/ runs on robot {args.robot!r}")
     strategies = [s.strip() for s in args.strategies.split(",") if s.strip()]
     for s in strategies:
         if s not in STRATEGIES:
             raise UsageError(f"unknown strategy {s!r}; available: {', '.join(STRATEGIES)}")
     for t in tasks:
         if not (PROJECT / "tasks" / f"{t}.task").is_file():
-            raise UsageError(f"no task tasks/{t}.task; available: {', '.join(sorted(p.stem for p in (PROJECT / 'tasks').glob('*.task')))}")
+            raise UsageError(f"no task tasks/{t}.task; available: {', '.join(_task_names())}")
     figures: dict[str, float] = {}
     rows = []
     seed = args.seed or 1
@@ -65,16 +72,35 @@ def run(args):
                 fail = next((st for st in report.steps if st.status != "ok"), None)
                 rows.append((t, s, report.success, len(report.steps), len(task.graph.steps), tot, used, fail))
                 bar.advance(note=key)
-    print(f"task benchmark, seed {seed}: planning and motion totals per strategy (thesis 5.3/5.4, 5.6, 6.1)")
+    robot = f", robot {args.robot}" if args.robot else ""
+    print(f"task benchmark, seed {seed}{robot}: planning and motion totals per strategy (thesis 5.3/5.4, 5.6, 6.1)")
     print(
-        f"{'task':10s} {'strategy':10s} {'result':8s} {'steps':>7s} {'plan [s]':>9s} {'motion [s]':>10s} {'total [s]':>9s}  thesis total  strategies used"
+        f"{'task':14s} {'strategy':10s} {'result':8s} {'steps':>7s} {'plan [s]':>9s} {'motion [s]':>10s} {'total [s]':>9s}  thesis total  strategies used"
     )
     for t, s, ok, done, n, tot, used, fail in rows:
         th = THESIS.get(f"{t}.{s}.total_s")
         thesis = f"{th:8.1f} s" if th else " " * 10
         print(
-            f"{t:10s} {s:10s} {'success' if ok else 'FAILED':8s} {done:3d}/{n:<3d} {tot['planning_s']:9.2f} {tot['execution_s']:10.2f} {tot['planning_s'] + tot['execution_s']:9.1f}  {thesis}  {used}"
+            f"{t:14s} {s:10s} {'success' if ok else 'FAILED':8s} {done:3d}/{n:<3d} {tot['planning_s']:9.2f} {tot['execution_s']:10.2f} {tot['planning_s'] + tot['execution_s']:9.1f}  {thesis}  {used}"
         )
         if fail is not None:
             print(f"{'':21s}step {fail.index} (line {fail.line}): {fail.message[:110]}")
     return figures, THESIS
+
+
+def _task_names() -> list[str]:
+    root = PROJECT / "tasks"
+    return sorted(str(p.relative_to(root).with_suffix("")) for p in root.rglob("*.task"))
+
+
+def _tasks_of(robot: str) -> list[str]:
+    """The task scripts under tasks/ whose scene's robot is ``robot``."""
+    from robots.scene import load_scene
+
+    out = []
+    for name in _task_names():
+        text = (PROJECT / "tasks" / f"{name}.task").read_text(encoding="utf-8")
+        scene = next((line.split('"')[1] for line in text.splitlines() if line.strip().startswith("scene ")), None)
+        if scene and load_scene((PROJECT / "tasks" / name).parent / scene).robot == robot:
+            out.append(name)
+    return out
