@@ -1,13 +1,14 @@
 """Planner worker processes: one per arm, each with its own world model (thesis 5.1.3).
 
-A worker loads the robot and the scene once, then serves messages over a pipe:
+A worker loads the robot and the scene once, says :class:`Ready`, then serves typed
+messages over a pipe:
 
-* ``("sync", WorldState)`` -- replace its world (joint values, object poses,
-  attachments) with the master's; the manager does this before every planning phase;
-* ``("plan", PlanRequest)`` -- plan in its own world: the request's start and state are
-  taken from the world it was last synchronised to;
-* ``("state",)`` -- return its world (tests compare the two worlds);
-* ``("quit",)``.
+* :class:`Sync` -- replace its world (joint values, object poses, attachments) with the
+  master's; the manager does this before every planning phase (answer: :class:`Synced`);
+* :class:`Plan` -- plan in its own world: the request's start and state are taken from the
+  world it was last synchronised to (answer: :class:`Result`);
+* :class:`StateQuery` -- return its world (tests compare the two worlds; answer: :class:`State`);
+* :class:`Quit` (answer: :class:`Bye`); :class:`Sleep`, for fault tests (a worker that hangs).
 
 The manager side, :class:`WorkerHandle`, notices a worker that died or does not answer
 within the deadline, restarts it, and lets the caller re-plan once.
@@ -31,6 +32,65 @@ from robots.spec import DEFAULT_ROBOT
 from robots.world import WorldState
 
 log = logging.getLogger(__name__)
+
+
+# -- the messages (manager -> worker, and the answers) -------------------------------------
+@dataclass(frozen=True)
+class Sync:
+    state: WorldState
+
+
+@dataclass(frozen=True)
+class Plan:
+    request: PlanRequest
+
+
+@dataclass(frozen=True)
+class StateQuery:
+    pass
+
+
+@dataclass(frozen=True)
+class Quit:
+    pass
+
+
+@dataclass(frozen=True)
+class Sleep:
+    seconds: float
+
+
+@dataclass(frozen=True)
+class Ready:
+    pid: int
+
+
+@dataclass(frozen=True)
+class Synced:
+    pass
+
+
+@dataclass(frozen=True)
+class State:
+    state: WorldState | None
+
+
+@dataclass(frozen=True)
+class Result:
+    result: PlanResult
+    elapsed_s: float
+    started: float
+
+
+@dataclass(frozen=True)
+class Bye:
+    pass
+
+
+@dataclass(frozen=True)
+class Slept:
+    pass
+
 
 STARTUP_TIMEOUT_S = 120.0
 GRACE_S = 2.0  # beyond a request's deadline before a worker counts as hung
@@ -66,23 +126,22 @@ def _serve(conn, scene_path: str, robot: str, verbose: bool) -> None:
     planner = MotionPlanner(spec, scene)
     warm_up()
     world: WorldState | None = None
-    conn.send(("ready", os.getpid()))
+    conn.send(Ready(os.getpid()))
     while True:
         try:
             msg = conn.recv()
         except EOFError:
             return
-        kind = msg[0]
-        if kind == "quit":
-            conn.send(("bye",))
+        if isinstance(msg, Quit):
+            conn.send(Bye())
             return
-        if kind == "sync":
-            world = msg[1].copy()
-            conn.send(("synced",))
-        elif kind == "state":
-            conn.send(("state", world))
-        elif kind == "plan":
-            req: PlanRequest = msg[1]
+        if isinstance(msg, Sync):
+            world = msg.state.copy()
+            conn.send(Synced())
+        elif isinstance(msg, StateQuery):
+            conn.send(State(world))
+        elif isinstance(msg, Plan):
+            req: PlanRequest = msg.request
             if world is not None:
                 start = np.array([world.joints[j] for j in spec.joint_names])
                 req = dataclasses.replace(req, start=start, state=world)
@@ -91,10 +150,10 @@ def _serve(conn, scene_path: str, robot: str, verbose: bool) -> None:
                 result = planner.plan(req)
             except Exception as exc:  # a bad request must not kill the worker
                 result = PlanResult(PlanStatus.FAILED, req.groups, message=f"planner error: {exc}")
-            conn.send(("result", result, time.perf_counter() - t0, t0))
-        elif kind == "sleep":  # for fault tests: a worker that hangs
-            time.sleep(msg[1])
-            conn.send(("slept",))
+            conn.send(Result(result, time.perf_counter() - t0, t0))
+        elif isinstance(msg, Sleep):
+            time.sleep(msg.seconds)
+            conn.send(Slept())
 
 
 @dataclass
@@ -167,7 +226,7 @@ class WorkerHandle:
             msg = self.conn.recv()
         except (EOFError, OSError) as exc:
             raise WorkerError(f"planner worker {self.name} died while starting ({type(exc).__name__})") from None
-        if msg[0] != "ready":
+        if not isinstance(msg, Ready):
             raise WorkerError(f"planner worker {self.name} failed to start: {msg}")
 
     def start(self) -> None:
@@ -176,7 +235,7 @@ class WorkerHandle:
             try:
                 self._spawn()
                 if self.synced is not None:
-                    self._call(("sync", self.synced), 30.0)
+                    self._call(Sync(self.synced), 30.0)
                 return
             except WorkerError as exc:
                 self.kill()
@@ -202,7 +261,7 @@ class WorkerHandle:
         self.start()
 
     # -- calls -------------------------------------------------------------------------
-    def _call(self, msg: tuple, timeout_s: float) -> tuple:
+    def _call(self, msg, timeout_s: float):
         try:
             self.conn.send(msg)
             if not self.conn.poll(timeout_s):
@@ -225,17 +284,17 @@ class WorkerHandle:
 
     def sync(self, state: WorldState, timeout_s: float = 30.0) -> None:
         self.synced = state.copy()
-        self._recovering("sync", lambda: self._call(("sync", state), timeout_s))
+        self._recovering("sync", lambda: self._call(Sync(state), timeout_s))
 
     def state(self, timeout_s: float = 30.0) -> WorldState:
-        return self._recovering("a state query", lambda: self._call(("state",), timeout_s))[1]
+        return self._recovering("a state query", lambda: self._call(StateQuery(), timeout_s)).state
 
     def send_plan(self, req: PlanRequest) -> None:
         """Start planning (non-blocking); collect with :meth:`receive`."""
 
         def send() -> None:
             try:
-                self.conn.send(("plan", req))
+                self.conn.send(Plan(req))
             except (BrokenPipeError, ConnectionResetError, OSError) as exc:
                 raise WorkerError(f"planner worker {self.name} died ({type(exc).__name__})") from None
 
@@ -254,16 +313,16 @@ class WorkerHandle:
             except (EOFError, OSError) as exc:
                 raise WorkerError(f"planner worker {self.name} died ({type(exc).__name__})") from None
             if msg is not None:
-                if msg[0] != "result":
-                    raise WorkerError(f"planner worker {self.name} answered {msg[0]!r} to a plan request")
-                return PlanAnswer(msg[1], msg[2], msg[3])
+                if not isinstance(msg, Result):
+                    raise WorkerError(f"planner worker {self.name} answered {type(msg).__name__} to a plan request")
+                return PlanAnswer(msg.result, msg.elapsed_s, msg.started)
             if not self.proc.is_alive():
                 raise WorkerError(f"planner worker {self.name} died (exit code {self.proc.exitcode})")
 
     def stop(self) -> None:
         try:
             if self.proc is not None and self.proc.is_alive():
-                self._call(("quit",), 5.0)
+                self._call(Quit(), 5.0)
         except WorkerError:
             pass
         self.kill()

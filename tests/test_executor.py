@@ -19,24 +19,27 @@ from planners.request import PlanRequest, PoseGoal
 from robots.grasping import grasp_poses
 
 ROOT = Path(__file__).resolve().parent.parent
+# the crossing (parallel, sequential, joint steps) on both robots: Justin and the dual Panda
+CROSSINGS = pytest.mark.parametrize("crossing", ["tasks/crossing.task", "tasks/panda/crossing.task"], ids=["justin", "panda_dual"])
 
 
-@pytest.fixture(scope="module")
-def crossing_runner():
-    task = load_task(ROOT / "tasks/crossing.task")
+@pytest.fixture(scope="module", params=["tasks/crossing.task", "tasks/panda/crossing.task"], ids=["justin", "panda_dual"])
+def crossing_runner(request):
+    task = load_task(ROOT / request.param)
     runner = Runner(task, RunSettings(seed=1, strategy="sequential"))
     runner.start_workers()
     yield runner
     runner.stop_workers()
 
 
-def test_workers_plan_in_the_masters_world():
+@CROSSINGS
+def test_workers_plan_in_the_masters_world(crossing):
     """Thesis 5.1.3: before a planning phase, both workers' worlds are set to the master's.
 
     Nothing here synchronises them: what each worker holds after the step is the world the
     runner gave it to plan in, and that must be the master's world before the step.
     """
-    task = load_task(ROOT / "tasks/crossing.task")
+    task = load_task(ROOT / crossing)
     runner = Runner(task, RunSettings(seed=1))
     runner.start_workers()
     try:
@@ -96,7 +99,9 @@ def test_hung_worker_is_detected(spec, scenes):
     try:
         state = scene.initial_state(dict(zip(spec.joint_names, spec.configuration(scene.start), strict=True)))
         w.sync(state)
-        w.conn.send(("sleep", 30.0))  # busy: the plan below is not answered in time
+        from executor.worker import Sleep
+
+        w.conn.send(Sleep(30.0))  # busy: the plan below is not answered in time
         goal = PoseGoal({"right": grasp_poses(scene.object("carafe"), step_deg=30.0)})
         req = PlanRequest(
             ("right_arm",), spec.configuration(scene.start), goal, state, allowed=(("carafe", "right"),), deadline_s=0.5, seed=1
@@ -132,9 +137,10 @@ def _run(args, tmp_path, name):
     return json.loads(out.read_text())
 
 
-def test_same_seed_same_steps(tmp_path, capsys):
-    a = _run([str(ROOT / "tasks/crossing.task"), "--seed", "3"], tmp_path, "a")
-    b = _run([str(ROOT / "tasks/crossing.task"), "--seed", "3"], tmp_path, "b")
+@CROSSINGS
+def test_same_seed_same_steps(tmp_path, capsys, crossing):
+    a = _run([str(ROOT / crossing), "--seed", "3"], tmp_path, "a")
+    b = _run([str(ROOT / crossing), "--seed", "3"], tmp_path, "b")
     assert [(s["op"], s["strategy"], s["path_length_rad"], s["execution_s"]) for s in a["steps"]] == [
         (s["op"], s["strategy"], s["path_length_rad"], s["execution_s"]) for s in b["steps"]
     ]
@@ -186,10 +192,11 @@ def test_plan_ahead_plans_the_next_step_during_execution(tmp_path, capsys):
     assert key(ahead) == key(plain)  # planned ahead from the predicted world: the same plans
 
 
-def test_plan_ahead_covers_every_strategy_and_changes_no_plan():
+@CROSSINGS
+def test_plan_ahead_covers_every_strategy_and_changes_no_plan(crossing):
     """Crossing runs parallel, joint and sequential steps: each after the first is planned while the one before
     executes (thesis 7.1), and the run is the same run as without plan-ahead."""
-    task = load_task(ROOT / "tasks/crossing.task")
+    task = load_task(ROOT / crossing)
     plain = Runner(task, RunSettings(seed=1)).run()
     ahead = Runner(task, RunSettings(seed=1, plan_ahead=True)).run()
     assert plain.success and ahead.success
@@ -200,13 +207,14 @@ def test_plan_ahead_covers_every_strategy_and_changes_no_plan():
     assert key(ahead) == key(plain)
 
 
-def test_second_arm_sets_off_while_the_first_retreats_when_that_is_free():
+@CROSSINGS
+def test_second_arm_sets_off_while_the_first_retreats_when_that_is_free(crossing):
     """Sequential steps: the second arm's motion overlaps the first arm's retreat where the two
     together are collision-free (checked before, and again by the simulator), so the step is
     shorter than its three motions one after the other."""
     from executor.sequential import _free_together
 
-    task = load_task(ROOT / "tasks/crossing.task")
+    task = load_task(ROOT / crossing)
     rep = Runner(task, RunSettings(seed=1, strategy="sequential", keep_motions=True))
     report = rep.run()
     assert report.success
@@ -277,9 +285,10 @@ def test_realtime_paces_execution_at_the_robots_speed():
     assert wall >= motion  # every motion took its own duration of wall-clock time
 
 
-def test_cancel_between_two_motions_keeps_what_the_last_clean_motion_did():
+@CROSSINGS
+def test_cancel_between_two_motions_keeps_what_the_last_clean_motion_did(crossing):
     """A sequential step cancelled after its first arm's motion: that arm's cube is down, the other is still held."""
-    task = load_task(ROOT / "tasks/crossing.task")
+    task = load_task(ROOT / crossing)
     cancel = threading.Event()
 
     def on_event(kind, data):
