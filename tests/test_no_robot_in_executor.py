@@ -37,3 +37,24 @@ def test_no_module_under_executor_names_the_robot():
             if text in names:
                 found.append(f"{path.relative_to(EXECUTOR.parent)}:{line}: {text!r}")
     assert not found, "robot names written into the executor:\n" + "\n".join(found)
+
+
+def test_the_cli_is_its_own_package_that_nothing_else_imports():
+    """Issue 13.3: the command line lives in executor/cli/; no other module (benchmarks included) imports it."""
+    offenders = []
+    for path in sorted(EXECUTOR.parent.glob("*/**/*.py")):
+        rel = path.relative_to(EXECUTOR.parent)
+        if rel.parts[0] not in ("executor", "planners", "robots", "dsl") or rel.parts[:2] == ("executor", "cli"):
+            continue
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            names = (
+                [a.name for a in node.names]
+                if isinstance(node, ast.Import)
+                else [node.module or ""]
+                if isinstance(node, ast.ImportFrom)
+                else []
+            )
+            if any(n == "executor.cli" or n.startswith(("executor.cli.", "executor.cmd_")) for n in names):
+                offenders.append(f"{rel}:{node.lineno}")
+    assert (EXECUTOR / "cli" / "__init__.py").is_file()
+    assert not offenders, offenders

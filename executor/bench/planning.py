@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from executor.argtypes import PROJECT, positive_float, positive_int
-from executor.cmd_bench import ratio
+from executor.bench import ratio
 from executor.progress import Progress
 from planners.motion import MotionPlanner
 from planners.ompl_backend import PLANNERS

@@ -45,7 +45,7 @@ def run(args):
         from playwright.sync_api import sync_playwright
     except ImportError:
         raise UsageError("the playwright package is missing: pip install -e '.[dev]'") from None
-    from executor.cmd_view import write_replay, write_timeline_png
+    from executor.view.write import write_replay, write_timeline_png
 
     seed = args.seed or 1
     task = load_task(args.task)

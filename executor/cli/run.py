@@ -173,7 +173,7 @@ def _run(args: argparse.Namespace) -> int:
             write_atomic(args.trajectory, json.dumps(doc) + "\n")
         replay = None
         if (args.replay or args.timeline) and runner.frames:
-            from executor.cmd_view import write_replay, write_timeline_png
+            from executor.view.write import write_replay, write_timeline_png
 
             try:  # the report is written already: a page that cannot be written costs only the page
                 if args.replay:

@@ -57,9 +57,3 @@ def write_json(path: Path, figures: dict[str, float], thesis: dict[str, float]) 
     """One flat object of numbers (keys carry units) plus a "thesis" object."""
     clean = {k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in figures.items()}
     path.write_text(json.dumps({**clean, "thesis": thesis}, indent=2, sort_keys=True) + "\n")
-
-
-def ratio(ours: float, theirs: float) -> str:
-    if not ours or not math.isfinite(ours):
-        return "-"
-    return f"{theirs / ours:,.0f}x faster" if theirs >= ours else f"{ours / theirs:.1f}x slower"

@@ -18,7 +18,9 @@ import ipaddress
 import sys
 from pathlib import Path
 
-DEFAULT_ROOT = Path(__file__).resolve().parent.parent / "tasks"
+from executor.argtypes import PROJECT
+
+DEFAULT_ROOT = PROJECT / "tasks"
 
 
 def add_parser(sub) -> None:

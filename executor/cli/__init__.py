@@ -51,15 +51,15 @@ class _Parser(argparse.ArgumentParser):
 # module of the command being run is imported (issue 10.15: `--help` must not pay for
 # numba, pinocchio and OMPL); the others are listed by their help line alone.
 COMMANDS = {
-    "validate": ("executor.cmd_validate", "check a task script offline and predict each step's strategy"),
-    "run": ("executor.cmd_run", "plan and execute a task in the simulator"),
-    "fmt": ("executor.cmd_fmt", "print a task script in the canonical layout"),
-    "robot": ("executor.cmd_robot", "the robot model at a glance: groups, joints, arms, configurations"),
-    "reach": ("executor.cmd_reach", "reachability map of a support surface (PNG + CSV)"),
-    "view": ("executor.cmd_view", "write a run's 3-D replay page (self-contained HTML)"),
-    "export": ("executor.cmd_export", "a trajectory file's motions as ROS JointTrajectory YAML and CSV"),
-    "serve": ("executor.cmd_serve", "serve the robot: HTTP API, live events and the command page"),
-    "bench": ("executor.cmd_bench", "run a benchmark (ik, collision, planning, tasks, motion, validate, replay, serve)"),
+    "validate": ("executor.cli.validate", "check a task script offline and predict each step's strategy"),
+    "run": ("executor.cli.run", "plan and execute a task in the simulator"),
+    "fmt": ("executor.cli.fmt", "print a task script in the canonical layout"),
+    "robot": ("executor.cli.robot", "the robot model at a glance: groups, joints, arms, configurations"),
+    "reach": ("executor.cli.reach", "reachability map of a support surface (PNG + CSV)"),
+    "view": ("executor.cli.view", "write a run's 3-D replay page (self-contained HTML)"),
+    "export": ("executor.cli.export", "a trajectory file's motions as ROS JointTrajectory YAML and CSV"),
+    "serve": ("executor.cli.serve", "serve the robot: HTTP API, live events and the command page"),
+    "bench": ("executor.cli.bench", "run a benchmark (ik, collision, planning, tasks, motion, validate, replay, serve)"),
 }
 
 

@@ -1,0 +1,7 @@
+"""``python -m executor.cli``: the same as the ``bimanual`` command."""
+
+import sys
+
+from executor.cli import main
+
+sys.exit(main())
