@@ -118,6 +118,27 @@ def test_broken_trajectory_is_one_clear_error(run_dir, tmp_path, capsys, change,
 
 @pytest.mark.browser
 def test_replay_in_headless_chromium(run_dir, tmp_path):
+    _check_replay(run_dir, tmp_path, table_top=[0.68, 0.0, 0.766])
+
+
+@pytest.mark.browser
+def test_replay_of_the_dual_panda_in_headless_chromium(tmp_path_factory, tmp_path):
+    """The second robot's replay: its own model drawn from its URDF primitives, no JS error."""
+    d = tmp_path_factory.mktemp("panda")
+    task = d / "two_cubes.task"  # ends with the cubes placed (not at home): the hands moved
+    scene = (ROOT / "tasks/scenes/panda/cubes.yaml").as_posix()
+    task.write_text(f'scene "{scene}"\nmove_both:\n    left: grab cube_l1\n    right: grab cube_r1\n'
+                    "move_both:\n    left: place cube_l1 at l1\n    right: place cube_r1 at r1\n")  # fmt: skip
+    r = subprocess.run(
+        [sys.executable, "-m", "executor.cli", "run", str(task), "--seed", "1",
+         "--trajectory", str(d / "t.json"), "--replay", str(d / "run.html")],
+        cwd=ROOT, capture_output=True, text=True, timeout=600,
+    )  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    _check_replay(d, tmp_path, table_top=[0.55, 0.0, 0.75])
+
+
+def _check_replay(run_dir, tmp_path, table_top):
     exe = chromium_path()
     if exe is None:
         pytest.skip("no chromium on this machine (make test installs Debian's package where it can)")
@@ -150,7 +171,7 @@ def test_replay_in_headless_chromium(run_dir, tmp_path):
         last_state = page.evaluate("window.bimanual.state()")
         page.screenshot(path=str(tmp_path / "end.png"))
         points = {
-            "table": [0.68, 0.0, 0.766],
+            "table": table_top,
             "torso": (kin.frame_pose(q0, spec.arm("left").mount).translation + kin.frame_pose(q0, spec.arm("right").mount).translation) / 2,
             **{f"{s}_hand_start": kin.tcp_pose(q0, s).translation for s in moved},
         }
