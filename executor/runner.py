@@ -33,12 +33,13 @@ from executor.classify import Decision, Strategy
 from executor.errors import Cancelled, StepFailed
 from executor.goals import ArmGoal, arm_goal
 from executor.load import LoadedTask
-from executor.predict import IK_CANDIDATES, StepPrediction, World, apply_op, decide, predict, solve_goal
+from executor.predict import IK_CANDIDATES, StepPrediction, decide, predict, solve_goal
 from executor.regions import regions_for
 from executor.report import RunReport, StepReport
 from executor.sequential import run_sequential
 from executor.simulator import execute
 from executor.worker import PlanAnswer, WorkerError, WorkerHandle
+from executor.world import World, apply_op
 from planners.request import JointGoal, PlanRequest, PlanResult, PoseGoal
 from planners.trajectory import Trajectory
 from robots.collision import CollisionChecker
@@ -446,8 +447,7 @@ class Runner:
         if step.index + 1 >= len(self._steps) or self.ahead.pending:
             return
         nxt = self._steps[step.index + 1]
-        future = World(self.spec, self.scene, self.world.q)
-        future.state, future.released = self.world.state.copy(), dict(self.world.released)
+        future = self.world.fork()
         for act in actions:
             if act[0] == "move":
                 future.q[[self.spec.joint_index(j) for j in act[1].joint_names]] = act[1].end

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from executor.predict import World
+from executor.world import World
 from planners.motion import EXECUTION_PADDING_SHARE
 from planners.smoothing import segment_states
 from planners.trajectory import Trajectory

@@ -11,7 +11,8 @@ from pathlib import Path
 from dsl.errors import Diagnostic, DSLError
 from executor.classify import Strategy
 from executor.load import LoadedTask, load_task, with_source
-from executor.predict import StepPrediction, World, predict
+from executor.predict import StepPrediction, predict
+from executor.world import World
 from robots.errors import InputFileError
 
 

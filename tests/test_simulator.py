@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pinocchio as pin
 
-from executor.predict import World
 from executor.simulator import execute
+from executor.world import World
 from planners.timing import time_parameterize
 from robots.ik import IKSolver
 

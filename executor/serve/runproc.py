@@ -17,10 +17,10 @@ from typing import Any
 def child(conn, spec: dict[str, Any], cancel) -> None:
     """The run process: ``spec`` holds path, script, root, seed, strategy, initial world (or None)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the server decides; its workers inherit this
-    from executor.predict import World
     from executor.runner import Runner, RunSettings
     from executor.validation import validate
     from executor.view import trajectory
+    from executor.world import World
     from robots.scene import load_scene
     from robots.spec import load_robot
 

@@ -18,9 +18,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from executor.predict import World
 from executor.validation import Validation, validate
 from executor.view import trajectory
+from executor.world import World
 
 log = logging.getLogger(__name__)
 

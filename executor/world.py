@@ -1,0 +1,161 @@
+"""The world the executor follows: joint vector, object poses, attachments -- and what an
+operation does to it (grab attaches, place puts down and checks that the object rests on a
+support and overlaps nothing, open/close set the hand). Validation (executor/predict.py)
+follows a predicted copy, the runner the master; :meth:`World.fork` gives a copy to try
+things on (plan-ahead, a sequential step's second arm).
+"""
+
+from __future__ import annotations
+
+import coal
+import numpy as np
+
+from dsl.graph import Op, OpKind
+from executor.goals import target_pose
+from robots.grasping import tcp_T_object
+from robots.kinematics import Kinematics
+from robots.scene import PENETRATION_TOLERANCE_M, REST_TOLERANCE_M, Scene, object_placement
+from robots.spec import HAND_CLOSED, HAND_OPEN, RobotSpec
+from robots.world import Attachment, Pose, WorldState
+
+
+class World:
+    """The predicted (or simulated) world: joint vector, object poses, attachments."""
+
+    def __init__(self, spec: RobotSpec, scene: Scene, q: np.ndarray) -> None:
+        self.spec, self.scene = spec, scene
+        self.q = spec.apply_couplings(q)
+        self.state = scene.initial_state(dict(zip(spec.joint_names, self.q, strict=True)))
+        #: the object each hand let go of last: the hand still touches it, so its next
+        #: motion (leaving the object) may start in contact with it
+        self.released: dict[str, str] = {}
+
+    def contact_allowances(self) -> tuple[tuple[str, str], ...]:
+        return tuple((obj, side) for side, obj in self.released.items())
+
+    def fork(self) -> World:
+        """An independent copy: joints, objects, attachments and what each hand let go of."""
+        other = World.__new__(World)
+        other.spec, other.scene = self.spec, self.scene
+        other.q, other.state, other.released = self.q.copy(), self.state.copy(), dict(self.released)
+        return other
+
+    def snapshot(self) -> WorldState:
+        s = self.state.copy()
+        s.joints = dict(zip(self.spec.joint_names, map(float, self.q), strict=True))
+        return s
+
+
+def apply_op(spec: RobotSpec, scene: Scene, kin: Kinematics, world: World, op: Op, arm_q: np.ndarray | None) -> str | None:
+    """Move the arm to arm_q and apply the operation's effect; an error message or None."""
+    side = op.arm
+    if arm_q is not None:
+        world.q[spec.indices(spec.arm(side).group)] = arm_q
+        world.released.pop(side, None)
+    hand = spec.arm(side).hand
+    if op.kind is OpKind.GRAB:
+        obj = scene.object(op.object)  # type: ignore[arg-type]
+        world.state.attachments[side] = Attachment(
+            obj.name, side, tcp_T_object(kin.tcp_pose(world.q, side), world.state.objects[obj.name].to_se3())
+        )
+        # the grasp the profile gives this object shape, else the closed hand
+        shapes = [spec.arm(side).hand_shape(obj.type.shape), spec.arm(side).hand_shape(HAND_CLOSED)]
+        name = next((n for n in shapes if n in spec.hand_configurations.get(hand, {})), None)
+        if name is not None:
+            world.q[spec.indices(hand)] = spec.hand_configuration(hand, name)
+    elif op.kind is OpKind.PLACE:
+        att = world.state.attachments.pop(side)
+        pose = Pose.from_se3(kin.tcp_pose(world.q, side) * att.tcp_T_object.to_se3())
+        world.state.objects[att.object] = pose
+        world.released[side] = att.object
+        # the fingers keep their shape: opening them fully next to the cubes already
+        # placed would touch them (a script says `open` where it wants that)
+        return placed_problem(scene, world.state, att.object)
+    elif op.kind in (OpKind.OPEN, OpKind.CLOSE):
+        name = spec.arm(side).hand_shape(HAND_OPEN if op.kind is OpKind.OPEN else HAND_CLOSED)
+        if name in spec.hand_configurations.get(hand, {}):
+            world.q[spec.indices(hand)] = spec.hand_configuration(hand, name)
+    return None
+
+
+def placement_problem(scene: Scene, state: WorldState, op: Op) -> str | None:
+    """What is wrong with where a place would put its object, before any IK (issue 10.9, 10.10).
+
+    The point must lie on a support's top face (the named one, for ``place ... on SUPPORT``),
+    the object's footprint inside it; the bottom must rest on that top, neither floating
+    above nor sunk into it; and the object must overlap no other object standing there.
+    """
+    att = state.attachments.get(op.arm)
+    if att is None or op.target is None:
+        return None
+    obj = scene.object(att.object)
+    pose = target_pose(op, scene, state)
+    x, y, z = pose.position
+    where = f"({x:.2f}, {y:.2f})"
+    # the footprint may not hang over the edge (a box's half side, a cylinder's radius)
+    margin = min(obj.type.size[:2]) / 2 if obj.type.shape == "box" else obj.type.size[0]
+    if op.target.support is not None:
+        sup = next(s for s in scene.supports if s.name == op.target.support)
+        if not sup.contains_xy(x, y):
+            return f"{where} is off {sup.name}'s top"
+        if not sup.contains_xy(x, y, margin):
+            return f"{where} is too near the edge of {sup.name}'s top: {att.object} would hang over it"
+    under = [s for s in scene.supports if s.contains_xy(x, y)]
+    if not under:
+        return f"{where} is on no support: nothing under it to stand on"
+    below = [s for s in under if s.top_z() <= z + REST_TOLERANCE_M]
+    if not below:
+        s = min(under, key=lambda s: s.top_z())
+        return f"{att.object} would sink {s.top_z() - z:.3f} m into {s.name} (its top is at z = {s.top_z():.3f} m)"
+    sup = max(below, key=lambda s: s.top_z())
+    if z - sup.top_z() > REST_TOLERANCE_M:
+        return f"{att.object} would float {z - sup.top_z():.2f} m above {sup.name} (its top is at z = {sup.top_z():.3f} m)"
+    if not sup.contains_xy(x, y, margin):
+        return f"{where} is too near the edge of {sup.name}'s top: {att.object} would hang over it"
+    placed = dict(state.objects)
+    placed[att.object] = pose
+    held = {a.object for a in state.attachments.values()}
+    return _overlap(scene, placed, att.object, skip=held)
+
+
+def _overlap(scene: Scene, poses: dict[str, Pose], name: str, skip=()) -> str | None:
+    obj = scene.object(name)
+    req = coal.CollisionRequest()
+    req.security_margin = -PENETRATION_TOLERANCE_M
+    me = object_placement(obj.type, poses[name])
+    for other, opose in poses.items():
+        if other == name or other in skip:
+            continue
+        there = object_placement(scene.object(other).type, opose)
+        res = coal.CollisionResult()
+        if coal.collide(
+            obj.type.geometry(),
+            coal.Transform3s(me.rotation, me.translation),
+            scene.object(other).type.geometry(),
+            coal.Transform3s(there.rotation, there.translation),
+            req,
+            res,
+        ):
+            return f"{name} would overlap {other} at its target"
+    return None
+
+
+def assume_done(scene: Scene, world: World, op: Op) -> None:
+    """The effect of an operation that failed validation, as if it had succeeded (issue 10.11).
+
+    A place puts its object at its target and frees the hand, so that what follows is judged
+    on its own and not as a consequence of the first error.
+    """
+    if op.kind is OpKind.PLACE and op.arm in world.state.attachments and op.target is not None:
+        att = world.state.attachments.pop(op.arm)
+        world.state.objects[att.object] = target_pose(op, scene, world.state)
+        world.released[op.arm] = att.object
+
+
+def placed_problem(scene: Scene, state: WorldState, name: str) -> str | None:
+    """A placed object must rest on a support and overlap no other object."""
+    pose = state.objects[name]
+    if scene.support_under(pose) is None:
+        x, y, z = pose.position
+        return f"{name} would not rest on a support at ({x:.3f}, {y:.3f}, {z:.3f}) m"
+    return _overlap(scene, state.objects, name, skip={o for o in state.objects if state.holder_of(o)})
