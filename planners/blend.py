@@ -46,7 +46,7 @@ import numpy as np
 import ruckig
 
 from planners.errors import PlannersError
-from planners.trajectory import Trajectory
+from planners.trajectory import Trajectory, sample_times
 
 MAX_DEVIATION_RAD = 0.15  # default bound on a blend's distance from the path [rad]
 BLEND_RADIUS_RAD = 1.0  # largest distance from a corner at which its blend begins or ends [rad]
@@ -244,14 +244,10 @@ def _plan_speeds(g: _Geometry, level: list[int]) -> list[_Corner | None]:
 
 
 def _samples(piece, dt: float) -> np.ndarray:
-    T = piece.duration
-    ts = np.arange(int(np.floor(T / dt + 1e-9)) + 1) * dt
-    if T - ts[-1] > 1e-9:
-        ts = np.append(ts, T)
-    return np.array([piece.at_time(float(t))[0] for t in ts])
+    return np.array([piece.at_time(float(t))[0] for t in sample_times(piece.duration, dt)])
 
 
-def _distance_to_segment(P: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+def distances_to_segment(P: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     d = b - a
     dd = float(d @ d)
     t = np.clip((P - a) @ d / dd, 0.0, 1.0) if dd > 0 else np.zeros(len(P))
@@ -317,7 +313,7 @@ def time_continuous(
                 # points (half the step at the blend's top speed): a bound on the whole curve
                 fine = _samples(blend, dt / 4)
                 step = 0.5 * max(float(np.linalg.norm(blend.v_in)), float(np.linalg.norm(blend.v_in + blend.dv))) * dt / 4
-                dist = np.minimum(_distance_to_segment(fine, path[k], path[i]), _distance_to_segment(fine, path[i], path[i + 1]))
+                dist = np.minimum(distances_to_segment(fine, path[k], path[i]), distances_to_segment(fine, path[i], path[i + 1]))
                 dev = float(np.max(dist)) + step
                 ok = dev <= max_deviation_rad and (is_valid is None or _states_free(_samples(blend, dt), is_valid, resolution_rad))
                 checked[key] = (ok, dev)
@@ -335,29 +331,8 @@ def time_continuous(
                 changed = True
         if not changed:
             raise PlannersError("Ruckig could not time a rest-to-rest piece of the path")
-    trajectory = _assemble(pieces, joint_names, path[-1], dt)
+    trajectory = Trajectory.from_pieces(pieces, joint_names, path[-1], dt)
     interior = range(1, m - 1)
     return trajectory, BlendStats(
         m - 2, sum(1 for i in interior if corners[i] is None), sum(1 for i in interior if level[i] > 0), max(devs)
     )
-
-
-def _assemble(pieces, joint_names, end: np.ndarray, dt: float) -> Trajectory:
-    pieces = [p for p in pieces if p.duration > 0]
-    starts = np.concatenate([[0.0], np.cumsum([p.duration for p in pieces])])
-    T = float(starts[-1])
-    times = np.arange(int(np.floor(T / dt + 1e-9)) + 1) * dt
-    if T - times[-1] > 1e-9:
-        times = np.append(times, T)
-    n = len(end)
-    P, V, A = np.empty((len(times), n)), np.empty((len(times), n)), np.empty((len(times), n))
-    k = 0
-    for i, t in enumerate(times):
-        while k < len(pieces) - 1 and t > starts[k + 1]:
-            k += 1
-        if pieces:
-            P[i], V[i], A[i] = pieces[k].at_time(min(t - starts[k], pieces[k].duration))
-        else:
-            P[i], V[i], A[i] = end, 0.0, 0.0
-    P[-1], V[-1], A[-1] = end, 0.0, 0.0  # exactly at the path's end, at rest
-    return Trajectory(tuple(joint_names), times, P, V, A, dt)

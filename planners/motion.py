@@ -15,7 +15,7 @@ import time
 
 import numpy as np
 
-from planners.blend import MAX_DEVIATION_RAD, time_continuous
+from planners.blend import MAX_DEVIATION_RAD, distances_to_segment, time_continuous
 from planners.errors import InvalidRequestError
 from planners.ompl_backend import PLANNERS, plan_geometric
 from planners.request import JointGoal, PlanRequest, PlanResult, PlanStatus, PoseGoal, Timings
@@ -270,7 +270,7 @@ class MotionPlanner:
     ) -> list[str]:
         """The timed motion stays within ``tolerance`` of the checked path, and both are collision-free."""
         out = []
-        dev = max((_distance_to_path(p, path) for p in traj.positions), default=0.0)
+        dev = float(np.max(_distances_to_path(traj.positions, path), initial=0.0))
         if dev > tolerance * (1 + 1e-9):
             out.append(f"timed trajectory leaves the path by {dev:.2e} rad (at most {tolerance:.2e})")
         for k in range(len(path) - 1):
@@ -377,11 +377,13 @@ class MotionPlanner:
         return goals[:MAX_GOALS], None, ""
 
 
+def _distances_to_path(P: np.ndarray, path: np.ndarray) -> np.ndarray:
+    """Each point's distance from the polyline ``path`` (nearest segment), all points at once."""
+    P = np.atleast_2d(P)
+    if len(path) < 2:
+        return np.linalg.norm(P - path[0], axis=1)
+    return np.min([distances_to_segment(P, a, b) for a, b in itertools.pairwise(path)], axis=0)
+
+
 def _distance_to_path(p: np.ndarray, path: np.ndarray) -> float:
-    best = np.inf
-    for a, b in itertools.pairwise(path):
-        d = b - a
-        dd = float(d @ d)
-        t = 0.0 if dd == 0 else float(np.clip((p - a) @ d / dd, 0.0, 1.0))
-        best = min(best, float(np.linalg.norm(p - (a + t * d))))
-    return best if len(path) > 1 else float(np.linalg.norm(p - path[0]))
+    return float(_distances_to_path(p, path)[0])

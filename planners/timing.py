@@ -52,25 +52,7 @@ def time_parameterize(
         segments.append(traj)
     if not segments:
         return Trajectory.hold(joint_names, path[0], dt)
-    starts = np.concatenate([[0.0], np.cumsum([s.duration for s in segments])])
-    T = starts[-1]
-    count = int(np.floor(T / dt + 1e-9))
-    times = np.arange(count + 1) * dt
-    if T - times[-1] > 1e-9:
-        times = np.append(times, T)
-    P = np.empty((len(times), n))
-    V = np.empty_like(P)
-    A = np.empty_like(P)
-    k = 0
-    for i, t in enumerate(times):
-        while k < len(segments) - 1 and t > starts[k + 1]:
-            k += 1
-        p, v, acc = segments[k].at_time(min(t - starts[k], segments[k].duration))
-        P[i], V[i], A[i] = p, v, acc
-    P[-1] = path[-1]  # exact end (Ruckig's end is exact to ~1e-15)
-    V[-1] = 0.0
-    A[-1] = 0.0
-    return Trajectory(tuple(joint_names), times, P, V, A, dt)
+    return Trajectory.from_pieces(segments, joint_names, path[-1], dt)  # Ruckig ends within ~1e-15; pinned to the path
 
 
 def limit_violations(traj: Trajectory, max_velocity, max_acceleration, max_jerk) -> list[str]:

@@ -8,6 +8,12 @@ from typing import Any
 import numpy as np
 
 
+def sample_times(duration: float, dt: float) -> np.ndarray:
+    """0, dt, 2 dt, ... and the exact end ``duration`` (the last step may be shorter)."""
+    times = np.arange(int(np.floor(duration / dt + 1e-9)) + 1) * dt
+    return np.append(times, duration) if duration - times[-1] > 1e-9 else times
+
+
 @dataclass(frozen=True, eq=False)
 class Trajectory:
     """Positions [rad], velocities [rad/s] and accelerations [rad/s^2] at ``times`` [s].
@@ -46,6 +52,26 @@ class Trajectory:
         return (1 - a) * self.positions[k] + a * self.positions[k + 1]
 
     @staticmethod
+    def from_pieces(pieces, joint_names: tuple[str, ...], end: np.ndarray, dt: float) -> Trajectory:
+        """Pieces one after the other (each with ``duration`` and ``at_time(t) -> (p, v, a)``,
+        as Ruckig's trajectories have), sampled every ``dt``; exactly at ``end`` and at rest last."""
+        pieces = [p for p in pieces if p.duration > 0]
+        starts = np.concatenate([[0.0], np.cumsum([p.duration for p in pieces])])
+        times = sample_times(float(starts[-1]), dt)
+        n = len(end)
+        P, V, A = np.empty((len(times), n)), np.empty((len(times), n)), np.empty((len(times), n))
+        k = 0
+        for i, t in enumerate(times):
+            while k < len(pieces) - 1 and t > starts[k + 1]:
+                k += 1
+            if pieces:
+                P[i], V[i], A[i] = pieces[k].at_time(min(t - starts[k], pieces[k].duration))
+            else:
+                P[i], V[i], A[i] = end, 0.0, 0.0
+        P[-1], V[-1], A[-1] = end, 0.0, 0.0  # exactly at the path's end, at rest
+        return Trajectory(tuple(joint_names), times, P, V, A, dt)
+
+    @staticmethod
     def hold(joint_names: tuple[str, ...], q: np.ndarray, dt: float) -> Trajectory:
         """A motionless trajectory at q."""
         z = np.zeros((1, len(q)))
@@ -59,11 +85,7 @@ class Trajectory:
         if set(self.joint_names) & set(other.joint_names):
             raise ValueError("merge needs disjoint joint sets")
         dt = min(self.dt, other.dt)
-        T = max(self.duration, other.duration)
-        n = int(np.floor(T / dt + 1e-9))
-        times = np.arange(n + 1) * dt
-        if T - times[-1] > 1e-9:
-            times = np.append(times, T)
+        times = sample_times(max(self.duration, other.duration), dt)
         return Trajectory(
             self.joint_names + other.joint_names,
             times,

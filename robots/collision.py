@@ -25,7 +25,6 @@ collision. Back-end choice: see ``bimanual bench collision`` and the README.
 from __future__ import annotations
 
 import logging
-import threading
 from collections.abc import Iterable
 from dataclasses import dataclass
 
@@ -33,6 +32,7 @@ import coal
 import numpy as np
 import pinocchio as pin
 
+from robots.kinematics import Kinematics
 from robots.scene import Scene, object_placement
 from robots.spec import RobotSpec
 from robots.world import WorldState
@@ -132,22 +132,6 @@ def _robot_part(spec: RobotSpec, pad: float) -> _RobotPart:
     return part
 
 
-_SCRATCH = threading.local()
-
-
-def _scratch_data(model: pin.Model) -> pin.Data:
-    """One pinocchio ``Data`` per model and thread, shared by the checkers of that thread.
-
-    A query fills it and is done with it (forward kinematics, then the geometry
-    placements); creating one per checker cost ~1 ms, as much as a check of every pair.
-    """
-    cache = _SCRATCH.__dict__.setdefault("data", {})
-    entry = cache.get(id(model))
-    if entry is None or entry[0] is not model:
-        entry = cache[id(model)] = (model, model.createData())
-    return entry[1]
-
-
 class CollisionChecker:
     """Collision queries for one robot in one world snapshot.
 
@@ -181,7 +165,9 @@ class CollisionChecker:
             raise ValueError(f"unknown collision backend {backend!r}; available: {', '.join(BACKENDS)}")
         self.spec, self.scene, self.backend = spec, scene, backend
         self.model = spec.model
-        self.data = _scratch_data(self.model)
+        # the thread's shared pinocchio Data of this robot: a query fills it and is done with it
+        # (forward kinematics, then the geometry placements); one per checker cost ~1 ms
+        self.data = Kinematics.shared(spec).data
         self.wall = scene.wall.enabled if wall is None else wall
         self.n_checks = 0
         self._to_pin = np.array([self.model.idx_qs[self.model.getJointId(j)] for j in spec.joint_names])
