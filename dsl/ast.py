@@ -152,6 +152,38 @@ Op = Grab | Place | PlaceOn | Move | Home | Hand | Retreat
 
 
 @dataclass(frozen=True)
+class Handover(Node):
+    """``handover OBJECT from ARM to ARM [at (x, y, z)]``: hand to hand, where ``at`` says
+    (the object's centre) or where the executor finds both arms can meet."""
+
+    object: Expr
+    giver: str
+    receiver: str
+    at: PoseLiteral | None = None
+    within: Quantity | None = None
+
+
+@dataclass(frozen=True)
+class GrabBoth(Node):
+    """``grab_both OBJECT``: both hands take a two-handed object (a tray)."""
+
+    object: Expr
+    within: Quantity | None = None
+
+
+@dataclass(frozen=True)
+class PlaceBoth(Node):
+    """``place_both OBJECT at SLOT|(x, y, z[, yaw])``: carry it there with both hands, put it down."""
+
+    object: Expr
+    target: Expr | PoseLiteral
+    within: Quantity | None = None
+
+
+TwoHand = Handover | GrabBoth | PlaceBoth
+
+
+@dataclass(frozen=True)
 class MoveBoth(Node):
     left: Op
     right: Op
@@ -186,7 +218,7 @@ class LateHeader(Node):
     value: str
 
 
-Stmt = Op | MoveBoth | Let | For | Include | LateHeader
+Stmt = Op | TwoHand | MoveBoth | Let | For | Include | LateHeader
 
 
 @dataclass(frozen=True)

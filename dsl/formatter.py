@@ -46,7 +46,7 @@ def _arm(a: str | None) -> str:
     return f" {a}" if a else ""
 
 
-def format_op(op: ast.Op) -> str:
+def format_op(op: ast.Op | ast.TwoHand) -> str:
     if isinstance(op, ast.Grab):
         return f"grab{_arm(op.arm)} {_expr(op.object)}{_within(op.within)}"
     if isinstance(op, ast.Place):
@@ -63,6 +63,14 @@ def format_op(op: ast.Op) -> str:
         return f"{op.action}{_arm(op.arm)}"
     if isinstance(op, ast.Retreat):
         return f"retreat{_arm(op.arm)}{_within(op.within)}"
+    if isinstance(op, ast.Handover):
+        at = f" at {_pose(op.at)}" if op.at is not None else ""
+        return f"handover {_expr(op.object)} from {op.giver} to {op.receiver}{at}{_within(op.within)}"
+    if isinstance(op, ast.GrabBoth):
+        return f"grab_both {_expr(op.object)}{_within(op.within)}"
+    if isinstance(op, ast.PlaceBoth):
+        target = _pose(op.target) if isinstance(op.target, ast.PoseLiteral) else _expr(op.target)
+        return f"place_both {_expr(op.object)} at {target}{_within(op.within)}"
     raise AssertionError(op)  # pragma: no cover
 
 

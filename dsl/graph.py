@@ -20,9 +20,17 @@ class OpKind(enum.Enum):
     OPEN = "open"
     CLOSE = "close"
     RETREAT = "retreat"  #: leave the shared band (fig. 5.8)
+    # two hands on one object (issue 12): a step of two such operations, one per arm
+    GIVE = "give"  #: hand-over: bring the object to the meeting pose, let go once the other holds it
+    TAKE = "take"  #: hand-over: grasp the object the other hand brings
+    GRAB_BOTH = "grab_both"  #: both hands take a two-handed object
+    PLACE_BOTH = "place_both"  #: both hands carry it (a closed chain) and put it down
 
     def __str__(self) -> str:
         return self.value
+
+
+COUPLED = frozenset({OpKind.GIVE, OpKind.TAKE, OpKind.GRAB_BOTH, OpKind.PLACE_BOTH})
 
 
 @dataclass(frozen=True)
@@ -50,7 +58,7 @@ class Op:
     object: str | None = None
     target: Target | None = None
     configuration: str | None = None
-    pose: tuple[float, float, float, float] | None = None  # move to a TCP pose
+    pose: tuple[float, float, float, float] | None = None  # move to a TCP pose; a hand-over's meeting point (object centre)
     deadline_s: float | None = None
 
     def describe(self) -> str:
@@ -61,6 +69,15 @@ class Op:
         if self.kind is OpKind.MOVE:
             dest = self.configuration or "({:.3f}, {:.3f}, {:.3f} m, {:.0f} deg)".format(*self.pose[:3], math.degrees(self.pose[3]))  # type: ignore[index]
             return f"move {self.arm} to {dest}"
+        if self.kind is OpKind.GIVE:
+            at = " at ({:.3f}, {:.3f}, {:.3f} m)".format(*self.pose[:3]) if self.pose else ""
+            return f"handover {self.object} from {self.arm}{at}"
+        if self.kind is OpKind.TAKE:
+            return f"{self.arm} takes {self.object}"
+        if self.kind is OpKind.GRAB_BOTH:
+            return f"grab_both {self.arm} {self.object}"
+        if self.kind is OpKind.PLACE_BOTH:
+            return f"place_both {self.arm} {self.object} at {self.target.describe()}"  # type: ignore[union-attr]
         return f"{self.kind} {self.arm}"
 
 
@@ -78,6 +95,11 @@ class Step:
     def two_arm(self) -> bool:
         return len(self.ops) == 2
 
+    @property
+    def coupled(self) -> bool:
+        """Both arms act on one object (a hand-over, a two-handed grab or carry)."""
+        return any(o.kind in COUPLED for o in self.ops)
+
     def op(self, arm: str) -> Op | None:
         for o in self.ops:
             if o.arm == arm:
@@ -85,6 +107,16 @@ class Step:
         return None
 
     def describe(self) -> str:
+        kinds = {o.kind for o in self.ops}
+        if kinds == {OpKind.GIVE, OpKind.TAKE}:
+            give = next(o for o in self.ops if o.kind is OpKind.GIVE)
+            take = next(o for o in self.ops if o.kind is OpKind.TAKE)
+            at = " at ({:.3f}, {:.3f}, {:.3f} m)".format(*give.pose[:3]) if give.pose else ""
+            return f"handover {give.object} from {give.arm} to {take.arm}{at}"
+        if kinds == {OpKind.GRAB_BOTH}:
+            return f"grab_both {self.ops[0].object}"
+        if kinds == {OpKind.PLACE_BOTH}:
+            return f"place_both {self.ops[0].object} at {self.ops[0].target.describe()}"  # type: ignore[union-attr]
         return " | ".join(o.describe() for o in self.ops)
 
 

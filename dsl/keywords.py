@@ -5,7 +5,7 @@ from __future__ import annotations
 KEYWORDS = (
     "scene", "robot", "start", "grab", "place", "at", "on", "move", "to", "home", "retreat", "let", "include", "for", "in",
     "move_both", "using", "within", "zip", "objects", "of", "type", "nearest", "slots", "left", "right", "open", "close",
-    "parallel", "joint", "sequential",
+    "parallel", "joint", "sequential", "handover", "from", "grab_both", "place_both",
 )  # fmt: skip
 
 

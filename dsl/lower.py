@@ -45,6 +45,7 @@ class SceneInfo:
     configurations: tuple[str, ...]
     default_start: str = ""
     object_types: dict[str, str] = field(default_factory=dict)  # object -> its type's name
+    object_hands: dict[str, int] = field(default_factory=dict)  # object -> hands it takes (2: a tray; default 1)
 
 
 @dataclass
@@ -317,6 +318,9 @@ def _lower_op(ctx: _Ctx, op: ast.Op, env, label: str | None, step_deadline: floa
         if obj is None:
             return []
         other = "right" if arm == "left" else "left"
+        if info.object_hands.get(obj, 1) == 2:
+            ctx.fail(obj, op.span, f"{obj} ({_a(info.object_types.get(obj, 'object'))}) is carried with both hands", f"grab_both {obj}")
+            return []
         # after an error, go on as if the grab had succeeded: what follows is judged on its own
         if ctx.held[arm] is not None:
             held, at = ctx.held[arm]  # type: ignore[misc]
@@ -354,6 +358,10 @@ def _lower_op(ctx: _Ctx, op: ast.Op, env, label: str | None, step_deadline: floa
             if not ctx.consequence(obj, op.span, message):
                 ctx.fail(obj, op.span, message, f"grab {arm} {obj} first")
             return []
+        other = "right" if arm == "left" else "left"
+        if ctx.held[other] is not None and ctx.held[other][0] == obj:  # type: ignore[index]
+            ctx.fail(obj, op.span, f"{obj} is held by both hands: one hand cannot put it down", f"place_both {obj} at SLOT")
+            return []
         n0 = len(ctx.diagnostics)
         target: Target | None = None
         if isinstance(op, ast.PlaceOn):
@@ -373,15 +381,9 @@ def _lower_op(ctx: _Ctx, op: ast.Op, env, label: str | None, step_deadline: floa
                 return _place_failed(ctx, arm, obj, n0)
             target = Target(pose=pose)
         else:
-            slot = _as_name(ctx, op.target, env, "slot", info.slots)
-            if slot is None:
+            target = _target(ctx, op.target, env, obj, line)
+            if target is None:
                 return _place_failed(ctx, arm, obj, n0)
-            if slot in ctx.filled:
-                ctx.error(op.target.span, f"slot {slot} is filled twice (first on line {ctx.filled[slot]})", "choose another slot")
-                return _place_failed(ctx, arm, obj, n0)
-            ctx.filled[slot] = line
-            ctx.slot_of[obj] = slot
-            target = Target(slot=slot)
         ctx.held[arm] = None
         ctx.placed[obj] = (target.describe(), line)
         return [Op(idx, OpKind.PLACE, arm, op.span, object=obj, target=target, deadline_s=deadline)]
@@ -400,6 +402,111 @@ def _lower_op(ctx: _Ctx, op: ast.Op, env, label: str | None, step_deadline: floa
     if isinstance(op, ast.Retreat):
         return [Op(idx, OpKind.RETREAT, arm, op.span, deadline_s=deadline)]
     raise AssertionError(f"unhandled operation {op!r}")  # pragma: no cover
+
+
+def _target(ctx: _Ctx, e: ast.Expr | ast.PoseLiteral, env, obj: str, line: int) -> Target | None:
+    """A place's target: a pose, or a slot that is free (it is filled from here on)."""
+    if isinstance(e, ast.PoseLiteral):
+        pose = _pose(ctx, e)
+        return Target(pose=pose) if pose is not None else None
+    slot = _as_name(ctx, e, env, "slot", ctx.info.slots)
+    if slot is None:
+        return None
+    if slot in ctx.filled:
+        ctx.error(e.span, f"slot {slot} is filled twice (first on line {ctx.filled[slot]})", "choose another slot")
+        return None
+    ctx.filled[slot] = line
+    ctx.slot_of[obj] = slot
+    return Target(slot=slot)
+
+
+def _a(word: str) -> str:
+    return f"an {word}" if word[:1] in "aeiou" else f"a {word}"
+
+
+def _holds(ctx: _Ctx, arm: str) -> str:
+    held = ctx.held[arm]
+    return f"it holds {held[0]}" if held else "it is empty"
+
+
+def _lower_two_hand(ctx: _Ctx, stmt: ast.TwoHand, env) -> None:
+    """A hand-over, or a two-handed grab or carry: one step of two coupled operations (issue 12)."""
+    info = ctx.info
+    deadline = _deadline(ctx, stmt.within)
+    span, line = stmt.span, stmt.span.line
+    obj = _as_name(ctx, stmt.object, env, "object", info.objects)
+    if obj is None:
+        return
+    hands = info.object_hands.get(obj, 1)
+    kind = info.object_types.get(obj, "object")
+    if isinstance(stmt, ast.Handover):
+        a, b = stmt.giver, stmt.receiver
+        if a == b:
+            ctx.error(
+                span, f"handover of {obj} from the {a} hand to itself", f"handover {obj} from {a} to {'right' if a == 'left' else 'left'}"
+            )
+            return
+        if hands == 2:
+            ctx.fail(obj, span, f"{obj} ({_a(kind)}) is carried with both hands: it is not handed over", f"place_both {obj} at SLOT")
+            return
+        held = ctx.held[a]
+        if held is None or held[0] != obj:
+            message = f"the {a} hand does not hold {obj} ({_holds(ctx, a)}): it has nothing to hand over"
+            if not ctx.consequence(obj, span, message):
+                ctx.fail(obj, span, message, f"grab {a} {obj} first")
+            return
+        if ctx.held[b] is not None:
+            full = ctx.held[b]
+            ctx.fail(
+                obj,
+                span,
+                f"the {b} hand cannot take {obj}: it holds {full[0]} ({_grabbed(full[1])})",
+                f"place {b} {full[0]} first",
+                full[0],
+            )  # type: ignore[index]
+            return
+        pose = None
+        if stmt.at is not None:
+            pose = _pose(ctx, stmt.at)
+            if pose is None:
+                return
+        ctx.held[a], ctx.held[b] = None, (obj, line)
+        ops = [Op(0, OpKind.GIVE, a, span, object=obj, pose=pose, deadline_s=deadline),
+               Op(0, OpKind.TAKE, b, span, object=obj, pose=pose, deadline_s=deadline)]  # fmt: skip
+    elif isinstance(stmt, ast.GrabBoth):
+        if hands != 2:
+            ctx.fail(
+                obj, span, f"{obj} ({_a(kind)}) is held with one hand: grab_both takes a two-handed object", f"grab left {obj} (or right)"
+            )
+            return
+        for arm in ARMS:
+            full = ctx.held[arm]
+            if full is not None:
+                what = f"the {arm} hand already holds {full[0]} ({_grabbed(full[1])})"
+                ctx.fail(obj, span, f"grab_both needs both hands free: {what}", f"place {arm} {full[0]} first", full[0])
+                return
+        slot = ctx.slot_of.pop(obj, None)
+        if slot is not None:
+            ctx.filled.pop(slot, None)
+        ctx.held["left"] = ctx.held["right"] = (obj, line)
+        ops = [Op(0, OpKind.GRAB_BOTH, arm, span, object=obj, deadline_s=deadline) for arm in ARMS]
+    else:
+        for arm in ARMS:
+            held = ctx.held[arm]
+            if held is None or held[0] != obj:
+                message = f"place_both {obj}: the {arm} hand does not hold it ({_holds(ctx, arm)})"
+                if not ctx.consequence(obj, span, message):
+                    ctx.fail(obj, span, message, f"grab_both {obj} first")
+                return
+        target = _target(ctx, stmt.target, env, obj, line)
+        ctx.held["left"] = ctx.held["right"] = None
+        if target is None:
+            ctx.cause.setdefault(obj, len(ctx.diagnostics) - 1)
+            return
+        ctx.placed[obj] = (target.describe(), line)
+        ops = [Op(0, OpKind.PLACE_BOTH, arm, span, object=obj, target=target, deadline_s=deadline) for arm in ARMS]
+    ops.sort(key=lambda o: ARMS.index(o.arm))
+    _add_step(ctx, ops, span, None, deadline)
 
 
 def _grabbed(line: int) -> str:
@@ -444,7 +551,7 @@ def _count(ctx: _Ctx, stmt: ast.Stmt) -> None:
 
 def _lower_block(ctx: _Ctx, body: tuple[ast.Stmt, ...], env: dict[str, Value], base: Path) -> None:
     for stmt in body:
-        if isinstance(stmt, ast.MoveBoth | ast.Op):
+        if isinstance(stmt, ast.MoveBoth | ast.Op | ast.TwoHand):
             _count(ctx, stmt)
         if isinstance(stmt, ast.Let):
             v = _eval(ctx, stmt.value, env)
@@ -480,6 +587,8 @@ def _lower_block(ctx: _Ctx, body: tuple[ast.Stmt, ...], env: dict[str, Value], b
                 ctx.loop_span = None
         elif isinstance(stmt, ast.MoveBoth):
             _lower_move_both(ctx, stmt, env)
+        elif isinstance(stmt, ast.Handover | ast.GrabBoth | ast.PlaceBoth):
+            _lower_two_hand(ctx, stmt, env)
         elif isinstance(stmt, ast.LateHeader):
             ctx.error(
                 stmt.span,
@@ -598,7 +707,14 @@ def lower(
         ctx.error(exc.span, exc.message, exc.hint)
         return OpGraph(file, scene_path, h.robot or robot, h.start, (), (), ()), ctx.diagnostics
     end = ast.Span(file, program.span.end_line, 1, program.span.end_line, 2)
+    warned = set()
     for arm, held in ctx.held.items():
+        if held is not None and held[0] in warned:
+            continue  # both hands hold it: one warning
+        if held is not None and ctx.held["left" if arm == "right" else "right"] == held:
+            warned.add(held[0])
+            ctx.warn(end, f"the script ends with {held[0]} held by both hands ({_grabbed(held[1])})", f"place_both {held[0]} at SLOT")
+            continue
         if held is not None and held[0] not in ctx.cause:
             ctx.warn(end, f"the script ends with {held[0]} still in the {arm} hand ({_grabbed(held[1])})", f"place {arm} {held[0]} at SLOT")
     edges = []
@@ -608,9 +724,9 @@ def lower(
         if op.arm in last:
             edges.append(Edge(last[op.arm], op.index, "arm"))
         last[op.arm] = op.index
-        if op.kind is OpKind.GRAB and op.object in grabbed_from:
+        if op.kind in (OpKind.GRAB, OpKind.TAKE, OpKind.GRAB_BOTH) and op.object in grabbed_from:
             edges.append(Edge(grabbed_from[op.object], op.index, "object"))
-        if op.kind is OpKind.PLACE and op.object:
+        if op.kind in (OpKind.PLACE, OpKind.GIVE, OpKind.PLACE_BOTH) and op.object:
             grabbed_from[op.object] = op.index
     graph = OpGraph(file, scene_path, h.robot or robot, h.start, tuple(ctx.ops), tuple(ctx.steps), tuple(edges))
     return graph, ctx.diagnostics

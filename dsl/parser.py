@@ -183,6 +183,15 @@ class _ToAst(Transformer):
     def retreat(self, meta, c):
         return ast.Retreat(c[0], c[1], span=self._s(meta))
 
+    def handover(self, meta, c):
+        return ast.Handover(c[0], str(c[1]), str(c[2]), c[3], c[4], span=self._s(meta))
+
+    def grab_both(self, meta, c):
+        return ast.GrabBoth(c[0], c[1], span=self._s(meta))
+
+    def place_both(self, meta, c):
+        return ast.PlaceBoth(c[0], c[1], c[2], span=self._s(meta))
+
     def let_stmt(self, meta, c):
         return ast.Let(str(c[0]), c[1], span=self._s(meta))
 

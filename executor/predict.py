@@ -17,10 +17,13 @@ import numpy as np
 from dsl.errors import Diagnostic
 from dsl.graph import Op, OpGraph, OpKind, Step
 from executor.classify import ArmSituation, Decision, Strategy, classify
-from executor.goals import ArmGoal, arm_goal, carried_radius
+from executor.coupled import Coupled, CoupledError, CoupledPlanner, carry_target, coupled_kind
+from executor.coupled import apply as apply_coupled
+from executor.goals import ArmGoal, arm_goal, carried_radius, target_pose
 from executor.regions import regions_for
 from executor.world import World, apply_op, assume_done, placement_problem
 from robots.collision import CollisionChecker
+from robots.grasping import tcp_T_object
 from robots.ik import IKSolver
 from robots.kinematics import Kinematics
 from robots.scene import Scene
@@ -37,6 +40,7 @@ class StepPrediction:
     goals: dict[str, np.ndarray]  # side -> predicted arm configuration
     ok: bool = True
     retreat: np.ndarray | None = None  # sequential: the first arm's retreat configuration
+    coupled: Coupled | None = None  # a hand-over or two-handed step: what it does (executor/coupled.py)
 
 
 class CheckerCache:
@@ -215,7 +219,12 @@ def predict(
         world.q, world.state, world.released = initial.q.copy(), initial.state.copy(), dict(initial.released)
     out: list[StepPrediction] = []
     diags: list[Diagnostic] = []
+    coupled: CoupledPlanner | None = None
     for step in graph.steps:
+        if step.coupled:
+            coupled = coupled or CoupledPlanner(spec, scene, checkers)
+            out.append(predict_coupled(coupled, world, step, diags, forced, carry_target(graph.steps, step, scene, world.state)))
+            continue
         blocked = [op for op in step.ops if op.kind is OpKind.PLACE and op.arm not in world.state.attachments]
         if blocked:  # its grab failed (reported there): nothing to predict for this step
             out.append(
@@ -227,9 +236,16 @@ def predict(
         goals = {op.arm: arm_goal(op, spec, scene, world.state, world.q, start, kin, regions) for op in step.ops}
         sols: dict[str, list[np.ndarray]] = {}
         ok = True
-        allowed = tuple(a for g in goals.values() for a in g.allowed) + world.contact_allowances()
         moving = [op for op in step.ops if goals[op.arm].moves]
-        chk = checkers.get(world.state, wall=False, moving=[spec.arm(op.arm).group for op in step.ops], allowed=allowed) if moving else None
+        groups = [spec.arm(op.arm).group for op in step.ops]
+        goal_allowed = tuple(a for g in goals.values() for a in g.allowed)
+
+        def goal_checker(leaving: set[str], groups=groups, goal_allowed=goal_allowed) -> CollisionChecker:
+            # a hand may touch what it let go of last only while it leaves it: at its goal it must
+            # be clear of it (else the next motion starts in contact); an arm still standing may
+            still = tuple(a for a in world.contact_allowances() if a[1] not in leaving)
+            return checkers.get(world.state, wall=False, moving=groups, allowed=goal_allowed + still)
+
         failed: set[str] = set()
         for op in step.ops:
             g = goals[op.arm]
@@ -243,8 +259,7 @@ def predict(
                 sols[op.arm] = []
                 diags.append(Diagnostic(op.span, f"{op.describe()}: {problem}"))
                 continue
-            assert chk is not None
-            found, any_ik = solve_goal(ik, world, g, chk, k=IK_CANDIDATES if step.two_arm else 1)
+            found, any_ik = solve_goal(ik, world, g, goal_checker({op.arm}), k=IK_CANDIDATES if step.two_arm else 1)
             sols[op.arm] = found
             if not found:
                 ok = False
@@ -252,6 +267,7 @@ def predict(
                 why = "every IK solution collides" if any_ik else "out of reach: no IK solution"
                 diags.append(Diagnostic(op.span, f"{op.describe()}: {why}", _reach_hint(op, world), source_line=""))
         if step.two_arm and len(moving) == 2:
+            chk = goal_checker({op.arm for op in moving})  # both arms at their goals
             decision = decide(spec, scene, kin, regions, world, step, goals, sols, forced, "forced by --strategy", chk, checkers)
             if decision.forced and decision.strategy is Strategy.JOINT and decision.combined_free is False:
                 # no free pair among the first IK candidates: a warning, not an error -- the
@@ -325,6 +341,62 @@ def predict(
                 diags.append(Diagnostic(op.span, problem))
         out.append(StepPrediction(step, decision, chosen, ok))
     return out, _once(diags)
+
+
+def coupled_decision(c: Coupled, forced: Strategy | None) -> Decision:
+    """A coupled step runs as one 14-DOF motion whatever the setting says: its arms meet on one object."""
+    reason = c.reason
+    if forced is not None and forced is not Strategy.JOINT:
+        reason += f"; --strategy {forced} does not apply: both arms act on one object"
+    return Decision(Strategy.JOINT, reason)
+
+
+def predict_coupled(
+    planner: CoupledPlanner, world: World, step: Step, diags: list[Diagnostic], forced: Strategy | None, then=None
+) -> StepPrediction:
+    """A hand-over or two-handed step, validated like the run will do it; the world follows it."""
+    spec, scene = planner.spec, planner.scene
+    kind = coupled_kind(step)
+    obj = step.ops[0].object
+    need = [o.arm for o in step.ops if o.kind in (OpKind.GIVE, OpKind.PLACE_BOTH)]
+    missing = [a for a in need if world.state.held_by(a) != obj]
+    if missing:  # what should have put it in the hand failed (reported there)
+        _assume_coupled(spec, scene, planner.kin, world, step)
+        return StepPrediction(step, Decision(Strategy.JOINT, f"not predicted: the {missing[0]} hand will not hold {obj}"), {}, False)
+    try:
+        c = planner.plan(world, step, then)
+    except CoupledError as exc:
+        hint = {
+            "handover": "give the meeting point with `at (x, y, z)`, nearer the robot and between the arms",
+            "grab_both": "move the object nearer the robot, between the arms",
+            "place_both": "choose a target nearer the robot, or clear the way",
+        }[kind]
+        diags.append(Diagnostic(step.span, f"{step.describe()}: {exc}", hint))
+        _assume_coupled(spec, scene, planner.kin, world, step)
+        return StepPrediction(step, Decision(Strategy.JOINT, f"not feasible: {exc}"), {}, False)
+    apply_coupled(spec, scene, planner.kin, world, c)
+    return StepPrediction(step, coupled_decision(c, forced), dict(c.goal), True, coupled=c)
+
+
+def _assume_coupled(spec, scene, kin, world: World, step: Step) -> None:
+    """As if a coupled step that failed validation had succeeded (issue 10.11)."""
+    from robots.world import Attachment
+
+    obj = step.ops[0].object
+    for o in step.ops:
+        if o.kind is OpKind.GIVE and o.arm in world.state.attachments:
+            att = world.state.attachments.pop(o.arm)
+            world.released[o.arm] = obj
+            take = next(t for t in step.ops if t.kind is OpKind.TAKE)
+            world.state.attachments[take.arm] = Attachment(obj, take.arm, att.tcp_T_object)
+        elif o.kind is OpKind.GRAB_BOTH:
+            world.state.attachments[o.arm] = Attachment(
+                obj, o.arm, tcp_T_object(kin.tcp_pose(world.q, o.arm), world.state.objects[obj].to_se3())
+            )
+        elif o.kind is OpKind.PLACE_BOTH and o.arm in world.state.attachments:
+            world.state.attachments.pop(o.arm)
+            world.state.objects[obj] = target_pose(o, scene, world.state)
+            world.released[o.arm] = obj
 
 
 def _once(diags: list[Diagnostic]) -> list[Diagnostic]:

@@ -47,6 +47,12 @@ class StepReport:
     corners: int = 0  # interior corners of the step's planned paths
     corner_stops: int = 0  # ... where the arm stops (all of them with --timing segments)
     max_deviation_rad: float = 0.0  # largest distance of a blended corner from its path
+    #: both hands on one object (issue 12): the closed chain's largest relative-pose error over
+    #: every executed sample (the simulator's measurement) [mm, deg]; None: no such motion
+    chain_error_mm: float | None = None
+    chain_error_deg: float | None = None
+    transfer_t_s: float | None = None  # a hand-over: the simulated moment the object changes hands
+    holds: dict[str, str] = field(default_factory=dict)  # after the step: side -> what that hand holds
 
     def add_paths(self, *results) -> None:
         """Count the corners of the planned paths this step executes (planners' PlanResults)."""

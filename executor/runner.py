@@ -30,10 +30,11 @@ import numpy as np
 from dsl.graph import Op, Step
 from executor.ahead import PlanAhead, Recorded
 from executor.classify import Decision, Strategy
+from executor.coupled import CoupledPlanner, run_coupled
 from executor.errors import Cancelled, StepFailed
 from executor.goals import ArmGoal, arm_goal
 from executor.load import LoadedTask
-from executor.predict import IK_CANDIDATES, StepPrediction, decide, predict, solve_goal
+from executor.predict import IK_CANDIDATES, CheckerCache, StepPrediction, coupled_decision, decide, predict, solve_goal
 from executor.regions import regions_for
 from executor.report import RunReport, StepReport
 from executor.sequential import run_sequential
@@ -106,6 +107,7 @@ class Runner:
         self.clock = 0.0  # simulated time [s]
         self.ahead = PlanAhead(self.workers)  # every sync and plan goes through it (plan-ahead)
         self._steps = list(task.graph.steps)
+        self._coupled: CoupledPlanner | None = None
         self.report = RunReport(str(task.path), settings.seed, settings.strategy, settings.planner, timing=settings.timing)
 
     # -- workers -----------------------------------------------------------------------
@@ -124,7 +126,7 @@ class Runner:
             self.ahead.sync(s, snap)
 
     def plan_one(self, side: str, req: PlanRequest, state=None) -> PlanAnswer:
-        """Plan on one worker, synced to ``state`` (default: the master world) -- or take its early answer."""
+        """Plan on one worker (synced to ``state`` by :meth:`sync` first; default: the master world) -- or take its early answer."""
         return self.ahead.plan({side: (state or self.world.snapshot(), req)})[side]
 
     # -- requests --------------------------------------------------------------------------
@@ -189,6 +191,10 @@ class Runner:
                 else f"collision at t = {ex.duration_s:.3f} s: " + ", ".join(f"{c['a']} <-> {c['b']}" for c in ex.collisions),
                 ex.collisions,
             )
+        if ex.chain_error is not None:  # both hands on one object: what the simulator measured
+            mm, deg = ex.chain_error[0] * 1000.0, math.degrees(ex.chain_error[1])
+            rep.chain_error_mm = max(rep.chain_error_mm or 0.0, mm)
+            rep.chain_error_deg = max(rep.chain_error_deg or 0.0, deg)
         rep.execution_s += ex.duration_s
         self.clock += ex.duration_s
         self.frames.extend(ex.frames)
@@ -305,7 +311,9 @@ class Runner:
         frames, motions, clock = len(self.frames), len(self.motions), self.clock
         try:
             moving = [o for o in ops if goals[o.arm].moves]
-            if not moving:
+            if step.coupled:  # a hand-over, a two-handed grab or carry (executor/coupled.py)
+                run_coupled(self, step, rep, lambda c: coupled_decision(c, self._forced()))
+            elif not moving:
                 rep.strategy, rep.reason = str(Strategy.HAND), "hands only"
                 self.perform(step, [("op", o) for o in ops], rep)
             elif len(moving) == 1:
@@ -314,6 +322,7 @@ class Runner:
             else:
                 self._two_arm(step, goals, rep)
             rep.status = "ok"
+            rep.holds = {side: a.object for side, a in sorted(self.world.state.attachments.items())}
         except StepFailed as exc:
             del self.frames[frames:], self.motions[motions:]
             self.clock = clock
@@ -376,9 +385,18 @@ class Runner:
         rep.strategy = str(Strategy.SEQUENTIAL)
         self._sequential(step, goals, rep)
 
+    def _forced(self) -> Strategy | None:
+        return None if self.settings.strategy == "auto" else Strategy(self.settings.strategy)
+
+    def coupled_planner(self) -> CoupledPlanner:
+        """The planner of hand-overs and two-handed steps, built when a script first needs it."""
+        if self._coupled is None:
+            self._coupled = CoupledPlanner(self.spec, self.scene, CheckerCache(self.spec, self.scene))
+        return self._coupled
+
     def _decide(self, step: Step, goals: dict[str, ArmGoal], world: World | None = None) -> Decision:
         world = world or self.world
-        forced = None if self.settings.strategy == "auto" else Strategy(self.settings.strategy)
+        forced = self._forced()
         allowed = tuple(a for g in goals.values() for a in g.allowed) + world.contact_allowances()
         chk = CollisionChecker(self.spec, self.scene, world.state, wall=False, moving=list(self.spec.arm_groups), allowed=allowed)
         sols = {side: solve_goal(self.ik, world, g, chk, k=IK_CANDIDATES)[0] for side, g in goals.items()}
@@ -439,6 +457,10 @@ class Runner:
         for act in actions:
             if act[0] == "move":
                 self._exec(act[1], act[2], rep)
+            elif act[0] == "do":  # a coupled step's effect on the world (executor/coupled.py)
+                act[1](self.world)
+                if act[2] == "transfer":
+                    rep.transfer_t_s = self.clock
             else:
                 apply_op(self.spec, self.scene, self.kin, self.world, act[1], None)
 
@@ -451,6 +473,8 @@ class Runner:
         for act in actions:
             if act[0] == "move":
                 future.q[[self.spec.joint_index(j) for j in act[1].joint_names]] = act[1].end
+            elif act[0] == "do":
+                act[1](future)
             else:
                 apply_op(self.spec, self.scene, self.kin, future, act[1], None)
         master, solutions, recording = self.world, getattr(self, "_ik_solutions", None), self.ahead.recording

@@ -28,4 +28,5 @@ def scene_info(scene: Scene, spec: RobotSpec) -> SceneInfo:
         configurations=tuple(spec.configurations),
         default_start=scene.start,
         object_types={n: o.type.name for n, o in scene.objects.items()},
+        object_hands={n: o.type.hands for n, o in scene.objects.items()},
     )

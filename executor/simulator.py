@@ -3,15 +3,19 @@
 Every motion is re-checked as a whole -- both arms, carried objects -- at the
 planning resolution against the full robot and scene (with the execution padding,
 see planners.motion), and against every joint, velocity, acceleration and jerk
-limit. A motion that collides or breaks a limit stops at that moment; the world is
+limit; where both hands hold one object (a hand-over's transfer, a two-handed carry) the
+hands must keep their relative pose within 1 mm and 0.5 deg at every sample. A motion that
+collides or breaks a limit stops at that moment; the world is
 left as it was before the step (the caller works on a copy and commits on success).
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
+import pinocchio as pin
 
 from executor.world import World
 from planners.motion import EXECUTION_PADDING_SHARE
@@ -29,6 +33,36 @@ class Execution:
     collisions: list[dict] = field(default_factory=list)  # {"t_s", "a", "b"}
     problems: list[str] = field(default_factory=list)
     frames: list[dict] = field(default_factory=list)
+    #: an object both hands hold: the largest difference between its pose as each hand holds
+    #: it, over every sample [m, rad] (None: no such object)
+    chain_error: tuple[float, float] | None = None
+
+
+CHAIN_TOLERANCE = (0.001, math.radians(0.5))  # the hands' relative pose on a closed chain: 1 mm, 0.5 deg
+
+
+def chain_errors(world: World, traj: Trajectory, kin: Kinematics) -> tuple[float, float, float] | None:
+    """Largest (position [m], rotation [rad]) error of the closed chain over the samples and
+    the time of the worst one, for an object both hands hold; None when no object is."""
+    holders: dict[str, list] = {}
+    for att in world.state.attachments.values():
+        holders.setdefault(att.object, []).append(att)
+    pairs = [h for h in holders.values() if len(h) == 2]
+    if not pairs:
+        return None
+    spec = world.spec
+    idx = np.array([spec.joint_index(j) for j in traj.joint_names])
+    q = world.q.copy()
+    worst = (0.0, 0.0, 0.0)
+    for k in range(len(traj.times)):
+        q[idx] = traj.positions[k]
+        for a, b in pairs:
+            A = kin.tcp_pose(q, a.side) * a.tcp_T_object.to_se3()
+            B = kin.tcp_pose(q, b.side) * b.tcp_T_object.to_se3()
+            e = (float(np.linalg.norm(A.translation - B.translation)), float(np.linalg.norm(pin.log3(A.rotation.T @ B.rotation))))
+            if e[0] / CHAIN_TOLERANCE[0] + e[1] / CHAIN_TOLERANCE[1] > worst[0] / CHAIN_TOLERANCE[0] + worst[1] / CHAIN_TOLERANCE[1]:
+                worst = (e[0], e[1], float(traj.times[k]))
+    return worst
 
 
 def execute(
@@ -53,6 +87,14 @@ def execute(
         if bad:
             problems.append(f"t = {traj.times[k]:.3f} s: " + "; ".join(bad))
             break
+    chain = chain_errors(world, traj, Kinematics.shared(spec))
+    if chain is not None:  # both hands hold one object: they must keep their relative pose
+        out.chain_error = chain[:2]
+        if chain[0] > CHAIN_TOLERANCE[0] or chain[1] > CHAIN_TOLERANCE[1]:
+            problems.append(
+                f"t = {chain[2]:.3f} s: the closed chain breaks: the hands' relative pose is off by "
+                f"{chain[0] * 1000:.2f} mm and {math.degrees(chain[1]):.2f} deg (at most 1 mm and 0.5 deg)"
+            )
     if problems:
         out.ok, out.problems = False, problems
         return out
@@ -93,6 +135,4 @@ def execute(
 
 
 def _quat(R: np.ndarray):
-    import pinocchio as pin
-
     return pin.Quaternion(R).coeffs()

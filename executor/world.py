@@ -52,17 +52,12 @@ def apply_op(spec: RobotSpec, scene: Scene, kin: Kinematics, world: World, op: O
     if arm_q is not None:
         world.q[spec.indices(spec.arm(side).group)] = arm_q
         world.released.pop(side, None)
-    hand = spec.arm(side).hand
     if op.kind is OpKind.GRAB:
         obj = scene.object(op.object)  # type: ignore[arg-type]
         world.state.attachments[side] = Attachment(
             obj.name, side, tcp_T_object(kin.tcp_pose(world.q, side), world.state.objects[obj.name].to_se3())
         )
-        # the grasp the profile gives this object shape, else the closed hand
-        shapes = [spec.arm(side).hand_shape(obj.type.shape), spec.arm(side).hand_shape(HAND_CLOSED)]
-        name = next((n for n in shapes if n in spec.hand_configurations.get(hand, {})), None)
-        if name is not None:
-            world.q[spec.indices(hand)] = spec.hand_configuration(hand, name)
+        close_on(spec, world, side, obj.type.shape)
     elif op.kind is OpKind.PLACE:
         att = world.state.attachments.pop(side)
         pose = Pose.from_se3(kin.tcp_pose(world.q, side) * att.tcp_T_object.to_se3())
@@ -71,11 +66,27 @@ def apply_op(spec: RobotSpec, scene: Scene, kin: Kinematics, world: World, op: O
         # the fingers keep their shape: opening them fully next to the cubes already
         # placed would touch them (a script says `open` where it wants that)
         return placed_problem(scene, world.state, att.object)
-    elif op.kind in (OpKind.OPEN, OpKind.CLOSE):
-        name = spec.arm(side).hand_shape(HAND_OPEN if op.kind is OpKind.OPEN else HAND_CLOSED)
-        if name in spec.hand_configurations.get(hand, {}):
-            world.q[spec.indices(hand)] = spec.hand_configuration(hand, name)
+    elif op.kind is OpKind.OPEN:
+        open_hand(spec, world, side)
+    elif op.kind is OpKind.CLOSE:
+        close_on(spec, world, side, HAND_CLOSED)
     return None
+
+
+def close_on(spec: RobotSpec, world: World, side: str, shape: str) -> None:
+    """Close the hand of ``side`` to the grasp the profile gives this object shape, else fully."""
+    hand = spec.arm(side).hand
+    shapes = [spec.arm(side).hand_shape(shape), spec.arm(side).hand_shape(HAND_CLOSED)]
+    name = next((n for n in shapes if n in spec.hand_configurations.get(hand, {})), None)
+    if name is not None:
+        world.q[spec.indices(hand)] = spec.hand_configuration(hand, name)
+
+
+def open_hand(spec: RobotSpec, world: World, side: str) -> None:
+    hand = spec.arm(side).hand
+    name = spec.arm(side).hand_shape(HAND_OPEN)
+    if name in spec.hand_configurations.get(hand, {}):
+        world.q[spec.indices(hand)] = spec.hand_configuration(hand, name)
 
 
 def placement_problem(scene: Scene, state: WorldState, op: Op) -> str | None:

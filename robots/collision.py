@@ -11,7 +11,8 @@ virtual wall. Which pairs are checked:
   disabled pairs and the bodies of one hand among themselves (A.1's adjacency);
 * robot vs obstacles, free objects and the wall (the wall only against the arms and
   what they hold: it is a planning device between the arms, 5.1.1);
-* a held object vs everything except the hand holding it (thesis 6.1.1);
+* a held object vs everything except the hand holding it (thesis 6.1.1) -- or both hands,
+  for an object both hold (it moves with the first; the closed chain keeps the other on it);
 * ``moving`` given: only pairs in which at least one body moves with those groups
   (per-group mode: what a moving arm can hit);
 * ``allowed``: (object, side) pairs whose contact is expected, such as the hand
@@ -238,7 +239,9 @@ class CollisionChecker:
         if key == self.target:
             return
         spec, gm, robot = self.spec, self.geometry_model, self._robot
-        holder = {a.object: side for side, a in state.attachments.items()}
+        holders: dict[str, list[str]] = {}  # an object both hands hold (a tray, a hand-over) hangs on the first
+        for side, a in sorted(state.attachments.items()):
+            holders.setdefault(a.object, []).append(side)
         n, n_robot = len(self.bodies), len(robot.bodies)
         moves = np.zeros(n, dtype=bool)
         moves[:n_robot] = self._robot_moves
@@ -252,7 +255,8 @@ class CollisionChecker:
         for o, side in allowed:
             allowed_sides.setdefault(o, set()).add(side)
         for j, name in self._objects:
-            obj, side, go = self.scene.objects[name], holder.get(name), gm.geometryObjects[j]
+            obj, hands, go = self.scene.objects[name], holders.get(name, []), gm.geometryObjects[j]
+            side = hands[0] if hands else None
             self.bodies[j] = _Body(f"object:{name}", "object", side=side)
             if side is not None:
                 tcp = self.model.frames[self.model.getFrameId(spec.arm(side).tcp)]
@@ -263,7 +267,7 @@ class CollisionChecker:
             else:
                 go.parentJoint, go.parentFrame = 0, 0
                 go.placement = object_placement(obj.type, state.objects.get(name, obj.pose))
-            for s in allowed_sides.get(name, set()) | ({side} if side else set()):
+            for s in allowed_sides.get(name, set()) | set(hands):
                 active[:n_robot, j] &= ~robot.hand_mask[s]  # a held object vs its hand (6.1.1); an allowed contact
         if self._moving_joints is not None:  # only pairs in which something moves
             active &= moves[:, None] | moves[None, :]

@@ -37,3 +37,11 @@ def place_poses(obj: MovableObject, tcp_T_obj: Pose, target: Pose, yaw_step_deg:
         rot = pin.SE3(pin.utils.rotate("z", k * yaw_step_deg * 3.141592653589793 / 180.0), pin.SE3.Identity().translation)
         out.append(Pose.from_se3(target.to_se3() * rot * X))
     return tuple(out)
+
+
+def two_hand_grasp_pairs(obj: MovableObject, at: Pose | None = None, height: float | None = None) -> tuple[tuple[Pose, Pose], ...]:
+    """World TCP pose pairs (one per hand, in the order of the type's two end families) that
+    hold a two-handed object standing at ``at``: every tilt of one end with every tilt of the other."""
+    base = (at or obj.pose).to_se3()
+    a, b = obj.type.grasps[:2]
+    return tuple((Pose.from_se3(base * ga), Pose.from_se3(base * gb)) for ga in a.poses(None, height) for gb in b.poses(None, height))

@@ -13,6 +13,7 @@ objects interpenetrating at start, objects floating or sunk (not on a support).
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -73,6 +74,34 @@ class ObjectType:
     shape: str
     size: tuple[float, ...]  # box: (x, y, z); cylinder: (radius, height) [m]
     grasps: tuple[Grasp, ...]
+    #: 2: an object carried with both hands (a tray): ``grasps`` are then one family per
+    #: end, the first for one hand and the second for the other
+    hands: int = 1
+
+    def symmetries(self) -> tuple[pin.SE3, ...]:
+        """Rotations about the geometry's centre that map the object onto itself (object frame).
+
+        A box turns by any signed permutation of its axes that keeps its sizes (a cube has
+        24); a cylinder is kept upright (a glass is not turned over). A hand-over may take
+        an object by another face; relabelling its frame by the symmetry keeps every later
+        operation's grasps and placements as they are (``executor/coupled.py``).
+        """
+        c = np.array([0.0, 0.0, self.height / 2])
+        out = []
+        if self.shape == "box":
+            for perm in itertools.permutations(range(3)):
+                if any(abs(self.size[i] - self.size[p]) > 1e-9 for i, p in enumerate(perm)):
+                    continue
+                for signs in itertools.product((1.0, -1.0), repeat=3):
+                    R = np.zeros((3, 3))
+                    for i, p in enumerate(perm):
+                        R[p, i] = signs[i]
+                    if np.linalg.det(R) > 0:
+                        out.append(pin.SE3(R, c - R @ c))
+        else:
+            out.append(pin.SE3.Identity())
+        out.sort(key=lambda M: -float(np.trace(M.rotation)))  # the identity first, then the least turned
+        return tuple(out)
 
     @property
     def height(self) -> float:
@@ -99,6 +128,17 @@ def _top_grasp(h: float, step: float, tilts: tuple[float, ...] = (0.0,)) -> Gras
     return Grasp("top", Pose.from_se3(pin.SE3(R, np.array([0.0, 0.0, h]))), step, (0.0, 360.0), tilts)
 
 
+def _end_grasps(half_length: float, h: float, tilts: tuple[float, ...]) -> tuple[Grasp, Grasp]:
+    """A two-handed object's grasps: one hand over each end of its x axis, pointing down,
+    the thumb inside the rim or (turned by 180 deg) outside it; tilted about the TCP's x axis (the line across the rim) for reach."""
+    out = []
+    for end in (1.0, -1.0):
+        R = np.diag([1.0, -1.0, -1.0]) if end < 0 else np.diag([-1.0, 1.0, -1.0])  # thumb (TCP x) towards the centre
+        tcp = Pose.from_se3(pin.SE3(R, np.array([end * half_length, 0.0, h])))
+        out.append(Grasp(f"end{'+' if end > 0 else '-'}x", tcp, 180.0, (0.0, 360.0), tilts))  # the thumb inside or outside the rim
+    return out[0], out[1]
+
+
 def _side_grasp(h: float, step: float) -> Grasp:
     # Hand horizontal, pointing along the object's +x at its axis; thumb to +y.
     R = np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
@@ -117,6 +157,10 @@ OBJECT_TYPES: dict[str, ObjectType] = {
     "carafe": ObjectType("carafe", "cylinder", (0.045, 0.21), (_side_grasp(0.12, 5.0),)),  # h 0.21, d 0.09 [T 4.2]
     "glass": ObjectType("glass", "cylinder", (0.0435, 0.16), (_side_grasp(0.09, 5.0),)),  # h 0.16, d 0.087 [T 4.3]
     "teabox": ObjectType("teabox", "cylinder", (0.045, 0.18), (_side_grasp(0.10, 5.0),)),  # h 0.18, d 0.09 [T 4.3]
+    # Thesis 2.2's tray (issue 12: 0.40 x 0.30 x 0.03 m), carried with both hands: each hand
+    # closes on the middle of a short rim, thumb inside, from above; the TCP 0.095 m above the
+    # bottom keeps the padded fingertips 2 cm above the support it stands on.
+    "tray": ObjectType("tray", "box", (0.40, 0.30, 0.03), _end_grasps(0.20, 0.095, (0.0, 20.0, -20.0)), hands=2),
 }
 
 
@@ -382,7 +426,7 @@ def _pose(c: Checker, p: Any, where: str) -> Pose | None:
 
 
 def _object_type(c: Checker, where: str, name: str, t: Any) -> ObjectType | None:
-    t = c.mapping(t, where, required=("grasps",), optional=("box", "cylinder"))
+    t = c.mapping(t, where, required=("grasps",), optional=("box", "cylinder", "hands"))
     if t is None:
         return None
     shape, size = _shape(c, t, where)
@@ -399,6 +443,15 @@ def _object_type(c: Checker, where: str, name: str, t: Any) -> ObjectType | None
             grasps.append(_top_grasp(h, step) if kind == "top" else _side_grasp(h, step))
     if not shape:
         return None
+    hands = t.get("hands", 1)
+    if hands not in (1, 2) or isinstance(hands, bool):
+        c.error(f"{where}.hands", f"hands must be 1 or 2, got {hands!r}")
+        return None
+    if hands == 2:  # one hand over each end of the object's x axis (the grasps' heights give the TCP's)
+        if shape != "box" or not grasps:
+            c.error(where, "a two-handed object type is a box with one grasp (its height gives the TCP's above the bottom)")
+            return None
+        return ObjectType(name, shape, size, _end_grasps(size[0] / 2, grasps[0].tcp_in_object.position[2], (0.0, 20.0, -20.0)), hands=2)
     return ObjectType(name, shape, size, tuple(grasps))
 
 

@@ -87,6 +87,10 @@ class WorldState:
         a = self.attachments.get(side)
         return a.object if a else None
 
+    def holders_of(self, obj: str) -> tuple[str, ...]:
+        """Every side holding ``obj``: two while a hand-over transfers it or both hands carry it."""
+        return tuple(side for side, a in sorted(self.attachments.items()) if a.object == obj)
+
     def holder_of(self, obj: str) -> str | None:
         for side, a in self.attachments.items():
             if a.object == obj:
