@@ -41,6 +41,7 @@ class StepPrediction:
     ok: bool = True
     retreat: np.ndarray | None = None  # sequential: the first arm's retreat configuration
     coupled: Coupled | None = None  # a hand-over or two-handed step: what it does (executor/coupled.py)
+    holds: dict[str, str] = dataclasses.field(default_factory=dict)  # after the step: side -> object in that hand
 
 
 class CheckerCache:
@@ -221,125 +222,130 @@ def predict(
     diags: list[Diagnostic] = []
     coupled: CoupledPlanner | None = None
     for step in graph.steps:
-        if step.coupled:
-            coupled = coupled or CoupledPlanner(spec, scene, checkers)
-            out.append(predict_coupled(coupled, world, step, diags, forced, carry_target(graph.steps, step, scene, world.state)))
-            continue
-        blocked = [op for op in step.ops if op.kind is OpKind.PLACE and op.arm not in world.state.attachments]
-        if blocked:  # its grab failed (reported there): nothing to predict for this step
-            out.append(
-                StepPrediction(
-                    step, Decision(Strategy.SINGLE, f"not predicted: {blocked[0].describe()} follows a grab that failed"), {}, False
+        try:
+            if step.coupled:
+                coupled = coupled or CoupledPlanner(spec, scene, checkers)
+                out.append(predict_coupled(coupled, world, step, diags, forced, carry_target(graph.steps, step, scene, world.state)))
+                continue
+            blocked = [op for op in step.ops if op.kind is OpKind.PLACE and op.arm not in world.state.attachments]
+            if blocked:  # its grab failed (reported there): nothing to predict for this step
+                out.append(
+                    StepPrediction(
+                        step, Decision(Strategy.SINGLE, f"not predicted: {blocked[0].describe()} follows a grab that failed"), {}, False
+                    )
                 )
-            )
-            continue
-        goals = {op.arm: arm_goal(op, spec, scene, world.state, world.q, start, kin, regions) for op in step.ops}
-        sols: dict[str, list[np.ndarray]] = {}
-        ok = True
-        moving = [op for op in step.ops if goals[op.arm].moves]
-        groups = [spec.arm(op.arm).group for op in step.ops]
-        goal_allowed = tuple(a for g in goals.values() for a in g.allowed)
+                continue
+            goals = {op.arm: arm_goal(op, spec, scene, world.state, world.q, start, kin, regions) for op in step.ops}
+            sols: dict[str, list[np.ndarray]] = {}
+            ok = True
+            moving = [op for op in step.ops if goals[op.arm].moves]
+            groups = [spec.arm(op.arm).group for op in step.ops]
+            goal_allowed = tuple(a for g in goals.values() for a in g.allowed)
 
-        def goal_checker(leaving: set[str], groups=groups, goal_allowed=goal_allowed) -> CollisionChecker:
-            # a hand may touch what it let go of last only while it leaves it: at its goal it must
-            # be clear of it (else the next motion starts in contact); an arm still standing may
-            still = tuple(a for a in world.contact_allowances() if a[1] not in leaving)
-            return checkers.get(world.state, wall=False, moving=groups, allowed=goal_allowed + still)
+            def goal_checker(leaving: set[str], groups=groups, goal_allowed=goal_allowed) -> CollisionChecker:
+                # a hand may touch what it let go of last only while it leaves it: at its goal it must
+                # be clear of it (else the next motion starts in contact); an arm still standing may
+                still = tuple(a for a in world.contact_allowances() if a[1] not in leaving)
+                return checkers.get(world.state, wall=False, moving=groups, allowed=goal_allowed + still)
 
-        failed: set[str] = set()
-        for op in step.ops:
-            g = goals[op.arm]
-            if not g.moves:
-                sols[op.arm] = []
-                continue
-            problem = placement_problem(scene, world.state, op) if op.kind is OpKind.PLACE else None
-            if problem:  # geometry first: IK would only say "collides" or "out of reach"
-                ok = False
-                failed.add(op.arm)
-                sols[op.arm] = []
-                diags.append(Diagnostic(op.span, f"{op.describe()}: {problem}"))
-                continue
-            found, any_ik = solve_goal(ik, world, g, goal_checker({op.arm}), k=IK_CANDIDATES if step.two_arm else 1)
-            sols[op.arm] = found
-            if not found:
-                ok = False
-                failed.add(op.arm)
-                why = "every IK solution collides" if any_ik else "out of reach: no IK solution"
-                diags.append(Diagnostic(op.span, f"{op.describe()}: {why}", _reach_hint(op, world), source_line=""))
-        if step.two_arm and len(moving) == 2:
-            chk = goal_checker({op.arm for op in moving})  # both arms at their goals
-            decision = decide(spec, scene, kin, regions, world, step, goals, sols, forced, "forced by --strategy", chk, checkers)
-            if decision.forced and decision.strategy is Strategy.JOINT and decision.combined_free is False:
-                # no free pair among the first IK candidates: a warning, not an error -- the
-                # 14-DOF planner searches a larger goal set, and the run will try (a forced
-                # strategy is kept)
-                diags.append(
-                    Diagnostic(
-                        step.span,
-                        f"{decision.strategy} ({decision.reason.split(';')[0]}): no pair of the arms' first {IK_CANDIDATES} goal "
-                        "configurations each is collision-free together; the 14-DOF plan may fail at this step",
-                        "use sequential for this step (or leave the choice to bimanual)",
-                        severity="warning",
+            failed: set[str] = set()
+            for op in step.ops:
+                g = goals[op.arm]
+                if not g.moves:
+                    sols[op.arm] = []
+                    continue
+                problem = placement_problem(scene, world.state, op) if op.kind is OpKind.PLACE else None
+                if problem:  # geometry first: IK would only say "collides" or "out of reach"
+                    ok = False
+                    failed.add(op.arm)
+                    sols[op.arm] = []
+                    diags.append(Diagnostic(op.span, f"{op.describe()}: {problem}"))
+                    continue
+                found, any_ik = solve_goal(ik, world, g, goal_checker({op.arm}), k=IK_CANDIDATES if step.two_arm else 1)
+                sols[op.arm] = found
+                if not found:
+                    ok = False
+                    failed.add(op.arm)
+                    why = "every IK solution collides" if any_ik else "out of reach: no IK solution"
+                    diags.append(Diagnostic(op.span, f"{op.describe()}: {why}", _reach_hint(op, world), source_line=""))
+            if step.two_arm and len(moving) == 2:
+                chk = goal_checker({op.arm for op in moving})  # both arms at their goals
+                decision = decide(spec, scene, kin, regions, world, step, goals, sols, forced, "forced by --strategy", chk, checkers)
+                if decision.forced and decision.strategy is Strategy.JOINT and decision.combined_free is False:
+                    # no free pair among the first IK candidates: a warning, not an error -- the
+                    # 14-DOF planner searches a larger goal set, and the run will try (a forced
+                    # strategy is kept)
+                    diags.append(
+                        Diagnostic(
+                            step.span,
+                            f"{decision.strategy} ({decision.reason.split(';')[0]}): no pair of the arms' first {IK_CANDIDATES} goal "
+                            "configurations each is collision-free together; the 14-DOF plan may fail at this step",
+                            "use sequential for this step (or leave the choice to bimanual)",
+                            severity="warning",
+                        )
                     )
-                )
-            if decision.forced and decision.strategy is Strategy.PARALLEL and not decision.wall_clear:
-                ok = False  # run would plan both arms with the wall and fail: say so now (issue 10.6)
-                diags.append(
-                    Diagnostic(
-                        step.span,
-                        f"{decision.strategy} ({decision.reason.split(';')[0]}): an arm touches the virtual wall at its start or goal, "
-                        "so the two arms cannot be planned apart",
-                        "use joint or sequential for this step (or leave the choice to bimanual)",
+                if decision.forced and decision.strategy is Strategy.PARALLEL and not decision.wall_clear:
+                    ok = False  # run would plan both arms with the wall and fail: say so now (issue 10.6)
+                    diags.append(
+                        Diagnostic(
+                            step.span,
+                            f"{decision.strategy} ({decision.reason.split(';')[0]}): an arm touches the virtual wall at its start or goal, "
+                            "so the two arms cannot be planned apart",
+                            "use joint or sequential for this step (or leave the choice to bimanual)",
+                        )
                     )
+            elif moving:
+                decision = Decision(Strategy.SINGLE, f"one arm ({moving[0].arm}) moves; the other stands still")
+            else:
+                decision = Decision(Strategy.HAND, "hands only")
+            chosen = {side: s[0] for side, s in sols.items() if s}
+            if decision.goal_pair:  # joint: the pair that is collision-free together
+                chosen = dict(decision.goal_pair)
+            seq = None
+            if decision.strategy is Strategy.SEQUENTIAL and not failed and len(moving) == 2:
+                seq = sequential_plan(spec, scene, kin, ik, regions, start, world, step, goals, sols, checkers)
+            if seq is not None:  # the world as the run will leave it: the first arm at its retreat
+                b_chk = checkers.get(
+                    seq.second_world.state,
+                    wall=False,
+                    moving=[spec.arm(seq.second.arm).group],
+                    allowed=seq.second_goal.allowed + seq.second_world.contact_allowances(),
                 )
-        elif moving:
-            decision = Decision(Strategy.SINGLE, f"one arm ({moving[0].arm}) moves; the other stands still")
-        else:
-            decision = Decision(Strategy.HAND, "hands only")
-        chosen = {side: s[0] for side, s in sols.items() if s}
-        if decision.goal_pair:  # joint: the pair that is collision-free together
-            chosen = dict(decision.goal_pair)
-        seq = None
-        if decision.strategy is Strategy.SEQUENTIAL and not failed and len(moving) == 2:
-            seq = sequential_plan(spec, scene, kin, ik, regions, start, world, step, goals, sols, checkers)
-        if seq is not None:  # the world as the run will leave it: the first arm at its retreat
-            b_chk = checkers.get(
-                seq.second_world.state,
-                wall=False,
-                moving=[spec.arm(seq.second.arm).group],
-                allowed=seq.second_goal.allowed + seq.second_world.contact_allowances(),
-            )
-            found, any_ik = solve_goal(ik, seq.second_world, seq.second_goal, b_chk, k=1)
-            if not found:
-                ok = False
-                why = "collides in every IK solution" if any_ik else "has no IK solution"
-                diags.append(
-                    Diagnostic(
-                        seq.second.span, f"{seq.second.describe()}: after the {seq.first.arm} arm went first and retreated, its goal {why}"
+                found, any_ik = solve_goal(ik, seq.second_world, seq.second_goal, b_chk, k=1)
+                if not found:
+                    ok = False
+                    why = "collides in every IK solution" if any_ik else "has no IK solution"
+                    diags.append(
+                        Diagnostic(
+                            seq.second.span,
+                            f"{seq.second.describe()}: after the {seq.first.arm} arm went first and retreated, its goal {why}",
+                        )
                     )
-                )
-                out.append(StepPrediction(step, decision, chosen, ok))
+                    out.append(StepPrediction(step, decision, chosen, ok))
+                    continue
+                chosen = {seq.first.arm: seq.first_q, seq.second.arm: found[0]}
+                for problem in (
+                    apply_op(spec, scene, kin, world, seq.first, seq.first_q),
+                    _move_arm(spec, world, seq.first.arm, seq.retreat_q),
+                    apply_op(spec, scene, kin, world, seq.second, found[0]),
+                ):
+                    if problem:
+                        ok = False
+                        diags.append(Diagnostic(step.span, problem))
+                out.append(StepPrediction(step, decision, chosen, ok, retreat=seq.retreat_q))
                 continue
-            chosen = {seq.first.arm: seq.first_q, seq.second.arm: found[0]}
-            for problem in (
-                apply_op(spec, scene, kin, world, seq.first, seq.first_q),
-                _move_arm(spec, world, seq.first.arm, seq.retreat_q),
-                apply_op(spec, scene, kin, world, seq.second, found[0]),
-            ):
+            for op in step.ops:
+                if op.arm in failed:
+                    assume_done(scene, world, op)
+                    continue
+                problem = apply_op(spec, scene, kin, world, op, chosen.get(op.arm))
                 if problem:
                     ok = False
-                    diags.append(Diagnostic(step.span, problem))
-            out.append(StepPrediction(step, decision, chosen, ok, retreat=seq.retreat_q))
-            continue
-        for op in step.ops:
-            if op.arm in failed:
-                assume_done(scene, world, op)
-                continue
-            problem = apply_op(spec, scene, kin, world, op, chosen.get(op.arm))
-            if problem:
-                ok = False
-                diags.append(Diagnostic(op.span, problem))
-        out.append(StepPrediction(step, decision, chosen, ok))
+                    diags.append(Diagnostic(op.span, problem))
+            out.append(StepPrediction(step, decision, chosen, ok))
+        finally:  # which hand holds what once the step is done (validate --verbose, the report)
+            if out and out[-1].step is step:
+                out[-1].holds = {side: a.object for side, a in sorted(world.state.attachments.items())}
     return out, _once(diags)
 
 
@@ -366,8 +372,11 @@ def predict_coupled(
     try:
         c = planner.plan(world, step, then)
     except CoupledError as exc:
+        given = any(o.kind is OpKind.GIVE and o.pose is not None for o in step.ops)
         hint = {
-            "handover": "give the meeting point with `at (x, y, z)`, nearer the robot and between the arms",
+            "handover": "choose a meeting point nearer the robot, between the arms, or leave `at` out (bimanual then searches one)"
+            if given
+            else "give a meeting point with `at (x, y, z)`, nearer the robot and between the arms",
             "grab_both": "move the object nearer the robot, between the arms",
             "place_both": "choose a target nearer the robot, or clear the way",
         }[kind]

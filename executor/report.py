@@ -78,6 +78,23 @@ class RunReport:
     plan_ahead_saving_s: float = 0.0  # projected for a real robot: sum min(plan k+1, motion k)
     plan_ahead_saved_s: float = 0.0  # measured here: planning overlapped with simulation
 
+    def two_hands(self) -> list[str]:
+        """Lines on hand-overs and closed-chain motions (empty when the run had none)."""
+        out = [
+            f"hand-over, line {s.line}: {s.op}; the object changed hands at t = {s.transfer_t_s:.2f} s"
+            for s in self.steps
+            if s.transfer_t_s is not None
+        ]
+        chain = [s for s in self.steps if s.chain_error_mm is not None]
+        if chain:
+            mm = max(s.chain_error_mm or 0.0 for s in chain)
+            deg = max(s.chain_error_deg or 0.0 for s in chain)
+            out.append(
+                f"closed chain (both hands on one object) in {len(chain)} step{'s' if len(chain) != 1 else ''}: the hands' relative pose "
+                f"was off by at most {mm:.2g} mm and {deg:.2g} deg at any executed sample (limit 1 mm, 0.5 deg)"
+            )
+        return out
+
     def totals(self) -> dict:
         by = {s: {"steps": 0, "planning_s": 0.0, "execution_s": 0.0} for s in STRATEGIES}
         for s in self.steps:

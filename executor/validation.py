@@ -39,10 +39,24 @@ class Validation:
                     "op": p.step.describe(),
                     "strategy": str(p.decision.strategy),
                     "reason": p.decision.reason,
+                    "holds": dict(p.holds),
+                    **({"two_hands": coupled_json(p.coupled)} if p.coupled is not None else {}),
                 }
                 for p in self.predictions
             ],
         }
+
+
+def coupled_json(c) -> dict:
+    """A hand-over's or two-handed step's facts: who gives and takes, where, the carry's lift and chain."""
+    out: dict = {"kind": c.kind, "object": c.obj}
+    if c.kind == "handover":
+        centre = c.meet.to_se3().translation if c.meet is not None else None
+        out.update(giver=c.giver, receiver=c.receiver, at=[round(float(v), 4) for v in centre] if centre is not None else None,
+                   backs_off=c.back_off is not None)  # fmt: skip
+    if c.kind == "place_both":
+        out.update(lift_m=c.lift_m, chain_error_mm=c.chain_error[0] * 1000.0, chain_error_deg=c.chain_error[1] * 57.29577951308232)
+    return out
 
 
 def _diag(d: Diagnostic) -> dict:

@@ -194,3 +194,47 @@ def _check_replay(run_dir, tmp_path, table_top):
     assert first_state["op"] and last_state["op"] and first_state["op"] != last_state["op"]
     assert first_state["strategy"] == doc["steps"][0]["strategy"] and last_state["strategy"] == doc["steps"][-1]["strategy"]
     assert errors == [] and js_errors == []
+
+
+@pytest.mark.browser
+def test_replay_shows_two_hands_on_one_object(tmp_path_factory, tmp_path):
+    """The tray carried with both hands and the hand-over: what the overlay says each arm holds."""
+    exe = chromium_path()
+    if exe is None:
+        pytest.skip("no chromium on this machine (make test installs Debian's package where it can)")
+    sync_api = pytest.importorskip("playwright.sync_api", reason="playwright is not installed")
+    d = tmp_path_factory.mktemp("two_hands")
+    pages = {}
+    for name in ("tray", "handoff"):
+        r = subprocess.run(
+            [sys.executable, "-m", "executor.cli", "run", f"tasks/{name}.task", "--seed", "1",
+             "--trajectory", str(d / f"{name}.json"), "--replay", str(d / f"{name}.html")],
+            cwd=ROOT, capture_output=True, text=True, timeout=600,
+        )  # fmt: skip
+        assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
+        pages[name] = trajectory.load(d / f"{name}.json")
+    carry = next(s for s in pages["tray"]["steps"] if s["op"].startswith("place_both"))
+    over = next(s for s in pages["handoff"]["steps"] if s["transfer_t_s"] is not None)
+    seen = {}
+    with sync_api.sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=exe, args=["--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader"])
+        page = browser.new_page(viewport={"width": 1000, "height": 760})
+        errors: list[str] = []
+        page.on("pageerror", lambda e: errors.append(str(e)))
+        for name, times in (
+            ("tray", [(carry["t_start_s"] + carry["t_end_s"]) / 2]),
+            ("handoff", [over["t_start_s"] + 0.2, over["t_end_s"] - 0.05]),
+        ):
+            page.goto((d / f"{name}.html").as_uri())
+            page.wait_for_function("window.bimanual && window.bimanual.ready", timeout=30000)
+            for t in times:
+                seen[(name, t)] = page.evaluate(f"(() => {{ window.bimanual.setSimTime({t}); return window.bimanual.state(); }})()")
+        js_errors = page.evaluate("window.__errors")
+        browser.close()
+    tray = seen[("tray", (carry["t_start_s"] + carry["t_end_s"]) / 2)]
+    assert "holding tray_1 with both hands" in tray["arms"]["left"] and "holding tray_1 with both hands" in tray["arms"]["right"]
+    before = seen[("handoff", over["t_start_s"] + 0.2)]
+    after = seen[("handoff", over["t_end_s"] - 0.05)]
+    assert "holding cube_r1" in before["arms"]["left"] and "hand-over at" in before["arms"]["left"]
+    assert "holding cube_r1" in after["arms"]["right"] and "holding" not in after["arms"]["left"]
+    assert errors == [] and js_errors == []

@@ -201,6 +201,8 @@ def _run(args: argparse.Namespace) -> int:
     corners, stops = sum(s.corners for s in report.steps), sum(s.corner_stops for s in report.steps)
     dev = max((s.max_deviation_rad for s in report.steps), default=0.0)
     print(f"timing {report.timing}: {corners} path corners, the arm stops at {stops}; largest blend deviation {dev:.3f} rad")
+    for line in report.two_hands():
+        print(line)
     print(
         f"plan-ahead (thesis 7.1): {report.plan_ahead_saved_s:.2f} s of planning ran while the simulator executed the step before; "
         f"on a robot moving in real time it would save up to {report.plan_ahead_saving_s:.2f} s of waiting"

@@ -34,7 +34,7 @@ def add_parser(sub) -> None:
         default="auto",
         help="force every two-arm step's strategy [default: auto]",
     )
-    p.add_argument("--verbose", action="store_true", help="also print the time taken")
+    p.add_argument("--verbose", action="store_true", help="also print what each hand holds after every step, and the time taken")
     p.set_defaults(handler=run)
 
 
@@ -77,11 +77,23 @@ def run(args: argparse.Namespace) -> int:
     width = min(OP_COLUMN_MAX, max([len(p.step.describe()) for p in predictions] + [9]))
     lines = [where(p.step.span.file, p.step.span.line, str(task.path)) for p in predictions]
     wl = max([len(w) for w in lines] + [4])
-    print(f"  {'step':>4s} {'line':>{wl}s}  {'operation':{width}s} {'strategy':10s} reason")
-    for p, w in zip(predictions, lines, strict=True):
+    # --verbose: what each hand holds once the step is done (a hand-over moves it across)
+    hands = [_hands(p.holds) for p in predictions] if args.verbose else ["" for _ in predictions]
+    hw = max(len(h) for h in hands) + 1 if args.verbose else 0
+    head = f"{'hands after':{hw}s}" if args.verbose else ""
+    print(f"  {'step':>4s} {'line':>{wl}s}  {'operation':{width}s} {head}{'strategy':10s} reason")
+    for p, w, h in zip(predictions, lines, hands, strict=True):
         print(
-            f"  {p.step.index:4d} {w:>{wl}s}  {clip(p.step.describe(), width):{width}s} {p.decision.strategy.value:10s} {p.decision.reason}"
+            f"  {p.step.index:4d} {w:>{wl}s}  {clip(p.step.describe(), width):{width}s} {h:{hw}s}{p.decision.strategy.value:10s} {p.decision.reason}"
         )
     if args.verbose:
         print(f"validated in {elapsed:.2f} s")
     return 0 if valid else 1
+
+
+def _hands(holds: dict[str, str]) -> str:
+    """``L cube_1 R -``; an object both hands hold once: ``L+R tray_1``."""
+    left, right = holds.get("left"), holds.get("right")
+    if left is not None and left == right:
+        return f"L+R {left}"
+    return f"L {left or '-'} R {right or '-'}"

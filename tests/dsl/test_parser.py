@@ -35,7 +35,7 @@ def test_every_node_has_a_span_and_no_lark_types(path):
         for f in dataclasses.fields(n):
             v = getattr(n, f.name)
             assert not type(v).__module__.startswith("lark"), (n, f.name)
-    assert count > 10
+    assert count >= 5  # a header, statements and their expressions (the tray task is three lines)
 
 
 def test_units_and_positions():
