@@ -155,10 +155,10 @@ def test_the_moment_of_transfer_is_checked_with_the_object_in_both_hands(spec, s
 
 
 def _holding(spec, scene, planner, obj, side):
-    from dsl.graph import Op
     from dsl.ast import NO_SPAN
-    from executor.predict import solve_goal
+    from dsl.graph import Op
     from executor.goals import arm_goal
+    from executor.predict import solve_goal
     from executor.regions import regions_for
     from executor.world import apply_op
 
