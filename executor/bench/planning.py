@@ -6,6 +6,8 @@
   cubes_14dof_transit   5.2.1: both arms to the next cube pair (14 DOF, no wall)
   cubes_14dof_transfer  5.2.1: both cubes carried to their slots (14 DOF, no wall)
   cubes_2x7_transit     5.2.1: the same transits, 2 x 7 DOF with the wall (max of both arms)
+  handover              issue 12: a cube handed from the left hand to the right (executor/bench/two_hands.py)
+  tray_carry            issue 12: the tray grabbed with both hands and carried (a closed chain)
 
 Per case: success rate within the deadline, median / p95 / max of planning + smoothing
 time and of smoothing alone, path length [rad], waypoints (raw -> smoothed),
@@ -24,6 +26,7 @@ import numpy as np
 
 from executor.argtypes import PROJECT, positive_float, positive_int
 from executor.bench import ratio
+from executor.bench.two_hands import carry_runs, handover_runs
 from executor.progress import Progress
 from planners.motion import MotionPlanner
 from planners.ompl_backend import PLANNERS
@@ -46,8 +49,10 @@ class Case:
     scene: str
     deadline_s: float
     thesis: dict[str, float]
-    make: Callable  # (ctx, runs, rng, args) -> iterator of (request list) per run
+    make: Callable | None  # (ctx, runs, rng, args) -> iterator of (request list) per run
     note: str = ""
+    #: a whole coupled step per run instead (executor/bench/two_hands.py): (ctx, case, args, bar, make_req) -> stats
+    custom: Callable | None = None
 
 
 def add_arguments(p) -> None:
@@ -263,6 +268,24 @@ CASES = [
         _cubes_2x7,
         "thesis: 2 x 7 DOF with wall, 60 s",
     ),
+    Case(
+        "handover",
+        "handoff",
+        5.0,
+        {},
+        None,
+        "issue 12: meeting-pose search + 14-DOF approach + back-off; no thesis figure",
+        custom=handover_runs,
+    ),
+    Case(
+        "tray_carry",
+        "tray",
+        5.0,
+        {},
+        None,
+        "issue 12: grasp pair + 14-DOF approach + closed-chain carry; no thesis figure",
+        custom=carry_runs,
+    ),
 ]
 
 
@@ -271,6 +294,12 @@ def _pct(values: list[float], p: float) -> float:
 
 
 def _run_case(ctx, case, args, bar) -> dict[str, float]:
+    if case.custom is not None:
+
+        def make_req(ctx, case, groups, start, goal, state, *, wall, allowed, seed):
+            return _req(ctx, args, case, groups, start, goal, state, wall=wall, allowed=allowed, seed=seed)
+
+        return case.custom(ctx, case, args, bar, make_req)
     rng = np.random.default_rng(args.seed)
     planner = ctx.planners.get(case.scene) or (ctx.scene(case.scene) and ctx.planners[case.scene])
     ok = attempted = 0
@@ -356,15 +385,19 @@ def run(args):
     for case, s, statuses in rows:
         th = case.thesis
         tfig = th.get("mean_plan_smooth_execute_s", th.get("mean_plan_s", float("nan")))
+        thesis_col = f"{tfig:g} s ({ratio(s['median_plan_smooth_s'], tfig)})" if math.isfinite(tfig) else "-"
+        f = lambda key, spec, width=0, s=s: format(s[key], spec) if math.isfinite(s[key]) else "-".rjust(width)  # noqa: E731  (a coupled step has no smoothing)
+        wp = f"{s['median_raw_waypoints']:3.0f}->{s['median_waypoints']:<3.0f}" if math.isfinite(s["median_waypoints"]) else "-".rjust(9)
         print(
-            f"{case.name:22s} {s['success_rate']:6.0%} {s['median_plan_smooth_s']:10.4f} /{s['p95_plan_smooth_s']:8.4f} /{s['max_plan_smooth_s']:8.4f} "
-            f"{s['median_smooth_s']:10.4f} {s['smoothing_share']:6.0%} {s['median_path_length_rad']:6.2f} "
-            f"{s['median_raw_waypoints']:3.0f}->{s['median_waypoints']:<3.0f} {s['median_duration_s']:6.2f}s {s['checks_per_s']:9,.0f}  "
-            f"{tfig:g} s ({ratio(s['median_plan_smooth_s'], tfig)})"
+            f"{case.name:22s} {s['success_rate']:6.0%} {f('median_plan_smooth_s', '10.4f', 10)} /{f('p95_plan_smooth_s', '8.4f', 8)} /"
+            f"{f('max_plan_smooth_s', '8.4f', 8)} {f('median_smooth_s', '10.4f', 10)} {f('smoothing_share', '6.0%', 6)} "
+            f"{f('median_path_length_rad', '6.2f', 6)} {wp} {f('median_duration_s', '6.2f', 6)}s {f('checks_per_s', '9,.0f', 9)}  {thesis_col}"
         )
         if any(k != "solved" for k in statuses):
             print(f"{'':22s} outcomes: {', '.join(f'{k} {v}' for k, v in sorted(statuses.items()))}")
-        if case.note:
+        if case.note and case.custom is not None:
+            print(f"{'':22s} {case.note}")
+        elif case.note:
             print(f"{'':22s} {case.note}; straight line solved {s['straight_line_share']:.0%} of the runs")
         if s["over_the_top_share"] > 0:
             print(
