@@ -37,7 +37,8 @@ def _parser() -> Lark:
 
 # Labelled examples of common mistakes: the message of the closest one is shown.
 _EXAMPLES = {
-    "a statement must start with grab, place, move, home, open, close, retreat, move_both, let, for or include": [
+    "a statement must start with grab, place, move, home, open, close, retreat, move_both, handover, grab_both, place_both, "
+    "let, for or include": [
         "pick left cube_1\n",
         'scene "a.yaml"\nfoo left\n',
         'scene "a.yaml"\nstart s\n\npick left c\n',
@@ -52,11 +53,28 @@ _EXAMPLES = {
         "place left c at (0.5, 0.2)\n",
         "move left to (1, 2)\n",
         'scene "a.yaml"\nstart s\n\ngrab left c\nplace left c at (0.5, 0.2)\n',
+        "handover a from left to right at (1, 2)\n",
     ],
     "move_both needs an indented block with one 'left:' and one 'right:' line": [
         "move_both:\n    left: grab a\n",
         "move_both:\n    grab left a\n    grab right b\n",
         "move_both:\nleft: grab a\n",
+    ],
+    "handover, grab_both and place_both are steps of their own (both arms act on one object), not a line of move_both": [
+        "move_both:\n    left: handover a from left to right\n",
+        "move_both:\n    right: grab_both a\n",
+        "move_both:\n    left: place_both a at s\n",
+    ],
+    "a hand-over reads: handover OBJECT from ARM to ARM [at (x, y, z)]": [
+        "handover a\n",
+        "handover a to right\n",
+        "handover a from left\n",
+        "handover a from left right\n",
+        "handover left a to right\n",
+    ],
+    "'place_both' needs 'at' and a target: place_both OBJECT at SLOT | (x, y, z[, yaw])": [
+        "place_both a\n",
+        "place_both a s\n",
     ],
     "a block must be indented after a line ending in ':'": [
         "for c in [a]:\ngrab left c\n",
@@ -363,6 +381,7 @@ _NICE = {
     "UNIT": "a unit",
     "_NL": "end of line",
     "LPAR": "'('",
+    "LSQB": "'['",
     "RPAR": "')'",
     "COMMA": "','",
     "COLON": "':'",
