@@ -64,6 +64,10 @@ _EXAMPLES = {
         "move_both:\n    left: handover a from left to right\n",
         "move_both:\n    right: grab_both a\n",
         "move_both:\n    left: place_both a at s\n",
+        "grab left a\nmove_both:\n    left: handover a from left to right\n",
+        'scene "a.yaml"\n\ngrab left a\nmove_both:\n    left: handover a from left to right\n',
+        "grab left a\nmove_both:\n    right: grab_both a\n",
+        "grab left a\nmove_both:\n    left: place_both a at s\n",
     ],
     "a hand-over reads: handover OBJECT from ARM to ARM [at (x, y, z)]": [
         "handover a\n",
@@ -71,10 +75,9 @@ _EXAMPLES = {
         "handover a from left\n",
         "handover a from left right\n",
         "handover left a to right\n",
-    ],
-    "'place_both' needs 'at' and a target: place_both OBJECT at SLOT | (x, y, z[, yaw])": [
-        "place_both a\n",
-        "place_both a s\n",
+        "grab left a\nhandover a to right\n",
+        "grab left a\nhandover a from left\n",
+        "grab left a\nhandover a from left right\n",
     ],
     "a block must be indented after a line ending in ':'": [
         "for c in [a]:\ngrab left c\n",
@@ -333,6 +336,7 @@ def _syntax_diagnostic(exc: UnexpectedInput, text: str, file: str) -> Diagnostic
             label = None
         if isinstance(exc, UnexpectedToken) and exc.token is not None and exc.token.type == "_INDENT":
             line, col = line + 1, 1  # the indenter reports the indent at the previous line end
+    label = _two_hand_label(_line(text, line)) or label  # lark's examples cannot tell these states apart from place's
     if label is None:
         label = _describe(exc)
     width = 1
@@ -340,6 +344,22 @@ def _syntax_diagnostic(exc: UnexpectedInput, text: str, file: str) -> Diagnostic
         width = max(1, len(str(exc.token)))
     hint = _keyword_typo(_line(text, line), col) or _expected_hint(exc)
     return Diagnostic(ast.Span(file, line, col, line, col + width), f"syntax error: {label}", hint=hint, source_line=_line(text, line))
+
+
+_TWO_HAND_LABELS = (
+    (re.compile(r"^\s*(left|right)\s*:\s*(handover|grab_both|place_both)\b"),
+     "handover, grab_both and place_both are steps of their own (both arms act on one object), not a line of move_both"),
+    (re.compile(r"^\s*handover\b"), "a hand-over reads: handover OBJECT from ARM to ARM [at (x, y, z)]"),
+    (re.compile(r"^\s*place_both\b"), "'place_both' needs 'at' and a target: place_both OBJECT at SLOT | (x, y, z[, yaw])"),
+    (re.compile(r"^\s*grab_both\b"), "'grab_both' takes one object: grab_both OBJECT [within T]"),
+)  # fmt: skip
+
+
+def _two_hand_label(source: str) -> str | None:
+    """The message for a broken hand-over, two-handed grab or carry line (None: not one)."""
+    if re.search(r"\bat\s*\(", source):
+        return None  # a pose's own message says more
+    return next((label for pattern, label in _TWO_HAND_LABELS if pattern.search(source)), None)
 
 
 def _keyword_typo(source: str, col: int) -> str:
