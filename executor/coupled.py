@@ -59,8 +59,9 @@ MEET_REACH_M = (0.45, 0.35, 0.55)
 #: ... and this far above the object's centre when the giving hand holds it now [m]
 MEET_RISE_M = (0.20, 0.10, 0.30)
 MEET_YAWS_DEG = (0.0, 90.0, -90.0, 45.0, -45.0, 180.0)
+MEET_TILTS_DEG = (0.0, 90.0, -90.0)  # the object turned on its side: the giving hand then comes level
 RECEIVER_GRASP_STEP_DEG = 45.0
-BACK_OFF_M = 0.08  # the giving hand leaves along its approach axis
+BACK_OFF_M = 0.08  # the giving hand leaves along its approach axis (or away from the other hand)
 CARRY_LIFTS_M = (0.08, 0.15, 0.25)
 CARRY_LIMITS = (0.25, 0.5, 2.0)  # the object's speed [m/s], acceleration, jerk along its path
 TURN_RADIUS_M = 0.3  # one radian of the object's turn counts as this many metres of its path
@@ -165,9 +166,9 @@ class CoupledPlanner:
             now = (self.kin.tcp_pose(world.q, giver) * world.state.attachments[giver].tcp_T_object.to_se3() * centre).translation
             centres = [np.array([mid[0] + dx, mid[1], now[2] + dz]) for dz in MEET_RISE_M for dx in MEET_REACH_M]
         out = []
-        for c in centres:
+        for tilt, c in itertools.product(MEET_TILTS_DEG, centres):  # upright first, everywhere
             for yaw in MEET_YAWS_DEG:
-                R = pin.utils.rotate("z", math.radians(yaw))
+                R = pin.utils.rotate("z", math.radians(yaw)) @ pin.utils.rotate("x", math.radians(tilt))
                 out.append(pin.SE3(R, c) * centre.inverse())  # the frame whose geometry centre is at c
         return out
 
@@ -179,7 +180,7 @@ class CoupledPlanner:
         grasps = [g for grasp in otype.grasps for g in grasp.poses(RECEIVER_GRASP_STEP_DEG, height)]
         receiver_hand = world.fork()
         close_on(spec, receiver_hand, receiver, otype.shape)
-        counts = {"giver": 0, "receiver_ik": 0, "receiver_free": 0}
+        counts = {"giver": 0, "receiver_ik": 0, "receiver_free": 0, "backs_off": 0}
         tried = 0
         for P in self._meeting_poses(world, obj, giver, at):
             tried += 1
@@ -188,9 +189,8 @@ class CoupledPlanner:
             if not giver_sols:
                 continue
             counts["giver"] += 1
-            for S, g in itertools.product(otype.symmetries(), grasps):
+            for S, g, T_recv in self._receiver_grasps(world, P, T_giver, otype, grasps, receiver):
                 P_new = P * S  # the same object, its frame turned onto another face
-                T_recv = P_new * g
                 for qg in giver_sols[:2]:
                     q = self._with(world.q, giver, qg)
                     recv_sols = self._solve(q, receiver, T_recv)
@@ -216,6 +216,9 @@ class CoupledPlanner:
                             continue
                         counts["receiver_free"] += 1
                         back = self._back_off(world, state, obj, giver, q2)
+                        if back is None:  # the giving hand could not leave: another grasp
+                            continue
+                        counts["backs_off"] += 1
                         where = "({:.2f}, {:.2f}, {:.2f}) m".format(*(P_new * otype.center_offset()).translation)
                         reason = (
                             f"hand-over at {where}: the arms meet in the shared band, so one 14-DOF plan brings both there "
@@ -228,23 +231,52 @@ class CoupledPlanner:
             why = f"the {giver} arm cannot hold {obj} {where} with its grasp (no IK solution)"
         elif counts["receiver_ik"] == 0:
             why = f"the {receiver} hand reaches no grasp of {obj} {where} (no IK solution)"
-        else:
+        elif counts["receiver_free"] == 0:
             why = f"every way both hands can hold {obj} {where} collides ({counts['receiver_ik']} tried)"
+        else:
+            why = f"the {giver} hand cannot back off from {obj} {where} without touching the {receiver} hand ({counts['receiver_free']} tried)"
         raise CoupledError(f"no hand-over pose: {why}")
 
+    def _receiver_grasps(self, world: World, P: pin.SE3, T_giver: pin.SE3, otype, grasps, receiver: str):
+        """The receiving hand's candidate grasps at object pose P: the type's grasps turned by each
+        symmetry, each TCP pose once, and only those that come from the receiver's side and not
+        from the giver's (approach axes at least 90 deg apart): the others could only collide
+        or be out of reach, and IK is the expensive part."""
+        shoulder = self.kin.frame_pose(world.q, self.spec.arm(receiver).mount).translation
+        centre = (P * otype.center_offset()).translation
+        giver_axis = T_giver.rotation[:, 2]
+        seen, out = set(), []
+        for S, g in itertools.product(otype.symmetries(), grasps):
+            T = P * S * g
+            axis = T.rotation[:, 2]  # the TCP's approach axis, pointing into the object
+            if float(axis @ giver_axis) > 1e-6 or float(axis @ (centre - shoulder)) < 0.0:
+                continue
+            key = tuple(np.round(np.concatenate([T.translation, T.rotation.ravel()]), 6))
+            if key not in seen:
+                seen.add(key)
+                out.append((S, g, T))
+        return out
+
     def _back_off(self, world: World, state, obj: str, giver: str, q: np.ndarray) -> np.ndarray | None:
-        """The giving arm withdrawn along its approach axis once it has let go (None: no free one)."""
-        after = world.fork()
-        after.q = q.copy()
-        T = self.kin.tcp_pose(after.q, giver)
-        for d in (BACK_OFF_M, BACK_OFF_M / 2):
-            back = T * pin.SE3(np.eye(3), np.array([0.0, 0.0, -d]))
-            st = state.copy()
-            st.attachments.pop(giver)
-            chk = self.transfer_checkers.get(st, wall=False, moving=list(self.spec.arm_groups), allowed=((obj, giver),))
-            sols = self._solve(after.q, giver, back, chk.is_free)
-            if sols:
-                return sols[0]
+        """The giving arm withdrawn once it has let go (None: no free way): back along its approach
+        axis, else away from the other hand, else both at once; 8 cm, else 4 cm."""
+        T = self.kin.tcp_pose(q, giver)
+        receiver = next(s for s in self.spec.arms if s != giver)
+        away = T.translation - self.kin.tcp_pose(q, receiver).translation
+        away /= max(float(np.linalg.norm(away)), 1e-9)
+        back = -T.rotation[:, 2]
+        both = (back + away) / max(float(np.linalg.norm(back + away)), 1e-9)
+        st = state.copy()
+        st.attachments.pop(giver)
+        chk = self.transfer_checkers.get(st, wall=False, moving=list(self.spec.arm_groups), allowed=((obj, giver),))
+        start = q[self.arm_idx[giver]]
+        for d, direction in itertools.product((BACK_OFF_M, BACK_OFF_M / 2), (back, away, both)):
+            target = pin.SE3(T.rotation, T.translation + d * direction)
+            for sol in self._solve(q, giver, target, chk.is_free):
+                # the way back is straight and short: its every state at the planning resolution
+                # must be free (fingers sliding along the object may touch it, not the other hand)
+                if all(chk.is_free(self._with(q, giver, x)) for x in segment_states(start, sol, math.radians(1.0))):
+                    return sol
         return None
 
     # -- two hands on a two-handed object ------------------------------------------------------
