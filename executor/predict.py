@@ -11,14 +11,13 @@ from __future__ import annotations
 import dataclasses
 import itertools
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from dsl.errors import Diagnostic
 from dsl.graph import Op, OpGraph, OpKind, Step
 from executor.classify import ArmSituation, Decision, Strategy, classify
-from executor.coupled import Coupled, CoupledError, CoupledPlanner, carry_target, coupled_kind
-from executor.coupled import apply as apply_coupled
 from executor.goals import ArmGoal, arm_goal, carried_radius, target_pose
 from executor.regions import regions_for
 from executor.world import World, apply_op, assume_done, placement_problem
@@ -29,6 +28,9 @@ from robots.kinematics import Kinematics
 from robots.scene import Scene
 from robots.spec import RobotSpec
 from robots.world import WorldState
+
+if TYPE_CHECKING:  # executor.coupled (ruckig, the planners' timing) is imported where a script has a coupled step
+    from executor.coupled import Coupled, CoupledPlanner
 
 IK_CANDIDATES = 6  # per pose, for the combined-goal check
 
@@ -224,6 +226,8 @@ def predict(
     for step in graph.steps:
         try:
             if step.coupled:
+                from executor.coupled import CoupledPlanner, carry_target
+
                 coupled = coupled or CoupledPlanner(spec, scene, checkers)
                 out.append(predict_coupled(coupled, world, step, diags, forced, carry_target(graph.steps, step, scene, world.state)))
                 continue
@@ -361,6 +365,9 @@ def predict_coupled(
     planner: CoupledPlanner, world: World, step: Step, diags: list[Diagnostic], forced: Strategy | None, then=None
 ) -> StepPrediction:
     """A hand-over or two-handed step, validated like the run will do it; the world follows it."""
+    from executor.coupled import CoupledError, coupled_kind
+    from executor.coupled import apply as apply_coupled
+
     spec, scene = planner.spec, planner.scene
     kind = coupled_kind(step)
     obj = step.ops[0].object

@@ -238,6 +238,9 @@ class CollisionChecker:
         key = (frozenset(state.objects.items()), frozenset(state.attachments.items()), allowed)
         if key == self.target:
             return
+        # only the allowed contacts changed (validation checks each arm's goal with its own):
+        # the placements stand, only the pair matrix is recomputed
+        placed = self.target is not None and self.target[:2] == key[:2]
         spec, gm, robot = self.spec, self.geometry_model, self._robot
         holders: dict[str, list[str]] = {}  # an object both hands hold (a tray, a hand-over) hangs on the first
         for side, a in sorted(state.attachments.items()):
@@ -257,16 +260,18 @@ class CollisionChecker:
         for j, name in self._objects:
             obj, hands, go = self.scene.objects[name], holders.get(name, []), gm.geometryObjects[j]
             side = hands[0] if hands else None
-            self.bodies[j] = _Body(f"object:{name}", "object", side=side)
             if side is not None:
-                tcp = self.model.frames[self.model.getFrameId(spec.arm(side).tcp)]
-                go.parentJoint, go.parentFrame = tcp.parentJoint, tcp.parentFrame
-                go.placement = tcp.placement * state.attachments[side].tcp_T_object.to_se3() * obj.type.center_offset()
+                if not placed:
+                    tcp = self.model.frames[self.model.getFrameId(spec.arm(side).tcp)]
+                    go.parentJoint, go.parentFrame = tcp.parentJoint, tcp.parentFrame
+                    go.placement = tcp.placement * state.attachments[side].tcp_T_object.to_se3() * obj.type.center_offset()
                 held[j] = on_arm[j] = True
-                moves[j] = self._moves(tcp.parentJoint, self._moving_joints)
-            else:
+                moves[j] = self._moves(go.parentJoint, self._moving_joints)
+            elif not placed:
                 go.parentJoint, go.parentFrame = 0, 0
                 go.placement = object_placement(obj.type, state.objects.get(name, obj.pose))
+            if not placed:
+                self.bodies[j] = _Body(f"object:{name}", "object", side=side)
             for s in allowed_sides.get(name, set()) | set(hands):
                 active[:n_robot, j] &= ~robot.hand_mask[s]  # a held object vs its hand (6.1.1); an allowed contact
         if self._moving_joints is not None:  # only pairs in which something moves

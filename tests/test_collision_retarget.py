@@ -32,6 +32,9 @@ def _random_world(scene, rng):
             state.attachments[side] = Attachment(
                 str(name), side, Pose.from_xyz_yaw(0.0, 0.0, float(rng.uniform(0.02, 0.08)), float(rng.uniform(-3, 3)))
             )
+    if rng.random() < 0.2:  # both hands on one object (a hand-over's transfer, a two-handed carry)
+        state.attachments["right"] = Attachment(str(held[0]), "right", Pose.from_xyz_yaw(0.0, 0.05, 0.05, 1.0))
+        state.attachments["left"] = Attachment(str(held[0]), "left", Pose.from_xyz_yaw(0.0, -0.05, 0.05, -1.0))
     for name in names:
         if rng.random() < 0.3:  # moved somewhere on or above the table
             x, y, z = rng.uniform(0.4, 0.9), rng.uniform(-0.6, 0.6), rng.uniform(0.70, 1.0)
@@ -51,7 +54,10 @@ def _below(model, joint, joints):
 def _pairs_by_the_rules(spec, chk, state, allowed, moving):
     """The pairs robots/collision.py's docstring says are checked, decided pair by pair."""
     model, gm = spec.model, chk.geometry_model
-    holder = {a.object: side for side, a in state.attachments.items()}
+    holders: dict[str, set[str]] = {}
+    for side, a in sorted(state.attachments.items()):
+        holders.setdefault(a.object, set()).add(side)
+    holder = {o: min(sides) for o, sides in holders.items()}  # an object both hold moves with the first
     arm_joints = {model.getJointId(j) for a in spec.arms.values() for j in spec.group(a.group)}
     moving_joints = None if moving is None else {model.getJointId(j) for g in moving for j in spec.group(g)}
     hands = {side: set(a.hand_links) for side, a in spec.arms.items()}
@@ -76,7 +82,7 @@ def _pairs_by_the_rules(spec, chk, state, allowed, moving):
             elif ki == "robot":
                 if kj == "wall" and not ai:
                     continue
-                if kj == "object" and any(ni in hands[s] for s in {sj} | {s for o, s in allowed if o == nj} if s):
+                if kj == "object" and any(ni in hands[s] for s in holders.get(nj, set()) | {s for o, s in allowed if o == nj}):
                     continue
             else:
                 if not (si or sj):
@@ -111,6 +117,15 @@ def test_retargeted_checker_agrees_with_a_fresh_one(spec, scenes, scene_name, ba
                 assert sorted(map(str, moved.contacts(q))) == sorted(map(str, fresh.contacts(q)))
                 compared += 1
                 colliding += not free
+            # the same world with other allowed contacts: only the pairs change (a fast path)
+            other = [(str(n), side) for n in list(scene.objects)[:2] for side in ("left", "right")]
+            moved.retarget(state, other)
+            fresh = CollisionChecker(spec, scene, state, allowed=other, backend=backend, **setting)
+            assert sorted(map(tuple, moved.pairs)) == sorted(map(tuple, fresh.pairs))
+            assert {(int(i), int(j)) for i, j in moved.pairs} == _pairs_by_the_rules(spec, moved, state, other, setting["moving"])
+            for _ in range(10):
+                q = np.clip(q0 + rng.normal(0.0, 0.6, q0.shape), lo, hi)
+                assert moved.is_free(q) == fresh.is_free(q)
     assert 0.1 * compared < colliding < 0.9 * compared  # both kinds of answer were compared
 
 
