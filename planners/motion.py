@@ -18,7 +18,7 @@ import numpy as np
 from planners.blend import MAX_DEVIATION_RAD, distances_to_segment, time_continuous
 from planners.errors import InvalidRequestError
 from planners.ompl_backend import PLANNERS, plan_geometric
-from planners.request import JointGoal, PlanRequest, PlanResult, PlanStatus, PoseGoal, Timings
+from planners.request import COLLISION_BACKENDS, JointGoal, PlanRequest, PlanResult, PlanStatus, PoseGoal, Timings
 from planners.smoothing import segment_states, smooth
 from planners.timing import DEFAULT_DT, limit_violations, time_parameterize
 from planners.trajectory import Trajectory
@@ -61,6 +61,7 @@ class MotionPlanner:
         self.spec, self.scene, self.dt = spec, scene, dt
         self._ik = {side: IKSolver(spec, side) for side in spec.arms}
         self._kin = Kinematics(spec)
+        self._checkers: dict[tuple, CollisionChecker] = {}
 
     # -- helpers ------------------------------------------------------------------------
     def _indices(self, groups: tuple[str, ...]) -> np.ndarray:
@@ -75,10 +76,21 @@ class MotionPlanner:
                 return side
         raise InvalidRequestError(f"group {group!r} is not an arm; arms: {', '.join(a.group for a in self.spec.arms.values())}")
 
-    def checker(self, req: PlanRequest, groups: tuple[str, ...] | None = None) -> CollisionChecker:
-        return CollisionChecker(
-            self.spec, self.scene, req.state, wall=req.wall, moving=groups or req.groups, allowed=req.allowed, ignore=req.ignore
-        )
+    def checker(self, req: PlanRequest, groups: tuple[str, ...] | None = None, padding: float | None = None) -> CollisionChecker:
+        """A collision model for this setting (wall, moving groups, left-out objects, padding),
+        built once per planner and pointed at each request's world (``retarget``): building one
+        costs ~7 ms, as much as a whole short plan. Its check count starts at zero."""
+        key = (req.wall, tuple(groups or req.groups), tuple(sorted(req.ignore)), padding)
+        chk = self._checkers.get(key)
+        if chk is None:
+            chk = self._checkers[key] = CollisionChecker(
+                self.spec, self.scene, req.state, wall=req.wall, moving=groups or req.groups, allowed=req.allowed, ignore=req.ignore,
+                padding=padding,
+            )  # fmt: skip
+        else:
+            chk.retarget(req.state, req.allowed)
+        chk.n_checks = 0
+        return chk
 
     # -- the request ------------------------------------------------------------------
     def plan(self, req: PlanRequest) -> PlanResult:
@@ -92,6 +104,8 @@ class MotionPlanner:
             raise InvalidRequestError(f"unknown timing {req.timing!r}; available: {', '.join(TIMINGS)}")
         if req.resolution_rad <= 0:
             raise InvalidRequestError(f"resolution must be positive, got {req.resolution_rad} rad")
+        if req.collision not in COLLISION_BACKENDS:
+            raise InvalidRequestError(f"unknown collision back-end {req.collision!r}; available: {', '.join(COLLISION_BACKENDS)}")
         idx = self._indices(req.groups)
         start_full = np.asarray(req.start, float)
         if start_full.shape != (self.spec.nq,):
@@ -101,12 +115,30 @@ class MotionPlanner:
         result = PlanResult(PlanStatus.FAILED, req.groups, timings=timings)
         q = start_full.copy()
 
-        def is_valid(x: np.ndarray) -> bool:
-            q[idx] = x
-            return checker.is_free(q)
+        if req.collision == "fast":  # the compiled core: whole edges in one call (robots/fastcollide.py)
+            from robots.fastcollide import FastChecker
 
-        def segment_free(a: np.ndarray, b: np.ndarray) -> bool:
-            return all(is_valid(s) for s in segment_states(a, b, req.resolution_rad))
+            fast = getattr(checker, "fast_twin", None)
+            if fast is None:
+                fast = checker.fast_twin = FastChecker(checker)
+            fast.refresh()
+            fast.n_checks = 0
+            checker = fast
+
+            def is_valid(x: np.ndarray) -> bool:
+                q[idx] = x
+                return checker.is_free(q)
+
+            def segment_free(a: np.ndarray, b: np.ndarray) -> bool:
+                return checker.edge_free(q, idx, a, b, req.resolution_rad)
+        else:
+
+            def is_valid(x: np.ndarray) -> bool:
+                q[idx] = x
+                return checker.is_free(q)
+
+            def segment_free(a: np.ndarray, b: np.ndarray) -> bool:
+                return all(is_valid(s) for s in segment_states(a, b, req.resolution_rad))
 
         start = start_full[idx]
         if self.spec.limit_violations(start_full):
@@ -177,7 +209,9 @@ class MotionPlanner:
                 resolution_rad=req.resolution_rad,
                 time_s=remaining,
                 seed=req.seed + attempt,
-                roadmap_key=self._roadmap_key(req) if req.planner == "PRM" else None,
+                # a kept roadmap's edge validator would check another request's world: not with the fast core
+                roadmap_key=self._roadmap_key(req) if req.planner == "PRM" and req.collision == "coal" else None,
+                motion_free=segment_free if req.collision == "fast" else None,
             )
             if not geo.solved:
                 timings.planning_s += time.perf_counter() - t0
@@ -276,10 +310,7 @@ class MotionPlanner:
         for k in range(len(path) - 1):
             if not segment_free(path[k], path[k + 1]):
                 out.append(f"path segment {k} collides at the resolution")
-        execution = CollisionChecker(
-            self.spec, self.scene, req.state, wall=req.wall, moving=req.groups, allowed=req.allowed, ignore=req.ignore,
-            padding=self.spec.padding_m * EXECUTION_PADDING_SHARE,
-        )  # fmt: skip
+        execution = self.checker(req, padding=self.spec.padding_m * EXECUTION_PADDING_SHARE)
         q = np.asarray(req.start, float).copy()
 
         def free(x):

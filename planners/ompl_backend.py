@@ -113,7 +113,28 @@ class GeometricResult:
     timed_out: bool
 
 
-def _space_info(lower: np.ndarray, upper: np.ndarray, is_valid: Callable[[np.ndarray], bool], resolution_rad: float) -> ob.SpaceInformation:
+class _EdgeValidator(ob.MotionValidator):
+    """OMPL's motion validator handing a whole edge to one call (the fast collision core checks
+    every state of it at the resolution, in bisection order); planners then make one Python
+    call per edge instead of one per state."""
+
+    def __init__(self, si: ob.SpaceInformation, n: int, motion_free: Callable[[np.ndarray, np.ndarray], bool]) -> None:
+        super().__init__(si)
+        self.n, self.motion_free = n, motion_free
+        self.a, self.b = np.empty(n), np.empty(n)
+
+    def checkMotion(self, s1, s2) -> bool:
+        for i in range(self.n):
+            self.a[i], self.b[i] = s1[i], s2[i]
+        return bool(self.motion_free(self.a, self.b))  # a numpy bool is not a bool to the binding
+
+
+_VALIDATORS: list = []
+
+
+def _space_info(
+    lower: np.ndarray, upper: np.ndarray, is_valid: Callable[[np.ndarray], bool], resolution_rad: float, motion_free=None
+) -> ob.SpaceInformation:
     n = len(lower)
     space = ob.RealVectorStateSpace(n)
     bounds = ob.RealVectorBounds(n)
@@ -132,6 +153,11 @@ def _space_info(lower: np.ndarray, upper: np.ndarray, is_valid: Callable[[np.nda
     si.setStateValidityChecker(valid)
     # OMPL interpolates by L2 distance: a step of resolution_rad moves no joint further
     si.setStateValidityCheckingResolution(resolution_rad / space.getMaximumExtent())
+    if motion_free is not None:
+        validator = _EdgeValidator(si, n, motion_free)
+        si.setMotionValidator(validator)
+        _VALIDATORS.append(validator)  # the binding does not keep the Python object alive
+        del _VALIDATORS[:-8]
     si.setup()
     return si
 
@@ -172,8 +198,10 @@ def plan_geometric(
     time_s: float,
     seed: int,
     roadmap_key: tuple | None = None,
+    motion_free: Callable[[np.ndarray, np.ndarray], bool] | None = None,
 ) -> GeometricResult:
-    """Plan from start to any of the goals with an OMPL planner within ``time_s``."""
+    """Plan from start to any of the goals with an OMPL planner within ``time_s``; ``motion_free``
+    (a whole edge free) makes OMPL check edges through it instead of state by state."""
     if name not in PLANNERS:
         raise InvalidRequestError(f"unknown planner {name!r}; available: {', '.join(PLANNERS)}")
     if not _log_configured:
@@ -186,7 +214,7 @@ def plan_geometric(
         planner.clearQuery()
         rm.queries += 1
     else:
-        si = _space_info(lower, upper, is_valid, resolution_rad)
+        si = _space_info(lower, upper, is_valid, resolution_rad, motion_free)
         planner = PLANNERS[name](si)
         if name == "RRTConnect":
             planner.setRange(RRT_CONNECT_RANGE_RAD)

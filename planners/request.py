@@ -16,6 +16,7 @@ import numpy as np
 from planners.trajectory import Trajectory
 from robots.world import Pose, WorldState
 
+COLLISION_BACKENDS = ("coal", "fast")
 DEFAULT_RESOLUTION_RAD = math.radians(1.0)  # thesis 7.1: 1 deg of joint motion per check
 
 
@@ -72,6 +73,9 @@ class PlanRequest:
             straight piece from rest to rest, planners/timing.py).
         over_the_top: when the straight line collides, try a path of one or two corners above
             the joint-space middle before the planner (off: the planner itself, e.g. to test it).
+        collision: "coal" (pinocchio + coal, the reference) or "fast" (the compiled core,
+            robots/fastcollide.py: whole edges in one call, OMPL's motion validator); the
+            timed motion is re-checked with coal at the execution padding either way.
     """
 
     groups: tuple[str, ...]
@@ -88,6 +92,7 @@ class PlanRequest:
     ignore: tuple[str, ...] = ()
     timing: str = "continuous"
     over_the_top: bool = True
+    collision: str = "coal"
 
 
 @dataclass

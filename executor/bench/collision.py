@@ -1,7 +1,13 @@
 """Collision benchmark: random configurations of both arms (torso, head and hands at
 the scene's start configuration) checked in a scene with its wall, for the full
-robot and for one moving arm (per-group mode), with both back-ends: pinocchio's
+robot and for one moving arm (per-group mode), with both coal back-ends: pinocchio's
 dynamic-AABB-tree broad phase and the plain list of active pairs.
+
+Then (issue 14) states checked along random edges -- from a free configuration, both arms
+moved by a random step, every state at 1 deg checked until the first collision -- with coal
+(state by state) and the fast core (robots/fastcollide.py: the whole edge in one call),
+side by side with the ratio; ``--objects N`` generates a scene of N cubes on the three
+tables (seeded) to show how the cost grows with the scene.
 """
 
 from __future__ import annotations
@@ -27,6 +33,13 @@ def add_arguments(p) -> None:
     )
     p.add_argument("--checks", type=positive_int, default=20000, help="configurations per measurement [default: 20000]")
     p.add_argument("--repeats", type=positive_int, default=3, help="repetitions; the median is reported [default: 3]")
+    p.add_argument("--edges", type=positive_int, default=300, help="random edges for the along-edges comparison [default: 300]")
+    p.add_argument(
+        "--objects",
+        default="",
+        help="comma-separated scene sizes: cubes generated on the tables for the along-edges comparison, e.g. 22,100,210 "
+        "[default: only the --scene]",
+    )
 
 
 def _rate(checker: CollisionChecker, Q: list[np.ndarray], repeats: int) -> tuple[float, float]:
@@ -80,4 +93,105 @@ def run(args):
     print(
         f"  collision-free fraction of the samples: full {figures['full_free_fraction']:.1%}, right arm {figures['group_free_fraction']:.1%}"
     )
+    scenes = [(scene.name, scene)] + [(f"{n} cubes (generated)", generated_scene(scene, int(n), args.seed)) for n in _sizes(args.objects)]
+    print(f"along random edges (1 deg resolution, {args.edges} edges of both arms, the median of {args.repeats}):")
+    for name, sc in scenes:
+        coal_rate, fast_rate, agree = edge_rates(spec, sc, args.edges, args.repeats, args.seed)
+        key = "edges" if sc is scene else f"edges_{len(sc.objects)}"
+        figures[f"{key}_coal_states_per_s"], figures[f"{key}_fast_states_per_s"] = coal_rate, fast_rate
+        print(f"  {name:24s} coal {coal_rate:9,.0f} states/s   fast {fast_rate:9,.0f} states/s   {fast_rate / coal_rate:5.1f}x   "
+              f"(same verdict on {agree:.0%} of the edges)")  # fmt: skip
+    print("  target (issue 14): >= 500,000 states/s with the fast core in the 22-cube scene; at 210 objects at most 2x slower than at 22")
     return figures, {}
+
+
+def _sizes(text: str) -> list[int]:
+    from executor.errors import UsageError
+
+    out = []
+    for t in (x.strip() for x in text.split(",") if x.strip()):
+        if not t.isdigit() or not 0 < int(t) <= 238:
+            raise UsageError(f"--objects takes numbers of cubes from 1 to 238 (the tables' grid), got {t!r}")
+        out.append(int(t))
+    return out
+
+
+def generated_scene(base, n: int, seed: int):
+    """``base`` with its objects replaced by n cubes on a grid over its supports (seeded choice of cells)."""
+    import dataclasses
+    from types import MappingProxyType
+
+    from robots.scene import OBJECT_TYPES, MovableObject
+    from robots.world import Pose
+
+    cells = []
+    for sup in base.supports:
+        x, y, _ = sup.pose.position
+        hx, hy = sup.size[0] / 2 - 0.05, sup.size[1] / 2 - 0.05
+        for cx in np.arange(x - hx, x + hx + 1e-9, 0.085):
+            for cy in np.arange(y - hy, y + hy + 1e-9, 0.085):
+                if sup.contains_xy(cx, cy, 0.04) and all(abs(cx - a) > 0.07 or abs(cy - b) > 0.07 for a, b, _ in cells):
+                    cells.append((float(cx), float(cy), sup.top_z()))
+    rng = np.random.default_rng(seed)
+    chosen = rng.choice(len(cells), size=min(n, len(cells)), replace=False)
+    cube = OBJECT_TYPES["cube"]
+    objects = {f"cube_{k}": MovableObject(f"cube_{k}", cube, Pose.from_xyz_yaw(*cells[c])) for k, c in enumerate(sorted(chosen))}
+    return dataclasses.replace(base, objects=MappingProxyType(objects), slots=MappingProxyType({}))
+
+
+def edge_rates(spec, scene, n_edges: int, repeats: int, seed: int) -> tuple[float, float, float]:
+    """States per second along the same random edges with coal and with the fast core, and the
+    share of edges both judge alike (the fast one may only add collisions, never miss one)."""
+    from planners.smoothing import segment_states
+    from robots.fastcollide import FastChecker
+
+    chk = CollisionChecker(spec, scene, scene.initial_state({}), wall=False, moving=list(spec.arm_groups))
+    fast = FastChecker(chk)
+    rng = np.random.default_rng(seed)
+    q0 = spec.configuration(scene.start)
+    idx = np.concatenate([spec.indices(g) for g in spec.arm_groups])
+    edges = []
+    while len(edges) < n_edges:
+        a = q0.copy()
+        a[idx] = np.clip(q0[idx] + rng.normal(0.0, 0.5, len(idx)), spec.lower[idx], spec.upper[idx])
+        if not chk.is_free(a):
+            continue
+        b = np.clip(a[idx] + rng.normal(0.0, 0.3, len(idx)), spec.lower[idx], spec.upper[idx])
+        edges.append((a, b))
+    res = np.radians(1.0)
+    fast.edge_free(edges[0][0], idx, edges[0][0][idx], edges[0][1], res)  # compile or load the kernel first
+
+    def coal_edges():
+        verdicts, states = [], 0
+        q = q0.copy()
+        for a, b in edges:
+            ok = True
+            q[:] = a
+            for st in segment_states(a[idx], b, res):
+                q[idx] = st
+                states += 1
+                if not chk.is_free(q):
+                    ok = False
+                    break
+            verdicts.append(ok)
+        return verdicts, states
+
+    def fast_edges():
+        fast.n_checks = 0
+        verdicts = [fast.edge_free(a, idx, a[idx], b, res) for a, b in edges]
+        return verdicts, fast.n_checks
+
+    rates = {}
+    verdicts = {}
+    for name, fn in (("coal", coal_edges), ("fast", fast_edges)):
+        rs = []
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            verdicts[name], states = fn()
+            rs.append(states / (time.perf_counter() - t0))
+        rates[name] = float(np.median(rs))
+    missed = sum(f and not c for f, c in zip(verdicts["fast"], verdicts["coal"], strict=True))
+    if missed:
+        raise AssertionError(f"the fast core found {missed} edges free that coal finds colliding")
+    agree = float(np.mean([f == c for f, c in zip(verdicts["fast"], verdicts["coal"], strict=True)]))
+    return rates["coal"], rates["fast"], agree

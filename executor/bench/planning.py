@@ -66,6 +66,13 @@ def add_arguments(p) -> None:
     )
     p.add_argument("--resolution", type=positive_float, default=1.0, help="collision-check resolution [deg] [default: 1, as the thesis]")
     p.add_argument("--deadline", type=positive_float, help="override every case's deadline [s]")
+    p.add_argument(
+        "--collision",
+        default="coal",
+        choices=("coal", "fast", "both"),
+        help="collision back-end: coal (the reference), fast (the compiled core, whole edges per call), or both side by side "
+        "with the ratio [default: coal]",
+    )
 
 
 class _Ctx:
@@ -95,6 +102,7 @@ def _req(ctx, args, case, groups, start, goal, state, *, wall, allowed, seed) ->
         planner=args.planner,
         seed=seed,
         over_the_top=not args.search_only,
+        collision=getattr(args, "backend", "coal"),
     )
 
 
@@ -367,29 +375,45 @@ def run(args):
     figures: dict[str, float] = {}
     thesis: dict[str, float] = {}
     rows = []
-    with Progress(len(chosen) * args.runs, "planning benchmark") as bar:
+    backends = ["coal", "fast"] if args.collision == "both" else [args.collision]
+    if "fast" in backends:  # compile (or load) the fast core before anything is timed
+        from robots.collision import CollisionChecker
+        from robots.fastcollide import FastChecker
+
+        sc = ctx.scene("cubes_22")
+        FastChecker(CollisionChecker(spec, sc, sc.initial_state({}))).is_free(spec.configuration(sc.start))
+    with Progress(len(chosen) * args.runs * len(backends), "planning benchmark") as bar:
         for case in chosen:
             ctx.scene(case.scene)
-            stats = _run_case(ctx, case, args, bar)
-            statuses = stats.pop("_statuses")
-            for k, v in stats.items():
-                figures[f"{case.name}.{k}"] = v
+            for backend in backends:
+                args.backend = backend
+                stats = _run_case(ctx, case, args, bar)
+                statuses = stats.pop("_statuses")
+                prefix = f"{case.name}." if backend == "coal" else f"{case.name}.fast."
+                for k, v in stats.items():
+                    figures[f"{prefix}{k}"] = v
+                rows.append((case, stats, statuses, backend))
             for k, v in case.thesis.items():
                 thesis[f"{case.name}.{k}"] = v
-            rows.append((case, stats, statuses))
     first = "" if args.search_only else " (after the straight line and the over-the-top path)"
-    print(f"planning benchmark: {args.planner}{first}, resolution {args.resolution:g} deg, {args.runs} runs per case, seed {args.seed}")
+    print(
+        f"planning benchmark: {args.planner}{first}, resolution {args.resolution:g} deg, {args.runs} runs per case, seed {args.seed}, "
+        f"collision {' and '.join(backends)}"
+    )
     print(
         f"{'case':22s} {'ok':>6s} {'plan+smooth median/p95/max [s]':>32s} {'smooth med':>10s} {'share':>6s} {'len':>6s} {'wp':>9s} {'motion':>7s} {'checks/s':>9s}  thesis"
     )
-    for case, s, statuses in rows:
+    by_case: dict[str, dict[str, dict]] = {}
+    for case, s, statuses, backend in rows:
+        by_case.setdefault(case.name, {})[backend] = s
         th = case.thesis
         tfig = th.get("mean_plan_smooth_execute_s", th.get("mean_plan_s", float("nan")))
         thesis_col = f"{tfig:g} s ({ratio(s['median_plan_smooth_s'], tfig)})" if math.isfinite(tfig) else "-"
         f = lambda key, spec, width=0, s=s: format(s[key], spec) if math.isfinite(s[key]) else "-".rjust(width)  # noqa: E731  (a coupled step has no smoothing)
         wp = f"{s['median_raw_waypoints']:3.0f}->{s['median_waypoints']:<3.0f}" if math.isfinite(s["median_waypoints"]) else "-".rjust(9)
+        label = case.name if len(backends) == 1 else f"{case.name} [{backend}]"
         print(
-            f"{case.name:22s} {s['success_rate']:6.0%} {f('median_plan_smooth_s', '10.4f', 10)} /{f('p95_plan_smooth_s', '8.4f', 8)} /"
+            f"{label:22s} {s['success_rate']:6.0%} {f('median_plan_smooth_s', '10.4f', 10)} /{f('p95_plan_smooth_s', '8.4f', 8)} /"
             f"{f('max_plan_smooth_s', '8.4f', 8)} {f('median_smooth_s', '10.4f', 10)} {f('smoothing_share', '6.0%', 6)} "
             f"{f('median_path_length_rad', '6.2f', 6)} {wp} {f('median_duration_s', '6.2f', 6)}s {f('checks_per_s', '9,.0f', 9)}  {thesis_col}"
         )
@@ -402,5 +426,12 @@ def run(args):
         if s["over_the_top_share"] > 0:
             print(
                 f"{'':22s} over the top (one or two corners above the middle, no search): {s['over_the_top_share']:.0%} of the solved runs"
+            )
+        if backend == "fast" and "coal" in by_case.get(case.name, {}):
+            c = by_case[case.name]["coal"]
+            r = c["median_plan_smooth_s"] / s["median_plan_smooth_s"] if s["median_plan_smooth_s"] > 0 else float("nan")
+            figures[f"{case.name}.fast_vs_coal"] = r
+            print(
+                f"{'':22s} fast vs coal: plan + smooth median {r:.2f}x as fast; success {s['success_rate']:.0%} vs {c['success_rate']:.0%}"
             )
     return figures, thesis

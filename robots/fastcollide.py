@@ -1,0 +1,193 @@
+"""The fast collision back-end (issue 14): the same checks as a ``CollisionChecker``, compiled.
+
+A :class:`FastChecker` mirrors one coal checker -- the same bodies with the same padding and
+placements, the same active pairs and contact margins -- and answers ``is_free(q)`` and, for
+a whole edge, ``edge_free(qa, qb)`` with the kernel in ``robots/fast_kernel.py`` (forward
+kinematics, bounding spheres, then the primitives). Cylinders (obstacles, objects) are tested
+as the two square prisms, turned by 45 deg about the axis, whose intersection holds the
+cylinder: a pair collides only when both do, so the answer stays conservative (at most
+r (1 / cos 22.5 deg - 1) = 8 % of the radius beyond the cylinder, at its rim).
+
+coal stays the reference: ``tests/test_fastcollide.py`` compares both on random
+configurations of every scene; the fast one never says free where coal says collision.
+"""
+
+from __future__ import annotations
+
+import coal
+import numpy as np
+
+from robots import fast_kernel as K
+from robots.collision import TOUCH_TOLERANCE_M, CollisionChecker
+
+_REVOLUTE = {"JointModelRX": (1.0, 0.0, 0.0), "JointModelRY": (0.0, 1.0, 0.0), "JointModelRZ": (0.0, 0.0, 1.0)}
+_PRISMATIC = {"JointModelPX": (1.0, 0.0, 0.0), "JointModelPY": (0.0, 1.0, 0.0), "JointModelPZ": (0.0, 0.0, 1.0)}
+CYLINDER = K.CYL  # a cylinder: two square prisms, 45 deg apart
+GRID_CELL_M = 0.25  # the static bodies' grid (a cell holds some 8 cubes of a dense table)
+DIRECT_MAX = 48  # up to this many static bodies, each moving one is tested against all of them
+
+
+class _Chain:
+    """The robot's kinematic tree as arrays (one per pinocchio model, shared by its checkers)."""
+
+    def __init__(self, model) -> None:
+        n = model.njoints
+        self.parents = np.array([max(model.parents[j], 0) for j in range(n)], dtype=np.int64)
+        self.R = np.zeros((n, 3, 3))
+        self.p = np.zeros((n, 3))
+        self.type = np.zeros(n, dtype=np.int64)
+        self.axis = np.zeros((n, 3))
+        self.q = np.zeros(n, dtype=np.int64)
+        for j in range(1, n):
+            M = model.jointPlacements[j]
+            self.R[j], self.p[j] = M.rotation, M.translation
+            jm = model.joints[j].extract()
+            name = type(jm).__name__
+            self.q[j] = model.idx_qs[j]
+            if name in _REVOLUTE:
+                self.axis[j] = _REVOLUTE[name]
+            elif name == "JointModelRevoluteUnaligned":
+                self.axis[j] = np.asarray(jm.axis, float)
+            elif name in _PRISMATIC:
+                self.type[j], self.axis[j] = K.PRISMATIC, _PRISMATIC[name]
+            elif name == "JointModelPrismaticUnaligned":
+                self.type[j], self.axis[j] = K.PRISMATIC, np.asarray(jm.axis, float)
+            else:
+                raise ValueError(f"joint {model.names[j]} is {name}: the fast collision core takes revolute and prismatic joints")
+
+
+_CHAINS: dict[int, tuple] = {}
+
+
+def _chain(model) -> _Chain:
+    got = _CHAINS.get(id(model))
+    if got is None or got[0] is not model:
+        got = _CHAINS[id(model)] = (model, _Chain(model))
+    return got[1]
+
+
+class FastChecker:
+    """The fast twin of a coal :class:`CollisionChecker` (call :meth:`refresh` after it retargets)."""
+
+    def __init__(self, checker: CollisionChecker) -> None:
+        self.ref = checker
+        self.chain = _chain(checker.model)
+        n = self.chain.parents.shape[0]
+        self._oR, self._op = np.zeros((n, 3, 3)), np.zeros((n, 3))
+        self._tmp, self._tmp2 = np.zeros((3, 3)), np.zeros((3, 3))
+        self.n_checks = 0
+        self._target = None
+        self.refresh()
+
+    def refresh(self) -> None:
+        """Copy the reference checker's world: placements, attachments, active pairs."""
+        chk = self.ref
+        if self._target is not None and self._target == chk.target:
+            return
+        gos = chk.geometry_model.geometryObjects
+        m = len(gos)
+        self.kind = np.zeros(m, dtype=np.int64)
+        self.size = np.zeros((m, 3))
+        self.gjoint = np.zeros(m, dtype=np.int64)
+        self.gR = np.zeros((m, 3, 3))
+        self.gp = np.zeros((m, 3))
+        self.radius = np.zeros(m)
+        for g, go in enumerate(gos):
+            geom = go.geometry
+            if isinstance(geom, coal.Sphere):
+                self.kind[g], self.size[g, 0] = K.SPHERE, geom.radius
+                self.radius[g] = geom.radius
+            elif isinstance(geom, coal.Capsule):
+                self.kind[g], self.size[g, :2] = K.CAPSULE, (geom.radius, geom.halfLength)
+                self.radius[g] = geom.radius + geom.halfLength
+            elif isinstance(geom, coal.Box):
+                self.kind[g], self.size[g] = K.BOX, geom.halfSide
+                self.radius[g] = float(np.linalg.norm(geom.halfSide))
+            elif isinstance(geom, coal.Cylinder):
+                self.kind[g], self.size[g] = CYLINDER, (geom.radius, geom.radius, geom.halfLength)
+                self.radius[g] = float(np.hypot(geom.radius, geom.halfLength))
+            else:
+                raise ValueError(f"{go.name}: {type(geom).__name__} is not a primitive the fast core knows")
+            self.gjoint[g] = go.parentJoint
+            self.gR[g], self.gp[g] = go.placement.rotation, go.placement.translation
+        self.moving = self.gjoint != 0
+        self.wR, self.wp = self.gR.copy(), self.gp.copy()  # static bodies: their placement is their pose
+        self.pairs = np.ascontiguousarray(chk.pairs.astype(np.int64))
+        is_object = np.array([b.kind == "object" for b in chk.bodies])
+        # contacts with a movable object are tolerated up to TOUCH_TOLERANCE_M (coal's margins)
+        self.margin_of = np.where(is_object, -TOUCH_TOLERANCE_M, 0.0)
+        self.active_pair = np.zeros((m, m), dtype=np.bool_)
+        if len(self.pairs):
+            self.active_pair[self.pairs[:, 0], self.pairs[:, 1]] = True
+            self.active_pair[self.pairs[:, 1], self.pairs[:, 0]] = True
+        self.lo, self.hi = np.zeros((m, 3)), np.zeros((m, 3))
+        for g in range(m):  # every box once (the static ones never again)
+            K.aabb(g, self.kind, self.size, self.wR, self.wp, self.lo, self.hi)
+        mm = self.moving[self.pairs[:, 0]] & self.moving[self.pairs[:, 1]] if len(self.pairs) else np.zeros(0, dtype=bool)
+        self.mm_pairs = np.ascontiguousarray(self.pairs[mm]) if len(self.pairs) else np.zeros((0, 2), dtype=np.int64)
+        self._grid(m)
+        self.stamp = np.zeros(m, dtype=np.int64)
+        self.token = np.zeros(1, dtype=np.int64)
+        self._target = chk.target
+
+    def _grid(self, m: int) -> None:
+        """The static bodies for the moving ones to look up: up to DIRECT_MAX of them all in a
+        list checked each time; beyond, the large ones (over two cells across: tables, boards,
+        the wall) in that list and the others in a uniform grid over x, y (cells of GRID_CELL_M;
+        a body in every cell its box covers). ``cells`` holds the list's length first, then each
+        cell's start in ``items``."""
+        static = np.flatnonzero(~self.moving)
+        extent = (self.hi - self.lo)[:, :2].max(axis=1) if m else np.zeros(0)
+        if len(static) <= DIRECT_MAX:  # few: a branch-free test of each is cheaper than any lookup
+            large, small = [int(s) for s in static], []
+        else:
+            large = [int(s) for s in static if extent[s] > 2 * GRID_CELL_M]
+            small = [int(s) for s in static if extent[s] <= 2 * GRID_CELL_M]
+        if small:
+            x0, y0 = float(self.lo[small, 0].min()), float(self.lo[small, 1].min())
+            x1, y1 = float(self.hi[small, 0].max()), float(self.hi[small, 1].max())
+        else:
+            x0 = y0 = 0.0
+            x1 = y1 = GRID_CELL_M
+        nx = max(1, int(np.ceil((x1 - x0) / GRID_CELL_M)))
+        ny = max(1, int(np.ceil((y1 - y0) / GRID_CELL_M)))
+        buckets: list[list[int]] = [[] for _ in range(nx * ny)]
+        for s in small:
+            i0, i1 = int((self.lo[s, 0] - x0) / GRID_CELL_M), min(int((self.hi[s, 0] - x0) / GRID_CELL_M), nx - 1)
+            j0, j1 = int((self.lo[s, 1] - y0) / GRID_CELL_M), min(int((self.hi[s, 1] - y0) / GRID_CELL_M), ny - 1)
+            for i in range(i0, i1 + 1):
+                for j in range(j0, j1 + 1):
+                    buckets[i * ny + j].append(s)
+        self.grid = np.array([x0, y0, GRID_CELL_M, float(nx), float(ny)])
+        counts = np.array([len(b) for b in buckets], dtype=np.int64)
+        self.cells = np.zeros(nx * ny + 2, dtype=np.int64)
+        self.cells[0] = len(large)
+        self.cells[1] = len(large)
+        self.cells[2:] = len(large) + np.cumsum(counts)
+        self.items = np.array(large + [s for b in buckets for s in b], dtype=np.int64)
+
+    def _args(self):
+        c = self.chain
+        return (c.parents, c.R, c.p, c.type, c.axis, c.q, self.gjoint, self.gR, self.gp, self.moving, self.kind, self.size, self.radius,
+                self.lo, self.hi, self.active_pair, self.margin_of, self.mm_pairs, self.grid, self.cells, self.items, self.stamp,
+                self.token, self._oR, self._op, self.wR, self.wp, self._tmp, self._tmp2)  # fmt: skip
+
+    def contacts(self, q: np.ndarray):
+        """The colliding pairs, as coal reports them (for messages)."""
+        return self.ref.contacts(q)
+
+    def is_free(self, q: np.ndarray) -> bool:
+        """True when the whole-robot joint vector q [rad] is collision-free (the reference's order)."""
+        self.n_checks += 1
+        return bool(K.state_free(np.ascontiguousarray(self.ref._pin_q(q), dtype=float), *self._args()))
+
+    def edge_free(self, q_full: np.ndarray, idx: np.ndarray, qa: np.ndarray, qb: np.ndarray, resolution: float) -> bool:
+        """Every state between qa and qb (values of the joints ``idx`` of q_full) at ``resolution``
+        [rad, the largest joint step] free, in bisection order; stops at the first collision."""
+        n = max(1, int(np.ceil(float(np.max(np.abs(qb - qa))) / resolution - 1e-9))) if len(qa) else 1
+        full = np.ascontiguousarray(self.ref._pin_q(q_full), dtype=float)
+        cols = np.ascontiguousarray(self.ref._to_pin[idx] if not self.ref._identity else idx, dtype=np.int64)
+        checked = np.zeros(1, dtype=np.int64)
+        ok = K.edge_free(np.ascontiguousarray(qa, float), np.ascontiguousarray(qb, float), n, cols, full, *self._args(), checked)
+        self.n_checks += int(checked[0])
+        return bool(ok)

@@ -1,0 +1,133 @@
+"""The fast collision core against coal, the reference (issue 14).
+
+On 100,000 random configurations per scene -- in random worlds: objects moved, held by a
+hand or by both, allowed contacts, the wall on or off, the whole robot or one arm moving --
+the fast core never says free where coal says collision at the same padding. The other way
+(fast says collision, coal free) is allowed by the stated tolerance: a cylinder is tested as
+two square prisms (up to 8 % of its radius beyond it at the rim) and boxes with a negative
+margin are shrunk by |margin| / (2 sqrt 3); it stays rare (asserted). Whole edges agree with
+coal checking their states one by one, and planning with the fast core gives the same path
+for the same seed and a motion coal finds free.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from planners.motion import MotionPlanner
+from planners.request import JointGoal, PlanRequest
+from planners.smoothing import segment_states
+from robots.collision import CollisionChecker
+from robots.fastcollide import FastChecker
+from robots.world import Attachment, Pose
+
+CONFIGS_PER_SCENE = 100_000
+SCENES = ["cubes_22", "table_carafe", "shelf", "obstacles_case3", "crossing", "tray"]
+
+
+def _random_world(scene, rng):
+    state = scene.initial_state({})
+    names = list(scene.objects)
+    for side in ("left", "right"):
+        if names and rng.random() < 0.5:
+            state.attachments[side] = Attachment(
+                str(rng.choice(names)), side, Pose.from_xyz_yaw(0.0, 0.0, float(rng.uniform(0.02, 0.10)), float(rng.uniform(-3, 3)))
+            )
+    if names and rng.random() < 0.15:  # both hands on one object
+        name = str(rng.choice(names))
+        state.attachments["left"] = Attachment(name, "left", Pose.from_xyz_yaw(0.0, -0.05, 0.05, -1.0))
+        state.attachments["right"] = Attachment(name, "right", Pose.from_xyz_yaw(0.0, 0.05, 0.05, 1.0))
+    for name in names:
+        if rng.random() < 0.3:
+            x, y, z = rng.uniform(0.3, 0.9), rng.uniform(-0.6, 0.6), rng.uniform(0.70, 1.1)
+            state.objects[name] = Pose.from_xyz_yaw(x, y, z, rng.uniform(-3, 3))
+    allowed = [
+        (str(n), str(rng.choice(["left", "right"])))
+        for n in rng.choice(names, size=min(len(names), int(rng.integers(0, 3))), replace=False)
+    ]
+    return state, allowed
+
+
+@pytest.mark.parametrize("scene_name", SCENES)
+def test_the_fast_core_never_misses_a_collision(spec, scenes, scene_name):
+    scene = scenes[scene_name]
+    rng = np.random.default_rng(11)
+    q0 = spec.configuration(scene.start)
+    settings = [dict(wall=False, moving=None), dict(wall=True, moving=list(spec.arm_groups)), dict(wall=False, moving=["right_arm"])]
+    compared = colliding = extra = 0
+    worlds = 40
+    for w in range(worlds):
+        setting = settings[w % len(settings)]
+        state, allowed = _random_world(scene, rng)
+        coal = CollisionChecker(spec, scene, state, allowed=allowed, **setting)
+        fast = FastChecker(coal)
+        spread = 0.3 + 0.6 * rng.random()  # near the start (mostly free) to far from it (mostly colliding)
+        for _ in range(CONFIGS_PER_SCENE // worlds):
+            q = np.clip(q0 + rng.normal(0.0, spread, q0.shape), spec.lower, spec.upper)
+            c, f = coal.is_free(q), fast.is_free(q)
+            if f and not c:
+                pytest.fail(f"{scene_name}: fast says free where coal finds {', '.join(map(str, coal.contacts(q)[:4]))}")
+            extra += c and not f
+            compared += 1
+            colliding += not c
+    assert compared >= CONFIGS_PER_SCENE
+    assert 0.05 * compared < colliding < 0.95 * compared  # both answers were compared
+    assert extra <= 0.01 * compared, f"the fast core adds {extra} collisions of {compared} (the stated tolerance allows a few)"
+
+
+@pytest.mark.parametrize("scene_name", ["cubes_22", "shelf"])
+def test_whole_edges_agree_with_coal_state_by_state(spec, scenes, scene_name):
+    scene = scenes[scene_name]
+    rng = np.random.default_rng(5)
+    coal = CollisionChecker(spec, scene, scene.initial_state({}), wall=False, moving=list(spec.arm_groups))
+    fast = FastChecker(coal)
+    q0 = spec.configuration(scene.start)
+    idx = np.concatenate([spec.indices(g) for g in spec.arm_groups])
+    res = math.radians(1.0)
+    same = 0
+    for _ in range(300):
+        a = q0.copy()
+        a[idx] = np.clip(q0[idx] + rng.normal(0.0, 0.5, len(idx)), spec.lower[idx], spec.upper[idx])
+        b = np.clip(a[idx] + rng.normal(0.0, 0.4, len(idx)), spec.lower[idx], spec.upper[idx])
+        q = a.copy()
+        coal_free = True
+        for st in segment_states(a[idx], b, res):
+            q[idx] = st
+            if not coal.is_free(q):
+                coal_free = False
+                break
+        fast_free = fast.edge_free(a, idx, a[idx], b, res)
+        assert not (fast_free and not coal_free)
+        same += fast_free == coal_free
+    assert same >= 0.97 * 300
+
+
+def test_planning_with_the_fast_core(spec, scenes):
+    """Same seed, same path; the motion found is free for coal at the planning padding."""
+    scene = scenes["obstacles_case3"]
+    planner = MotionPlanner(spec, scene)
+    start = spec.configuration(scene.start)
+    idx = spec.indices("right_arm")
+    rng = np.random.default_rng(2)
+    coal = CollisionChecker(spec, scene, scene.initial_state({}), wall=False, moving=["right_arm"])
+    goal = None
+    while goal is None:  # a free goal away from the start
+        q = start.copy()
+        q[idx] = np.clip(start[idx] + rng.normal(0.0, 0.8, len(idx)), spec.lower[idx], spec.upper[idx])
+        if coal.is_free(q):
+            goal = q[idx]
+    req = PlanRequest(("right_arm",), start, JointGoal((tuple(goal),)), scene.initial_state({}), deadline_s=5.0, seed=3, collision="fast")
+    a, b = planner.plan(req), planner.plan(req)
+    assert a.solved and b.solved, (a.status, a.message)
+    assert np.array_equal(a.path, b.path)
+    q = start.copy()
+    for p0, p1 in zip(a.path[:-1], a.path[1:], strict=True):
+        for st in segment_states(p0, p1, req.resolution_rad):
+            q[idx] = st
+            assert coal.is_free(q)
+    bad = PlanRequest(("right_arm",), start, JointGoal((tuple(goal),)), scene.initial_state({}), collision="gpu")
+    with pytest.raises(Exception, match="unknown collision back-end 'gpu'"):
+        planner.plan(bad)
