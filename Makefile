@@ -52,8 +52,8 @@ test: pyc browser
 bench: pyc browser
 	$(BIN)/bimanual bench ik --json bench_ik.json
 	$(BIN)/bimanual bench ik --robot panda_dual --json bench_ik_panda.json
-	$(BIN)/bimanual bench collision --json bench_collision.json
-	$(BIN)/bimanual bench planning --runs 20 --json bench_planning.json
+	$(BIN)/bimanual bench collision --objects 100,210 --json bench_collision.json
+	$(BIN)/bimanual bench planning --runs 20 --collision both --json bench_planning.json
 	$(BIN)/bimanual bench tasks --seed 1 --json bench_tasks.json
 	$(BIN)/bimanual bench tasks --seed 1 --robot panda_dual --json bench_tasks_panda.json
 	$(BIN)/bimanual bench motion --seed 1 --json bench_motion.json

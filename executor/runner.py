@@ -66,6 +66,7 @@ class RunSettings:
     realtime: bool = False  # execute at the robot's speed (wall-clock paced), as the real robot would
     keep_motions: bool = False  # keep every executed trajectory (Runner.motions), e.g. to export them
     timing: str = "continuous"  # continuous (corners blended) | segments (rest to rest on every piece)
+    collision: str = "coal"  # coal | fast: the planners' collision back-end (the simulator checks with coal)
 
 
 class Runner:
@@ -113,7 +114,8 @@ class Runner:
     # -- workers -----------------------------------------------------------------------
     def start_workers(self) -> None:
         for side in ("left", "right"):
-            self.workers[side] = WorkerHandle(side, self.scene.file, self.spec.name, self.settings.verbose, start=False)
+            self.workers[side] = WorkerHandle(side, self.scene.file, self.spec.name, self.settings.verbose, start=False,
+                                              collision=self.settings.collision)  # fmt: skip
         WorkerHandle.start_all(list(self.workers.values()))
 
     def stop_workers(self) -> None:
@@ -160,7 +162,7 @@ class Runner:
         allowed = tuple(a for g in goals for a in g.allowed) + tuple(allowed)
         return PlanRequest(groups, world.q.copy(), goal, world.snapshot(), wall=wall, allowed=allowed,
                            resolution_rad=self.settings.resolution_rad, deadline_s=deadline, planner=self.settings.planner, seed=seed,
-                           timing=self.settings.timing)  # fmt: skip
+                           timing=self.settings.timing, collision=self.settings.collision)  # fmt: skip
 
     def _seed(self, step: Step, k: int) -> int:
         return (self.settings.seed * 7919 + step.index * 16 + k) & 0x7FFFFFFF

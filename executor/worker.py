@@ -109,7 +109,7 @@ def _sigint_ignored():
         signal.signal(signal.SIGINT, old)
 
 
-def _serve(conn, scene_path: str, robot: str, verbose: bool) -> None:
+def _serve(conn, scene_path: str, robot: str, verbose: bool, collision: str = "coal") -> None:
     # The terminal sends Ctrl-C to the whole process group: the manager decides what it
     # means (stop, write the report) and ends the workers; they never print a traceback.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
@@ -125,6 +125,14 @@ def _serve(conn, scene_path: str, robot: str, verbose: bool) -> None:
     scene = load_scene(scene_path)
     planner = MotionPlanner(spec, scene)
     warm_up()
+    if collision == "fast":  # load the compiled collision core now, not in the first plan
+        from robots.collision import CollisionChecker
+        from robots.fastcollide import FastChecker
+
+        fast = FastChecker(CollisionChecker(spec, scene, scene.initial_state({})))
+        q0 = spec.configuration(scene.start)
+        fast.is_free(q0)
+        fast.edge_free(q0, np.arange(len(q0))[:1], q0[:1], q0[:1], 0.1)
     world: WorldState | None = None
     conn.send(Ready(os.getpid()))
     while True:
@@ -180,8 +188,11 @@ class WorkerHandle:
     same path). Only a worker that fails :data:`MAX_ATTEMPTS` times in a row is an error.
     """
 
-    def __init__(self, name: str, scene_path: str, robot: str = DEFAULT_ROBOT, verbose: bool = False, *, start: bool = True) -> None:
+    def __init__(
+        self, name: str, scene_path: str, robot: str = DEFAULT_ROBOT, verbose: bool = False, *, start: bool = True, collision: str = "coal"
+    ) -> None:
         self.name, self.scene_path, self.robot, self.verbose = name, scene_path, robot, verbose
+        self.collision = collision  # "fast": the worker loads the compiled collision core when it starts
         self._ctx = mp.get_context("spawn")
         self.proc: Any = None
         self.conn: Any = None
@@ -212,7 +223,7 @@ class WorkerHandle:
     def _launch(self) -> None:
         parent, child = self._ctx.Pipe()
         self.proc = self._ctx.Process(
-            target=_serve, args=(child, self.scene_path, self.robot, self.verbose), name=f"planner-{self.name}", daemon=True
+            target=_serve, args=(child, self.scene_path, self.robot, self.verbose, self.collision), name=f"planner-{self.name}", daemon=True
         )
         with _sigint_ignored():  # inherited through exec: Ctrl-C (sent to the whole group) is the manager's alone
             self.proc.start()

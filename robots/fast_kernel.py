@@ -508,4 +508,3 @@ def edge_free(qa, qb, n_steps, cols, q_full, parents, jR, jp, jtype, jaxis, jq, 
         ):
             return False
     return True
-

@@ -131,3 +131,23 @@ def test_planning_with_the_fast_core(spec, scenes):
     bad = PlanRequest(("right_arm",), start, JointGoal((tuple(goal),)), scene.initial_state({}), collision="gpu")
     with pytest.raises(Exception, match="unknown collision back-end 'gpu'"):
         planner.plan(bad)
+
+
+def test_a_task_runs_with_the_fast_core(tmp_path):
+    """`run --collision fast`: planned with the fast core, executed and re-checked with coal; the same seed gives the same run."""
+    import json
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parent.parent
+    motions = []
+    for k in range(2):
+        report = tmp_path / f"r{k}.json"
+        r = subprocess.run([sys.executable, "-m", "executor.cli", "run", "tasks/crossing.task", "--seed", "1", "--collision", "fast",
+                            "--report", str(report)], cwd=root, capture_output=True, text=True, timeout=600)  # fmt: skip
+        assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
+        rep = json.loads(report.read_text())
+        assert rep["success"] and all(not s["collisions"] for s in rep["steps"])
+        motions.append([round(s["execution_s"], 9) for s in rep["steps"]])
+    assert motions[0] == motions[1]

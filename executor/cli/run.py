@@ -64,6 +64,13 @@ def add_parser(sub) -> None:
         help="continuous: the arms pass the corners of their paths at speed (blends, checked for collisions); "
         "segments: every straight piece from rest to rest (the arm stops at every corner) [default: continuous]",
     )
+    p.add_argument(
+        "--collision",
+        choices=["coal", "fast"],
+        default="coal",
+        help="collision checks while planning: coal (the reference) or fast (the compiled core, whole edges per call; "
+        "every executed motion is re-checked with coal by the simulator either way) [default: coal]",
+    )
     p.add_argument("--report", metavar="FILE", help="write the run report (JSON) here, also when the run fails")
     p.add_argument("--trajectory", metavar="FILE", help="write time-stamped joint values and every object's pose, 20 frames/s (JSON)")
     p.add_argument("--replay", metavar="HTML", help="write the run's 3-D replay page: one self-contained HTML file (also on failure)")
@@ -150,6 +157,7 @@ def _run(args: argparse.Namespace) -> int:
         verbose=args.verbose,
         plan_ahead=args.plan_ahead,
         timing=args.timing,
+        collision=args.collision,
         realtime=args.realtime,
         keep_motions=bool(args.export),
     )
