@@ -116,14 +116,7 @@ class MotionPlanner:
         q = start_full.copy()
 
         if req.collision == "fast":  # the compiled core: whole edges in one call (robots/fastcollide.py)
-            from robots.fastcollide import FastChecker
-
-            fast = getattr(checker, "fast_twin", None)
-            if fast is None:
-                fast = checker.fast_twin = FastChecker(checker)
-            fast.refresh()
-            fast.n_checks = 0
-            checker = fast
+            checker = _fast(checker)
 
             def is_valid(x: np.ndarray) -> bool:
                 q[idx] = x
@@ -380,6 +373,8 @@ class MotionPlanner:
             if side not in req.goal.poses:
                 raise InvalidRequestError(f"pose goal has no pose for the {side} arm (moving groups: {', '.join(req.groups)})")
             arm_checker = self.checker(req, (g,))
+            if req.collision == "fast":
+                arm_checker = _fast(arm_checker)
             sols = []
             for pose in req.goal.poses[side]:
                 res = self._ik[side].solve(start_full, pose.to_se3(), collision_free=arm_checker.is_free, max_solutions=IK_PER_POSE)
@@ -406,6 +401,18 @@ class MotionPlanner:
             return [], PlanStatus.GOAL_IN_COLLISION, "the two arms' goal configurations collide with each other in every combination"
         goals.sort(key=lambda g: float(np.linalg.norm(g - start)))
         return goals[:MAX_GOALS], None, ""
+
+
+def _fast(checker: CollisionChecker):
+    """The coal checker's fast twin (robots/fastcollide.py), kept with it and refreshed to its world."""
+    from robots.fastcollide import FastChecker
+
+    fast = getattr(checker, "fast_twin", None)
+    if fast is None:
+        fast = checker.fast_twin = FastChecker(checker)
+    fast.refresh()
+    fast.n_checks = 0
+    return fast
 
 
 def _distances_to_path(P: np.ndarray, path: np.ndarray) -> np.ndarray:

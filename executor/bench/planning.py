@@ -381,7 +381,10 @@ def run(args):
         from robots.fastcollide import FastChecker
 
         sc = ctx.scene("cubes_22")
-        FastChecker(CollisionChecker(spec, sc, sc.initial_state({}))).is_free(spec.configuration(sc.start))
+        warm = FastChecker(CollisionChecker(spec, sc, sc.initial_state({})))
+        q0 = spec.configuration(sc.start)
+        warm.is_free(q0)
+        warm.edge_free(q0, np.arange(2), q0[:2], q0[:2] + 0.01, 0.005)
     with Progress(len(chosen) * args.runs * len(backends), "planning benchmark") as bar:
         for case in chosen:
             ctx.scene(case.scene)
