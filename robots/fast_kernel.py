@@ -25,25 +25,11 @@ import math
 import numpy as np
 from numba import njit
 
+from robots.dls_kernel import _rotation as _rot  # the same axis-angle rotation as the numerical IK's
+
 SPHERE, CAPSULE, BOX, CYL = 0, 1, 2, 3
 REVOLUTE, PRISMATIC = 0, 1
 SQRT3 = math.sqrt(3.0)
-
-
-@njit(cache=True)
-def _rot(axis, angle, out):
-    x, y, z = axis[0], axis[1], axis[2]
-    c, s = math.cos(angle), math.sin(angle)
-    C = 1.0 - c
-    out[0, 0] = c + x * x * C
-    out[0, 1] = x * y * C - z * s
-    out[0, 2] = x * z * C + y * s
-    out[1, 0] = y * x * C + z * s
-    out[1, 1] = c + y * y * C
-    out[1, 2] = y * z * C - x * s
-    out[2, 0] = z * x * C - y * s
-    out[2, 1] = z * y * C + x * s
-    out[2, 2] = c + z * z * C
 
 
 @njit(cache=True)
@@ -60,28 +46,7 @@ def forward(q, parents, jR, jp, jtype, jaxis, jq, oR, op, tmp, tmp2):
     for i in range(3):
         oR[0, i, i] = 1.0
         op[0, i] = 0.0
-    for j in range(1, parents.shape[0]):
-        p = parents[j]
-        # local = placement * motion(q)
-        if jtype[j] == REVOLUTE:
-            _rot(jaxis[j], q[jq[j]], tmp)
-            _mm(jR[j], tmp, tmp2)
-            for a in range(3):
-                for b in range(3):
-                    tmp[a, b] = tmp2[a, b]
-            lp0, lp1, lp2 = jp[j, 0], jp[j, 1], jp[j, 2]
-        else:
-            d = q[jq[j]]
-            for a in range(3):
-                for b in range(3):
-                    tmp[a, b] = jR[j, a, b]
-            lp0 = jp[j, 0] + d * (jR[j, 0, 0] * jaxis[j, 0] + jR[j, 0, 1] * jaxis[j, 1] + jR[j, 0, 2] * jaxis[j, 2])
-            lp1 = jp[j, 1] + d * (jR[j, 1, 0] * jaxis[j, 0] + jR[j, 1, 1] * jaxis[j, 1] + jR[j, 1, 2] * jaxis[j, 2])
-            lp2 = jp[j, 2] + d * (jR[j, 2, 0] * jaxis[j, 0] + jR[j, 2, 1] * jaxis[j, 1] + jR[j, 2, 2] * jaxis[j, 2])
-        for a in range(3):
-            for b in range(3):
-                oR[j, a, b] = oR[p, a, 0] * tmp[0, b] + oR[p, a, 1] * tmp[1, b] + oR[p, a, 2] * tmp[2, b]
-            op[j, a] = op[p, a] + oR[p, a, 0] * lp0 + oR[p, a, 1] * lp1 + oR[p, a, 2] * lp2
+    forward_some(q, parents, jR, jp, jtype, jaxis, jq, np.ones(parents.shape[0], dtype=np.bool_), oR, op, tmp, tmp2)
 
 
 @njit(cache=True)
