@@ -376,12 +376,24 @@ class MotionPlanner:
             if req.collision == "fast":
                 arm_checker = _fast(arm_checker)
             sols = []
+            # every pose on the self-motion's coarse grid first; the refined grids (up to 80x the
+            # cost) only for the poses that had none, and only if the coarse pass found too few
+            missed = []
             for pose in req.goal.poses[side]:
-                res = self._ik[side].solve(start_full, pose.to_se3(), collision_free=arm_checker.is_free, max_solutions=IK_PER_POSE)
+                res = self._ik[side].solve(
+                    start_full, pose.to_se3(), collision_free=arm_checker.is_free, max_solutions=IK_PER_POSE, coarse=True
+                )
                 if res.found:
                     sols.extend(res.solutions)
-                elif not any_ik:
-                    any_ik = self._ik[side].solve(start_full, pose.to_se3(), max_solutions=1).found
+                else:
+                    missed.append(pose)
+            if len(sols) < 2 * IK_PER_POSE:
+                for pose in missed:
+                    res = self._ik[side].solve(start_full, pose.to_se3(), collision_free=arm_checker.is_free, max_solutions=IK_PER_POSE)
+                    if res.found:
+                        sols.extend(res.solutions)
+                    elif not any_ik:
+                        any_ik = self._ik[side].solve(start_full, pose.to_se3(), max_solutions=1).found
             any_ik = any_ik or bool(sols)
             if not sols:
                 if not any_ik:

@@ -230,6 +230,7 @@ class IKSolver:
         collision_free: Callable[[np.ndarray], bool] | None = None,
         max_solutions: int | None = None,
         seed: int = 0,
+        coarse: bool = False,
     ) -> IKResult:
         """Solutions for the arm's TCP at ``target_world``; torso and the rest from ``q_full``.
 
@@ -239,6 +240,9 @@ class IKSolver:
             collision_free: optional test of a whole-robot vector; failing solutions are dropped.
             max_solutions: keep at most this many (nearest first).
             seed: random seed of the numerical solver's restarts.
+            coarse: the analytical solver samples the self-motion on its first grid only (36
+                angles) instead of refining where it finds none there: a caller that asks
+                many poses and needs only the nearest solutions saves the costly refinements.
         """
         q_seed = q_full[self.idx]
         if self.srs is not None:
@@ -246,7 +250,7 @@ class IKSolver:
             local = mount.actInv(target_world)
             cand = 0
             sols = np.empty((0, 7))
-            for n in PSI_GRIDS:
+            for n in PSI_GRIDS[:1] if coarse else PSI_GRIDS:
                 sols, c = self.srs.solve_local(local, n)
                 cand += c
                 if len(sols):
