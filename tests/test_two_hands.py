@@ -268,3 +268,16 @@ def test_tray_runs_to_success_and_keeps_the_chain(tmp_path):
         assert carry["chain_error_mm"] is not None and carry["chain_error_mm"] < 1.0 and carry["chain_error_deg"] < 0.5
         assert rep["steps"][0]["holds"] == {"left": "tray_1", "right": "tray_1"} and carry["holds"] == {}
         assert "closed chain (both hands on one object) in 1 step" in out["stdout"]
+
+
+def test_a_hand_over_that_cannot_be_done_is_a_validation_error_with_the_reason(tmp_path):
+    """Justin's two hands cannot both hold the carafe (their fingers meet around it): said at the line."""
+    task = ROOT / "tasks" / "_carafe_handover_test.task"
+    task.write_text('scene "scenes/table_carafe.yaml"\n\ngrab right carafe\nhandover carafe from right to left\n')
+    try:
+        v = _validate_json(task)
+    finally:
+        task.unlink()
+    assert not v["valid"]
+    (err,) = [e for e in v["errors"] if e["line"] == 4]
+    assert "no hand-over pose" in err["message"] and "collides" in err["message"], err
