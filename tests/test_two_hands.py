@@ -272,12 +272,10 @@ def test_tray_runs_to_success_and_keeps_the_chain(tmp_path):
 
 def test_a_hand_over_that_cannot_be_done_is_a_validation_error_with_the_reason(tmp_path):
     """Justin's two hands cannot both hold the carafe (their fingers meet around it): said at the line."""
-    task = ROOT / "tasks" / "_carafe_handover_test.task"
-    task.write_text('scene "scenes/table_carafe.yaml"\n\ngrab right carafe\nhandover carafe from right to left\n')
-    try:
-        v = _validate_json(task)
-    finally:
-        task.unlink()
+    task = tmp_path / "carafe.task"
+    scene = (ROOT / "tasks" / "scenes" / "table_carafe.yaml").as_posix()
+    task.write_text(f'scene "{scene}"\n\ngrab right carafe\nhandover carafe from right to left\n')
+    v = _validate_json(task)
     assert not v["valid"]
     (err,) = [e for e in v["errors"] if e["line"] == 4]
     assert "no hand-over pose" in err["message"] and "collides" in err["message"], err
