@@ -337,9 +337,7 @@ def _lower_op(ctx: _Ctx, op: ast.Op, env, label: str | None, step_deadline: floa
             return []
         # an object placed earlier may be grabbed again (issue 12.1): it is taken from where it
         # was put, and the slot it filled is free again
-        slot = ctx.slot_of.pop(obj, None)
-        if slot is not None:
-            ctx.filled.pop(slot, None)
+        _take_from_slot(ctx, obj)
         ctx.held[arm] = (obj, line)
         return [Op(idx, OpKind.GRAB, arm, op.span, object=obj, deadline_s=deadline)]
     if isinstance(op, (ast.Place, ast.PlaceOn)):
@@ -353,10 +351,7 @@ def _lower_op(ctx: _Ctx, op: ast.Op, env, label: str | None, step_deadline: floa
         obj = v
         held = ctx.held[arm]
         if held is None or held[0] != obj:
-            now = f"it holds {held[0]}" if held else "it is empty"
-            message = f"the {arm} hand does not hold {obj} ({now})"
-            if not ctx.consequence(obj, op.span, message):
-                ctx.fail(obj, op.span, message, f"grab {arm} {obj} first")
+            _not_held(ctx, obj, op.span, f"the {arm} hand does not hold {obj} ({_holds(ctx, arm)})", f"grab {arm} {obj} first")
             return []
         other = "right" if arm == "left" else "left"
         if ctx.held[other] is not None and ctx.held[other][0] == obj:  # type: ignore[index]
@@ -424,6 +419,19 @@ def _a(word: str) -> str:
     return f"an {word}" if word[:1] in "aeiou" else f"a {word}"
 
 
+def _take_from_slot(ctx: _Ctx, obj: str) -> None:
+    """Grabbing an object frees the slot it was placed in."""
+    slot = ctx.slot_of.pop(obj, None)
+    if slot is not None:
+        ctx.filled.pop(slot, None)
+
+
+def _not_held(ctx: _Ctx, obj: str, span: ast.Span, message: str, hint: str) -> None:
+    """A hand does not hold what it should: an error, or a note of the error that caused it."""
+    if not ctx.consequence(obj, span, message):
+        ctx.fail(obj, span, message, hint)
+
+
 def _holds(ctx: _Ctx, arm: str) -> str:
     held = ctx.held[arm]
     return f"it holds {held[0]}" if held else "it is empty"
@@ -451,9 +459,9 @@ def _lower_two_hand(ctx: _Ctx, stmt: ast.TwoHand, env) -> None:
             return
         held = ctx.held[a]
         if held is None or held[0] != obj:
-            message = f"the {a} hand does not hold {obj} ({_holds(ctx, a)}): it has nothing to hand over"
-            if not ctx.consequence(obj, span, message):
-                ctx.fail(obj, span, message, f"grab {a} {obj} first")
+            _not_held(
+                ctx, obj, span, f"the {a} hand does not hold {obj} ({_holds(ctx, a)}): it has nothing to hand over", f"grab {a} {obj} first"
+            )
             return
         if ctx.held[b] is not None:
             full = ctx.held[b]
@@ -485,18 +493,16 @@ def _lower_two_hand(ctx: _Ctx, stmt: ast.TwoHand, env) -> None:
                 what = f"the {arm} hand already holds {full[0]} ({_grabbed(full[1])})"
                 ctx.fail(obj, span, f"grab_both needs both hands free: {what}", f"place {arm} {full[0]} first", full[0])
                 return
-        slot = ctx.slot_of.pop(obj, None)
-        if slot is not None:
-            ctx.filled.pop(slot, None)
+        _take_from_slot(ctx, obj)
         ctx.held["left"] = ctx.held["right"] = (obj, line)
         ops = [Op(0, OpKind.GRAB_BOTH, arm, span, object=obj, deadline_s=deadline) for arm in ARMS]
     else:
         for arm in ARMS:
             held = ctx.held[arm]
             if held is None or held[0] != obj:
-                message = f"place_both {obj}: the {arm} hand does not hold it ({_holds(ctx, arm)})"
-                if not ctx.consequence(obj, span, message):
-                    ctx.fail(obj, span, message, f"grab_both {obj} first")
+                _not_held(
+                    ctx, obj, span, f"place_both {obj}: the {arm} hand does not hold it ({_holds(ctx, arm)})", f"grab_both {obj} first"
+                )
                 return
         target = _target(ctx, stmt.target, env, obj, line)
         ctx.held["left"] = ctx.held["right"] = None

@@ -41,7 +41,8 @@ import pinocchio as pin
 import ruckig
 
 from dsl.graph import OpKind, Step
-from executor.goals import target_pose
+from executor.errors import StepFailed
+from executor.goals import ArmGoal, target_pose
 from executor.world import World, close_on
 from planners.smoothing import segment_states
 from planners.timing import DEFAULT_DT
@@ -49,7 +50,7 @@ from planners.trajectory import Trajectory
 from planners.verify import limit_violations
 from robots.collision import CollisionChecker
 from robots.grasping import tcp_T_object, two_hand_grasp_pairs
-from robots.ik import DLSSolver, IKSolver
+from robots.ik import IKSolver
 from robots.kinematics import Kinematics
 from robots.world import Attachment, Pose
 
@@ -97,7 +98,6 @@ class Coupled:
     carry: Trajectory | None = None  # place_both: both arms along the object's path
     chain_error: tuple[float, float] = (0.0, 0.0)  # largest relative-pose error along it [m, rad]
     lift_m: float = 0.0
-    target: Pose | None = None
 
 
 def carry_target(steps, step: Step, scene, state) -> Pose | None:
@@ -126,8 +126,8 @@ class CoupledPlanner:
         self.spec, self.scene, self.checkers, self.dt = spec, scene, checkers, dt
         self.kin = Kinematics.shared(spec)
         self.ik = {s: IKSolver(spec, s) for s in spec.arms}
-        self.dls = {s: DLSSolver(spec, s) for s in spec.arms}
         self.arm_idx = {s: spec.indices(spec.arm(s).group) for s in spec.arms}
+        self.limits = {s: (spec.lower[self.arm_idx[s]], spec.upper[self.arm_idx[s]]) for s in spec.arms}
         self.transfer_checkers = type(checkers)(spec, scene)  # the object in both hands: a second model
 
     def plan(self, world: World, step: Step, then: Pose | None = None) -> Coupled:
@@ -141,7 +141,7 @@ class CoupledPlanner:
         return self.place_both(world, step.ops[0].object, target_pose(step.ops[0], self.scene, world.state))
 
     # -- helpers ---------------------------------------------------------------------------
-    def _checker(self, world: World, state, allowed) -> CollisionChecker:
+    def _checker(self, state, allowed) -> CollisionChecker:
         """Goals of both arms: neither may still touch what it let go of last (predict.py's rule)."""
         return self.checkers.get(state, wall=False, moving=list(self.spec.arm_groups), allowed=tuple(allowed))
 
@@ -203,7 +203,7 @@ class CoupledPlanner:
                     state.attachments[giver] = Attachment(obj, giver, tcp_T_object(T_giver, P_new))
                     state.attachments[receiver] = Attachment(obj, receiver, Pose.from_se3(g.inverse()))
                     # the approach's end: the receiver's hand as it is now, touching the object
-                    approach = self._checker(world, world.snapshot(), ((obj, receiver),))
+                    approach = self._checker(world.snapshot(), ((obj, receiver),))
                     free = [qr for qr in recv_sols if approach.is_free(self._with(q, receiver, qr))]
                     if not free:
                         continue
@@ -293,7 +293,7 @@ class CoupledPlanner:
         spec = self.spec
         o = self.scene.object(obj)
         pose = world.state.objects[obj]
-        chk = self._checker(world, world.snapshot(), tuple((obj, s) for s in spec.arms))
+        chk = self._checker(world.snapshot(), tuple((obj, s) for s in spec.arms))
         reached = {s: 0 for s in spec.arms}
         room: dict[tuple, tuple[float, float]] = {}
         candidates = []
@@ -363,7 +363,7 @@ class CoupledPlanner:
 
     def _margin(self, side: str, arm_q: np.ndarray) -> float:
         """The smallest distance of a joint from its limits, as a share of its range."""
-        lo, hi = self.dls[side].lower, self.dls[side].upper
+        lo, hi = self.limits[side]
         return float(np.min(np.minimum(arm_q - lo, hi - arm_q) / (hi - lo)))
 
     def place_both(self, world: World, obj: str, target: Pose) -> Coupled:
@@ -374,7 +374,7 @@ class CoupledPlanner:
         X = {s: state.attachments[s].tcp_T_object.to_se3().inverse() for s in spec.arms}  # object -> TCP
         P0 = self.kin.tcp_pose(world.q, "left") * X["left"].inverse()  # where the hands hold it now
         PT = target.to_se3()
-        chk = self._checker(world, world.snapshot(), ())
+        chk = self._checker(world.snapshot(), ())
         whys = []
         for lift in CARRY_LIFTS_M:
             up = pin.SE3(np.eye(3), np.array([0.0, 0.0, lift]))
@@ -397,7 +397,7 @@ class CoupledPlanner:
                 reason = (f"both hands carry {obj} (a closed chain): planned in its pose space -- lifted {lift * 100:.0f} cm, "
                           f"carried to ({x:.2f}, {y:.2f}, {z:.2f}) m, put down -- with IK for both arms at every sample")  # fmt: skip
                 return Coupled("place_both", obj, reason, {s: traj.end[self._cols(traj, s)] for s in spec.arms},
-                               carry=traj, chain_error=err, lift_m=lift, target=target)  # fmt: skip
+                               carry=traj, chain_error=err, lift_m=lift)  # fmt: skip
         raise CoupledError(f"no closed-chain carry of {obj}: " + "; ".join(whys))
 
     def _cols(self, traj: Trajectory, side: str) -> np.ndarray:
@@ -461,7 +461,7 @@ class CoupledPlanner:
         (``NULL_GAIN`` per metre: the self-motion starts and stops with the object, smoothly).
         None where it does not converge to 1e-9 within the limits."""
         arm = self.spec.arm(side)
-        idx, lo, hi = self.arm_idx[side], self.dls[side].lower, self.dls[side].upper
+        idx, (lo, hi) = self.arm_idx[side], self.limits[side]
         span = hi - lo
         x = q.copy()
         n = len(idx)
@@ -581,9 +581,6 @@ def run_coupled(runner, step: Step, rep, decide) -> None:
     the carry is the closed-chain trajectory itself. Planning happens before anything moves,
     so that plan-ahead and a failure leave the world as it was.
     """
-    from executor.errors import StepFailed
-    from executor.goals import ArmGoal
-
     spec, scene, world = runner.spec, runner.scene, runner.world
     planner = runner.coupled_planner()
     t0 = time.perf_counter()

@@ -27,7 +27,7 @@ from robots.ik import IKSolver
 from robots.kinematics import Kinematics
 from robots.scene import Scene
 from robots.spec import RobotSpec
-from robots.world import WorldState
+from robots.world import Attachment, WorldState
 
 if TYPE_CHECKING:  # executor.coupled (ruckig, the planners' timing) is imported where a script has a coupled step
     from executor.coupled import Coupled, CoupledPlanner
@@ -396,8 +396,6 @@ def predict_coupled(
 
 def _assume_coupled(spec, scene, kin, world: World, step: Step) -> None:
     """As if a coupled step that failed validation had succeeded (issue 10.11)."""
-    from robots.world import Attachment
-
     obj = step.ops[0].object
     for o in step.ops:
         if o.kind is OpKind.GIVE and o.arm in world.state.attachments:

@@ -184,24 +184,6 @@ class DLSSolver:
         )  # fmt: skip
         return out[:n].copy(), tried
 
-    def track(self, q_full: np.ndarray, target_world: pin.SE3, tol: float = 1e-9) -> np.ndarray | None:
-        """The solution nearest the arm's current values, iterated from them alone (no restarts):
-        along a densely sampled TCP path it follows one branch of solutions, so the joints move
-        smoothly (a closed-chain carry). None where it does not converge within the limits."""
-        from robots.dls_kernel import dls_solve
-
-        kin = self.kin
-        pin.forwardKinematics(kin.model, kin.data, kin.pin_q(q_full))
-        base = kin.data.oMi[self._parent]
-        seeds = np.clip(q_full[self.idx], self.lower, self.upper)[None].copy()
-        out = np.empty((1, len(self.idx)))
-        n, _ = dls_solve(
-            np.ascontiguousarray(base.rotation), np.ascontiguousarray(base.translation), self.joint_R, self.joint_p, self.axes,
-            self.tcp_R, self.tcp_p, self.lower, self.upper, np.ascontiguousarray(target_world.rotation),
-            np.ascontiguousarray(target_world.translation), seeds, 3 * self.max_iter, tol, tol, self.damping, out,
-        )  # fmt: skip
-        return out[0].copy() if n else None
-
 
 class IKSolver:
     """IK for one arm of a robot: analytical where the arm is SRS, else numerical."""
