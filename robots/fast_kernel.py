@@ -108,121 +108,118 @@ def _point_box2(x, y, z, hx, hy, hz):
     return dx * dx + dy * dy + dz * dz
 
 
+# The primitive layer takes its arrays whole with indices (rotation R[r], centre C[c]) and
+# scalars, never views: a view made per call (``wR[i]``) cost ~20 ns each, a capsule pair
+# ~260 ns where its arithmetic is 9 ns. ``ws`` is scratch indexed directly for the same reason.
+
+
 @njit(cache=True)
-def _seg_box2(a0, a1, a2, b0, b1, b2, R, c, h, ws):
-    """Squared distance from segment a-b (world) to the box (rotation R, centre c, half sizes h),
-    exact: along the segment the squared distance is a quadratic between the parameters where
-    the point crosses a face's plane; each piece is minimised in closed form."""
-    A = ws[0:3]
-    D = ws[3:6]
-    T = ws[6:14]
+def _seg_box2(a0, a1, a2, b0, b1, b2, R, r, C, c, h0, h1, h2, ws):
+    """Squared distance from segment a-b (world) to the box (rotation R[r], centre C[c], half
+    sizes h), exact: along the segment the squared distance is a quadratic between the
+    parameters where the point crosses a face's plane; each piece is minimised in closed form.
+    ws[0:3] the start in the box frame, ws[3:6] the direction, ws[6:9] h, ws[10:18] the breaks."""
+    x0, x1, x2 = a0 - C[c, 0], a1 - C[c, 1], a2 - C[c, 2]
+    y0, y1, y2 = b0 - C[c, 0], b1 - C[c, 1], b2 - C[c, 2]
     for i in range(3):
-        A[i] = R[0, i] * (a0 - c[0]) + R[1, i] * (a1 - c[1]) + R[2, i] * (a2 - c[2])
-        D[i] = R[0, i] * (b0 - c[0]) + R[1, i] * (b1 - c[1]) + R[2, i] * (b2 - c[2]) - A[i]
-    n = 0
-    T[n] = 0.0
-    n += 1
-    T[n] = 1.0
-    n += 1
+        ws[i] = R[r, 0, i] * x0 + R[r, 1, i] * x1 + R[r, 2, i] * x2
+        ws[3 + i] = R[r, 0, i] * y0 + R[r, 1, i] * y1 + R[r, 2, i] * y2 - ws[i]
+    ws[6], ws[7], ws[8] = h0, h1, h2
+    ws[10] = 0.0
+    ws[11] = 1.0
+    n = 2
     for i in range(3):
-        if abs(D[i]) > 1e-15:
+        if abs(ws[3 + i]) > 1e-15:
             for sgn in (-1.0, 1.0):
-                t = (sgn * h[i] - A[i]) / D[i]
+                t = (sgn * ws[6 + i] - ws[i]) / ws[3 + i]
                 if 0.0 < t < 1.0:
-                    T[n] = t
+                    ws[10 + n] = t
                     n += 1
     for x in range(1, n):  # insertion sort of at most 8 values
-        v = T[x]
+        v = ws[10 + x]
         y = x - 1
-        while y >= 0 and T[y] > v:
-            T[y + 1] = T[y]
+        while y >= 0 and ws[10 + y] > v:
+            ws[10 + y + 1] = ws[10 + y]
             y -= 1
-        T[y + 1] = v
-    best = 1e300
+        ws[10 + y + 1] = v
+    A0, A1, A2, D0, D1, D2 = ws[0], ws[1], ws[2], ws[3], ws[4], ws[5]
+    best = min(_point_box2(A0, A1, A2, h0, h1, h2), _point_box2(A0 + D0, A1 + D1, A2 + D2, h0, h1, h2))
     for k in range(n - 1):
-        t0, t1 = T[k], T[k + 1]
+        t0, t1 = ws[10 + k], ws[10 + k + 1]
         tm = 0.5 * (t0 + t1)
         num = 0.0
         den = 0.0
         for i in range(3):
-            pm = A[i] + tm * D[i]
-            if pm > h[i]:
-                num += (A[i] - h[i]) * D[i]
-                den += D[i] * D[i]
-            elif pm < -h[i]:
-                num += (A[i] + h[i]) * D[i]
-                den += D[i] * D[i]
+            pm = ws[i] + tm * ws[3 + i]
+            if pm > ws[6 + i]:
+                num += (ws[i] - ws[6 + i]) * ws[3 + i]
+                den += ws[3 + i] * ws[3 + i]
+            elif pm < -ws[6 + i]:
+                num += (ws[i] + ws[6 + i]) * ws[3 + i]
+                den += ws[3 + i] * ws[3 + i]
         t = min(max(-num / den, t0), t1) if den > 0.0 else tm
-        f = _point_box2(A[0] + t * D[0], A[1] + t * D[1], A[2] + t * D[2], h[0], h[1], h[2])
-        if f < best:
-            best = f
-    f = _point_box2(A[0], A[1], A[2], h[0], h[1], h[2])
-    if f < best:
-        best = f
-    f = _point_box2(A[0] + D[0], A[1] + D[1], A[2] + D[2], h[0], h[1], h[2])
-    if f < best:
-        best = f
+        best = min(best, _point_box2(A0 + t * D0, A1 + t * D1, A2 + t * D2, h0, h1, h2))
     return best
 
 
 @njit(cache=True)
-def _box_box(R1, c1, h1, R2, c2, h2, ws):
-    """True when two oriented boxes overlap (separating-axis test, 15 axes)."""
-    Rr = ws[16:25]
-    Ab = ws[25:34]
-    t = ws[34:37]
+def _box_box(R1, r1, C1, c1, h10, h11, h12, R2, r2, C2, c2, h20, h21, h22, ws):
+    """True when two oriented boxes overlap (separating-axis test, 15 axes). ws[20:29] the
+    relative rotation, ws[29:38] its absolute values, ws[38:41] the offset, ws[41:47] the sizes."""
+    ws[41], ws[42], ws[43], ws[44], ws[45], ws[46] = h10, h11, h12, h20, h21, h22
     for i in range(3):
         for j in range(3):
-            v = R1[0, i] * R2[0, j] + R1[1, i] * R2[1, j] + R1[2, i] * R2[2, j]
-            Rr[3 * i + j] = v
-            Ab[3 * i + j] = abs(v) + 1e-12
+            v = R1[r1, 0, i] * R2[r2, 0, j] + R1[r1, 1, i] * R2[r2, 1, j] + R1[r1, 2, i] * R2[r2, 2, j]
+            ws[20 + 3 * i + j] = v
+            ws[29 + 3 * i + j] = abs(v) + 1e-12
+    d0, d1, d2 = C2[c2, 0] - C1[c1, 0], C2[c2, 1] - C1[c1, 1], C2[c2, 2] - C1[c1, 2]
     for i in range(3):
-        t[i] = R1[0, i] * (c2[0] - c1[0]) + R1[1, i] * (c2[1] - c1[1]) + R1[2, i] * (c2[2] - c1[2])
+        ws[38 + i] = R1[r1, 0, i] * d0 + R1[r1, 1, i] * d1 + R1[r1, 2, i] * d2
     for i in range(3):
-        if abs(t[i]) > h1[i] + h2[0] * Ab[3 * i] + h2[1] * Ab[3 * i + 1] + h2[2] * Ab[3 * i + 2]:
+        if abs(ws[38 + i]) > ws[41 + i] + h20 * ws[29 + 3 * i] + h21 * ws[29 + 3 * i + 1] + h22 * ws[29 + 3 * i + 2]:
             return False
     for j in range(3):
-        if abs(t[0] * Rr[j] + t[1] * Rr[3 + j] + t[2] * Rr[6 + j]) > h1[0] * Ab[j] + h1[1] * Ab[3 + j] + h1[2] * Ab[6 + j] + h2[j]:
+        if (
+            abs(ws[38] * ws[20 + j] + ws[39] * ws[23 + j] + ws[40] * ws[26 + j])
+            > h10 * ws[29 + j] + h11 * ws[32 + j] + h12 * ws[35 + j] + ws[44 + j]
+        ):
             return False
     for i in range(3):
         i1, i2 = (i + 1) % 3, (i + 2) % 3
         for j in range(3):
             j1, j2 = (j + 1) % 3, (j + 2) % 3
-            ra = h1[i1] * Ab[3 * i2 + j] + h1[i2] * Ab[3 * i1 + j]
-            rb = h2[j1] * Ab[3 * i + j2] + h2[j2] * Ab[3 * i + j1]
-            if abs(t[i2] * Rr[3 * i1 + j] - t[i1] * Rr[3 * i2 + j]) > ra + rb:
+            ra = ws[41 + i1] * ws[29 + 3 * i2 + j] + ws[41 + i2] * ws[29 + 3 * i1 + j]
+            rb = ws[44 + j1] * ws[29 + 3 * i + j2] + ws[44 + j2] * ws[29 + 3 * i + j1]
+            if abs(ws[38 + i2] * ws[20 + 3 * i1 + j] - ws[38 + i1] * ws[20 + 3 * i2 + j]) > ra + rb:
                 return False
     return True
 
 
 @njit(cache=True)
-def _prim(ki, si, Ri, ci, kj, sj, Rj, cj, margin, ws):
-    """Two primitives (sphere, capsule, box) closer than ``margin`` (coal's convention)."""
+def _prim(ki, i, Ri, ri, kj, j, Rj, rj, size, wp, margin, ws):
+    """Primitives i and j (sphere, capsule, box: kinds ki, kj; rotations Ri[ri], Rj[rj]; centres
+    wp[i], wp[j]; sizes size[i], size[j]) closer than ``margin`` (coal's convention)."""
     if ki == BOX and kj == BOX:
         s = margin if margin > 0.0 else margin / (2.0 * SQRT3)
-        hi_ = ws[40:43]
-        hj_ = ws[43:46]
-        for k in range(3):
-            hi_[k] = max(si[k] + s, 0.0)
-            hj_[k] = max(sj[k] + s, 0.0)
-        return _box_box(Ri, ci, hi_, Rj, cj, hj_, ws)
+        return _box_box(Ri, ri, wp, i, max(size[i, 0] + s, 0.0), max(size[i, 1] + s, 0.0), max(size[i, 2] + s, 0.0),
+                        Rj, rj, wp, j, max(size[j, 0] + s, 0.0), max(size[j, 1] + s, 0.0), max(size[j, 2] + s, 0.0), ws)  # fmt: skip
     if ki == BOX:  # the capsule or sphere first: swap
-        ki, si, Ri, ci, kj, sj, Rj, cj = kj, sj, Rj, cj, ki, si, Ri, ci
-    hl = si[1] if ki == CAPSULE else 0.0
-    a0, a1, a2 = ci[0] - Ri[0, 2] * hl, ci[1] - Ri[1, 2] * hl, ci[2] - Ri[2, 2] * hl
-    b0, b1, b2 = ci[0] + Ri[0, 2] * hl, ci[1] + Ri[1, 2] * hl, ci[2] + Ri[2, 2] * hl
+        return _prim(kj, j, Rj, rj, ki, i, Ri, ri, size, wp, margin, ws)
+    hl = size[i, 1] if ki == CAPSULE else 0.0
+    a0, a1, a2 = wp[i, 0] - Ri[ri, 0, 2] * hl, wp[i, 1] - Ri[ri, 1, 2] * hl, wp[i, 2] - Ri[ri, 2, 2] * hl
+    b0, b1, b2 = wp[i, 0] + Ri[ri, 0, 2] * hl, wp[i, 1] + Ri[ri, 1, 2] * hl, wp[i, 2] + Ri[ri, 2, 2] * hl
     if kj != BOX:
-        hm = sj[1] if kj == CAPSULE else 0.0
-        r = si[0] + sj[0] + margin
+        hm = size[j, 1] if kj == CAPSULE else 0.0
+        r = size[i, 0] + size[j, 0] + margin
         if r <= 0.0:
             return False
-        d2 = _seg_seg(a0, a1, a2, b0, b1, b2, cj[0] - Rj[0, 2] * hm, cj[1] - Rj[1, 2] * hm, cj[2] - Rj[2, 2] * hm,
-                      cj[0] + Rj[0, 2] * hm, cj[1] + Rj[1, 2] * hm, cj[2] + Rj[2, 2] * hm)  # fmt: skip
+        d2 = _seg_seg(a0, a1, a2, b0, b1, b2, wp[j, 0] - Rj[rj, 0, 2] * hm, wp[j, 1] - Rj[rj, 1, 2] * hm, wp[j, 2] - Rj[rj, 2, 2] * hm,
+                      wp[j, 0] + Rj[rj, 0, 2] * hm, wp[j, 1] + Rj[rj, 1, 2] * hm, wp[j, 2] + Rj[rj, 2, 2] * hm)  # fmt: skip
         return d2 < r * r
-    d2 = _seg_box2(a0, a1, a2, b0, b1, b2, Rj, cj, sj, ws)
+    d2 = _seg_box2(a0, a1, a2, b0, b1, b2, Rj, rj, wp, j, size[j, 0], size[j, 1], size[j, 2], ws)
     if d2 == 0.0:  # the segment reaches into the box: it penetrates by at least its radius
-        return -si[0] < margin
-    r = si[0] + margin
+        return -size[i, 0] < margin
+    r = size[i, 0] + margin
     return r > 0.0 and d2 < r * r
 
 
@@ -230,12 +227,12 @@ _C45 = math.cos(math.pi / 4)
 
 
 @njit(cache=True)
-def _turned(R, out):
-    """R turned by 45 deg about its own z axis (a cylinder's second prism)."""
+def _turned(R, i, out, k):
+    """R[i] turned by 45 deg about its own z axis into out[k] (a cylinder's second prism)."""
     for a in range(3):
-        out[a, 0] = _C45 * R[a, 0] + _C45 * R[a, 1]
-        out[a, 1] = -_C45 * R[a, 0] + _C45 * R[a, 1]
-        out[a, 2] = R[a, 2]
+        out[k, a, 0] = _C45 * R[i, a, 0] + _C45 * R[i, a, 1]
+        out[k, a, 1] = -_C45 * R[i, a, 0] + _C45 * R[i, a, 1]
+        out[k, a, 2] = R[i, a, 2]
 
 
 @njit(cache=True)
@@ -244,25 +241,27 @@ def pair_collides(i, j, margin, kind, size, wR, wp, ws, turned):
     of its prisms do (their intersection holds it: conservative). ``turned``: (2, 3, 3) scratch."""
     ki, kj = kind[i], kind[j]
     if ki != CYL and kj != CYL:
-        return _prim(ki, size[i], wR[i], wp[i], kj, size[j], wR[j], wp[j], margin, ws)
-    _turned(wR[i], turned[0])
-    _turned(wR[j], turned[1])
+        return _prim(ki, i, wR, i, kj, j, wR, j, size, wp, margin, ws)
+    _turned(wR, i, turned, 0)
+    _turned(wR, j, turned, 1)
     ai = BOX if ki == CYL else ki
     aj = BOX if kj == CYL else kj
     for vi in range(2 if ki == CYL else 1):
         for vj in range(2 if kj == CYL else 1):
-            if not _prim(ai, size[i], turned[0] if vi else wR[i], wp[i], aj, size[j], turned[1] if vj else wR[j], wp[j], margin, ws):
+            hit = _prim(ai, i, turned if vi else wR, 0 if vi else i, aj, j, turned if vj else wR, 1 if vj else j, size, wp, margin, ws)
+            if not hit:
                 return False
     return True
 
 
 @njit(cache=True, inline="always")
-def _sphere_off_box(c, r, R, p, h):
-    """The sphere (centre c, radius r) lies wholly outside the box (rotation R, centre p, half sizes h)."""
-    x = R[0, 0] * (c[0] - p[0]) + R[1, 0] * (c[1] - p[1]) + R[2, 0] * (c[2] - p[2])
-    y = R[0, 1] * (c[0] - p[0]) + R[1, 1] * (c[1] - p[1]) + R[2, 1] * (c[2] - p[2])
-    z = R[0, 2] * (c[0] - p[0]) + R[1, 2] * (c[1] - p[1]) + R[2, 2] * (c[2] - p[2])
-    return _point_box2(x, y, z, h[0], h[1], h[2]) > r * r
+def _sphere_off_box(e, r, h, wR, wp, size):
+    """The sphere (centre wp[e], radius r) lies wholly outside box h (rotation wR[h], centre wp[h], half sizes size[h])."""
+    d0, d1, d2 = wp[e, 0] - wp[h, 0], wp[e, 1] - wp[h, 1], wp[e, 2] - wp[h, 2]
+    x = wR[h, 0, 0] * d0 + wR[h, 1, 0] * d1 + wR[h, 2, 0] * d2
+    y = wR[h, 0, 1] * d0 + wR[h, 1, 1] * d1 + wR[h, 2, 1] * d2
+    z = wR[h, 0, 2] * d0 + wR[h, 1, 2] * d1 + wR[h, 2, 2] * d2
+    return _point_box2(x, y, z, size[h, 0], size[h, 1], size[h, 2]) > r * r
 
 
 @njit(cache=True, inline="always")
@@ -298,9 +297,9 @@ def _overlap(e, h, lo, hi):
 @njit(cache=True)
 def _exact(e, h, kind, size, radius, wR, wp, margin_of, ws, turned):
     """The pair collides (its boxes overlap): the other's bounding sphere against a box first."""
-    if kind[h] >= BOX and _sphere_off_box(wp[e], radius[e], wR[h], wp[h], size[h]):
+    if kind[h] >= BOX and _sphere_off_box(e, radius[e], h, wR, wp, size):
         return False
-    if kind[e] >= BOX and _sphere_off_box(wp[h], radius[h], wR[e], wp[e], size[e]):
+    if kind[e] >= BOX and _sphere_off_box(h, radius[h], e, wR, wp, size):
         return False
     return pair_collides(e, h, min(margin_of[e], margin_of[h]), kind, size, wR, wp, ws, turned)
 
@@ -334,30 +333,6 @@ def _against_static(g, kind, size, radius, wR, wp, lo, hi, active_pair, margin_o
 
 
 @njit(cache=True)
-def bodies_free(update, kind, size, radius, wR, wp, lo, hi, active_pair, margin_of, mm_pairs, grid, cells, items, stamp, token, ws, turned):
-    """The geometries marked ``update`` (their boxes recomputed) against the static bodies (a
-    uniform grid over x, y: the cost follows the bodies near the robot, not how many the scene
-    has) and every active pair of moving geometries with one of them among it."""
-    n = kind.shape[0]
-    for g in range(n):
-        if update[g]:
-            aabb(g, kind, size, wR, wp, lo, hi)
-    for k in range(mm_pairs.shape[0]):
-        e, h = mm_pairs[k, 0], mm_pairs[k, 1]
-        if (update[e] | update[h]) & _overlap(e, h, lo, hi):  # noqa: SIM102  (one branch-free test first: see _overlap)
-            if _exact(e, h, kind, size, radius, wR, wp, margin_of, ws, turned):
-                return False
-    for g in range(n):
-        if update[g]:
-            token[0] += 1
-            if not _against_static(
-                g, kind, size, radius, wR, wp, lo, hi, active_pair, margin_of, grid, cells, items, stamp, token[0], ws, turned
-            ):
-                return False
-    return True
-
-
-@njit(cache=True)
 def forward_some(q, parents, jR, jp, jtype, jaxis, jq, affected, oR, op, tmp, tmp2):
     """``forward`` for the joints marked ``affected`` only (the others keep their poses)."""
     for j in range(1, parents.shape[0]):
@@ -380,19 +355,6 @@ def forward_some(q, parents, jR, jp, jtype, jaxis, jq, affected, oR, op, tmp, tm
             for b in range(3):
                 oR[j, a, b] = oR[p, a, 0] * tmp2[0, b] + oR[p, a, 1] * tmp2[1, b] + oR[p, a, 2] * tmp2[2, b]
             op[j, a] = op[p, a] + oR[p, a, 0] * lp0 + oR[p, a, 1] * lp1 + oR[p, a, 2] * lp2
-
-
-@njit(cache=True)
-def state_free(q, parents, jR, jp, jtype, jaxis, jq, gjoint, gR, gp, moving, kind, size, radius, lo, hi, active_pair, margin_of, mm_pairs,
-               grid, cells, items, stamp, token, oR, op, wR, wp, tmp, tmp2):  # fmt: skip
-    """No active pair collides at pinocchio's q: forward kinematics, then every moving body."""
-    forward(q, parents, jR, jp, jtype, jaxis, jq, oR, op, tmp, tmp2)
-    place(oR, op, gjoint, gR, gp, moving, wR, wp)
-    ws = np.empty(48)
-    turned = np.empty((2, 3, 3))
-    return bodies_free(
-        moving, kind, size, radius, wR, wp, lo, hi, active_pair, margin_of, mm_pairs, grid, cells, items, stamp, token, ws, turned
-    )
 
 
 @njit(cache=True)
@@ -423,53 +385,3 @@ def bisection_order(n_steps):
             lo[tail], hi[tail] = m, b
             tail += 1
     return out
-
-
-@njit(cache=True)
-def edge_free(qa, qb, n_steps, cols, q_full, parents, jR, jp, jtype, jaxis, jq, gjoint, gR, gp, moving, kind, size, radius, lo, hi,
-              active_pair, margin_of, mm_pairs, grid, cells, items, stamp, token, oR, op, wR, wp, tmp, tmp2, checked):  # fmt: skip
-    """Every state of the edge qa -> qb at n_steps + 1 points free, visited in bisection order
-    (ends first, then the midpoints of ever finer halves), stopping at the first collision.
-    ``cols``: the pinocchio q indices the edge's values go to (the rest from q_full). Only the
-    joints the edge moves, and what hangs on them, are recomputed per state; the bodies that
-    stand still along it are checked once."""
-    q = q_full.copy()
-    nj = parents.shape[0]
-    affected = np.zeros(nj, dtype=np.bool_)
-    for j in range(1, nj):
-        for c in range(cols.shape[0]):
-            if jq[j] == cols[c]:
-                affected[j] = True
-        if affected[parents[j]]:
-            affected[j] = True
-    ng = gjoint.shape[0]
-    update = np.zeros(ng, dtype=np.bool_)
-    still = np.zeros(ng, dtype=np.bool_)
-    for g in range(ng):
-        update[g] = moving[g] and affected[gjoint[g]]
-        still[g] = moving[g] and not update[g]
-    forward(q, parents, jR, jp, jtype, jaxis, jq, oR, op, tmp, tmp2)
-    place(oR, op, gjoint, gR, gp, moving, wR, wp)
-    for g in range(ng):
-        if still[g]:
-            aabb(g, kind, size, wR, wp, lo, hi)
-    steps = bisection_order(n_steps)
-    ws = np.empty(48)
-    turned = np.empty((2, 3, 3))
-    for c in range(steps.shape[0]):
-        u = steps[c] / n_steps if n_steps > 0 else 0.0
-        for i in range(cols.shape[0]):
-            q[cols[i]] = qa[i] + u * (qb[i] - qa[i])
-        checked[0] += 1
-        forward_some(q, parents, jR, jp, jtype, jaxis, jq, affected, oR, op, tmp, tmp2)
-        place(oR, op, gjoint, gR, gp, update, wR, wp)
-        # what stands still along the edge, once (pairs among them never change)
-        if c == 0 and not bodies_free(
-            still, kind, size, radius, wR, wp, lo, hi, active_pair, margin_of, mm_pairs, grid, cells, items, stamp, token, ws, turned
-        ):
-            return False
-        if not bodies_free(
-            update, kind, size, radius, wR, wp, lo, hi, active_pair, margin_of, mm_pairs, grid, cells, items, stamp, token, ws, turned
-        ):
-            return False
-    return True

@@ -14,9 +14,12 @@ configurations of every scene; the fast one never says free where coal says coll
 
 from __future__ import annotations
 
+import itertools
+
 import coal
 import numpy as np
 
+from robots import fast_edge as FE
 from robots import fast_kernel as K
 from robots.collision import TOUCH_TOLERANCE_M, CollisionChecker
 
@@ -57,6 +60,7 @@ class _Chain:
 
 
 _CHAINS: dict[int, tuple] = {}
+_PLAN_IDS = itertools.count(1)  # a plan's set-up is current while the world's last plan is it
 
 
 def _chain(model) -> _Chain:
@@ -72,11 +76,12 @@ class FastChecker:
     def __init__(self, checker: CollisionChecker) -> None:
         self.ref = checker
         self.chain = _chain(checker.model)
-        n = self.chain.parents.shape[0]
-        self._oR, self._op = np.zeros((n, 3, 3)), np.zeros((n, 3))
-        self._tmp, self._tmp2 = np.zeros((3, 3)), np.zeros((3, 3))
-        self.n_checks = 0
+        mj = checker._moving_joints  # is_free's columns: the joints the checker's groups move (None: all)
+        names = checker.spec.joint_names
+        self._moving_idx = np.array([i for i, j in enumerate(names) if mj is None or checker.model.getJointId(j) in mj], dtype=np.int64)
         self._target = None
+        self.N = np.zeros(1, dtype=np.int64)
+        self._checked = 0
         self.refresh()
 
     def refresh(self) -> None:
@@ -126,8 +131,20 @@ class FastChecker:
         mm = self.moving[self.pairs[:, 0]] & self.moving[self.pairs[:, 1]] if len(self.pairs) else np.zeros(0, dtype=bool)
         self.mm_pairs = np.ascontiguousarray(self.pairs[mm]) if len(self.pairs) else np.zeros((0, 2), dtype=np.int64)
         self._grid(m)
-        self.stamp = np.zeros(m, dtype=np.int64)
-        self.token = np.zeros(1, dtype=np.int64)
+        c = self.chain
+        nj = len(c.parents)
+        count = self.n_checks
+        self.F, self.N = FE.pack(
+            [c.R, c.p, c.axis, self.gR, self.gp, self.size, self.radius, self.margin_of, self.grid, np.zeros((nj, 3, 3)), np.zeros((nj, 3)),
+             self.wR, self.wp, self.lo, self.hi, np.zeros(48), np.zeros((8, 3, 3))],
+            [c.parents, c.type, c.q, self.gjoint, self.kind, self.moving.astype(np.int64), self.mm_pairs, self.cells, self.items,
+             np.zeros(m, dtype=np.int64), np.zeros(1, dtype=np.int64), np.zeros(1, dtype=np.int64), np.zeros(1, dtype=np.int64)],
+            FE.WORLD,
+        )  # fmt: skip
+        self.B = np.ascontiguousarray(self.active_pair.astype(np.uint8).ravel())
+        self._checked = int(self.N[2 * FE.I_CHECKED])
+        self.n_checks = count
+        self._plans: dict[bytes, tuple[np.ndarray, np.ndarray]] = {}
         self._target = chk.target
 
     def _grid(self, m: int) -> None:
@@ -166,11 +183,71 @@ class FastChecker:
         self.cells[2:] = len(large) + np.cumsum(counts)
         self.items = np.array(large + [s for b in buckets for s in b], dtype=np.int64)
 
-    def _args(self):
+    def _plan(self, cols: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The edge plan for the pinocchio q columns ``cols`` (robots/fast_edge.py): the moving
+        joints (anchors, parents first), the rigid bodies hanging on each, the trees (bodies on
+        one top-level moving joint), the pairs checked once (inside a body; among the still
+        bodies) and the pairs of bodies with the pairs of geometries between them."""
         c = self.chain
-        return (c.parents, c.R, c.p, c.type, c.axis, c.q, self.gjoint, self.gR, self.gp, self.moving, self.kind, self.size, self.radius,
-                self.lo, self.hi, self.active_pair, self.margin_of, self.mm_pairs, self.grid, self.cells, self.items, self.stamp,
-                self.token, self._oR, self._op, self.wR, self.wp, self._tmp, self._tmp2)  # fmt: skip
+        nj, m = len(c.parents), len(self.kind)
+        col_of = {int(v): i for i, v in enumerate(cols)}
+        anchor = np.zeros(nj, dtype=np.int64)  # the nearest moving joint at or above; 0: none
+        for j in range(1, nj):
+            anchor[j] = j if int(c.q[j]) in col_of else anchor[c.parents[j]]
+        anchors = [j for j in range(1, nj) if anchor[j] == j]
+        k_of = {j: k for k, j in enumerate(anchors)}
+        na = len(anchors)
+        anc_par = [k_of[anchor[c.parents[j]]] if anchor[c.parents[j]] else -1 for j in anchors]
+        root: list[int] = []
+        for k in range(na):
+            root.append(k if anc_par[k] < 0 else root[anc_par[k]])
+        roots = sorted(set(root))
+        tree_items = [k for r in roots for k in range(na) if root[k] == r]
+        tree_start = np.cumsum([0] + [root.count(r) for r in roots])
+        grp = np.full(m, -1, dtype=np.int64)  # a static body: -1; a still one: na
+        for g in np.flatnonzero(self.moving):
+            a = anchor[self.gjoint[g]]
+            grp[g] = k_of[a] if a else na
+        members = [np.flatnonzero(grp == k) for k in range(na)]
+        once, between = [], {}
+        for e, h in self.mm_pairs:
+            ga, gb = grp[e], grp[h]
+            if ga == gb:
+                once.append((e, h))
+            else:
+                between.setdefault((min(ga, gb), max(ga, gb)), []).append((e, h))
+        keys = sorted(between)
+        pairs2 = lambda rows: np.array(rows, dtype=np.int64).reshape(-1, 2)  # noqa: E731
+        z33, z3 = np.zeros((na, 3, 3)), np.zeros((na, 3))
+        fixed = np.array([v for v in range(self.ref.model.nq) if v not in col_of], dtype=np.int64)
+        return FE.pack(
+            [z33, z3, z33, z3, np.zeros((m, 3, 3)), np.zeros((m, 3)), np.zeros((na + 1, 3)), np.zeros((na + 1, 3)),
+             np.zeros((len(roots), 3)), np.zeros((len(roots), 3)), np.zeros(len(fixed))],
+            [np.asarray(cols, dtype=np.int64), np.array(anchors, dtype=np.int64), np.array([col_of[int(c.q[j])] for j in anchors], dtype=np.int64),
+             np.array(anc_par, dtype=np.int64), np.cumsum([0] + [len(x) for x in members]).astype(np.int64),
+             np.concatenate([*members, np.zeros(0, dtype=np.int64)]).astype(np.int64), tree_start.astype(np.int64),
+             np.array(tree_items, dtype=np.int64), pairs2(once), pairs2(keys), np.cumsum([0] + [len(between[k]) for k in keys]).astype(np.int64),
+             pairs2([p for k in keys for p in between[k]]), np.flatnonzero(grp == na).astype(np.int64), fixed,
+             np.array([next(_PLAN_IDS), 0, 0], dtype=np.int64)],
+            FE.PLAN,
+        )  # fmt: skip
+
+    def _plan_for(self, idx: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        key = idx.tobytes()
+        plan = self._plans.get(key)
+        if plan is None:
+            cols = self.ref._to_pin[idx] if not self.ref._identity else idx
+            plan = self._plans[key] = self._plan(np.asarray(cols, dtype=np.int64))
+        return plan
+
+    @property
+    def n_checks(self) -> int:
+        """States checked since the last reset (``n_checks = 0``)."""
+        return int(self.N[self._checked])
+
+    @n_checks.setter
+    def n_checks(self, value: int) -> None:
+        self.N[self._checked] = value
 
     def contacts(self, q: np.ndarray):
         """The colliding pairs, as coal reports them (for messages)."""
@@ -178,16 +255,14 @@ class FastChecker:
 
     def is_free(self, q: np.ndarray) -> bool:
         """True when the whole-robot joint vector q [rad] is collision-free (the reference's order)."""
-        self.n_checks += 1
-        return bool(K.state_free(np.ascontiguousarray(self.ref._pin_q(q), dtype=float), *self._args()))
+        idx = self._moving_idx
+        return self.edge_free(q, idx, q[idx], q[idx], 0.0)
 
     def edge_free(self, q_full: np.ndarray, idx: np.ndarray, qa: np.ndarray, qb: np.ndarray, resolution: float) -> bool:
         """Every state between qa and qb (values of the joints ``idx`` of q_full) at ``resolution``
-        [rad, the largest joint step] free, in bisection order; stops at the first collision."""
-        n = max(1, int(np.ceil(float(np.max(np.abs(qb - qa))) / resolution - 1e-9))) if len(qa) else 1
-        full = np.ascontiguousarray(self.ref._pin_q(q_full), dtype=float)
-        cols = np.ascontiguousarray(self.ref._to_pin[idx] if not self.ref._identity else idx, dtype=np.int64)
-        checked = np.zeros(1, dtype=np.int64)
-        ok = K.edge_free(np.ascontiguousarray(qa, float), np.ascontiguousarray(qb, float), n, cols, full, *self._args(), checked)
-        self.n_checks += int(checked[0])
-        return bool(ok)
+        [rad, the largest joint step; 0: qa alone] free, in bisection order; stops at the first collision."""
+        PF, PN = self._plan_for(idx)
+        full = self.ref._pin_q(q_full)
+        return bool(
+            FE.edge_free(np.asarray(qa, dtype=float), np.asarray(qb, dtype=float), full, float(resolution), self.F, self.N, self.B, PF, PN)
+        )

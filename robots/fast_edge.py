@@ -1,0 +1,327 @@
+"""Whole edges through the fast core with the robot as rigid bodies (issue 14).
+
+Along an edge only the joints it moves turn, so everything between two of them is one rigid
+body: a hand with its fingers hangs rigidly on the wrist when the arm moves. Per edge, forward
+kinematics runs once (at the edge's start) and gives every geometry's pose relative to the
+moving joint it hangs on (its body's *anchor*); pairs inside one body, and the bodies hanging on
+no moving joint (torso, head), are checked once. Per state: one rotation per anchor, the
+geometries' poses from it, and a three-level broad phase in front of the exact tests of
+``robots/fast_kernel.py`` -- a *tree*'s box (the bodies on one top-level moving joint: an arm),
+a body's box, a geometry's box (each the union of the ones below: no pair is ever culled that
+the geometries' boxes would let through).
+
+The tables travel packed -- three flat arrays for the world (floats, integers, the active-pair
+matrix as bytes) and two for the edge's plan -- because a numba call costs ~0.1 us per array
+argument: 35 arrays were 3 us a call, more than checking a dozen states.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from robots import fast_kernel as K
+from robots.dls_kernel import _rotation as _rot
+
+# world slots: floats
+(F_JR, F_JP, F_JAXIS, F_GR, F_GP, F_SIZE, F_RADIUS, F_MARGIN, F_GRID, F_OR, F_OP, F_WR, F_WP, F_LO, F_HI, F_WS, F_TMP) = range(17)
+# world slots: integers
+(I_PARENTS, I_JTYPE, I_JQ, I_GJOINT, I_KIND, I_MOVING, I_MMPAIRS, I_CELLS, I_ITEMS, I_STAMP, I_TOKEN, I_CHECKED, I_LAST) = range(17, 30)
+WORLD = (17, 30)  # a world pack: float slots, all slots
+# plan slots: floats
+(P_PRER, P_PREP, P_AR, P_AP, P_RELR, P_RELP, P_GLO, P_GHI, P_TLO, P_THI, P_FIXQ) = range(11)
+# plan slots: integers
+(Q_COLS, Q_ANC_JOINT, Q_ANC_COL, Q_ANC_PAR, Q_GRP_START, Q_GRP_ITEMS, Q_TREE_START, Q_TREE_ITEMS, Q_ONCE, Q_GP, Q_GP_START, Q_GP_ITEMS,
+ Q_STILL, Q_FIXED, Q_STATE) = range(11, 26)  # fmt: skip
+PLAN = (11, 26)  # a plan pack: float slots, all slots
+# Q_STATE: [the plan's id, 1 when its set-up is current, 1 when what it checks once is free]
+
+
+def pack(floats: list[np.ndarray], ints: list[np.ndarray], layout: tuple[int, int]) -> tuple[np.ndarray, np.ndarray]:
+    """Flat float and integer arrays holding ``floats`` then ``ints`` (slot s's offset at
+    N[2 s], its first dimension at N[2 s + 1]); every array is copied in. ``layout``: WORLD or PLAN."""
+    if (len(floats), len(floats) + len(ints)) != layout:
+        raise ValueError(f"a pack of {layout[0]} float and {layout[1] - layout[0]} integer slots given {len(floats)} and {len(ints)}")
+    n_slots = layout[1]
+    head = 2 * n_slots
+    F = np.zeros(max(1, sum(a.size for a in floats)))
+    N = np.zeros(head + sum(a.size for a in ints), dtype=np.int64)
+    o = 0
+    for s, a in enumerate(floats):
+        N[2 * s], N[2 * s + 1] = o, a.shape[0] if a.ndim else 1
+        F[o : o + a.size] = a.ravel()
+        o += a.size
+    o = head
+    for s, a in enumerate(ints, start=len(floats)):
+        N[2 * s], N[2 * s + 1] = o, a.shape[0] if a.ndim else 1
+        N[o : o + a.size] = a.ravel()
+        o += a.size
+    return F, N
+
+
+@njit(cache=True)
+def _f1(F, N, s):
+    o, n = N[2 * s], N[2 * s + 1]
+    return F[o : o + n]
+
+
+@njit(cache=True)
+def _f3(F, N, s):
+    o, n = N[2 * s], N[2 * s + 1]
+    return F[o : o + 3 * n].reshape((n, 3))
+
+
+@njit(cache=True)
+def _f33(F, N, s):
+    o, n = N[2 * s], N[2 * s + 1]
+    return F[o : o + 9 * n].reshape((n, 3, 3))
+
+
+@njit(cache=True)
+def _i1(N, s):
+    o, n = N[2 * s], N[2 * s + 1]
+    return N[o : o + n]
+
+
+@njit(cache=True)
+def _i2(N, s):
+    o, n = N[2 * s], N[2 * s + 1]
+    return N[o : o + 2 * n].reshape((n, 2))
+
+
+@njit(cache=True)
+def _ov(alo, ahi, i, blo, bhi, j):
+    """Box i of (alo, ahi) and box j of (blo, bhi) overlap (branch-free, as K._overlap)."""
+    return (
+        (ahi[i, 0] >= blo[j, 0])
+        & (bhi[j, 0] >= alo[i, 0])
+        & (ahi[i, 1] >= blo[j, 1])
+        & (bhi[j, 1] >= alo[i, 1])
+        & (ahi[i, 2] >= blo[j, 2])
+        & (bhi[j, 2] >= alo[i, 2])
+    )
+
+
+@njit(cache=True)
+def _grow(lo, hi, k, glo, ghi, g):
+    for a in range(3):
+        lo[k, a] = min(lo[k, a], glo[g, a])
+        hi[k, a] = max(hi[k, a], ghi[g, a])
+
+
+@njit(cache=True)
+def _empty(lo, hi, k):
+    for a in range(3):
+        lo[k, a] = math.inf
+        hi[k, a] = -math.inf
+
+
+@njit(cache=True)
+def _set_up(qa, q_full, cols, parents, jR, jp, jtype, jaxis, jq, gjoint, gR, gp, moving, kind, size, radius, margin_of, grid, cells,
+            items, stamp, token, oR, op, wR, wp, lo, hi, ws, tmp, active, anc_joint, anc_par, grp_start, grp_items, once, still, preR,
+            prep, relR, relp, glo, ghi):  # fmt: skip
+    """Forward kinematics at qa; each anchor's pose relative to its parent anchor and each
+    geometry's relative to its anchor; the still bodies' box; then what stays the same along
+    every edge of the plan, checked: pairs inside a body, the still bodies against the static
+    ones. True when those are free."""
+    turned = tmp[0:2]
+    rot = tmp[2]
+    vec = tmp[5, 0]
+    na = anc_joint.shape[0]
+    q = q_full.copy()
+    for i in range(cols.shape[0]):
+        q[cols[i]] = qa[i]
+    K.forward(q, parents, jR, jp, jtype, jaxis, jq, oR, op, tmp[3], tmp[4])
+    K.place(oR, op, gjoint, gR, gp, moving, wR, wp)
+    for k in range(na):
+        j = anc_joint[k]
+        P = parents[j]
+        A = anc_par[k]
+        for r in range(3):  # the parent's pose times the joint's placement, relative to the parent anchor
+            for c in range(3):
+                rot[r, c] = oR[P, r, 0] * jR[j, 0, c] + oR[P, r, 1] * jR[j, 1, c] + oR[P, r, 2] * jR[j, 2, c]
+            vec[r] = op[P, r] + oR[P, r, 0] * jp[j, 0] + oR[P, r, 1] * jp[j, 1] + oR[P, r, 2] * jp[j, 2]
+        if A < 0:
+            for r in range(3):
+                for c in range(3):
+                    preR[k, r, c] = rot[r, c]
+                prep[k, r] = vec[r]
+        else:
+            a = anc_joint[A]
+            for r in range(3):
+                for c in range(3):
+                    preR[k, r, c] = oR[a, 0, r] * rot[0, c] + oR[a, 1, r] * rot[1, c] + oR[a, 2, r] * rot[2, c]
+                prep[k, r] = oR[a, 0, r] * (vec[0] - op[a, 0]) + oR[a, 1, r] * (vec[1] - op[a, 1]) + oR[a, 2, r] * (vec[2] - op[a, 2])
+        _empty(glo, ghi, k)
+        for x in range(grp_start[k], grp_start[k + 1]):
+            g = grp_items[x]
+            aj = anc_joint[k]
+            for r in range(3):
+                for c in range(3):
+                    relR[g, r, c] = oR[aj, 0, r] * wR[g, 0, c] + oR[aj, 1, r] * wR[g, 1, c] + oR[aj, 2, r] * wR[g, 2, c]
+                relp[g, r] = (
+                    oR[aj, 0, r] * (wp[g, 0] - op[aj, 0]) + oR[aj, 1, r] * (wp[g, 1] - op[aj, 1]) + oR[aj, 2, r] * (wp[g, 2] - op[aj, 2])
+                )
+    for g in range(kind.shape[0]):
+        if moving[g]:
+            K.aabb(g, kind, size, wR, wp, lo, hi)
+    _empty(glo, ghi, na)  # the still bodies' box: fixed along the edge
+    for x in range(still.shape[0]):
+        _grow(glo, ghi, na, lo, hi, still[x])
+    for x in range(once.shape[0]):
+        e, h = once[x, 0], once[x, 1]
+        if K._overlap(e, h, lo, hi):  # noqa: SIM102
+            if K._exact(e, h, kind, size, radius, wR, wp, margin_of, ws, turned):
+                return False
+    for x in range(still.shape[0]):
+        token[0] += 1
+        if not K._against_static(
+            still[x], kind, size, radius, wR, wp, lo, hi, active, margin_of, grid, cells, items, stamp, token[0], ws, turned
+        ):
+            return False
+    return True
+
+
+@njit(cache=True)
+def edge_free(qa, qb, q_full, resolution, F, N, B, PF, PN):
+    """Every state of the edge qa -> qb free: n + 1 states, n = ceil(max |qb - qa| / resolution)
+    (at least 1; a single state when resolution <= 0), in bisection order, stopping at the first
+    collision. qa, qb: values of the plan's columns of pinocchio's q (the rest from q_full)."""
+    parents, jtype, jq = _i1(N, I_PARENTS), _i1(N, I_JTYPE), _i1(N, I_JQ)
+    jR, jp, jaxis = _f33(F, N, F_JR), _f3(F, N, F_JP), _f3(F, N, F_JAXIS)
+    gjoint, kind, moving = _i1(N, I_GJOINT), _i1(N, I_KIND), _i1(N, I_MOVING)
+    gR, gp, size, radius, margin_of = _f33(F, N, F_GR), _f3(F, N, F_GP), _f3(F, N, F_SIZE), _f1(F, N, F_RADIUS), _f1(F, N, F_MARGIN)
+    grid, cells, items, stamp, token = _f1(F, N, F_GRID), _i1(N, I_CELLS), _i1(N, I_ITEMS), _i1(N, I_STAMP), _i1(N, I_TOKEN)
+    oR, op, wR, wp, lo, hi = _f33(F, N, F_OR), _f3(F, N, F_OP), _f33(F, N, F_WR), _f3(F, N, F_WP), _f3(F, N, F_LO), _f3(F, N, F_HI)
+    ws, tmp = _f1(F, N, F_WS), _f33(F, N, F_TMP)
+    checked = _i1(N, I_CHECKED)
+    m = kind.shape[0]
+    active = B.reshape((m, m))
+    cols, anc_joint, anc_col, anc_par = _i1(PN, Q_COLS), _i1(PN, Q_ANC_JOINT), _i1(PN, Q_ANC_COL), _i1(PN, Q_ANC_PAR)
+    grp_start, grp_items, tree_start, tree_items = _i1(PN, Q_GRP_START), _i1(PN, Q_GRP_ITEMS), _i1(PN, Q_TREE_START), _i1(PN, Q_TREE_ITEMS)
+    once, gpairs, gp_start, gp_items, still = _i2(PN, Q_ONCE), _i2(PN, Q_GP), _i1(PN, Q_GP_START), _i2(PN, Q_GP_ITEMS), _i1(PN, Q_STILL)
+    preR, prep, aR, ap = _f33(PF, PN, P_PRER), _f3(PF, PN, P_PREP), _f33(PF, PN, P_AR), _f3(PF, PN, P_AP)
+    relR, relp = _f33(PF, PN, P_RELR), _f3(PF, PN, P_RELP)
+    glo, ghi, tlo, thi = _f3(PF, PN, P_GLO), _f3(PF, PN, P_GHI), _f3(PF, PN, P_TLO), _f3(PF, PN, P_THI)
+    fixed, fixq, state, last = _i1(PN, Q_FIXED), _f1(PF, PN, P_FIXQ), _i1(PN, Q_STATE), _i1(N, I_LAST)
+    na, nt = anc_joint.shape[0], tree_start.shape[0] - 1
+    turned = tmp[0:2]
+    rot = tmp[2]
+    base = tmp[3]
+    vec = tmp[5, 0]
+
+    span = 0.0
+    for i in range(cols.shape[0]):
+        span = max(span, abs(qb[i] - qa[i]))
+    n_steps = 0 if resolution <= 0.0 else max(1, math.ceil(span / resolution - 1e-9))
+
+    # The set-up depends only on the joints the edge does not move: done again only when they
+    # changed or another plan used the world's scratch since.
+    current = last[0] == state[0] and state[1] == 1
+    if current:
+        for x in range(fixed.shape[0]):
+            if q_full[fixed[x]] != fixq[x]:
+                current = False
+                break
+    if not current:
+        for x in range(fixed.shape[0]):
+            fixq[x] = q_full[fixed[x]]
+        last[0] = state[0]
+        state[1] = 1
+        state[2] = 1 if _set_up(qa, q_full, cols, parents, jR, jp, jtype, jaxis, jq, gjoint, gR, gp, moving, kind, size, radius,
+                                margin_of, grid, cells, items, stamp, token, oR, op, wR, wp, lo, hi, ws, tmp, active, anc_joint,
+                                anc_par, grp_start, grp_items, once, still, preR, prep, relR, relp, glo, ghi) else 0  # fmt: skip
+    if state[2] == 0:
+        checked[0] += 1
+        return False
+
+    steps = K.bisection_order(n_steps)
+    for st in range(steps.shape[0]):
+        u = steps[st] / n_steps if n_steps > 0 else 0.0
+        checked[0] += 1
+        for k in range(na):  # the anchors, parents first
+            j = anc_joint[k]
+            A = anc_par[k]
+            i = anc_col[k]
+            v = qa[i] + u * (qb[i] - qa[i])
+            if A < 0:
+                for r in range(3):
+                    for c in range(3):
+                        base[r, c] = preR[k, r, c]
+                    vec[r] = prep[k, r]
+            else:
+                for r in range(3):
+                    for c in range(3):
+                        base[r, c] = aR[A, r, 0] * preR[k, 0, c] + aR[A, r, 1] * preR[k, 1, c] + aR[A, r, 2] * preR[k, 2, c]
+                    vec[r] = ap[A, r] + aR[A, r, 0] * prep[k, 0] + aR[A, r, 1] * prep[k, 1] + aR[A, r, 2] * prep[k, 2]
+            if jtype[j] == K.REVOLUTE:
+                _rot(jaxis[j], v, rot)
+                for r in range(3):
+                    for c in range(3):
+                        aR[k, r, c] = base[r, 0] * rot[0, c] + base[r, 1] * rot[1, c] + base[r, 2] * rot[2, c]
+                    ap[k, r] = vec[r]
+            else:
+                for r in range(3):
+                    for c in range(3):
+                        aR[k, r, c] = base[r, c]
+                    ap[k, r] = vec[r] + v * (base[r, 0] * jaxis[j, 0] + base[r, 1] * jaxis[j, 1] + base[r, 2] * jaxis[j, 2])
+            _empty(glo, ghi, k)
+            for x in range(grp_start[k], grp_start[k + 1]):  # the body's geometries and its box
+                g = grp_items[x]
+                for r in range(3):
+                    for c in range(3):
+                        wR[g, r, c] = aR[k, r, 0] * relR[g, 0, c] + aR[k, r, 1] * relR[g, 1, c] + aR[k, r, 2] * relR[g, 2, c]
+                    wp[g, r] = ap[k, r] + aR[k, r, 0] * relp[g, 0] + aR[k, r, 1] * relp[g, 1] + aR[k, r, 2] * relp[g, 2]
+                K.aabb(g, kind, size, wR, wp, lo, hi)
+                _grow(glo, ghi, k, lo, hi, g)
+        for t in range(nt):
+            _empty(tlo, thi, t)
+            for x in range(tree_start[t], tree_start[t + 1]):
+                _grow(tlo, thi, t, glo, ghi, tree_items[x])
+        for x in range(gpairs.shape[0]):  # bodies against bodies: their boxes, then their pairs
+            if _ov(glo, ghi, gpairs[x, 0], glo, ghi, gpairs[x, 1]):
+                for y in range(gp_start[x], gp_start[x + 1]):
+                    e, h = gp_items[y, 0], gp_items[y, 1]
+                    if K._overlap(e, h, lo, hi):  # noqa: SIM102
+                        if K._exact(e, h, kind, size, radius, wR, wp, margin_of, ws, turned):
+                            return False
+        for t in range(nt):  # the large static bodies: tree, body, geometry
+            for x in range(cells[0]):
+                s = items[x]
+                if not _ov(tlo, thi, t, lo, hi, s):
+                    continue
+                for y in range(tree_start[t], tree_start[t + 1]):
+                    k = tree_items[y]
+                    if not _ov(glo, ghi, k, lo, hi, s):
+                        continue
+                    for z in range(grp_start[k], grp_start[k + 1]):
+                        g = grp_items[z]
+                        if (active[g, s] != 0) & K._overlap(g, s, lo, hi):  # noqa: SIM102
+                            if K._exact(g, s, kind, size, radius, wR, wp, margin_of, ws, turned):
+                                return False
+        if items.shape[0] > cells[0]:  # the small ones in the grid: per body, the cells its box covers
+            x0, y0, cell, nx, ny = grid[0], grid[1], grid[2], int(grid[3]), int(grid[4])
+            for k in range(na):
+                if grp_start[k] == grp_start[k + 1]:
+                    continue
+                token[0] += 1
+                i0 = max(int((glo[k, 0] - x0) / cell), 0)
+                i1 = min(int((ghi[k, 0] - x0) / cell), nx - 1)
+                j0 = max(int((glo[k, 1] - y0) / cell), 0)
+                j1 = min(int((ghi[k, 1] - y0) / cell), ny - 1)
+                for ci in range(i0, i1 + 1):
+                    for cj in range(j0, j1 + 1):
+                        c = ci * ny + cj + 1
+                        for x in range(cells[c], cells[c + 1]):
+                            s = items[x]
+                            if stamp[s] == token[0] or not _ov(glo, ghi, k, lo, hi, s):
+                                continue
+                            stamp[s] = token[0]
+                            for z in range(grp_start[k], grp_start[k + 1]):
+                                g = grp_items[z]
+                                if (active[g, s] != 0) & K._overlap(g, s, lo, hi):  # noqa: SIM102
+                                    if K._exact(g, s, kind, size, radius, wR, wp, margin_of, ws, turned):
+                                        return False
+    return True
