@@ -26,10 +26,10 @@ from robots import fast_kernel as K
 from robots.dls_kernel import _rotation as _rot
 
 # world slots: floats
-(F_JR, F_JP, F_JAXIS, F_GR, F_GP, F_SIZE, F_RADIUS, F_MARGIN, F_GRID, F_OR, F_OP, F_WR, F_WP, F_LO, F_HI, F_WS, F_TMP) = range(17)
+(F_JR, F_JP, F_JAXIS, F_GR, F_GP, F_G, F_GRID, F_OR, F_OP, F_LO, F_HI, F_TMP) = range(12)
 # world slots: integers
-(I_PARENTS, I_JTYPE, I_JQ, I_GJOINT, I_KIND, I_MOVING, I_MMPAIRS, I_CELLS, I_ITEMS, I_STAMP, I_TOKEN, I_CHECKED, I_LAST) = range(17, 30)
-WORLD = (17, 30)  # a world pack: float slots, all slots
+(I_PARENTS, I_JTYPE, I_JQ, I_GJOINT, I_MOVING, I_MMPAIRS, I_CELLS, I_ITEMS, I_STAMP, I_TOKEN, I_CHECKED, I_LAST) = range(12, 24)
+WORLD = (12, 24)  # a world pack: float slots, all slots
 # plan slots: floats
 (P_PRER, P_PREP, P_AR, P_AP, P_RELR, P_RELP, P_GLO, P_GHI, P_TLO, P_THI, P_FIXQ) = range(11)
 # plan slots: integers
@@ -119,23 +119,48 @@ def _empty(lo, hi, k):
 
 
 @njit(cache=True)
-def _set_up(qa, q_full, cols, parents, jR, jp, jtype, jaxis, jq, gjoint, gR, gp, moving, kind, size, radius, margin_of, grid, cells,
-            items, stamp, token, oR, op, wR, wp, lo, hi, ws, tmp, active, anc_joint, anc_par, grp_start, grp_items, once, still, preR,
-            prep, relR, relp, glo, ghi):  # fmt: skip
+def _fg(F, N, s):
+    o, n = N[2 * s], N[2 * s + 1]
+    return F[o : o + K.GEOM_COLS * n].reshape((n, K.GEOM_COLS))
+
+
+@njit(cache=True)
+def _set_up(qa, q_full, F, N, B, PF, PN):
     """Forward kinematics at qa; each anchor's pose relative to its parent anchor and each
     geometry's relative to its anchor; the still bodies' box; then what stays the same along
     every edge of the plan, checked: pairs inside a body, the still bodies against the static
     ones. True when those are free."""
-    turned = tmp[0:2]
+    parents, jtype, jq, gjoint, moving = _i1(N, I_PARENTS), _i1(N, I_JTYPE), _i1(N, I_JQ), _i1(N, I_GJOINT), _i1(N, I_MOVING)
+    jR, jp, jaxis, gR, gp = _f33(F, N, F_JR), _f3(F, N, F_JP), _f3(F, N, F_JAXIS), _f33(F, N, F_GR), _f3(F, N, F_GP)
+    G, grid, cells, items, stamp, token = (
+        _fg(F, N, F_G),
+        _f1(F, N, F_GRID),
+        _i1(N, I_CELLS),
+        _i1(N, I_ITEMS),
+        _i1(N, I_STAMP),
+        _i1(N, I_TOKEN),
+    )
+    oR, op, lo, hi, tmp = _f33(F, N, F_OR), _f3(F, N, F_OP), _f3(F, N, F_LO), _f3(F, N, F_HI), _f33(F, N, F_TMP)
+    m = G.shape[0]
+    active = B.reshape((m, m))
+    cols, anc_joint, anc_par, grp_start, grp_items = (
+        _i1(PN, Q_COLS),
+        _i1(PN, Q_ANC_JOINT),
+        _i1(PN, Q_ANC_PAR),
+        _i1(PN, Q_GRP_START),
+        _i1(PN, Q_GRP_ITEMS),
+    )
+    once, still = _i2(PN, Q_ONCE), _i1(PN, Q_STILL)
+    preR, prep, relR, relp = _f33(PF, PN, P_PRER), _f3(PF, PN, P_PREP), _f33(PF, PN, P_RELR), _f3(PF, PN, P_RELP)
+    glo, ghi = _f3(PF, PN, P_GLO), _f3(PF, PN, P_GHI)
     rot = tmp[2]
     vec = tmp[5, 0]
-    na = anc_joint.shape[0]
     q = q_full.copy()
     for i in range(cols.shape[0]):
         q[cols[i]] = qa[i]
     K.forward(q, parents, jR, jp, jtype, jaxis, jq, oR, op, tmp[3], tmp[4])
-    K.place(oR, op, gjoint, gR, gp, moving, wR, wp)
-    for k in range(na):
+    K.place(oR, op, gjoint, gR, gp, moving, G)
+    for k in range(anc_joint.shape[0]):
         j = anc_joint[k]
         P = parents[j]
         A = anc_par[k]
@@ -154,32 +179,31 @@ def _set_up(qa, q_full, cols, parents, jR, jp, jtype, jaxis, jq, gjoint, gR, gp,
                 for c in range(3):
                     preR[k, r, c] = oR[a, 0, r] * rot[0, c] + oR[a, 1, r] * rot[1, c] + oR[a, 2, r] * rot[2, c]
                 prep[k, r] = oR[a, 0, r] * (vec[0] - op[a, 0]) + oR[a, 1, r] * (vec[1] - op[a, 1]) + oR[a, 2, r] * (vec[2] - op[a, 2])
-        _empty(glo, ghi, k)
         for x in range(grp_start[k], grp_start[k + 1]):
             g = grp_items[x]
-            aj = anc_joint[k]
             for r in range(3):
                 for c in range(3):
-                    relR[g, r, c] = oR[aj, 0, r] * wR[g, 0, c] + oR[aj, 1, r] * wR[g, 1, c] + oR[aj, 2, r] * wR[g, 2, c]
+                    relR[g, r, c] = oR[j, 0, r] * G[g, c] + oR[j, 1, r] * G[g, 3 + c] + oR[j, 2, r] * G[g, 6 + c]
                 relp[g, r] = (
-                    oR[aj, 0, r] * (wp[g, 0] - op[aj, 0]) + oR[aj, 1, r] * (wp[g, 1] - op[aj, 1]) + oR[aj, 2, r] * (wp[g, 2] - op[aj, 2])
+                    oR[j, 0, r] * (G[g, K.G_P] - op[j, 0])
+                    + oR[j, 1, r] * (G[g, K.G_P + 1] - op[j, 1])
+                    + oR[j, 2, r] * (G[g, K.G_P + 2] - op[j, 2])
                 )
-    for g in range(kind.shape[0]):
+    for g in range(m):
         if moving[g]:
-            K.aabb(g, kind, size, wR, wp, lo, hi)
+            K.aabb(G, g, lo, hi)
+    na = anc_joint.shape[0]
     _empty(glo, ghi, na)  # the still bodies' box: fixed along the edge
     for x in range(still.shape[0]):
         _grow(glo, ghi, na, lo, hi, still[x])
     for x in range(once.shape[0]):
         e, h = once[x, 0], once[x, 1]
         if K._overlap(e, h, lo, hi):  # noqa: SIM102
-            if K._exact(e, h, kind, size, radius, wR, wp, margin_of, ws, turned):
+            if K._exact(G, e, h):
                 return False
     for x in range(still.shape[0]):
         token[0] += 1
-        if not K._against_static(
-            still[x], kind, size, radius, wR, wp, lo, hi, active, margin_of, grid, cells, items, stamp, token[0], ws, turned
-        ):
+        if not K._against_static(still[x], G, lo, hi, active, grid, cells, items, stamp, token[0]):
             return False
     return True
 
@@ -189,25 +213,26 @@ def edge_free(qa, qb, q_full, resolution, F, N, B, PF, PN):
     """Every state of the edge qa -> qb free: n + 1 states, n = ceil(max |qb - qa| / resolution)
     (at least 1; a single state when resolution <= 0), in bisection order, stopping at the first
     collision. qa, qb: values of the plan's columns of pinocchio's q (the rest from q_full)."""
-    parents, jtype, jq = _i1(N, I_PARENTS), _i1(N, I_JTYPE), _i1(N, I_JQ)
-    jR, jp, jaxis = _f33(F, N, F_JR), _f3(F, N, F_JP), _f3(F, N, F_JAXIS)
-    gjoint, kind, moving = _i1(N, I_GJOINT), _i1(N, I_KIND), _i1(N, I_MOVING)
-    gR, gp, size, radius, margin_of = _f33(F, N, F_GR), _f3(F, N, F_GP), _f3(F, N, F_SIZE), _f1(F, N, F_RADIUS), _f1(F, N, F_MARGIN)
-    grid, cells, items, stamp, token = _f1(F, N, F_GRID), _i1(N, I_CELLS), _i1(N, I_ITEMS), _i1(N, I_STAMP), _i1(N, I_TOKEN)
-    oR, op, wR, wp, lo, hi = _f33(F, N, F_OR), _f3(F, N, F_OP), _f33(F, N, F_WR), _f3(F, N, F_WP), _f3(F, N, F_LO), _f3(F, N, F_HI)
-    ws, tmp = _f1(F, N, F_WS), _f33(F, N, F_TMP)
-    checked = _i1(N, I_CHECKED)
-    m = kind.shape[0]
+    jtype, jaxis = _i1(N, I_JTYPE), _f3(F, N, F_JAXIS)
+    G, grid, cells, items, stamp, token = (
+        _fg(F, N, F_G),
+        _f1(F, N, F_GRID),
+        _i1(N, I_CELLS),
+        _i1(N, I_ITEMS),
+        _i1(N, I_STAMP),
+        _i1(N, I_TOKEN),
+    )
+    lo, hi, tmp, checked, last = _f3(F, N, F_LO), _f3(F, N, F_HI), _f33(F, N, F_TMP), _i1(N, I_CHECKED), _i1(N, I_LAST)
+    m = G.shape[0]
     active = B.reshape((m, m))
     cols, anc_joint, anc_col, anc_par = _i1(PN, Q_COLS), _i1(PN, Q_ANC_JOINT), _i1(PN, Q_ANC_COL), _i1(PN, Q_ANC_PAR)
     grp_start, grp_items, tree_start, tree_items = _i1(PN, Q_GRP_START), _i1(PN, Q_GRP_ITEMS), _i1(PN, Q_TREE_START), _i1(PN, Q_TREE_ITEMS)
-    once, gpairs, gp_start, gp_items, still = _i2(PN, Q_ONCE), _i2(PN, Q_GP), _i1(PN, Q_GP_START), _i2(PN, Q_GP_ITEMS), _i1(PN, Q_STILL)
+    gpairs, gp_start, gp_items = _i2(PN, Q_GP), _i1(PN, Q_GP_START), _i2(PN, Q_GP_ITEMS)
     preR, prep, aR, ap = _f33(PF, PN, P_PRER), _f3(PF, PN, P_PREP), _f33(PF, PN, P_AR), _f3(PF, PN, P_AP)
     relR, relp = _f33(PF, PN, P_RELR), _f3(PF, PN, P_RELP)
     glo, ghi, tlo, thi = _f3(PF, PN, P_GLO), _f3(PF, PN, P_GHI), _f3(PF, PN, P_TLO), _f3(PF, PN, P_THI)
-    fixed, fixq, state, last = _i1(PN, Q_FIXED), _f1(PF, PN, P_FIXQ), _i1(PN, Q_STATE), _i1(N, I_LAST)
+    fixed, fixq, state = _i1(PN, Q_FIXED), _f1(PF, PN, P_FIXQ), _i1(PN, Q_STATE)
     na, nt = anc_joint.shape[0], tree_start.shape[0] - 1
-    turned = tmp[0:2]
     rot = tmp[2]
     base = tmp[3]
     vec = tmp[5, 0]
@@ -230,9 +255,7 @@ def edge_free(qa, qb, q_full, resolution, F, N, B, PF, PN):
             fixq[x] = q_full[fixed[x]]
         last[0] = state[0]
         state[1] = 1
-        state[2] = 1 if _set_up(qa, q_full, cols, parents, jR, jp, jtype, jaxis, jq, gjoint, gR, gp, moving, kind, size, radius,
-                                margin_of, grid, cells, items, stamp, token, oR, op, wR, wp, lo, hi, ws, tmp, active, anc_joint,
-                                anc_par, grp_start, grp_items, once, still, preR, prep, relR, relp, glo, ghi) else 0  # fmt: skip
+        state[2] = 1 if _set_up(qa, q_full, F, N, B, PF, PN) else 0
     if state[2] == 0:
         checked[0] += 1
         return False
@@ -272,9 +295,9 @@ def edge_free(qa, qb, q_full, resolution, F, N, B, PF, PN):
                 g = grp_items[x]
                 for r in range(3):
                     for c in range(3):
-                        wR[g, r, c] = aR[k, r, 0] * relR[g, 0, c] + aR[k, r, 1] * relR[g, 1, c] + aR[k, r, 2] * relR[g, 2, c]
-                    wp[g, r] = ap[k, r] + aR[k, r, 0] * relp[g, 0] + aR[k, r, 1] * relp[g, 1] + aR[k, r, 2] * relp[g, 2]
-                K.aabb(g, kind, size, wR, wp, lo, hi)
+                        G[g, 3 * r + c] = aR[k, r, 0] * relR[g, 0, c] + aR[k, r, 1] * relR[g, 1, c] + aR[k, r, 2] * relR[g, 2, c]
+                    G[g, K.G_P + r] = ap[k, r] + aR[k, r, 0] * relp[g, 0] + aR[k, r, 1] * relp[g, 1] + aR[k, r, 2] * relp[g, 2]
+                K.aabb(G, g, lo, hi)
                 _grow(glo, ghi, k, lo, hi, g)
         for t in range(nt):
             _empty(tlo, thi, t)
@@ -285,7 +308,7 @@ def edge_free(qa, qb, q_full, resolution, F, N, B, PF, PN):
                 for y in range(gp_start[x], gp_start[x + 1]):
                     e, h = gp_items[y, 0], gp_items[y, 1]
                     if K._overlap(e, h, lo, hi):  # noqa: SIM102
-                        if K._exact(e, h, kind, size, radius, wR, wp, margin_of, ws, turned):
+                        if K._exact(G, e, h):
                             return False
         for t in range(nt):  # the large static bodies: tree, body, geometry
             for x in range(cells[0]):
@@ -299,7 +322,7 @@ def edge_free(qa, qb, q_full, resolution, F, N, B, PF, PN):
                     for z in range(grp_start[k], grp_start[k + 1]):
                         g = grp_items[z]
                         if (active[g, s] != 0) & K._overlap(g, s, lo, hi):  # noqa: SIM102
-                            if K._exact(g, s, kind, size, radius, wR, wp, margin_of, ws, turned):
+                            if K._exact(G, g, s):
                                 return False
         if items.shape[0] > cells[0]:  # the small ones in the grid: per body, the cells its box covers
             x0, y0, cell, nx, ny = grid[0], grid[1], grid[2], int(grid[3]), int(grid[4])
@@ -322,6 +345,6 @@ def edge_free(qa, qb, q_full, resolution, F, N, B, PF, PN):
                             for z in range(grp_start[k], grp_start[k + 1]):
                                 g = grp_items[z]
                                 if (active[g, s] != 0) & K._overlap(g, s, lo, hi):  # noqa: SIM102
-                                    if K._exact(g, s, kind, size, radius, wR, wp, margin_of, ws, turned):
+                                    if K._exact(G, g, s):
                                         return False
     return True

@@ -1,5 +1,6 @@
-"""Compiled core of the fast collision checker (numba): forward kinematics, primitive tests,
-whole edges (robots/fastcollide.py builds its tables; coal stays the reference).
+"""Compiled core of the fast collision checker (numba): forward kinematics and the primitive
+tests (robots/fast_edge.py checks whole edges with them, robots/fastcollide.py builds the
+tables; coal stays the reference).
 
 Primitives: sphere, capsule (a segment and a radius), box (an oriented box). A pair collides
 when its signed distance is below the pair's margin (coal's security margin: 0, or minus the
@@ -7,15 +8,23 @@ contact tolerance where a movable object is involved):
 
 * sphere / capsule against sphere / capsule: the exact distance between the segments minus
   the radii;
-* capsule / sphere against box: the exact distance from the segment to the box (a convex
-  function of the segment's parameter, minimised by golden-section search to 1e-9 of its
-  length) minus the radius; a segment inside the box counts as penetrating by its radius;
+* capsule / sphere against box: the exact distance from the segment to the box (a convex,
+  continuously differentiable, piecewise quadratic function of the segment's parameter:
+  minimised in closed form on the piece where its derivative changes sign) minus the
+  radius; a segment inside the box counts as penetrating by its radius;
 * box against box: the separating-axis test (15 axes) on the boxes grown by a positive
   margin or shrunk by |margin| / (2 sqrt 3) each for a negative one -- the shrink that no
   axis's projection can lose more than |margin| from, so a penetration deeper than |margin|
   is never missed (conservative).
 
 Everything is conservative against coal: where coal says collision at a margin, so does this.
+
+Each geometry is one row of ``G`` (GEOM_COLS floats): its world rotation (row-major), centre,
+half sizes (sphere: r; capsule: r, half length; box: three; cylinder: r, r, half length),
+bounding radius, contact margin and kind. The tests read rows and pass scalars and tuples:
+an array handed to a compiled function that is not inlined costs ~10-20 ns of reference
+counting, a view made per call more -- a capsule pair took 260 ns for 9 ns of arithmetic
+when it was given views.
 """
 
 from __future__ import annotations
@@ -30,6 +39,8 @@ from robots.dls_kernel import _rotation as _rot  # the same axis-angle rotation 
 SPHERE, CAPSULE, BOX, CYL = 0, 1, 2, 3
 REVOLUTE, PRISMATIC = 0, 1
 SQRT3 = math.sqrt(3.0)
+G_P, G_SIZE, G_RADIUS, G_MARGIN, G_KIND = 9, 12, 15, 16, 17  # a geometry's row: rotation 0-8, then these
+GEOM_COLS = 18
 
 
 @njit(cache=True)
@@ -50,16 +61,16 @@ def forward(q, parents, jR, jp, jtype, jaxis, jq, oR, op, tmp, tmp2):
 
 
 @njit(cache=True)
-def place(oR, op, gjoint, gR, gp, moving, wR, wp):
-    """World pose of every moving geometry (static ones keep the pose they were given)."""
+def place(oR, op, gjoint, gR, gp, moving, G):
+    """World pose of every moving geometry into its row of G (static ones keep theirs)."""
     for g in range(gjoint.shape[0]):
         if not moving[g]:
             continue
         j = gjoint[g]
         for a in range(3):
             for b in range(3):
-                wR[g, a, b] = oR[j, a, 0] * gR[g, 0, b] + oR[j, a, 1] * gR[g, 1, b] + oR[j, a, 2] * gR[g, 2, b]
-            wp[g, a] = op[j, a] + oR[j, a, 0] * gp[g, 0] + oR[j, a, 1] * gp[g, 1] + oR[j, a, 2] * gp[g, 2]
+                G[g, 3 * a + b] = oR[j, a, 0] * gR[g, 0, b] + oR[j, a, 1] * gR[g, 1, b] + oR[j, a, 2] * gR[g, 2, b]
+            G[g, G_P + a] = op[j, a] + oR[j, a, 0] * gp[g, 0] + oR[j, a, 1] * gp[g, 1] + oR[j, a, 2] * gp[g, 2]
 
 
 @njit(cache=True)
@@ -108,177 +119,208 @@ def _point_box2(x, y, z, hx, hy, hz):
     return dx * dx + dy * dy + dz * dz
 
 
-# The primitive layer takes its arrays whole with indices (rotation R[r], centre C[c]) and
-# scalars, never views: a view made per call (``wR[i]``) cost ~20 ns each, a capsule pair
-# ~260 ns where its arithmetic is 9 ns. ``ws`` is scratch indexed directly for the same reason.
+@njit(cache=True, inline="always")
+def _excess(x, h):
+    """How far x lies beyond [-h, h] (signed: negative below)."""
+    return x - h if x > h else (x + h if x < -h else 0.0)
 
 
 @njit(cache=True)
-def _seg_box2(a0, a1, a2, b0, b1, b2, R, r, C, c, h0, h1, h2, ws):
-    """Squared distance from segment a-b (world) to the box (rotation R[r], centre C[c], half
-    sizes h), exact: along the segment the squared distance is a quadratic between the
-    parameters where the point crosses a face's plane; each piece is minimised in closed form.
-    ws[0:3] the start in the box frame, ws[3:6] the direction, ws[6:9] h, ws[10:18] the breaks."""
-    x0, x1, x2 = a0 - C[c, 0], a1 - C[c, 1], a2 - C[c, 2]
-    y0, y1, y2 = b0 - C[c, 0], b1 - C[c, 1], b2 - C[c, 2]
-    for i in range(3):
-        ws[i] = R[r, 0, i] * x0 + R[r, 1, i] * x1 + R[r, 2, i] * x2
-        ws[3 + i] = R[r, 0, i] * y0 + R[r, 1, i] * y1 + R[r, 2, i] * y2 - ws[i]
-    ws[6], ws[7], ws[8] = h0, h1, h2
-    ws[10] = 0.0
-    ws[11] = 1.0
-    n = 2
-    for i in range(3):
-        if abs(ws[3 + i]) > 1e-15:
-            for sgn in (-1.0, 1.0):
-                t = (sgn * ws[6 + i] - ws[i]) / ws[3 + i]
-                if 0.0 < t < 1.0:
-                    ws[10 + n] = t
-                    n += 1
-    for x in range(1, n):  # insertion sort of at most 8 values
-        v = ws[10 + x]
-        y = x - 1
-        while y >= 0 and ws[10 + y] > v:
-            ws[10 + y + 1] = ws[10 + y]
-            y -= 1
-        ws[10 + y + 1] = v
-    A0, A1, A2, D0, D1, D2 = ws[0], ws[1], ws[2], ws[3], ws[4], ws[5]
-    best = min(_point_box2(A0, A1, A2, h0, h1, h2), _point_box2(A0 + D0, A1 + D1, A2 + D2, h0, h1, h2))
-    for k in range(n - 1):
-        t0, t1 = ws[10 + k], ws[10 + k + 1]
-        tm = 0.5 * (t0 + t1)
-        num = 0.0
-        den = 0.0
-        for i in range(3):
-            pm = ws[i] + tm * ws[3 + i]
-            if pm > ws[6 + i]:
-                num += (ws[i] - ws[6 + i]) * ws[3 + i]
-                den += ws[3 + i] * ws[3 + i]
-            elif pm < -ws[6 + i]:
-                num += (ws[i] + ws[6 + i]) * ws[3 + i]
-                den += ws[3 + i] * ws[3 + i]
-        t = min(max(-num / den, t0), t1) if den > 0.0 else tm
-        best = min(best, _point_box2(A0 + t * D0, A1 + t * D1, A2 + t * D2, h0, h1, h2))
-    return best
+def _slope(t, A0, A1, A2, D0, D1, D2, h0, h1, h2):
+    """Half the derivative, at parameter t, of the squared distance from A + t D to the box."""
+    return _excess(A0 + t * D0, h0) * D0 + _excess(A1 + t * D1, h1) * D1 + _excess(A2 + t * D2, h2) * D2
 
 
 @njit(cache=True)
-def _box_box(R1, r1, C1, c1, h10, h11, h12, R2, r2, C2, c2, h20, h21, h22, ws):
-    """True when two oriented boxes overlap (separating-axis test, 15 axes). ws[20:29] the
-    relative rotation, ws[29:38] its absolute values, ws[38:41] the offset, ws[41:47] the sizes."""
-    ws[41], ws[42], ws[43], ws[44], ws[45], ws[46] = h10, h11, h12, h20, h21, h22
+def _seg_box2(a0, a1, a2, b0, b1, b2, R, c, h):
+    """Squared distance from segment a-b (world) to the box (rotation R: 9-tuple, row-major;
+    centre c; half sizes h), exact. Along the segment the squared distance f(t) is convex,
+    continuously differentiable and quadratic between the parameters where the point crosses
+    a face's plane: its minimum lies on the piece between the last such parameter where f'
+    is negative and the first where it is not, in closed form there."""
+    x0, x1, x2 = a0 - c[0], a1 - c[1], a2 - c[2]
+    y0, y1, y2 = b0 - c[0], b1 - c[1], b2 - c[2]
+    A0 = R[0] * x0 + R[3] * x1 + R[6] * x2
+    A1 = R[1] * x0 + R[4] * x1 + R[7] * x2
+    A2 = R[2] * x0 + R[5] * x1 + R[8] * x2
+    D0 = R[0] * y0 + R[3] * y1 + R[6] * y2 - A0
+    D1 = R[1] * y0 + R[4] * y1 + R[7] * y2 - A1
+    D2 = R[2] * y0 + R[5] * y1 + R[8] * y2 - A2
+    h0, h1, h2 = h[0], h[1], h[2]
+    if _slope(0.0, A0, A1, A2, D0, D1, D2, h0, h1, h2) >= 0.0:
+        return _point_box2(A0, A1, A2, h0, h1, h2)
+    if _slope(1.0, A0, A1, A2, D0, D1, D2, h0, h1, h2) <= 0.0:
+        return _point_box2(A0 + D0, A1 + D1, A2 + D2, h0, h1, h2)
+    tl, tr = 0.0, 1.0
+    for i in range(6):
+        a, d, hh = (A0, D0, h0) if i < 2 else ((A1, D1, h1) if i < 4 else (A2, D2, h2))
+        if abs(d) <= 1e-15:
+            continue
+        t = ((hh if i % 2 else -hh) - a) / d
+        if tl < t < tr:
+            if _slope(t, A0, A1, A2, D0, D1, D2, h0, h1, h2) < 0.0:
+                tl = t
+            else:
+                tr = t
+    tm = 0.5 * (tl + tr)  # one quadratic on (tl, tr): the axes outside the box at its middle
+    num = 0.0
+    den = 0.0
     for i in range(3):
-        for j in range(3):
-            v = R1[r1, 0, i] * R2[r2, 0, j] + R1[r1, 1, i] * R2[r2, 1, j] + R1[r1, 2, i] * R2[r2, 2, j]
-            ws[20 + 3 * i + j] = v
-            ws[29 + 3 * i + j] = abs(v) + 1e-12
-    d0, d1, d2 = C2[c2, 0] - C1[c1, 0], C2[c2, 1] - C1[c1, 1], C2[c2, 2] - C1[c1, 2]
-    for i in range(3):
-        ws[38 + i] = R1[r1, 0, i] * d0 + R1[r1, 1, i] * d1 + R1[r1, 2, i] * d2
-    for i in range(3):
-        if abs(ws[38 + i]) > ws[41 + i] + h20 * ws[29 + 3 * i] + h21 * ws[29 + 3 * i + 1] + h22 * ws[29 + 3 * i + 2]:
-            return False
-    for j in range(3):
-        if (
-            abs(ws[38] * ws[20 + j] + ws[39] * ws[23 + j] + ws[40] * ws[26 + j])
-            > h10 * ws[29 + j] + h11 * ws[32 + j] + h12 * ws[35 + j] + ws[44 + j]
-        ):
-            return False
-    for i in range(3):
-        i1, i2 = (i + 1) % 3, (i + 2) % 3
-        for j in range(3):
-            j1, j2 = (j + 1) % 3, (j + 2) % 3
-            ra = ws[41 + i1] * ws[29 + 3 * i2 + j] + ws[41 + i2] * ws[29 + 3 * i1 + j]
-            rb = ws[44 + j1] * ws[29 + 3 * i + j2] + ws[44 + j2] * ws[29 + 3 * i + j1]
-            if abs(ws[38 + i2] * ws[20 + 3 * i1 + j] - ws[38 + i1] * ws[20 + 3 * i2 + j]) > ra + rb:
-                return False
-    return True
+        a, d, hh = (A0, D0, h0) if i == 0 else ((A1, D1, h1) if i == 1 else (A2, D2, h2))
+        pm = a + tm * d
+        if pm > hh:
+            num += (a - hh) * d
+            den += d * d
+        elif pm < -hh:
+            num += (a + hh) * d
+            den += d * d
+    t = min(max(-num / den, tl), tr) if den > 0.0 else tm
+    return _point_box2(A0 + t * D0, A1 + t * D1, A2 + t * D2, h0, h1, h2)
 
 
 @njit(cache=True)
-def _prim(ki, i, Ri, ri, kj, j, Rj, rj, size, wp, margin, ws):
-    """Primitives i and j (sphere, capsule, box: kinds ki, kj; rotations Ri[ri], Rj[rj]; centres
-    wp[i], wp[j]; sizes size[i], size[j]) closer than ``margin`` (coal's convention)."""
-    if ki == BOX and kj == BOX:
-        s = margin if margin > 0.0 else margin / (2.0 * SQRT3)
-        return _box_box(Ri, ri, wp, i, max(size[i, 0] + s, 0.0), max(size[i, 1] + s, 0.0), max(size[i, 2] + s, 0.0),
-                        Rj, rj, wp, j, max(size[j, 0] + s, 0.0), max(size[j, 1] + s, 0.0), max(size[j, 2] + s, 0.0), ws)  # fmt: skip
-    if ki == BOX:  # the capsule or sphere first: swap
-        return _prim(kj, j, Rj, rj, ki, i, Ri, ri, size, wp, margin, ws)
-    hl = size[i, 1] if ki == CAPSULE else 0.0
-    a0, a1, a2 = wp[i, 0] - Ri[ri, 0, 2] * hl, wp[i, 1] - Ri[ri, 1, 2] * hl, wp[i, 2] - Ri[ri, 2, 2] * hl
-    b0, b1, b2 = wp[i, 0] + Ri[ri, 0, 2] * hl, wp[i, 1] + Ri[ri, 1, 2] * hl, wp[i, 2] + Ri[ri, 2, 2] * hl
-    if kj != BOX:
-        hm = size[j, 1] if kj == CAPSULE else 0.0
-        r = size[i, 0] + size[j, 0] + margin
-        if r <= 0.0:
-            return False
-        d2 = _seg_seg(a0, a1, a2, b0, b1, b2, wp[j, 0] - Rj[rj, 0, 2] * hm, wp[j, 1] - Rj[rj, 1, 2] * hm, wp[j, 2] - Rj[rj, 2, 2] * hm,
-                      wp[j, 0] + Rj[rj, 0, 2] * hm, wp[j, 1] + Rj[rj, 1, 2] * hm, wp[j, 2] + Rj[rj, 2, 2] * hm)  # fmt: skip
-        return d2 < r * r
-    d2 = _seg_box2(a0, a1, a2, b0, b1, b2, Rj, rj, wp, j, size[j, 0], size[j, 1], size[j, 2], ws)
-    if d2 == 0.0:  # the segment reaches into the box: it penetrates by at least its radius
-        return -size[i, 0] < margin
-    r = size[i, 0] + margin
-    return r > 0.0 and d2 < r * r
+def _box_box(R1, c1, h1, R2, c2, h2):
+    """True when two oriented boxes overlap (separating-axis test, 15 axes; Ericson, Real-Time
+    Collision Detection 4.4.1). R: 9-tuples (row-major, columns the box's axes), c, h: 3-tuples."""
+    e = 1e-12
+    r00 = R1[0] * R2[0] + R1[3] * R2[3] + R1[6] * R2[6]
+    r01 = R1[0] * R2[1] + R1[3] * R2[4] + R1[6] * R2[7]
+    r02 = R1[0] * R2[2] + R1[3] * R2[5] + R1[6] * R2[8]
+    r10 = R1[1] * R2[0] + R1[4] * R2[3] + R1[7] * R2[6]
+    r11 = R1[1] * R2[1] + R1[4] * R2[4] + R1[7] * R2[7]
+    r12 = R1[1] * R2[2] + R1[4] * R2[5] + R1[7] * R2[8]
+    r20 = R1[2] * R2[0] + R1[5] * R2[3] + R1[8] * R2[6]
+    r21 = R1[2] * R2[1] + R1[5] * R2[4] + R1[8] * R2[7]
+    r22 = R1[2] * R2[2] + R1[5] * R2[5] + R1[8] * R2[8]
+    a00, a01, a02 = abs(r00) + e, abs(r01) + e, abs(r02) + e
+    a10, a11, a12 = abs(r10) + e, abs(r11) + e, abs(r12) + e
+    a20, a21, a22 = abs(r20) + e, abs(r21) + e, abs(r22) + e
+    d0, d1, d2 = c2[0] - c1[0], c2[1] - c1[1], c2[2] - c1[2]
+    t0 = R1[0] * d0 + R1[3] * d1 + R1[6] * d2
+    t1 = R1[1] * d0 + R1[4] * d1 + R1[7] * d2
+    t2 = R1[2] * d0 + R1[5] * d1 + R1[8] * d2
+    p0, p1, p2 = h1[0], h1[1], h1[2]
+    q0, q1, q2 = h2[0], h2[1], h2[2]
+    if abs(t0) > p0 + q0 * a00 + q1 * a01 + q2 * a02:
+        return False
+    if abs(t1) > p1 + q0 * a10 + q1 * a11 + q2 * a12:
+        return False
+    if abs(t2) > p2 + q0 * a20 + q1 * a21 + q2 * a22:
+        return False
+    if abs(t0 * r00 + t1 * r10 + t2 * r20) > p0 * a00 + p1 * a10 + p2 * a20 + q0:
+        return False
+    if abs(t0 * r01 + t1 * r11 + t2 * r21) > p0 * a01 + p1 * a11 + p2 * a21 + q1:
+        return False
+    if abs(t0 * r02 + t1 * r12 + t2 * r22) > p0 * a02 + p1 * a12 + p2 * a22 + q2:
+        return False
+    if abs(t2 * r10 - t1 * r20) > p1 * a20 + p2 * a10 + q1 * a02 + q2 * a01:
+        return False
+    if abs(t2 * r11 - t1 * r21) > p1 * a21 + p2 * a11 + q0 * a02 + q2 * a00:
+        return False
+    if abs(t2 * r12 - t1 * r22) > p1 * a22 + p2 * a12 + q0 * a01 + q1 * a00:
+        return False
+    if abs(t0 * r20 - t2 * r00) > p0 * a20 + p2 * a00 + q1 * a12 + q2 * a11:
+        return False
+    if abs(t0 * r21 - t2 * r01) > p0 * a21 + p2 * a01 + q0 * a12 + q2 * a10:
+        return False
+    if abs(t0 * r22 - t2 * r02) > p0 * a22 + p2 * a02 + q0 * a11 + q1 * a10:
+        return False
+    if abs(t1 * r00 - t0 * r10) > p0 * a10 + p1 * a00 + q1 * a22 + q2 * a21:
+        return False
+    if abs(t1 * r01 - t0 * r11) > p0 * a11 + p1 * a01 + q0 * a22 + q2 * a20:
+        return False
+    return not abs(t1 * r02 - t0 * r12) > p0 * a12 + p1 * a02 + q0 * a21 + q1 * a20
 
 
 _C45 = math.cos(math.pi / 4)
 
 
-@njit(cache=True)
-def _turned(R, i, out, k):
-    """R[i] turned by 45 deg about its own z axis into out[k] (a cylinder's second prism)."""
-    for a in range(3):
-        out[k, a, 0] = _C45 * R[i, a, 0] + _C45 * R[i, a, 1]
-        out[k, a, 1] = -_C45 * R[i, a, 0] + _C45 * R[i, a, 1]
-        out[k, a, 2] = R[i, a, 2]
+@njit(cache=True, inline="always")
+def _rotation_of(G, g, turned):
+    """Row g's rotation as a 9-tuple; ``turned``: about its own z axis by 45 deg (a cylinder's second prism)."""
+    if not turned:
+        return (G[g, 0], G[g, 1], G[g, 2], G[g, 3], G[g, 4], G[g, 5], G[g, 6], G[g, 7], G[g, 8])
+    return (
+        _C45 * (G[g, 0] + G[g, 1]), _C45 * (G[g, 1] - G[g, 0]), G[g, 2],
+        _C45 * (G[g, 3] + G[g, 4]), _C45 * (G[g, 4] - G[g, 3]), G[g, 5],
+        _C45 * (G[g, 6] + G[g, 7]), _C45 * (G[g, 7] - G[g, 6]), G[g, 8],
+    )  # fmt: skip
 
 
 @njit(cache=True)
-def pair_collides(i, j, margin, kind, size, wR, wp, ws, turned):
-    """The pair's primitives closer than ``margin``; a cylinder (kind 3) collides only where both
-    of its prisms do (their intersection holds it: conservative). ``turned``: (2, 3, 3) scratch."""
-    ki, kj = kind[i], kind[j]
-    if ki != CYL and kj != CYL:
-        return _prim(ki, i, wR, i, kj, j, wR, j, size, wp, margin, ws)
-    _turned(wR, i, turned, 0)
-    _turned(wR, j, turned, 1)
+def _prim(ki, Ri, ci, si, kj, Rj, cj, sj, margin):
+    """Two primitives (sphere, capsule, box: kinds ki, kj; rotations R as 9-tuples, centres c,
+    sizes s) closer than ``margin`` (coal's convention)."""
+    if ki == BOX and kj == BOX:
+        s = margin if margin > 0.0 else margin / (2.0 * SQRT3)
+        return _box_box(Ri, ci, (max(si[0] + s, 0.0), max(si[1] + s, 0.0), max(si[2] + s, 0.0)),
+                        Rj, cj, (max(sj[0] + s, 0.0), max(sj[1] + s, 0.0), max(sj[2] + s, 0.0)))  # fmt: skip
+    if ki == BOX:  # the capsule or sphere first
+        ki, Ri, ci, si, kj, Rj, cj, sj = kj, Rj, cj, sj, ki, Ri, ci, si
+    hl = si[1] if ki == CAPSULE else 0.0
+    a0, a1, a2 = ci[0] - Ri[2] * hl, ci[1] - Ri[5] * hl, ci[2] - Ri[8] * hl
+    b0, b1, b2 = ci[0] + Ri[2] * hl, ci[1] + Ri[5] * hl, ci[2] + Ri[8] * hl
+    if kj != BOX:
+        hm = sj[1] if kj == CAPSULE else 0.0
+        r = si[0] + sj[0] + margin
+        if r <= 0.0:
+            return False
+        d2 = _seg_seg(a0, a1, a2, b0, b1, b2, cj[0] - Rj[2] * hm, cj[1] - Rj[5] * hm, cj[2] - Rj[8] * hm,
+                      cj[0] + Rj[2] * hm, cj[1] + Rj[5] * hm, cj[2] + Rj[8] * hm)  # fmt: skip
+        return d2 < r * r
+    d2 = _seg_box2(a0, a1, a2, b0, b1, b2, Rj, cj, sj)
+    if d2 == 0.0:  # the segment reaches into the box: it penetrates by at least its radius
+        return -si[0] < margin
+    r = si[0] + margin
+    return r > 0.0 and d2 < r * r
+
+
+@njit(cache=True)
+def pair_collides(G, i, j, margin):
+    """Rows i and j closer than ``margin``; a cylinder (kind 3) collides only where both of its
+    prisms do (their intersection holds it: conservative)."""
+    ki, kj = int(G[i, G_KIND]), int(G[j, G_KIND])
+    ci = (G[i, G_P], G[i, G_P + 1], G[i, G_P + 2])
+    cj = (G[j, G_P], G[j, G_P + 1], G[j, G_P + 2])
+    si = (G[i, G_SIZE], G[i, G_SIZE + 1], G[i, G_SIZE + 2])
+    sj = (G[j, G_SIZE], G[j, G_SIZE + 1], G[j, G_SIZE + 2])
     ai = BOX if ki == CYL else ki
     aj = BOX if kj == CYL else kj
     for vi in range(2 if ki == CYL else 1):
         for vj in range(2 if kj == CYL else 1):
-            hit = _prim(ai, i, turned if vi else wR, 0 if vi else i, aj, j, turned if vj else wR, 1 if vj else j, size, wp, margin, ws)
-            if not hit:
+            if not _prim(ai, _rotation_of(G, i, vi == 1), ci, si, aj, _rotation_of(G, j, vj == 1), cj, sj, margin):
                 return False
     return True
 
 
 @njit(cache=True, inline="always")
-def _sphere_off_box(e, r, h, wR, wp, size):
-    """The sphere (centre wp[e], radius r) lies wholly outside box h (rotation wR[h], centre wp[h], half sizes size[h])."""
-    d0, d1, d2 = wp[e, 0] - wp[h, 0], wp[e, 1] - wp[h, 1], wp[e, 2] - wp[h, 2]
-    x = wR[h, 0, 0] * d0 + wR[h, 1, 0] * d1 + wR[h, 2, 0] * d2
-    y = wR[h, 0, 1] * d0 + wR[h, 1, 1] * d1 + wR[h, 2, 1] * d2
-    z = wR[h, 0, 2] * d0 + wR[h, 1, 2] * d1 + wR[h, 2, 2] * d2
-    return _point_box2(x, y, z, size[h, 0], size[h, 1], size[h, 2]) > r * r
+def _sphere_off_box(G, e, h):
+    """Row e's bounding sphere lies wholly outside box h."""
+    d0, d1, d2 = G[e, G_P] - G[h, G_P], G[e, G_P + 1] - G[h, G_P + 1], G[e, G_P + 2] - G[h, G_P + 2]
+    x = G[h, 0] * d0 + G[h, 3] * d1 + G[h, 6] * d2
+    y = G[h, 1] * d0 + G[h, 4] * d1 + G[h, 7] * d2
+    z = G[h, 2] * d0 + G[h, 5] * d1 + G[h, 8] * d2
+    r = G[e, G_RADIUS]
+    return _point_box2(x, y, z, G[h, G_SIZE], G[h, G_SIZE + 1], G[h, G_SIZE + 2]) > r * r
 
 
 @njit(cache=True, inline="always")
-def aabb(g, kind, size, wR, wp, lo, hi):
-    """The world AABB of geometry g (a cylinder as its square prisms: within r sqrt 2 of the axis)."""
-    k = kind[g]
+def aabb(G, g, lo, hi):
+    """The world AABB of row g (a cylinder as its square prisms: within r sqrt 2 of the axis)."""
+    k = int(G[g, G_KIND])
+    s0, s1, s2 = G[g, G_SIZE], G[g, G_SIZE + 1], G[g, G_SIZE + 2]
     for a in range(3):
         if k == SPHERE:
-            e = size[g, 0]
+            e = s0
         elif k == CAPSULE:
-            e = size[g, 0] + abs(wR[g, a, 2]) * size[g, 1]
+            e = s0 + abs(G[g, 3 * a + 2]) * s1
         elif k == BOX:
-            e = abs(wR[g, a, 0]) * size[g, 0] + abs(wR[g, a, 1]) * size[g, 1] + abs(wR[g, a, 2]) * size[g, 2]
+            e = abs(G[g, 3 * a]) * s0 + abs(G[g, 3 * a + 1]) * s1 + abs(G[g, 3 * a + 2]) * s2
         else:
-            e = abs(wR[g, a, 2]) * size[g, 2] + math.sqrt(max(1.0 - wR[g, a, 2] * wR[g, a, 2], 0.0)) * size[g, 0] * 1.4142135623730951
-        lo[g, a] = wp[g, a] - e
-        hi[g, a] = wp[g, a] + e
+            z = G[g, 3 * a + 2]
+            e = abs(z) * s2 + math.sqrt(max(1.0 - z * z, 0.0)) * s0 * 1.4142135623730951
+        lo[g, a] = G[g, G_P + a] - e
+        hi[g, a] = G[g, G_P + a] + e
 
 
 @njit(cache=True, inline="always")
@@ -295,23 +337,23 @@ def _overlap(e, h, lo, hi):
 
 
 @njit(cache=True)
-def _exact(e, h, kind, size, radius, wR, wp, margin_of, ws, turned):
-    """The pair collides (its boxes overlap): the other's bounding sphere against a box first."""
-    if kind[h] >= BOX and _sphere_off_box(e, radius[e], h, wR, wp, size):
+def _exact(G, e, h):
+    """Rows e and h collide (their boxes overlap): each one's bounding sphere against the other if a box first."""
+    if G[h, G_KIND] >= BOX and _sphere_off_box(G, e, h):
         return False
-    if kind[e] >= BOX and _sphere_off_box(h, radius[h], e, wR, wp, size):
+    if G[e, G_KIND] >= BOX and _sphere_off_box(G, h, e):
         return False
-    return pair_collides(e, h, min(margin_of[e], margin_of[h]), kind, size, wR, wp, ws, turned)
+    return pair_collides(G, e, h, min(G[e, G_MARGIN], G[h, G_MARGIN]))
 
 
 @njit(cache=True, inline="always")
-def _against_static(g, kind, size, radius, wR, wp, lo, hi, active_pair, margin_of, grid, cells, items, stamp, token, ws, turned):
-    """Geometry g against the static bodies: the large ones (tables, boards: ``items`` up to
+def _against_static(g, G, lo, hi, active_pair, grid, cells, items, stamp, token):
+    """Row g against the static bodies: the large ones (tables, boards: ``items`` up to
     ``cells[0]``) each, the others in the grid cells its box covers (each body once)."""
     for k in range(cells[0]):
         s = items[k]
-        if active_pair[g, s] & _overlap(g, s, lo, hi):  # noqa: SIM102  (one branch-free test first: see _overlap)
-            if _exact(g, s, kind, size, radius, wR, wp, margin_of, ws, turned):
+        if (active_pair[g, s] != 0) & _overlap(g, s, lo, hi):  # noqa: SIM102  (one branch-free test first: see _overlap)
+            if _exact(G, g, s):
                 return False
     x0, y0, cell, nx, ny = grid[0], grid[1], grid[2], int(grid[3]), int(grid[4])
     i0 = max(int((lo[g, 0] - x0) / cell), 0)
@@ -323,11 +365,11 @@ def _against_static(g, kind, size, radius, wR, wp, lo, hi, active_pair, margin_o
             c = ci * ny + cj + 1
             for k in range(cells[c], cells[c + 1]):
                 s = items[k]
-                if active_pair[g, s] & _overlap(g, s, lo, hi):  # rare: then each body once
+                if (active_pair[g, s] != 0) & _overlap(g, s, lo, hi):  # rare: then each body once
                     if stamp[s] == token:
                         continue
                     stamp[s] = token
-                    if _exact(g, s, kind, size, radius, wR, wp, margin_of, ws, turned):
+                    if _exact(G, g, s):
                         return False
     return True
 

@@ -125,9 +125,16 @@ class FastChecker:
         if len(self.pairs):
             self.active_pair[self.pairs[:, 0], self.pairs[:, 1]] = True
             self.active_pair[self.pairs[:, 1], self.pairs[:, 0]] = True
+        # one row per geometry (robots/fast_kernel.py): world rotation, centre, sizes, bounding
+        # radius, margin, kind; the static bodies' poses are their placements
+        G = np.zeros((m, K.GEOM_COLS))
+        G[:, :9] = self.wR.reshape(m, 9)
+        G[:, K.G_P : K.G_P + 3] = self.wp
+        G[:, K.G_SIZE : K.G_SIZE + 3] = self.size
+        G[:, K.G_RADIUS], G[:, K.G_MARGIN], G[:, K.G_KIND] = self.radius, self.margin_of, self.kind
         self.lo, self.hi = np.zeros((m, 3)), np.zeros((m, 3))
         for g in range(m):  # every box once (the static ones never again)
-            K.aabb(g, self.kind, self.size, self.wR, self.wp, self.lo, self.hi)
+            K.aabb(G, g, self.lo, self.hi)
         mm = self.moving[self.pairs[:, 0]] & self.moving[self.pairs[:, 1]] if len(self.pairs) else np.zeros(0, dtype=bool)
         self.mm_pairs = np.ascontiguousarray(self.pairs[mm]) if len(self.pairs) else np.zeros((0, 2), dtype=np.int64)
         self._grid(m)
@@ -135,9 +142,8 @@ class FastChecker:
         nj = len(c.parents)
         count = self.n_checks
         self.F, self.N = FE.pack(
-            [c.R, c.p, c.axis, self.gR, self.gp, self.size, self.radius, self.margin_of, self.grid, np.zeros((nj, 3, 3)), np.zeros((nj, 3)),
-             self.wR, self.wp, self.lo, self.hi, np.zeros(48), np.zeros((8, 3, 3))],
-            [c.parents, c.type, c.q, self.gjoint, self.kind, self.moving.astype(np.int64), self.mm_pairs, self.cells, self.items,
+            [c.R, c.p, c.axis, self.gR, self.gp, G, self.grid, np.zeros((nj, 3, 3)), np.zeros((nj, 3)), self.lo, self.hi, np.zeros((8, 3, 3))],
+            [c.parents, c.type, c.q, self.gjoint, self.moving.astype(np.int64), self.mm_pairs, self.cells, self.items,
              np.zeros(m, dtype=np.int64), np.zeros(1, dtype=np.int64), np.zeros(1, dtype=np.int64), np.zeros(1, dtype=np.int64)],
             FE.WORLD,
         )  # fmt: skip

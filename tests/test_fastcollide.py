@@ -78,6 +78,58 @@ def test_the_fast_core_never_misses_a_collision(spec, scenes, scene_name):
     assert extra <= 0.01 * compared, f"the fast core adds {extra} collisions of {compared} (the stated tolerance allows a few)"
 
 
+def _random_rotation(rng):
+    q = rng.normal(size=4)
+    q /= np.linalg.norm(q)
+    w, x, y, z = q
+    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])  # fmt: skip
+
+
+def test_the_primitive_tests_agree_with_coal():
+    """Pairs of random capsules, spheres and boxes, placed so that about half touch: the
+    kernel's verdict is coal's, except for box pairs within the stated shrink (margin < 0)."""
+    import coal as hpp
+
+    from robots import fast_kernel as K
+
+    rng = np.random.default_rng(3)
+    kinds = [K.SPHERE, K.CAPSULE, K.BOX]
+    checked = differ = 0
+    for _ in range(20_000):
+        rows, shapes = np.zeros((2, K.GEOM_COLS)), []
+        for r in range(2):
+            k = int(rng.choice(kinds))
+            size = rng.uniform(0.01, 0.2, 3)
+            if k == K.SPHERE:
+                shape, size[1:] = hpp.Sphere(size[0]), 0.0
+            elif k == K.CAPSULE:
+                shape, size[2] = hpp.Capsule(size[0], 2 * size[1]), 0.0
+            else:
+                shape = hpp.Box(*(2 * size))
+            R, p = _random_rotation(rng), rng.uniform(-0.25, 0.25, 3)
+            rows[r, :9], rows[r, K.G_P : K.G_P + 3], rows[r, K.G_SIZE : K.G_SIZE + 3] = R.ravel(), p, size
+            rows[r, K.G_RADIUS] = size[0] + size[1] if k == K.CAPSULE else np.linalg.norm(size)  # bounding sphere
+            rows[r, K.G_KIND] = k
+            shapes.append((shape, hpp.Transform3s(R, p)))
+        margin = float(rng.choice([0.0, -0.005]))
+        rows[:, K.G_MARGIN] = margin
+        req = hpp.CollisionRequest()
+        req.security_margin = margin
+        res = hpp.CollisionResult()
+        coal_hit = hpp.collide(shapes[0][0], shapes[0][1], shapes[1][0], shapes[1][1], req, res) > 0
+        fast_hit = bool(K._exact(rows, 0, 1))
+        assert fast_hit or not coal_hit, f"coal finds a collision the kernel misses: {rows}"
+        both_boxes = rows[0, K.G_KIND] == rows[1, K.G_KIND] == K.BOX
+        if fast_hit != coal_hit:
+            assert both_boxes and margin < 0, f"the verdicts differ outside the stated tolerance: {rows}"
+            differ += 1
+        checked += coal_hit
+    assert 0.3 * 20_000 < checked < 0.7 * 20_000
+    assert differ <= 0.01 * 20_000
+
+
 @pytest.mark.parametrize("scene_name", ["cubes_22", "shelf"])
 def test_whole_edges_agree_with_coal_state_by_state(spec, scenes, scene_name):
     scene = scenes[scene_name]
