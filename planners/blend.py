@@ -39,6 +39,7 @@ neighbours still cannot reach its speed without running past their segment, is s
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -103,6 +104,11 @@ class _Straight:
         p, v, acc = self.traj.at_time(t)
         return self.a + p[0] * self.e, v[0] * self.e, acc[0] * self.e
 
+    def sample(self, ts: np.ndarray):
+        """Positions, velocities, accelerations at the times ts (one Ruckig call each, then one outer product)."""
+        pva = np.array([[x[0] for x in self.traj.at_time(float(t))] for t in ts]).reshape(len(ts), 3)
+        return self.a + pva[:, :1] * self.e, pva[:, 1:2] * self.e, pva[:, 2:3] * self.e
+
 
 class _Blend:
     """From (start, v_in) to (start + tau (v_in + v_out) / 2, v_out): the velocity follows
@@ -117,6 +123,17 @@ class _Blend:
         x = min(max(t / tau, 0.0), 1.0)
         H, h, a = _s_curve(x, self.rho)
         return self.start + tau * (self.v_in * x + self.dv * H), self.v_in + self.dv * h, self.dv * (a / tau)
+
+    def sample(self, ts: np.ndarray):
+        """``at_time`` at every time of ts at once: (positions, velocities, accelerations)."""
+        tau = self.duration
+        x = np.clip(np.asarray(ts, float) / tau, 0.0, 1.0)
+        H, h, a = _s_curves(x, self.rho)
+        return (
+            self.start + tau * (np.outer(x, self.v_in) + np.outer(H, self.dv)),
+            self.v_in + np.outer(h, self.dv),
+            np.outer(a / tau, self.dv),
+        )
 
 
 def _s_curve(x: float, rho: float) -> tuple[float, float, float]:
@@ -140,6 +157,20 @@ def _s_curve(x: float, rho: float) -> tuple[float, float, float]:
     return H_mid + (x - 1 + rho) - (H1 - Hu), 1.0 - hu, au
 
 
+def _s_curves(x: np.ndarray, rho: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``_s_curve`` at every x of an array."""
+    A = 1.0 / (1.0 - rho)
+    H1, h1 = A * rho**3 / (6 * rho), A * rho**2 / (2 * rho)  # as _s_curve's first(rho), to the last bit
+    H_mid = H1 + h1 * (1 - 2 * rho) + A * (1 - 2 * rho) ** 2 / 2
+    u = np.where(x <= rho, x, np.where(x <= 1.0 - rho, x - rho, 1.0 - x))
+    ramp_H, ramp_h, ramp_a = A * u**3 / (6 * rho), A * u**2 / (2 * rho), A * u / rho
+    start, end = x <= rho, x > 1.0 - rho
+    H = np.where(start, ramp_H, np.where(end, H_mid + (x - 1 + rho) - (H1 - ramp_H), H1 + h1 * u + A * u**2 / 2))
+    h = np.where(start, ramp_h, np.where(end, 1.0 - ramp_h, h1 + A * u))
+    a = np.where(start | end, ramp_a, A)
+    return H, h, a
+
+
 def blend_time(dv: np.ndarray, amax: np.ndarray, jmax: np.ndarray) -> tuple[float, float]:
     """Shortest S-curve blend (tau, rho) for a velocity change dv within the joints' limits.
 
@@ -148,13 +179,17 @@ def blend_time(dv: np.ndarray, amax: np.ndarray, jmax: np.ndarray) -> tuple[floa
     or, when E > D^2, the triangle tau = 2 sqrt(E).
     """
     d = np.abs(dv)
-    D, E = float(np.max(d / amax)), float(np.max(d / jmax))
+    return _blend_time_of(float(np.max(d / amax)), float(np.max(d / jmax)))
+
+
+def _blend_time_of(D: float, E: float) -> tuple[float, float]:
+    """``blend_time`` from D = max |dv| / a and E = max |dv| / j."""
     if D <= 1e-12:
         return 1e-9, 0.5
     if E <= D * D:
         tau = D + E / D
         return tau, max((E / D) / tau, 1e-9)
-    return 2.0 * np.sqrt(E), 0.5
+    return 2.0 * math.sqrt(E), 0.5
 
 
 def _speed_change_distance(u: float, w: float, acc: float, jerk: float) -> float:
@@ -183,14 +218,19 @@ class _Geometry:
         self.e = d / self.lengths[:, None]
         self.limits = [_axis_limits(ek, vmax, amax, jmax) for ek in self.e]  # along each segment
         self.v_full = np.array([lim[0] for lim in self.limits])  # full speed along each segment [rad/s]
+        # a corner's velocity change at s x full speed is s times the one at full speed: its
+        # blend's D and E (``blend_time``) are s times these, so a corner costs no array work
+        self._D1, self._E1 = np.zeros(len(path)), np.zeros(len(path))
+        for i in range(1, len(path) - 1):
+            w = np.abs(self.v_full[i] * self.e[i] - self.v_full[i - 1] * self.e[i - 1])
+            self._D1[i], self._E1[i] = float(np.max(w / amax)), float(np.max(w / jmax))
 
     def corner(self, i: int, s: float) -> _Corner | None:
         """Corner i passed at ``s`` x the full speed of its segments (None: a stop)."""
         if s <= 1e-6:
             return None
-        dv = s * (self.v_full[i] * self.e[i] - self.v_full[i - 1] * self.e[i - 1])
-        tau, rho = blend_time(dv, self.amax, self.jmax)
-        return _Corner(s, tau, rho, 0.5 * tau * s * self.v_full[i - 1], 0.5 * tau * s * self.v_full[i])
+        tau, rho = _blend_time_of(s * float(self._D1[i]), s * float(self._E1[i]))
+        return _Corner(s, tau, rho, 0.5 * tau * s * float(self.v_full[i - 1]), 0.5 * tau * s * float(self.v_full[i]))
 
     def fastest_fitting(self, i: int) -> float:
         """The largest speed factor whose blend fits near corner i (the blend grows with the speed)."""
@@ -244,7 +284,7 @@ def _plan_speeds(g: _Geometry, level: list[int]) -> list[_Corner | None]:
 
 
 def _samples(piece, dt: float) -> np.ndarray:
-    return np.array([piece.at_time(float(t))[0] for t in sample_times(piece.duration, dt)])
+    return piece.sample(sample_times(piece.duration, dt))[0]
 
 
 def distances_to_segment(P: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:

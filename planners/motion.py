@@ -266,10 +266,10 @@ class MotionPlanner:
             for side in sides:
                 target = self._kin.tcp_pose(q, side)
                 target.translation = target.translation + np.asarray(offset, float)
-                res = self._ik[side].solve(q, target, max_solutions=1)  # the solution nearest q
-                if not res.found:
+                best = self._ik[side].local(q, target)  # the posture kept: the solution from q itself
+                if best is None:
                     return None
-                out[self.spec.indices(self.spec.arm(side).group)] = res.best
+                out[self.spec.indices(self.spec.arm(side).group)] = best
             return out[idx]
 
         tries = 0
@@ -305,12 +305,16 @@ class MotionPlanner:
                 out.append(f"path segment {k} collides at the resolution")
         execution = self.checker(req, padding=self.spec.padding_m * EXECUTION_PADDING_SHARE)
         q = np.asarray(req.start, float).copy()
+        if req.collision == "fast":  # the samples as one polyline in one call (the simulator re-checks with coal)
+            k = _fast(execution).polyline_free(q, idx, traj.positions, req.resolution_rad)
+            t_bad = None if k < 0 else float(traj.times[k])
+        else:
 
-        def free(x):
-            q[idx] = x
-            return execution.is_free(q)
+            def free(x):
+                q[idx] = x
+                return execution.is_free(q)
 
-        t_bad = self.trajectory_collision(traj, free, req.resolution_rad)
+            t_bad = self.trajectory_collision(traj, free, req.resolution_rad)
         if t_bad is not None:
             out.append(f"timed trajectory collides at t = {t_bad:.3f} s")
         return out
@@ -375,20 +379,14 @@ class MotionPlanner:
             arm_checker = self.checker(req, (g,))
             if req.collision == "fast":
                 arm_checker = _fast(arm_checker)
-            sols = []
-            # every pose on the self-motion's coarse grid first; the refined grids (up to 80x the
-            # cost) only for the poses that had none, and only if the coarse pass found too few
-            missed = []
-            for pose in req.goal.poses[side]:
-                res = self._ik[side].solve(
-                    start_full, pose.to_se3(), collision_free=arm_checker.is_free, max_solutions=IK_PER_POSE, coarse=True
-                )
-                if res.found:
-                    sols.extend(res.solutions)
-                else:
-                    missed.append(pose)
+            # every pose on the self-motion's coarse grid first, checked nearest first; the refined
+            # grids (up to 80x the cost) only for the poses that had none, and only if too few
+            poses = req.goal.poses[side]
+            sols, missed = self._ik[side].nearest(
+                start_full, [p.to_se3() for p in poses], collision_free=arm_checker.is_free, per_target=IK_PER_POSE, total=2 * IK_PER_POSE
+            )
             if len(sols) < 2 * IK_PER_POSE:
-                for pose in missed:
+                for pose in (poses[k] for k in missed):
                     res = self._ik[side].solve(start_full, pose.to_se3(), collision_free=arm_checker.is_free, max_solutions=IK_PER_POSE)
                     if res.found:
                         sols.extend(res.solutions)
@@ -403,16 +401,18 @@ class MotionPlanner:
             per_group.append(sols[: 2 * IK_PER_POSE])
         start = start_full[idx]
         q = start_full.copy()
+        # the combinations nearest the start first, checked until MAX_GOALS are free
+        combos = [np.concatenate(c) for c in itertools.product(*per_group)]
         goals = []
-        for combo in itertools.product(*per_group):
-            g = np.concatenate(combo)
-            q[idx] = g
+        for k in np.argsort([float(np.linalg.norm(g - start)) for g in combos], kind="stable"):
+            q[idx] = combos[k]
             if len(per_group) == 1 or checker.is_free(q):
-                goals.append(g)
+                goals.append(combos[k])
+                if len(goals) == MAX_GOALS:
+                    break
         if not goals:
             return [], PlanStatus.GOAL_IN_COLLISION, "the two arms' goal configurations collide with each other in every combination"
-        goals.sort(key=lambda g: float(np.linalg.norm(g - start)))
-        return goals[:MAX_GOALS], None, ""
+        return goals, None, ""
 
 
 def _fast(checker: CollisionChecker):

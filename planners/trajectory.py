@@ -60,14 +60,21 @@ class Trajectory:
         times = sample_times(float(starts[-1]), dt)
         n = len(end)
         P, V, A = np.empty((len(times), n)), np.empty((len(times), n)), np.empty((len(times), n))
-        k = 0
-        for i, t in enumerate(times):
-            while k < len(pieces) - 1 and t > starts[k + 1]:
-                k += 1
-            if pieces:
-                P[i], V[i], A[i] = pieces[k].at_time(min(t - starts[k], pieces[k].duration))
+        if not pieces:
+            P[:], V[:], A[:] = end, 0.0, 0.0
+        # each sample to the piece it falls in (the earlier one at a boundary); a piece with
+        # ``sample(ts)`` is sampled at all its times at once
+        which = np.clip(np.searchsorted(starts[1:-1], times, side="left"), 0, max(len(pieces) - 1, 0))
+        for k, piece in enumerate(pieces):
+            rows = np.flatnonzero(which == k)
+            if not len(rows):
+                continue
+            local = np.minimum(times[rows] - starts[k], piece.duration)
+            if hasattr(piece, "sample"):
+                P[rows], V[rows], A[rows] = piece.sample(local)
             else:
-                P[i], V[i], A[i] = end, 0.0, 0.0
+                for i, t in zip(rows, local, strict=True):
+                    P[i], V[i], A[i] = piece.at_time(float(t))
         P[-1], V[-1], A[-1] = end, 0.0, 0.0  # exactly at the path's end, at rest
         return Trajectory(tuple(joint_names), times, P, V, A, dt)
 

@@ -348,3 +348,15 @@ def edge_free(qa, qb, q_full, resolution, F, N, B, PF, PN):
                                     if K._exact(G, g, s):
                                         return False
     return True
+
+
+@njit(cache=True)
+def polyline_free(P, q_full, resolution, F, N, B, PF, PN):
+    """The first k with the edge P[k - 1] -> P[k] colliding at the resolution (0: P[0] itself
+    collides), or -1 when the whole polyline is free."""
+    if not edge_free(P[0], P[0], q_full, 0.0, F, N, B, PF, PN):
+        return 0
+    for k in range(1, P.shape[0]):
+        if not edge_free(P[k - 1], P[k], q_full, resolution, F, N, B, PF, PN):
+            return k
+    return -1

@@ -82,20 +82,16 @@ class FastChecker:
         self._target = None
         self.N = np.zeros(1, dtype=np.int64)
         self._checked = 0
+        self._templates: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}  # plans by what they depend on
+        self._shapes()
         self.refresh()
 
-    def refresh(self) -> None:
-        """Copy the reference checker's world: placements, attachments, active pairs."""
-        chk = self.ref
-        if self._target is not None and self._target == chk.target:
-            return
-        gos = chk.geometry_model.geometryObjects
+    def _shapes(self) -> None:
+        """Each geometry's primitive (kind, sizes, bounding radius): fixed for the checker's life."""
+        gos = self.ref.geometry_model.geometryObjects
         m = len(gos)
         self.kind = np.zeros(m, dtype=np.int64)
         self.size = np.zeros((m, 3))
-        self.gjoint = np.zeros(m, dtype=np.int64)
-        self.gR = np.zeros((m, 3, 3))
-        self.gp = np.zeros((m, 3))
         self.radius = np.zeros(m)
         for g, go in enumerate(gos):
             geom = go.geometry
@@ -113,36 +109,52 @@ class FastChecker:
                 self.radius[g] = float(np.hypot(geom.radius, geom.halfLength))
             else:
                 raise ValueError(f"{go.name}: {type(geom).__name__} is not a primitive the fast core knows")
-            self.gjoint[g] = go.parentJoint
-            self.gR[g], self.gp[g] = go.placement.rotation, go.placement.translation
-        self.moving = self.gjoint != 0
-        self.wR, self.wp = self.gR.copy(), self.gp.copy()  # static bodies: their placement is their pose
-        self.pairs = np.ascontiguousarray(chk.pairs.astype(np.int64))
-        is_object = np.array([b.kind == "object" for b in chk.bodies])
+        is_object = np.array([b.kind == "object" for b in self.ref.bodies])
         # contacts with a movable object are tolerated up to TOUCH_TOLERANCE_M (coal's margins)
         self.margin_of = np.where(is_object, -TOUCH_TOLERANCE_M, 0.0)
+        self.gjoint = np.array([go.parentJoint for go in gos], dtype=np.int64)
+        self.gR = np.array([go.placement.rotation for go in gos]).reshape(m, 3, 3)
+        self.gp = np.array([go.placement.translation for go in gos]).reshape(m, 3)
+        self._objects = [int(j) for j, _ in self.ref._objects]  # what a world moves
+
+    def refresh(self) -> None:
+        """Copy the reference checker's world: placements, attachments, active pairs (the
+        placements only when objects moved or changed hands)."""
+        chk = self.ref
+        if self._target is not None and self._target == chk.target:
+            return
+        gos = chk.geometry_model.geometryObjects
+        m = len(gos)
+        if self._target is None or self._target[:2] != chk.target[:2]:
+            for g in self._objects:
+                go = gos[g]
+                self.gjoint[g] = go.parentJoint
+                self.gR[g], self.gp[g] = go.placement.rotation, go.placement.translation
+            self.moving = self.gjoint != 0
+            # one row per geometry (robots/fast_kernel.py): world rotation, centre, sizes, bounding
+            # radius, margin, kind; the static bodies' poses are their placements
+            G = np.zeros((m, K.GEOM_COLS))
+            G[:, :9] = self.gR.reshape(m, 9)
+            G[:, K.G_P : K.G_P + 3] = self.gp
+            G[:, K.G_SIZE : K.G_SIZE + 3] = self.size
+            G[:, K.G_RADIUS], G[:, K.G_MARGIN], G[:, K.G_KIND] = self.radius, self.margin_of, self.kind
+            self.lo, self.hi = np.zeros((m, 3)), np.zeros((m, 3))
+            for g in range(m):  # every box once (the static ones never again)
+                K.aabb(G, g, self.lo, self.hi)
+            self._grid(m)
+            self.G = G
+        self.pairs = np.ascontiguousarray(chk.pairs.astype(np.int64))
         self.active_pair = np.zeros((m, m), dtype=np.bool_)
         if len(self.pairs):
             self.active_pair[self.pairs[:, 0], self.pairs[:, 1]] = True
             self.active_pair[self.pairs[:, 1], self.pairs[:, 0]] = True
-        # one row per geometry (robots/fast_kernel.py): world rotation, centre, sizes, bounding
-        # radius, margin, kind; the static bodies' poses are their placements
-        G = np.zeros((m, K.GEOM_COLS))
-        G[:, :9] = self.wR.reshape(m, 9)
-        G[:, K.G_P : K.G_P + 3] = self.wp
-        G[:, K.G_SIZE : K.G_SIZE + 3] = self.size
-        G[:, K.G_RADIUS], G[:, K.G_MARGIN], G[:, K.G_KIND] = self.radius, self.margin_of, self.kind
-        self.lo, self.hi = np.zeros((m, 3)), np.zeros((m, 3))
-        for g in range(m):  # every box once (the static ones never again)
-            K.aabb(G, g, self.lo, self.hi)
         mm = self.moving[self.pairs[:, 0]] & self.moving[self.pairs[:, 1]] if len(self.pairs) else np.zeros(0, dtype=bool)
         self.mm_pairs = np.ascontiguousarray(self.pairs[mm]) if len(self.pairs) else np.zeros((0, 2), dtype=np.int64)
-        self._grid(m)
         c = self.chain
         nj = len(c.parents)
         count = self.n_checks
         self.F, self.N = FE.pack(
-            [c.R, c.p, c.axis, self.gR, self.gp, G, self.grid, np.zeros((nj, 3, 3)), np.zeros((nj, 3)), self.lo, self.hi, np.zeros((8, 3, 3))],
+            [c.R, c.p, c.axis, self.gR, self.gp, self.G, self.grid, np.zeros((nj, 3, 3)), np.zeros((nj, 3)), self.lo, self.hi, np.zeros((8, 3, 3))],
             [c.parents, c.type, c.q, self.gjoint, self.moving.astype(np.int64), self.mm_pairs, self.cells, self.items,
              np.zeros(m, dtype=np.int64), np.zeros(1, dtype=np.int64), np.zeros(1, dtype=np.int64), np.zeros(1, dtype=np.int64)],
             FE.WORLD,
@@ -234,7 +246,7 @@ class FastChecker:
              np.concatenate([*members, np.zeros(0, dtype=np.int64)]).astype(np.int64), tree_start.astype(np.int64),
              np.array(tree_items, dtype=np.int64), pairs2(once), pairs2(keys), np.cumsum([0] + [len(between[k]) for k in keys]).astype(np.int64),
              pairs2([p for k in keys for p in between[k]]), np.flatnonzero(grp == na).astype(np.int64), fixed,
-             np.array([next(_PLAN_IDS), 0, 0], dtype=np.int64)],
+             np.zeros(3, dtype=np.int64)],
             FE.PLAN,
         )  # fmt: skip
 
@@ -242,8 +254,19 @@ class FastChecker:
         key = idx.tobytes()
         plan = self._plans.get(key)
         if plan is None:
-            cols = self.ref._to_pin[idx] if not self.ref._identity else idx
-            plan = self._plans[key] = self._plan(np.asarray(cols, dtype=np.int64))
+            cols = np.asarray(self.ref._to_pin[idx] if not self.ref._identity else idx, dtype=np.int64)
+            # a plan depends on the columns, on what hangs where and on the moving pairs: the
+            # same for every world with the same attachments and allowed contacts
+            tkey = (cols.tobytes(), self.gjoint.tobytes(), self.mm_pairs.tobytes())
+            template = self._templates.get(tkey)
+            if template is None:
+                if len(self._templates) >= 64:
+                    self._templates.clear()
+                template = self._templates[tkey] = self._plan(cols)
+            PF, PN = template[0].copy(), template[1].copy()
+            o = PN[2 * FE.Q_STATE]
+            PN[o : o + 3] = (next(_PLAN_IDS), 0, 0)  # its own id, not set up
+            plan = self._plans[key] = (PF, PN)
         return plan
 
     @property
@@ -271,4 +294,14 @@ class FastChecker:
         full = self.ref._pin_q(q_full)
         return bool(
             FE.edge_free(np.asarray(qa, dtype=float), np.asarray(qb, dtype=float), full, float(resolution), self.F, self.N, self.B, PF, PN)
+        )
+
+    def polyline_free(self, q_full: np.ndarray, idx: np.ndarray, P: np.ndarray, resolution: float) -> int:
+        """The first k whose edge P[k - 1] -> P[k] (rows: values of the joints ``idx``) collides
+        at ``resolution`` (0: P[0] itself), -1 when all are free: a sampled trajectory in one call."""
+        PF, PN = self._plan_for(idx)
+        return int(
+            FE.polyline_free(
+                np.ascontiguousarray(P, dtype=float), self.ref._pin_q(q_full), float(resolution), self.F, self.N, self.B, PF, PN
+            )
         )

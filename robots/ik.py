@@ -166,16 +166,19 @@ class DLSSolver:
         self.tcp_R, self.tcp_p = np.ascontiguousarray(tcp.placement.rotation), np.ascontiguousarray(tcp.placement.translation)
         self.lower, self.upper = spec.lower[self.idx].copy(), spec.upper[self.idx].copy()
 
-    def solve(self, q_full: np.ndarray, target_world: pin.SE3, rng: np.random.Generator, tol: float = 1e-9) -> tuple[np.ndarray, int]:
-        """At most one solution (the first seed that converges to ``tol`` m and rad), and the seeds tried."""
+    def solve(
+        self, q_full: np.ndarray, target_world: pin.SE3, rng: np.random.Generator | None, tol: float = 1e-9
+    ) -> tuple[np.ndarray, int]:
+        """At most one solution (the first seed that converges to ``tol`` m and rad), and the
+        seeds tried; ``rng`` None: the current arm values alone (a local solve)."""
         from robots.dls_kernel import dls_solve
 
         kin = self.kin
         pin.forwardKinematics(kin.model, kin.data, kin.pin_q(q_full))
         base = kin.data.oMi[self._parent]
-        seeds = np.vstack(
-            [np.clip(q_full[self.idx], self.lower, self.upper)[None], rng.uniform(self.lower, self.upper, (self.restarts, len(self.idx)))]
-        )
+        seeds = np.clip(q_full[self.idx], self.lower, self.upper)[None]
+        if rng is not None:
+            seeds = np.vstack([seeds, rng.uniform(self.lower, self.upper, (self.restarts, len(self.idx)))])
         out = np.empty((1, len(self.idx)))
         n, tried = dls_solve(
             np.ascontiguousarray(base.rotation), np.ascontiguousarray(base.translation), self.joint_R, self.joint_p, self.axes,
@@ -254,6 +257,54 @@ class IKSolver:
         if max_solutions is not None:
             sols = sols[:max_solutions]
         return IKResult(sols, cand)
+
+    def local(self, q_full: np.ndarray, target_world: pin.SE3) -> np.ndarray | None:
+        """The solution damped least squares reaches from the arm's own values in ``q_full``
+        (None if it does not converge within the limits): the posture kept, for a target near
+        the arm's pose -- a hand lifted a little -- at a fraction of a full solve's cost."""
+        sols, _ = self.dls.solve(q_full, target_world, None)
+        return sols[0] if len(sols) else None
+
+    def nearest(
+        self,
+        q_full: np.ndarray,
+        targets: list[pin.SE3],
+        *,
+        collision_free: Callable[[np.ndarray], bool],
+        per_target: int,
+        total: int,
+    ) -> tuple[list[np.ndarray], list[int]]:
+        """The ``total`` collision-free solutions nearest the seed over all ``targets``, at most
+        ``per_target`` of each -- what solving each target (coarse) with ``max_solutions =
+        per_target`` and keeping the nearest ``total`` of all gives, with far fewer collision
+        checks: every target's candidates first, then checked nearest first until enough.
+
+        Returns (solutions nearest first, the targets with no free solution; that list is
+        complete when fewer than ``total`` were found, as every candidate was checked then)."""
+        q_seed = q_full[self.idx]
+        if self.srs is not None:
+            mount = self.kin.frame_pose(q_full, self.arm.mount)
+            per = [self.srs.solve_local(mount.actInv(t), PSI_GRIDS[0])[0] for t in targets]
+        else:
+            per = [self.dls.solve(q_full, t, np.random.default_rng(0))[0] for t in targets]
+        kept: list[np.ndarray] = []
+        count = [0] * len(targets)
+        if any(len(p) for p in per):
+            sols = np.concatenate([p for p in per if len(p)])
+            target = np.concatenate([np.full(len(p), k) for k, p in enumerate(per) if len(p)])
+            d = np.linalg.norm(sols - q_seed, axis=1)
+            q = q_full.copy()
+            for i in np.lexsort((target, d)):  # nearest first; ties by target, then the solver's order
+                k = target[i]
+                if count[k] >= per_target:
+                    continue
+                q[self.idx] = sols[i]
+                if collision_free(q):
+                    kept.append(sols[i])
+                    count[k] += 1
+                    if len(kept) >= total:
+                        break
+        return kept, [k for k in range(len(targets)) if count[k] == 0]
 
 
 def warm_up() -> None:
