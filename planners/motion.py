@@ -14,6 +14,7 @@ import logging
 import time
 
 import numpy as np
+import pinocchio as pin
 
 from planners.blend import MAX_DEVIATION_RAD, distances_to_segment, time_continuous
 from planners.errors import InvalidRequestError
@@ -35,7 +36,7 @@ TIMINGS = ("continuous", "segments")  # see PlanRequest.timing
 MAX_GOALS = 16  # goal configurations handed to the planner (nearest first)
 STRAIGHT_LINE_GOALS = 4  # goals tried with the direct segment first
 LIFTED_CANDIDATES = 4  # free over-the-top paths compared by their timed duration
-OVER_THE_TOP_TRIES = 240  # candidate over-the-top paths at most, before the search
+OVER_THE_TOP_TRIES = 120  # candidate over-the-top paths at most, before the search
 LIFTS_M = tuple(
     sorted(
         ((dx, dy, dz) for dz in (0.03, 0.06, 0.1, 0.15, 0.2, 0.3) for dx in (0.0, -0.1, 0.1, -0.2, 0.2) for dy in (0.0, -0.1, 0.1)),
@@ -259,17 +260,23 @@ class MotionPlanner:
         names = tuple(self.spec.joint_names[i] for i in idx)
         limits = (self.spec.velocity[idx], self.spec.acceleration[idx], self.spec.jerk[idx])
 
+        arm_idx = {side: self.spec.indices(self.spec.arm(side).group) for side in sides}
+        frames: dict[tuple[str, bytes], tuple] = {}  # (side, joint-space point) -> (TCP pose, arm base pose)
+
         def lifted(q_arms: np.ndarray, offset) -> np.ndarray | None:
             q = full.copy()
             q[idx] = q_arms
             out = q.copy()
             for side in sides:
-                target = self._kin.tcp_pose(q, side)
-                target.translation = target.translation + np.asarray(offset, float)
-                best = self._ik[side].local(q, target)  # the posture kept: the solution from q itself
+                key = (side, q_arms.tobytes())
+                if key not in frames:  # the same point for every offset tried
+                    frames[key] = self._ik[side].frames(q)
+                tcp, base = frames[key]
+                target = pin.SE3(tcp.rotation, tcp.translation + np.asarray(offset, float))
+                best = self._ik[side].local(q, target, base)  # the posture kept: the solution from q itself
                 if best is None:
                     return None
-                out[self.spec.indices(self.spec.arm(side).group)] = best
+                out[arm_idx[side]] = best
             return out[idx]
 
         tries = 0

@@ -166,16 +166,25 @@ class DLSSolver:
         self.tcp_R, self.tcp_p = np.ascontiguousarray(tcp.placement.rotation), np.ascontiguousarray(tcp.placement.translation)
         self.lower, self.upper = spec.lower[self.idx].copy(), spec.upper[self.idx].copy()
 
-    def solve(
-        self, q_full: np.ndarray, target_world: pin.SE3, rng: np.random.Generator | None, tol: float = 1e-9
-    ) -> tuple[np.ndarray, int]:
-        """At most one solution (the first seed that converges to ``tol`` m and rad), and the
-        seeds tried; ``rng`` None: the current arm values alone (a local solve)."""
-        from robots.dls_kernel import dls_solve
-
+    def frames(self, q_full: np.ndarray) -> tuple[pin.SE3, pin.SE3]:
+        """(TCP pose, the arm's base joint pose) in the world at q_full: one forward kinematics."""
         kin = self.kin
         pin.forwardKinematics(kin.model, kin.data, kin.pin_q(q_full))
-        base = kin.data.oMi[self._parent]
+        tcp = pin.updateFramePlacement(kin.model, kin.data, kin.frame_id(self.arm.tcp)).copy()
+        return tcp, kin.data.oMi[self._parent].copy()
+
+    def solve(
+        self, q_full: np.ndarray, target_world: pin.SE3, rng: np.random.Generator | None, tol: float = 1e-9, base: pin.SE3 | None = None
+    ) -> tuple[np.ndarray, int]:
+        """At most one solution (the first seed that converges to ``tol`` m and rad), and the
+        seeds tried; ``rng`` None: the current arm values alone (a local solve). ``base``: the
+        arm's base joint pose at q_full where the caller has it (``frames``)."""
+        from robots.dls_kernel import dls_solve
+
+        if base is None:
+            kin = self.kin
+            pin.forwardKinematics(kin.model, kin.data, kin.pin_q(q_full))
+            base = kin.data.oMi[self._parent]
         seeds = np.clip(q_full[self.idx], self.lower, self.upper)[None]
         if rng is not None:
             seeds = np.vstack([seeds, rng.uniform(self.lower, self.upper, (self.restarts, len(self.idx)))])
@@ -258,12 +267,17 @@ class IKSolver:
             sols = sols[:max_solutions]
         return IKResult(sols, cand)
 
-    def local(self, q_full: np.ndarray, target_world: pin.SE3) -> np.ndarray | None:
+    def local(self, q_full: np.ndarray, target_world: pin.SE3, base: pin.SE3 | None = None) -> np.ndarray | None:
         """The solution damped least squares reaches from the arm's own values in ``q_full``
         (None if it does not converge within the limits): the posture kept, for a target near
-        the arm's pose -- a hand lifted a little -- at a fraction of a full solve's cost."""
-        sols, _ = self.dls.solve(q_full, target_world, None)
+        the arm's pose -- a hand lifted a little -- at a fraction of a full solve's cost.
+        ``base``: from :meth:`frames` at q_full, where the caller has it."""
+        sols, _ = self.dls.solve(q_full, target_world, None, base=base)
         return sols[0] if len(sols) else None
+
+    def frames(self, q_full: np.ndarray) -> tuple[pin.SE3, pin.SE3]:
+        """(TCP pose, the arm's base joint pose) at q_full, for :meth:`local`."""
+        return self.dls.frames(q_full)
 
     def nearest(
         self,
