@@ -57,6 +57,11 @@ PRM_GOAL_ATTEMPTS = 4
 #: shelf; measured with `bimanual bench planning` (8 runs each): shelf 25 % -> 75 %
 #: success, obstacle case 3 62 % -> 88 %, 14-DOF transit median 0.27 -> 0.20 s.
 RRT_CONNECT_RANGE_RAD = 0.5
+#: RRTConnect's run time is heavy-tailed in narrow passages (the shelf: most seeds within a
+#: second, one in twenty past ten): it restarts with the next seed after this many of its
+#: iterations, then after twice as many, and so on -- counted, not timed, so that the same
+#: seed gives the same path on any machine
+RESTART_ITERATIONS = 100_000
 
 _log_configured = False
 
@@ -111,6 +116,17 @@ class GeometricResult:
     path: np.ndarray  # (k, n)
     planning_s: float
     timed_out: bool
+    restarts: int = 0  # RRTConnect runs begun again with the next seed (RESTART_ITERATIONS)
+
+
+def _counted_stop(budget: int, end: float, count: list[int]):
+    """A termination condition: after ``budget`` polls (one or more per planner iteration) or at ``end``."""
+
+    def stop() -> bool:
+        count[0] += 1
+        return count[0] >= budget or time.perf_counter() >= end
+
+    return stop
 
 
 class _EdgeValidator(ob.MotionValidator):
@@ -221,6 +237,7 @@ def plan_geometric(
         if name == "PRM" and roadmap_key is not None:
             _ROADMAPS[roadmap_key] = _Roadmap(si, planner)
     budget = time_s
+    restarts = 0
     t0 = time.perf_counter()
     if name == "PRM":
         # one goal per query (see the module doc); the roadmap grows across the
@@ -253,10 +270,27 @@ def plan_geometric(
             planner.solve(ptc)
             watched.clear()
             del ptc
+        elif name == "RRTConnect":
+            limit, end = RESTART_ITERATIONS, t0 + max(budget, 1e-3)
+            while True:
+                count = [0]
+                ptc = ob.PlannerTerminationCondition(_counted_stop(limit, end, count))
+                planner.solve(ptc)
+                del ptc
+                if pdef.hasExactSolution() or time.perf_counter() >= end:
+                    break
+                restarts += 1  # a fresh tree from the next seed, with twice the iterations
+                limit *= 2
+                ou.RNG.setSeed((int(seed) + restarts) & 0x7FFFFFFF or 1)
+                planner = PLANNERS[name](si)
+                planner.setRange(RRT_CONNECT_RANGE_RAD)
+                pdef = _problem(si, start, goals)
+                planner.setProblemDefinition(pdef)
+                planner.setup()
         else:
             planner.solve(ob.timedPlannerTerminationCondition(max(budget, 1e-3)))
     elapsed = time.perf_counter() - t0
     if not pdef.hasExactSolution():
-        return GeometricResult(False, np.empty((0, n)), elapsed, elapsed >= budget * 0.95)
+        return GeometricResult(False, np.empty((0, n)), elapsed, elapsed >= budget * 0.95, restarts)
     path = _path_array(pdef.getSolutionPath(), n)
-    return GeometricResult(True, path, elapsed, False)
+    return GeometricResult(True, path, elapsed, False, restarts)

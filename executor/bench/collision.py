@@ -101,6 +101,11 @@ def run(args):
         figures[f"{key}_coal_states_per_s"], figures[f"{key}_fast_states_per_s"] = coal_rate, fast_rate
         print(f"  {name:24s} coal {coal_rate:9,.0f} states/s   fast {fast_rate:9,.0f} states/s   {fast_rate / coal_rate:5.1f}x   "
               f"(same verdict on {agree:.0%} of the edges)")  # fmt: skip
+    base = figures["edges_fast_states_per_s"]
+    for key in sorted(k for k in figures if k.startswith("edges_") and k.endswith("_fast_states_per_s") and k[6].isdigit()):
+        n = key.split("_")[1]
+        figures[f"edges_{n}_fast_slowdown"] = base / figures[key]
+        print(f"  fast core with {n} cubes: {figures[f'edges_{n}_fast_slowdown']:.2f}x slower than in {scene.name}")
     print("  target (issue 14): >= 500,000 states/s with the fast core in the 22-cube scene; at 210 objects at most 2x slower than at 22")
     return figures, {}
 
