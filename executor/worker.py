@@ -117,22 +117,13 @@ def _serve(conn, scene_path: str, robot: str, verbose: bool, collision: str = "c
     import numpy as np
 
     from planners.motion import MotionPlanner
-    from robots.ik import warm_up
     from robots.scene import load_scene
     from robots.spec import load_robot
 
     spec = load_robot(robot)
     scene = load_scene(scene_path)
     planner = MotionPlanner(spec, scene)
-    warm_up()
-    if collision == "fast":  # load the compiled collision core now, not in the first plan
-        from robots.collision import CollisionChecker
-        from robots.fastcollide import FastChecker
-
-        fast = FastChecker(CollisionChecker(spec, scene, scene.initial_state({})))
-        q0 = spec.configuration(scene.start)
-        fast.is_free(q0)
-        fast.edge_free(q0, np.arange(len(q0))[:1], q0[:1], q0[:1], 0.1)
+    planner.warm_up(collision)  # the compiled kernels loaded now, not in the first plan
     world: WorldState | None = None
     conn.send(Ready(os.getpid()))
     while True:

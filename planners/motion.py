@@ -93,6 +93,26 @@ class MotionPlanner:
         chk.n_checks = 0
         return chk
 
+    def warm_up(self, collision: str = "coal") -> None:
+        """Load every compiled kernel a plan uses (numba compiles once per machine, then loads
+        from its cache on first use): the analytical IK, the local damped-least-squares IK of
+        the over-the-top corners and, for ``collision="fast"``, the fast collision core."""
+        from robots.ik import warm_up
+
+        warm_up()
+        q0 = self.spec.configuration(self.scene.start)
+        side = next(iter(self._ik))
+        tcp, base = self._ik[side].frames(q0)
+        self._ik[side].local(q0, tcp, base)
+        if collision == "fast":
+            from robots.fastcollide import FastChecker
+
+            fast = FastChecker(CollisionChecker(self.spec, self.scene, self.scene.initial_state({})))
+            idx = np.arange(min(2, len(q0)))
+            fast.is_free(q0)
+            fast.edge_free(q0, idx, q0[idx], q0[idx] + 0.01, 0.005)
+            fast.polyline_free(q0, idx, np.array([q0[idx], q0[idx] + 0.01]), 0.005)
+
     # -- the request ------------------------------------------------------------------
     def plan(self, req: PlanRequest) -> PlanResult:
         t_start = time.perf_counter()

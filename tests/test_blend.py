@@ -84,3 +84,26 @@ def test_a_blend_that_would_collide_is_shrunk_down_to_a_stop():
     assert all(corner_only(p) for p in traj.positions)
     assert stats.shrunk == 1 and stats.stops == 1
     assert abs(traj.duration - time_parameterize(path, names, v, a, j).duration) < 1e-6  # the segments timing exactly
+
+
+def test_pieces_sampled_at_once_equal_sampled_one_by_one():
+    """A blend's and a straight piece's ``sample(ts)`` give what ``at_time`` gives at each t
+    (the trajectory is assembled from the former)."""
+    import ruckig
+
+    from planners.blend import _axis_limits, _Blend, _Straight
+
+    rng = np.random.default_rng(4)
+    for _ in range(20):
+        blend = _Blend(
+            rng.normal(size=7), rng.normal(size=7), rng.normal(size=7), float(rng.uniform(0.05, 0.5)), float(rng.uniform(0.01, 0.5))
+        )
+        a, b = rng.normal(size=7), rng.normal(size=7)
+        e = (b - a) / np.linalg.norm(b - a)
+        straight = _Straight(ruckig.Ruckig(1), a, b, 0.0, 0.0, _axis_limits(e, V, A, J))
+        for piece in (blend, straight):
+            ts = np.linspace(0.0, piece.duration, 37)
+            one = [piece.at_time(float(t)) for t in ts]
+            many = piece.sample(ts)
+            for k in range(3):
+                np.testing.assert_allclose(many[k], np.array([o[k] for o in one]), rtol=0, atol=1e-12)

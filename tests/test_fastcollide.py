@@ -157,6 +157,57 @@ def test_whole_edges_agree_with_coal_state_by_state(spec, scenes, scene_name):
     assert same >= 0.97 * 300
 
 
+def test_one_twin_follows_its_checker_through_many_worlds(spec, scenes):
+    """A FastChecker refreshed after each retarget (objects moved, taken, given back; other
+    allowed contacts only) answers as a fresh one built for that world, and never says free
+    where coal finds a collision."""
+    scene = scenes["cubes_22"]
+    rng = np.random.default_rng(21)
+    coal = CollisionChecker(spec, scene, scene.initial_state({}), wall=True, moving=list(spec.arm_groups))
+    fast = FastChecker(coal)
+    q0 = spec.configuration(scene.start)
+    idx = np.concatenate([spec.indices(g) for g in spec.arm_groups])
+    worlds = []
+    for w in range(24):
+        state, allowed = _random_world(scene, rng)
+        if w % 3 == 2:  # the same world, other allowed contacts: only the pairs change
+            state = worlds[-1]
+        worlds.append(state)
+        coal.retarget(state, allowed)
+        fast.refresh()
+        fresh = FastChecker(coal)
+        for _ in range(300):
+            q = q0.copy()
+            q[idx] = np.clip(q0[idx] + rng.normal(0.0, 0.6, len(idx)), spec.lower[idx], spec.upper[idx])
+            f = fast.is_free(q)
+            assert f == fresh.is_free(q)
+            assert not (f and not coal.is_free(q))
+
+
+def test_a_sampled_trajectory_checked_in_one_call(spec, scenes):
+    """``polyline_free``: the first edge that collides, as checking each edge gives."""
+    scene = scenes["cubes_22"]
+    coal = CollisionChecker(spec, scene, scene.initial_state({}), wall=False, moving=list(spec.arm_groups))
+    fast = FastChecker(coal)
+    rng = np.random.default_rng(9)
+    q0 = spec.configuration(scene.start)
+    idx = np.concatenate([spec.indices(g) for g in spec.arm_groups])
+    res = math.radians(1.0)
+    hits = 0
+    for _ in range(60):
+        P = q0[idx] + np.cumsum(rng.normal(0.0, 0.06, (30, len(idx))), axis=0)
+        P = np.clip(P, spec.lower[idx], spec.upper[idx])
+        k = fast.polyline_free(q0, idx, P, res)
+        expect = (
+            0
+            if not fast.edge_free(q0, idx, P[0], P[0], 0.0)
+            else next((j for j in range(1, len(P)) if not fast.edge_free(q0, idx, P[j - 1], P[j], res)), -1)
+        )
+        assert k == expect
+        hits += k >= 0
+    assert 0 < hits < 60
+
+
 def test_planning_with_the_fast_core(spec, scenes):
     """Same seed, same path; the motion found is free for coal at the planning padding."""
     scene = scenes["obstacles_case3"]

@@ -182,3 +182,25 @@ def test_numerical_ik_on_random_reachable_poses(robot):
             again = ik.solve(q0, target, seed=k)
             np.testing.assert_array_equal(again.solutions, res.solutions)
         assert ok >= 294, f"{robot} {side}: {ok}/300"  # >= 98 % here; bench ik measures 10,000 per arm
+
+
+def test_nearest_over_many_poses_equals_solving_each(spec, scenes):
+    """``IKSolver.nearest``: the same solutions as solving every pose (coarse grid, at most k
+    free each) and keeping the nearest of all, with fewer collision checks."""
+    from robots.grasping import grasp_poses
+
+    scene = scenes["cubes_22"]
+    q = spec.configuration(scene.start)
+    ik = IKSolver(spec, "right")
+    checker = CollisionChecker(spec, scene, scene.initial_state({}), moving=["right_arm"], wall=False)
+    for name in list(scene.objects)[:6]:
+        poses = [p.to_se3() for p in grasp_poses(scene.object(name))]
+        expect = []
+        for T in poses:
+            expect.extend(ik.solve(q, T, collision_free=checker.is_free, max_solutions=3, coarse=True).solutions)
+        expect.sort(key=lambda s: float(np.linalg.norm(s - q[ik.idx])))
+        checker.n_checks = 0
+        got, missed = ik.nearest(q, poses, collision_free=checker.is_free, per_target=3, total=8)
+        assert len(got) == min(8, len(expect))
+        np.testing.assert_allclose(np.array(got), np.array(expect[:8]), atol=0)
+        assert all(not ik.solve(q, poses[k], collision_free=checker.is_free, coarse=True).found for k in missed)

@@ -312,3 +312,33 @@ def test_anytime_planners_stop_half_a_second_after_their_first_solution(spec, sc
         t0 = time.perf_counter()
         res = MotionPlanner(spec, scene).plan(_teabox_request(spec, scene, seed=1, planner=name, deadline_s=20.0, over_the_top=False))
         assert res.solved and time.perf_counter() - t0 < 10.0, name
+
+
+def test_rrtconnect_restarts_are_counted_not_timed(spec, scenes, monkeypatch):
+    """A search that has not connected after RESTART_ITERATIONS polls begins again from the
+    next seed: with a tiny budget it restarts, and the same seed still gives the same path."""
+    import planners.ompl_backend as backend
+    from planners.ompl_backend import plan_geometric
+
+    scene = scenes["obstacles_case4"]
+    checker = CollisionChecker(spec, scene, scene.initial_state({}), wall=False, moving=["right_arm"])
+    idx = spec.indices("right_arm")
+    q = spec.configuration(scene.start)
+    start = q[idx].copy()
+    rng = np.random.default_rng(8)
+    goal = None
+
+    def valid(x):
+        q[idx] = x
+        return checker.is_free(q)
+
+    while goal is None:  # free, but not straight from the start
+        g = np.clip(start + rng.normal(0.0, 1.2, 7), spec.lower[idx], spec.upper[idx])
+        if valid(g) and not all(valid(s) for s in segment_states(start, g, math.radians(1))):
+            goal = g
+    monkeypatch.setattr(backend, "RESTART_ITERATIONS", 2)
+    runs = [plan_geometric("RRTConnect", spec.lower[idx], spec.upper[idx], valid, start, [goal], resolution_rad=math.radians(1), time_s=20.0, seed=5)
+            for _ in range(2)]  # fmt: skip
+    assert runs[0].solved and runs[0].restarts > 0
+    assert runs[0].restarts == runs[1].restarts
+    np.testing.assert_array_equal(runs[0].path, runs[1].path)

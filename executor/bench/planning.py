@@ -377,14 +377,8 @@ def run(args):
     rows = []
     backends = ["coal", "fast"] if args.collision == "both" else [args.collision]
     if "fast" in backends:  # compile (or load) the fast core before anything is timed
-        from robots.collision import CollisionChecker
-        from robots.fastcollide import FastChecker
-
-        sc = ctx.scene("cubes_22")
-        warm = FastChecker(CollisionChecker(spec, sc, sc.initial_state({})))
-        q0 = spec.configuration(sc.start)
-        warm.is_free(q0)
-        warm.edge_free(q0, np.arange(2), q0[:2], q0[:2] + 0.01, 0.005)
+        ctx.scene("cubes_22")
+        ctx.planners["cubes_22"].warm_up("fast")
     with Progress(len(chosen) * args.runs * len(backends), "planning benchmark") as bar:
         for case in chosen:
             ctx.scene(case.scene)
