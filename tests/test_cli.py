@@ -76,9 +76,18 @@ def test_bench_ik_json(tmp_path, capsys):
 
 def test_bench_collision_json(tmp_path, capsys):
     out = tmp_path / "c.json"
-    assert main(["bench", "collision", "--checks", "300", "--repeats", "1", "--json", str(out)]) == 0
+    assert main(["bench", "collision", "--checks", "300", "--repeats", "1", "--edges", "60", "--objects", "40", "--json", str(out)]) == 0
     figures = json.loads(out.read_text())
     assert figures["full_checks_per_s"] > 0 and figures["group_checks_per_s"] > 0
+    assert figures["edges_fast_states_per_s"] > 0 and figures["edges_40_fast_states_per_s"] > 0
+    assert figures["edges_40_fast_slowdown"] == figures["edges_fast_states_per_s"] / figures["edges_40_fast_states_per_s"]
+    assert "fast core with 40 cubes" in capsys.readouterr().out
+
+
+def test_bench_collision_refuses_more_cubes_than_the_tables_hold(capsys):
+    assert main(["bench", "collision", "--objects", "100,300"]) == 2
+    err = capsys.readouterr().err
+    assert "from 1 to 224" in err and "Traceback" not in err
 
 
 def test_reach_writes_map_and_csv(tmp_path, capsys):

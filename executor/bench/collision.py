@@ -23,6 +23,8 @@ from robots.scene import load_scene
 from robots.spec import load_robot
 
 HELP = "collision checks per second: full robot and per arm, both back-ends"
+GRID_STEP_M = 0.08  # generated cubes (6 cm) on a grid of this step over the tables
+MAX_GENERATED = 224  # how many that grid holds in the 22-cube scene
 
 
 def add_arguments(p) -> None:
@@ -55,6 +57,7 @@ def _rate(checker: CollisionChecker, Q: list[np.ndarray], repeats: int) -> tuple
 def run(args):
     spec = load_robot()
     scene = load_scene(args.scene)
+    generated = [(f"{n} cubes (generated)", generated_scene(scene, n, args.seed)) for n in _sizes(args.objects)]  # bad sizes fail first
     q0 = spec.configuration(scene.start)
     rng = np.random.default_rng(args.seed)
     idx = np.concatenate([spec.indices(g) for g in spec.arm_groups])
@@ -93,7 +96,7 @@ def run(args):
     print(
         f"  collision-free fraction of the samples: full {figures['full_free_fraction']:.1%}, right arm {figures['group_free_fraction']:.1%}"
     )
-    scenes = [(scene.name, scene)] + [(f"{n} cubes (generated)", generated_scene(scene, int(n), args.seed)) for n in _sizes(args.objects)]
+    scenes = [(scene.name, scene), *generated]
     print(f"along random edges (1 deg resolution, {args.edges} edges of both arms, the median of {args.repeats}):")
     for name, sc in scenes:
         coal_rate, fast_rate, agree = edge_rates(spec, sc, args.edges, args.repeats, args.seed)
@@ -115,8 +118,8 @@ def _sizes(text: str) -> list[int]:
 
     out = []
     for t in (x.strip() for x in text.split(",") if x.strip()):
-        if not t.isdigit() or not 0 < int(t) <= 238:
-            raise UsageError(f"--objects takes numbers of cubes from 1 to 238 (the tables' grid), got {t!r}")
+        if not t.isdigit() or not 0 < int(t) <= MAX_GENERATED:
+            raise UsageError(f"--objects takes numbers of cubes from 1 to {MAX_GENERATED} (the tables' grid), got {t!r}")
         out.append(int(t))
     return out
 
@@ -133,12 +136,16 @@ def generated_scene(base, n: int, seed: int):
     for sup in base.supports:
         x, y, _ = sup.pose.position
         hx, hy = sup.size[0] / 2 - 0.05, sup.size[1] / 2 - 0.05
-        for cx in np.arange(x - hx, x + hx + 1e-9, 0.085):
-            for cy in np.arange(y - hy, y + hy + 1e-9, 0.085):
+        for cx in np.arange(x - hx, x + hx + 1e-9, GRID_STEP_M):
+            for cy in np.arange(y - hy, y + hy + 1e-9, GRID_STEP_M):
                 if sup.contains_xy(cx, cy, 0.04) and all(abs(cx - a) > 0.07 or abs(cy - b) > 0.07 for a, b, _ in cells):
                     cells.append((float(cx), float(cy), sup.top_z()))
+    if n > len(cells):
+        from executor.errors import UsageError
+
+        raise UsageError(f"{base.name}'s tables hold {len(cells)} generated cubes, not {n}")
     rng = np.random.default_rng(seed)
-    chosen = rng.choice(len(cells), size=min(n, len(cells)), replace=False)
+    chosen = rng.choice(len(cells), size=n, replace=False)
     cube = OBJECT_TYPES["cube"]
     objects = {f"cube_{k}": MovableObject(f"cube_{k}", cube, Pose.from_xyz_yaw(*cells[c])) for k, c in enumerate(sorted(chosen))}
     return dataclasses.replace(base, objects=MappingProxyType(objects), slots=MappingProxyType({}))
