@@ -36,13 +36,14 @@ TIMINGS = ("continuous", "segments")  # see PlanRequest.timing
 MAX_GOALS = 16  # goal configurations handed to the planner (nearest first)
 STRAIGHT_LINE_GOALS = 4  # goals tried with the direct segment first
 LIFTED_CANDIDATES = 4  # free over-the-top paths compared by their timed duration
-OVER_THE_TOP_TRIES = 120  # candidate over-the-top paths at most, before the search
+OVER_THE_TOP_TRIES = 240  # candidate over-the-top paths at most, before the search
 LIFTS_M = tuple(
     sorted(
         ((dx, dy, dz) for dz in (0.03, 0.06, 0.1, 0.15, 0.2, 0.3) for dx in (0.0, -0.1, 0.1, -0.2, 0.2) for dy in (0.0, -0.1, 0.1)),
         key=lambda o: (o[0] ** 2 + o[1] ** 2 + o[2] ** 2, o),
     )
 )  # hand lifts tried for the one-corner path over the midpoint [m]
+_LIFTS = np.array(LIFTS_M, dtype=float)  # the same, as an array for the compiled search
 IK_PER_POSE = 6  # IK solutions kept per TCP pose (nearest to the start first)
 SMOOTH_SHARE = 0.5  # at most this share of the time left after planning goes to smoothing
 #: a safety net only: smoothing is bounded by its attempts (planners.smoothing), which
@@ -112,6 +113,8 @@ class MotionPlanner:
             fast.is_free(q0)
             fast.edge_free(q0, idx, q0[idx], q0[idx] + 0.01, 0.005)
             fast.polyline_free(q0, idx, np.array([q0[idx], q0[idx] + 0.01]), 0.005)
+            arm = self.spec.indices(self.spec.arm(side).group)
+            self._lifts_compiled(fast, q0, arm, [side], {side: arm}, q0[arm], q0[arm], (0.5,), 1, 0.02)
 
     # -- the request ------------------------------------------------------------------
     def plan(self, req: PlanRequest) -> PlanResult:
@@ -204,7 +207,7 @@ class MotionPlanner:
                     result.path_source = "straight line"
                     break
         if path is None and attempt == 0 and req.over_the_top:  # then over the top: one corner, above the joint-space midpoint
-            path, k = self._lifted_path(req, idx, start, goals, segment_free, deadline)
+            path, k = self._lifted_path(req, idx, start, goals, segment_free, deadline, checker if req.collision == "fast" else None)
             if path is not None:
                 result.goal_index, result.straight_line, result.path_source = k, False, "over the top"
         if path is None:
@@ -261,7 +264,7 @@ class MotionPlanner:
         timings.timing_s += time.perf_counter() - t0
         return path, traj, problems
 
-    def _lifted_path(self, req: PlanRequest, idx: np.ndarray, start: np.ndarray, goals, segment_free, deadline: float):
+    def _lifted_path(self, req: PlanRequest, idx: np.ndarray, start: np.ndarray, goals, segment_free, deadline: float, fast=None):
         """A path over the top, before any search: (path, goal index) or (None, -1).
 
         Pick and place between tables: the straight joint-space line dips the hand into the
@@ -274,6 +277,9 @@ class MotionPlanner:
         bound by count, so the same request gives the same path on any machine), then the
         planner searches with what is left of the deadline. (A lift-over-lower path with two
         right-angle corners was slower to run than the search's: measured, left out.)
+
+        ``fast``: the fast collision twin of ``segment_free``'s checker; the lifts of each goal
+        are then tried in one compiled call (planners/lift_kernel.py), with the same result.
         """
         full = np.asarray(req.start, float).copy()
         sides = [self._side_of(g) for g in req.groups]
@@ -299,11 +305,21 @@ class MotionPlanner:
                 out[arm_idx[side]] = best
             return out[idx]
 
+        compiled = fast is not None and len({len(i) for i in arm_idx.values()}) == 1
         tries = 0
         for fractions in ((0.5,), (1 / 3, 2 / 3)):  # one corner; else an arch of two
             for k, g in enumerate(goals[:STRAIGHT_LINE_GOALS]):
                 free = []
-                for offset in LIFTS_M:
+                if compiled:
+                    if tries < OVER_THE_TOP_TRIES and time.perf_counter() < deadline:
+                        used, free = self._lifts_compiled(
+                            fast, full, idx, sides, arm_idx, start, g, fractions, OVER_THE_TOP_TRIES - tries, req.resolution_rad
+                        )
+                        tries += used
+                    offsets = ()
+                else:
+                    offsets = LIFTS_M
+                for offset in offsets:
                     if tries >= OVER_THE_TOP_TRIES or time.perf_counter() >= deadline:
                         break
                     tries += 1
@@ -318,6 +334,36 @@ class MotionPlanner:
                 if free:  # the quickest to run of the first few
                     return min(free, key=lambda p: time_continuous(p, names, *limits, self.dt)[0].duration), k
         return None, -1
+
+    def _lifts_compiled(
+        self, fast, full, idx, sides, arm_idx, start, goal, fractions, tries_left, resolution
+    ) -> tuple[int, list[np.ndarray]]:
+        """``_lifted_path``'s loop over the lifts of one goal, compiled: (tries used, free paths)."""
+        from planners.lift_kernel import lift_search
+
+        pos = {int(j): c for c, j in enumerate(idx)}
+        side_cols = np.array([[pos[int(j)] for j in arm_idx[side]] for side in sides], dtype=np.int64)
+        nf = len(fractions)
+        base_R, base_p = np.empty((len(sides), nf, 3, 3)), np.empty((len(sides), nf, 3))
+        tcp_R, tcp_p = np.empty((len(sides), nf, 3, 3)), np.empty((len(sides), nf, 3))
+        for f, fr in enumerate(fractions):
+            q = full.copy()
+            q[idx] = start + fr * (goal - start)
+            for s, side in enumerate(sides):
+                tcp, base = self._ik[side].frames(q)
+                base_R[s, f], base_p[s, f], tcp_R[s, f], tcp_p[s, f] = base.rotation, base.translation, tcp.rotation, tcp.translation
+        dls = [self._ik[side].dls for side in sides]
+        out = np.empty((LIFTED_CANDIDATES, nf + 2, len(idx)))
+        PF, PN = fast._plan_for(idx)
+        used, found = lift_search(
+            np.ascontiguousarray(start, dtype=float), np.ascontiguousarray(goal, dtype=float), np.array(fractions, dtype=float),
+            _LIFTS, tries_left, LIFTED_CANDIDATES, side_cols, base_R, base_p, tcp_R, tcp_p,
+            np.array([d.joint_R for d in dls]), np.array([d.joint_p for d in dls]), np.array([d.axes for d in dls]),
+            np.array([d.tcp_R for d in dls]), np.array([d.tcp_p for d in dls]), np.array([d.lower for d in dls]),
+            np.array([d.upper for d in dls]), dls[0].max_iter, 1e-9, dls[0].damping, fast.ref._pin_q(full), float(resolution),
+            fast.F, fast.N, fast.B, PF, PN, out,
+        )  # fmt: skip
+        return int(used), [out[i].copy() for i in range(found)]
 
     def _verify_collisions(
         self, req: PlanRequest, idx: np.ndarray, path: np.ndarray, traj: Trajectory, segment_free, tolerance: float

@@ -208,6 +208,46 @@ def test_a_sampled_trajectory_checked_in_one_call(spec, scenes):
     assert 0 < hits < 60
 
 
+@pytest.mark.parametrize(("scene_name", "groups"), [("obstacles_case4", ("right_arm",)), ("cubes_22", ("left_arm", "right_arm"))])
+def test_compiled_over_the_top_search_equals_the_python_loop(spec, scenes, scene_name, groups):
+    """planners/lift_kernel.py: the same candidate paths, in the same order, as the loop
+    ``_lifted_path`` runs state by state for the coal back-end, on the same world."""
+    from planners.motion import _fast
+    from planners.request import PoseGoal
+    from robots.grasping import grasp_poses
+
+    scene = scenes[scene_name]
+    planner = MotionPlanner(spec, scene)
+    near = {side: [n for n, o in scene.objects.items() if (o.pose.position[1] > 0) == (side == "left")] for side in ("left", "right")}
+    rng = np.random.default_rng(17)
+    compared = found = 0
+    for _ in range(6):  # each hand to an object on its side
+        picks = {
+            side: scene.object(str(rng.choice(near[side] or list(scene.objects)))) for side in ("left", "right") if f"{side}_arm" in groups
+        }
+        req = PlanRequest(groups, spec.configuration(scene.start), PoseGoal({s: grasp_poses(o) for s, o in picks.items()}),
+                          scene.initial_state({}), allowed=tuple((o.name, s) for s, o in picks.items()), collision="fast")  # fmt: skip
+        idx = planner._indices(groups)
+        start = np.asarray(req.start, float)
+        fast = _fast(planner.checker(req))
+        goals, status, _ = planner._goal_set(req, idx, start, fast)
+        if status is not None:
+            continue
+
+        def seg(a, b, fast=fast, start=start, idx=idx, res=req.resolution_rad):
+            return fast.edge_free(start, idx, a, b, res)
+
+        python = planner._lifted_path(req, idx, start[idx], goals, seg, math.inf)
+        compiled = planner._lifted_path(req, idx, start[idx], goals, seg, math.inf, fast)
+        assert python[1] == compiled[1]
+        assert (python[0] is None) == (compiled[0] is None)
+        if python[0] is not None:
+            np.testing.assert_array_equal(python[0], compiled[0])
+            found += 1
+        compared += 1
+    assert compared >= 4 and found >= 1
+
+
 def test_planning_with_the_fast_core(spec, scenes):
     """Same seed, same path; the motion found is free for coal at the planning padding."""
     scene = scenes["obstacles_case3"]
