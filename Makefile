@@ -22,9 +22,18 @@ $(AOT): $(STAMP) robots/srs_kernel.py robots/srs_aot.py
 	$(BIN)/python -m robots.srs_aot
 	@touch $(AOT)
 
+# numba's cache of a compiled function is checked against that function's own file only: a
+# kernel that calls another module's (fast_edge -> fast_kernel, lift_kernel -> fast_edge and
+# dls_kernel) would keep running the old callee. When any kernel changes, every cached one goes.
+KERNELS := robots/fast_kernel.py robots/fast_edge.py robots/dls_kernel.py robots/srs_kernel.py planners/lift_kernel.py
+NUMBA_STAMP := $(VENV)/.kernels
+$(NUMBA_STAMP): $(STAMP) $(KERNELS)
+	@find robots planners \( -name '*.nbi' -o -name '*.nbc' \) -delete
+	@touch $(NUMBA_STAMP)
+
 # Byte-code of our own modules, written once here: where PYTHONDONTWRITEBYTECODE is set
 # every command would otherwise compile them anew (~40 ms of each start-up).
-pyc: $(AOT)
+pyc: $(AOT) $(NUMBA_STAMP)
 	@$(BIN)/python -m compileall -q dsl executor planners robots
 
 # The main job: the DLR logo task of thesis 6.3, validated, planned, executed, reported,

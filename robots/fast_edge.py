@@ -125,6 +125,12 @@ def _fg(F, N, s):
 
 
 @njit(cache=True)
+def _world(F, N):
+    """The geometry rows and the static bodies' lookup (list, grid, stamps) of a world pack."""
+    return _fg(F, N, F_G), _f1(F, N, F_GRID), _i1(N, I_CELLS), _i1(N, I_ITEMS), _i1(N, I_STAMP), _i1(N, I_TOKEN)
+
+
+@njit(cache=True)
 def _set_up(qa, q_full, F, N, B, PF, PN):
     """Forward kinematics at qa; each anchor's pose relative to its parent anchor and each
     geometry's relative to its anchor; the still bodies' box; then what stays the same along
@@ -132,14 +138,7 @@ def _set_up(qa, q_full, F, N, B, PF, PN):
     ones. True when those are free."""
     parents, jtype, jq, gjoint, moving = _i1(N, I_PARENTS), _i1(N, I_JTYPE), _i1(N, I_JQ), _i1(N, I_GJOINT), _i1(N, I_MOVING)
     jR, jp, jaxis, gR, gp = _f33(F, N, F_JR), _f3(F, N, F_JP), _f3(F, N, F_JAXIS), _f33(F, N, F_GR), _f3(F, N, F_GP)
-    G, grid, cells, items, stamp, token = (
-        _fg(F, N, F_G),
-        _f1(F, N, F_GRID),
-        _i1(N, I_CELLS),
-        _i1(N, I_ITEMS),
-        _i1(N, I_STAMP),
-        _i1(N, I_TOKEN),
-    )
+    G, grid, cells, items, stamp, token = _world(F, N)
     oR, op, lo, hi, tmp = _f33(F, N, F_OR), _f3(F, N, F_OP), _f3(F, N, F_LO), _f3(F, N, F_HI), _f33(F, N, F_TMP)
     m = G.shape[0]
     active = B.reshape((m, m))
@@ -214,14 +213,7 @@ def edge_free(qa, qb, q_full, resolution, F, N, B, PF, PN):
     (at least 1; a single state when resolution <= 0), in bisection order, stopping at the first
     collision. qa, qb: values of the plan's columns of pinocchio's q (the rest from q_full)."""
     jtype, jaxis = _i1(N, I_JTYPE), _f3(F, N, F_JAXIS)
-    G, grid, cells, items, stamp, token = (
-        _fg(F, N, F_G),
-        _f1(F, N, F_GRID),
-        _i1(N, I_CELLS),
-        _i1(N, I_ITEMS),
-        _i1(N, I_STAMP),
-        _i1(N, I_TOKEN),
-    )
+    G, grid, cells, items, stamp, token = _world(F, N)
     lo, hi, tmp, checked, last = _f3(F, N, F_LO), _f3(F, N, F_HI), _f33(F, N, F_TMP), _i1(N, I_CHECKED), _i1(N, I_LAST)
     m = G.shape[0]
     active = B.reshape((m, m))
