@@ -58,10 +58,10 @@ PRM_GOAL_ATTEMPTS = 4
 #: success, obstacle case 3 62 % -> 88 %, 14-DOF transit median 0.27 -> 0.20 s.
 RRT_CONNECT_RANGE_RAD = 0.5
 #: RRTConnect's run time is heavy-tailed in narrow passages (the shelf: most seeds within a
-#: second, one in twenty past ten): it restarts with the next seed after this many of its
-#: iterations, then after twice as many, and so on -- counted, not timed, so that the same
-#: seed gives the same path on any machine
-RESTART_ITERATIONS = 100_000
+#: second, one in twenty past ten): it restarts with the next seed after this many polls of
+#: its termination condition (one or a few per iteration), then after twice as many, and so
+#: on -- counted, not timed, so that the same seed gives the same path on any machine
+RESTART_POLLS = 100_000
 
 _log_configured = False
 
@@ -116,7 +116,7 @@ class GeometricResult:
     path: np.ndarray  # (k, n)
     planning_s: float
     timed_out: bool
-    restarts: int = 0  # RRTConnect runs begun again with the next seed (RESTART_ITERATIONS)
+    restarts: int = 0  # RRTConnect runs begun again with the next seed (RESTART_POLLS)
 
 
 def _counted_stop(budget: int, end: float, count: list[int]):
@@ -271,7 +271,7 @@ def plan_geometric(
             watched.clear()
             del ptc
         elif name == "RRTConnect":
-            limit, end = RESTART_ITERATIONS, t0 + max(budget, 1e-3)
+            limit, end = RESTART_POLLS, t0 + max(budget, 1e-3)
             while True:
                 count = [0]
                 ptc = ob.PlannerTerminationCondition(_counted_stop(limit, end, count))

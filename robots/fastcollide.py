@@ -2,8 +2,11 @@
 
 A :class:`FastChecker` mirrors one coal checker -- the same bodies with the same padding and
 placements, the same active pairs and contact margins -- and answers ``is_free(q)`` and, for
-a whole edge, ``edge_free(qa, qb)`` with the kernel in ``robots/fast_kernel.py`` (forward
-kinematics, bounding spheres, then the primitives). Cylinders (obstacles, objects) are tested
+a whole edge, ``edge_free(qa, qb)``, and a sampled trajectory, ``polyline_free``, with the
+kernels in ``robots/fast_edge.py`` (whole edges, the robot as rigid bodies between the joints
+an edge moves) and ``robots/fast_kernel.py`` (forward kinematics, the primitives). Its world
+travels as packed arrays (``refresh``) and each set of moving joints gets a plan (``_plan``),
+kept by what it depends on across worlds. Cylinders (obstacles, objects) are tested
 as the two square prisms, turned by 45 deg about the axis, whose intersection holds the
 cylinder: a pair collides only when both do, so the answer stays conservative (at most
 r (1 / cos 22.5 deg - 1) = 8 % of the radius beyond the cylinder, at its rim).

@@ -315,7 +315,7 @@ def test_anytime_planners_stop_half_a_second_after_their_first_solution(spec, sc
 
 
 def test_rrtconnect_restarts_are_counted_not_timed(spec, scenes, monkeypatch):
-    """A search that has not connected after RESTART_ITERATIONS polls begins again from the
+    """A search that has not connected after RESTART_POLLS polls begins again from the
     next seed: with a tiny budget it restarts, and the same seed still gives the same path."""
     import planners.ompl_backend as backend
     from planners.ompl_backend import plan_geometric
@@ -336,7 +336,7 @@ def test_rrtconnect_restarts_are_counted_not_timed(spec, scenes, monkeypatch):
         g = np.clip(start + rng.normal(0.0, 1.2, 7), spec.lower[idx], spec.upper[idx])
         if valid(g) and not all(valid(s) for s in segment_states(start, g, math.radians(1))):
             goal = g
-    monkeypatch.setattr(backend, "RESTART_ITERATIONS", 2)
+    monkeypatch.setattr(backend, "RESTART_POLLS", 2)
     runs = [plan_geometric("RRTConnect", spec.lower[idx], spec.upper[idx], valid, start, [goal], resolution_rad=math.radians(1), time_s=20.0, seed=5)
             for _ in range(2)]  # fmt: skip
     assert runs[0].solved and runs[0].restarts > 0
