@@ -63,12 +63,13 @@ def lift_search(start, goal, fractions, offsets, tries_left, want, side_cols, ba
                 break
         if not ok:
             continue
-        free = FE.edge_free(start, vias[0], q_full, resolution, F, N, B, PF, PN)
-        for f in range(1, nf):
+        # the segment into the goal first, then back towards the start (as the Python loop)
+        free = FE.edge_free(vias[nf - 1], goal, q_full, resolution, F, N, B, PF, PN)
+        for f in range(nf - 1, 0, -1):
             if free:
                 free = FE.edge_free(vias[f - 1], vias[f], q_full, resolution, F, N, B, PF, PN)
         if free:
-            free = FE.edge_free(vias[nf - 1], goal, q_full, resolution, F, N, B, PF, PN)
+            free = FE.edge_free(start, vias[0], q_full, resolution, F, N, B, PF, PN)
         if free:
             out_paths[found, 0] = start
             for f in range(nf):

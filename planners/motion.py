@@ -327,7 +327,9 @@ class MotionPlanner:
                     if any(v is None for v in via):
                         continue
                     path = np.array([start, *via, g])
-                    if all(segment_free(a, b) for a, b in itertools.pairwise(path)):
+                    # the segment into the goal first: nearly every candidate that fails, fails
+                    # there (obstacles around the goal), and a free segment costs every state
+                    if all(segment_free(a, b) for a, b in reversed(list(itertools.pairwise(path)))):
                         free.append(path)
                         if len(free) == LIFTED_CANDIDATES:
                             break
