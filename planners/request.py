@@ -75,7 +75,8 @@ class PlanRequest:
             the joint-space middle before the planner (off: the planner itself, e.g. to test it).
         collision: "coal" (pinocchio + coal, the reference) or "fast" (the compiled core,
             robots/fastcollide.py: whole edges in one call, OMPL's motion validator); the
-            timed motion is re-checked with coal at the execution padding either way.
+            planner checks its timed motion with the same back-end at the execution padding,
+            and the simulator re-checks every executed motion with coal either way.
     """
 
     groups: tuple[str, ...]
