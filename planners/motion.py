@@ -309,30 +309,15 @@ class MotionPlanner:
         tries = 0
         for fractions in ((0.5,), (1 / 3, 2 / 3)):  # one corner; else an arch of two
             for k, g in enumerate(goals[:STRAIGHT_LINE_GOALS]):
-                free = []
-                if compiled:
-                    if tries < OVER_THE_TOP_TRIES and time.perf_counter() < deadline:
+                free: list[np.ndarray] = []
+                if tries < OVER_THE_TOP_TRIES and time.perf_counter() < deadline:
+                    if compiled:
                         used, free = self._lifts_compiled(
                             fast, full, idx, sides, arm_idx, start, g, fractions, OVER_THE_TOP_TRIES - tries, req.resolution_rad
                         )
-                        tries += used
-                    offsets = ()
-                else:
-                    offsets = LIFTS_M
-                for offset in offsets:
-                    if tries >= OVER_THE_TOP_TRIES or time.perf_counter() >= deadline:
-                        break
-                    tries += 1
-                    via = [lifted(start + f * (g - start), offset) for f in fractions]
-                    if any(v is None for v in via):
-                        continue
-                    path = np.array([start, *via, g])
-                    # the segment into the goal first: nearly every candidate that fails, fails
-                    # there (obstacles around the goal), and a free segment costs every state
-                    if all(segment_free(a, b) for a, b in reversed(list(itertools.pairwise(path)))):
-                        free.append(path)
-                        if len(free) == LIFTED_CANDIDATES:
-                            break
+                    else:
+                        used, free = _lifts(lifted, segment_free, start, g, fractions, OVER_THE_TOP_TRIES - tries, deadline)
+                    tries += used
                 if free:  # the quickest to run of the first few
                     return min(free, key=lambda p: time_continuous(p, names, *limits, self.dt)[0].duration), k
         return None, -1
@@ -488,6 +473,26 @@ class MotionPlanner:
         if not goals:
             return [], PlanStatus.GOAL_IN_COLLISION, "the two arms' goal configurations collide with each other in every combination"
         return goals, None, ""
+
+
+def _lifts(lifted, segment_free, start, goal, fractions, tries_left: int, deadline: float) -> tuple[int, list[np.ndarray]]:
+    """The lifts of one goal in turn (``_lifted_path``): (tries used, the first free paths)."""
+    tries, free = 0, []
+    for offset in LIFTS_M:
+        if tries >= tries_left or time.perf_counter() >= deadline:
+            break
+        tries += 1
+        via = [lifted(start + f * (goal - start), offset) for f in fractions]
+        if any(v is None for v in via):
+            continue
+        path = np.array([start, *via, goal])
+        # the segment into the goal first: nearly every candidate that fails, fails there
+        # (obstacles around the goal), and a free segment costs every state
+        if all(segment_free(a, b) for a, b in reversed(list(itertools.pairwise(path)))):
+            free.append(path)
+            if len(free) == LIFTED_CANDIDATES:
+                break
+    return tries, free
 
 
 def _fast(checker: CollisionChecker):
