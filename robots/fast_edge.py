@@ -92,19 +92,6 @@ def _i2(N, s):
 
 
 @njit(cache=True)
-def _ov(alo, ahi, i, blo, bhi, j):
-    """Box i of (alo, ahi) and box j of (blo, bhi) overlap (branch-free, as K._overlap)."""
-    return (
-        (ahi[i, 0] >= blo[j, 0])
-        & (bhi[j, 0] >= alo[i, 0])
-        & (ahi[i, 1] >= blo[j, 1])
-        & (bhi[j, 1] >= alo[i, 1])
-        & (ahi[i, 2] >= blo[j, 2])
-        & (bhi[j, 2] >= alo[i, 2])
-    )
-
-
-@njit(cache=True)
 def _grow(lo, hi, k, glo, ghi, g):
     for a in range(3):
         lo[k, a] = min(lo[k, a], glo[g, a])
@@ -296,7 +283,7 @@ def edge_free(qa, qb, q_full, resolution, F, N, B, PF, PN):
             for x in range(tree_start[t], tree_start[t + 1]):
                 _grow(tlo, thi, t, glo, ghi, tree_items[x])
         for x in range(gpairs.shape[0]):  # bodies against bodies: their boxes, then their pairs
-            if _ov(glo, ghi, gpairs[x, 0], glo, ghi, gpairs[x, 1]):
+            if K.boxes_overlap(glo, ghi, gpairs[x, 0], glo, ghi, gpairs[x, 1]):
                 for y in range(gp_start[x], gp_start[x + 1]):
                     e, h = gp_items[y, 0], gp_items[y, 1]
                     if K._overlap(e, h, lo, hi):  # noqa: SIM102
@@ -305,11 +292,11 @@ def edge_free(qa, qb, q_full, resolution, F, N, B, PF, PN):
         for t in range(nt):  # the large static bodies: tree, body, geometry
             for x in range(cells[0]):
                 s = items[x]
-                if not _ov(tlo, thi, t, lo, hi, s):
+                if not K.boxes_overlap(tlo, thi, t, lo, hi, s):
                     continue
                 for y in range(tree_start[t], tree_start[t + 1]):
                     k = tree_items[y]
-                    if not _ov(glo, ghi, k, lo, hi, s):
+                    if not K.boxes_overlap(glo, ghi, k, lo, hi, s):
                         continue
                     for z in range(grp_start[k], grp_start[k + 1]):
                         g = grp_items[z]
@@ -317,21 +304,17 @@ def edge_free(qa, qb, q_full, resolution, F, N, B, PF, PN):
                             if K._exact(G, g, s):
                                 return False
         if items.shape[0] > cells[0]:  # the small ones in the grid: per body, the cells its box covers
-            x0, y0, cell, nx, ny = grid[0], grid[1], grid[2], int(grid[3]), int(grid[4])
             for k in range(na):
                 if grp_start[k] == grp_start[k + 1]:
                     continue
                 token[0] += 1
-                i0 = max(int((glo[k, 0] - x0) / cell), 0)
-                i1 = min(int((ghi[k, 0] - x0) / cell), nx - 1)
-                j0 = max(int((glo[k, 1] - y0) / cell), 0)
-                j1 = min(int((ghi[k, 1] - y0) / cell), ny - 1)
+                i0, i1, j0, j1, ny = K.grid_cells(glo, ghi, k, grid)
                 for ci in range(i0, i1 + 1):
                     for cj in range(j0, j1 + 1):
                         c = ci * ny + cj + 1
                         for x in range(cells[c], cells[c + 1]):
                             s = items[x]
-                            if stamp[s] == token[0] or not _ov(glo, ghi, k, lo, hi, s):
+                            if stamp[s] == token[0] or not K.boxes_overlap(glo, ghi, k, lo, hi, s):
                                 continue
                             stamp[s] = token[0]
                             for z in range(grp_start[k], grp_start[k + 1]):

@@ -324,16 +324,23 @@ def aabb(G, g, lo, hi):
 
 
 @njit(cache=True, inline="always")
-def _overlap(e, h, lo, hi):
-    """The boxes of e and h overlap; without branches (a mispredicted branch per test cost 10x)."""
+def boxes_overlap(alo, ahi, i, blo, bhi, j):
+    """Box i of (alo, ahi) and box j of (blo, bhi) overlap; without branches (a mispredicted
+    branch per test cost 10x)."""
     return (
-        (hi[e, 0] >= lo[h, 0])
-        & (hi[h, 0] >= lo[e, 0])
-        & (hi[e, 1] >= lo[h, 1])
-        & (hi[h, 1] >= lo[e, 1])
-        & (hi[e, 2] >= lo[h, 2])
-        & (hi[h, 2] >= lo[e, 2])
+        (ahi[i, 0] >= blo[j, 0])
+        & (bhi[j, 0] >= alo[i, 0])
+        & (ahi[i, 1] >= blo[j, 1])
+        & (bhi[j, 1] >= alo[i, 1])
+        & (ahi[i, 2] >= blo[j, 2])
+        & (bhi[j, 2] >= alo[i, 2])
     )
+
+
+@njit(cache=True, inline="always")
+def _overlap(e, h, lo, hi):
+    """The boxes of geometries e and h overlap."""
+    return boxes_overlap(lo, hi, e, lo, hi, h)
 
 
 @njit(cache=True)
@@ -347,6 +354,18 @@ def _exact(G, e, h):
 
 
 @njit(cache=True, inline="always")
+def grid_cells(lo, hi, k, grid):
+    """The grid cells box k of (lo, hi) covers: x from i0 to i1, y from j0 to j1 (inclusive), and
+    the grid's cells along y (grid: x0, y0, cell size, cells along x, cells along y)."""
+    x0, y0, cell, nx, ny = grid[0], grid[1], grid[2], int(grid[3]), int(grid[4])
+    i0 = max(int((lo[k, 0] - x0) / cell), 0)
+    i1 = min(int((hi[k, 0] - x0) / cell), nx - 1)
+    j0 = max(int((lo[k, 1] - y0) / cell), 0)
+    j1 = min(int((hi[k, 1] - y0) / cell), ny - 1)
+    return i0, i1, j0, j1, ny
+
+
+@njit(cache=True, inline="always")
 def _against_static(g, G, lo, hi, active_pair, grid, cells, items, stamp, token):
     """Row g against the static bodies: the large ones (tables, boards: ``items`` up to
     ``cells[0]``) each, the others in the grid cells its box covers (each body once)."""
@@ -355,11 +374,7 @@ def _against_static(g, G, lo, hi, active_pair, grid, cells, items, stamp, token)
         if (active_pair[g, s] != 0) & _overlap(g, s, lo, hi):  # noqa: SIM102  (one branch-free test first: see _overlap)
             if _exact(G, g, s):
                 return False
-    x0, y0, cell, nx, ny = grid[0], grid[1], grid[2], int(grid[3]), int(grid[4])
-    i0 = max(int((lo[g, 0] - x0) / cell), 0)
-    i1 = min(int((hi[g, 0] - x0) / cell), nx - 1)
-    j0 = max(int((lo[g, 1] - y0) / cell), 0)
-    j1 = min(int((hi[g, 1] - y0) / cell), ny - 1)
+    i0, i1, j0, j1, ny = grid_cells(lo, hi, g, grid)
     for ci in range(i0, i1 + 1):
         for cj in range(j0, j1 + 1):
             c = ci * ny + cj + 1
