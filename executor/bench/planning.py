@@ -32,7 +32,6 @@ from planners.motion import MotionPlanner
 from planners.ompl_backend import PLANNERS
 from planners.request import PlanRequest, PlanResult, PoseGoal
 from robots.grasping import grasp_poses, place_poses, tcp_T_object
-from robots.ik import warm_up
 from robots.kinematics import Kinematics
 from robots.scene import Scene, load_scene
 from robots.spec import RobotSpec, load_robot
@@ -360,7 +359,6 @@ def _run_case(ctx, case, args, bar) -> dict[str, float]:
 
 def run(args):
     spec = load_robot()
-    warm_up()
     ctx = _Ctx(spec)
     names = [c.name for c in CASES]
     chosen = CASES if args.cases == "all" else []
@@ -376,9 +374,9 @@ def run(args):
     thesis: dict[str, float] = {}
     rows = []
     backends = ["coal", "fast"] if args.collision == "both" else [args.collision]
-    if "fast" in backends:  # compile (or load) the fast core before anything is timed
-        ctx.scene("cubes_22")
-        ctx.planners["cubes_22"].warm_up("fast")
+    # every compiled kernel loaded before anything is timed (the corners' IK, and the fast core)
+    ctx.scene("cubes_22")
+    ctx.planners["cubes_22"].warm_up("fast" if "fast" in backends else "coal")
     with Progress(len(chosen) * args.runs * len(backends), "planning benchmark") as bar:
         for case in chosen:
             ctx.scene(case.scene)
