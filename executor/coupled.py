@@ -44,6 +44,7 @@ from dsl.graph import OpKind, Step
 from executor.errors import StepFailed
 from executor.goals import ArmGoal, target_pose
 from executor.world import World, close_on
+from planners.motion import MotionPlanner
 from planners.smoothing import segment_states
 from planners.timing import DEFAULT_DT
 from planners.trajectory import Trajectory
@@ -495,15 +496,13 @@ class CoupledPlanner:
     def _collides(self, world: World, chk: CollisionChecker, traj: Trajectory, resolution: float = math.radians(1.0)) -> str | None:
         q = world.q.copy()
         cols = np.array([self.spec.joint_index(j) for j in traj.joint_names])
-        prev = traj.positions[0]
-        for k in range(len(traj.times)):
-            for s in segment_states(prev, traj.positions[k], resolution) if k else [prev]:
-                q[cols] = s
-                if not chk.is_free(q):
-                    contacts = chk.contacts(q)
-                    return f"t = {traj.times[k]:.2f} s: " + ", ".join(map(str, contacts[:3]))
-            prev = traj.positions[k]
-        return None
+
+        def free(x: np.ndarray) -> bool:
+            q[cols] = x
+            return chk.is_free(q)
+
+        t = MotionPlanner.trajectory_collision(traj, free, resolution)  # q then holds the colliding state
+        return None if t is None else f"t = {t:.2f} s: " + ", ".join(map(str, chk.contacts(q)[:3]))
 
 
 def _profile(length: float, v: float, a: float, j: float) -> ruckig.Trajectory:

@@ -62,6 +62,7 @@ class MotionPlanner:
     def __init__(self, spec: RobotSpec, scene: Scene, dt: float = DEFAULT_DT) -> None:
         self.spec, self.scene, self.dt = spec, scene, dt
         self._ik = {side: IKSolver(spec, side) for side in spec.arms}
+        self._dls_tables: dict[tuple[str, ...], tuple] = {}  # the compiled over-the-top search's arm chains
         self._kin = Kinematics(spec)
         self._checkers: dict[tuple, CollisionChecker] = {}
 
@@ -144,7 +145,7 @@ class MotionPlanner:
 
             def is_valid(x: np.ndarray) -> bool:
                 q[idx] = x
-                return checker.is_free(q)
+                return checker.edge_free(q, idx, x, x, 0.0)  # a single state on the edges' own plan
 
             def segment_free(a: np.ndarray, b: np.ndarray) -> bool:
                 return checker.edge_free(q, idx, a, b, req.resolution_rad)
@@ -339,15 +340,20 @@ class MotionPlanner:
             for s, side in enumerate(sides):
                 tcp, base = self._ik[side].frames(q)
                 base_R[s, f], base_p[s, f], tcp_R[s, f], tcp_p[s, f] = base.rotation, base.translation, tcp.rotation, tcp.translation
-        dls = [self._ik[side].dls for side in sides]
+        consts = self._dls_tables.get(tuple(sides))
+        if consts is None:  # the arms' chains for the kernel, stacked once per set of arms
+            dls = [self._ik[side].dls for side in sides]
+            consts = self._dls_tables[tuple(sides)] = (
+                *(np.array([getattr(d, a) for d in dls]) for a in ("joint_R", "joint_p", "axes", "tcp_R", "tcp_p", "lower", "upper")),
+                dls[0].max_iter,
+                dls[0].damping,
+            )
         out = np.empty((LIFTED_CANDIDATES, nf + 2, len(idx)))
         PF, PN = fast._plan_for(idx)
         used, found = lift_search(
             np.ascontiguousarray(start, dtype=float), np.ascontiguousarray(goal, dtype=float), np.array(fractions, dtype=float),
-            _LIFTS, tries_left, LIFTED_CANDIDATES, side_cols, base_R, base_p, tcp_R, tcp_p,
-            np.array([d.joint_R for d in dls]), np.array([d.joint_p for d in dls]), np.array([d.axes for d in dls]),
-            np.array([d.tcp_R for d in dls]), np.array([d.tcp_p for d in dls]), np.array([d.lower for d in dls]),
-            np.array([d.upper for d in dls]), dls[0].max_iter, 1e-9, dls[0].damping, fast.ref._pin_q(full), float(resolution),
+            _LIFTS, tries_left, LIFTED_CANDIDATES, side_cols, base_R, base_p, tcp_R, tcp_p, *consts[:7], consts[7], 1e-9, consts[8],
+            fast.ref._pin_q(full), float(resolution),
             fast.F, fast.N, fast.B, PF, PN, out,
         )  # fmt: skip
         return int(used), [out[i].copy() for i in range(found)]

@@ -287,8 +287,8 @@ class FastChecker:
 
     def is_free(self, q: np.ndarray) -> bool:
         """True when the whole-robot joint vector q [rad] is collision-free (the reference's order)."""
-        idx = self._moving_idx
-        return self.edge_free(q, idx, q[idx], q[idx], 0.0)
+        x = q[self._moving_idx]
+        return self.edge_free(q, self._moving_idx, x, x, 0.0)
 
     def edge_free(self, q_full: np.ndarray, idx: np.ndarray, qa: np.ndarray, qb: np.ndarray, resolution: float) -> bool:
         """Every state between qa and qb (values of the joints ``idx`` of q_full) at ``resolution``
