@@ -136,3 +136,4 @@ class OpGraph:
     ops: tuple[Op, ...]
     steps: tuple[Step, ...]
     edges: tuple[Edge, ...] = field(default=())
+    start_span: Span | None = field(default=None, compare=False)  # the `start` line (else the `scene` line)

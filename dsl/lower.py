@@ -734,5 +734,6 @@ def lower(
             edges.append(Edge(grabbed_from[op.object], op.index, "object"))
         if op.kind in (OpKind.PLACE, OpKind.GIVE, OpKind.PLACE_BOTH) and op.object:
             grabbed_from[op.object] = op.index
-    graph = OpGraph(file, scene_path, h.robot or robot, h.start, tuple(ctx.ops), tuple(ctx.steps), tuple(edges))
+    graph = OpGraph(file, scene_path, h.robot or robot, h.start, tuple(ctx.ops), tuple(ctx.steps), tuple(edges),
+                    start_span=h.start_span or h.scene_span or h.span)  # fmt: skip
     return graph, ctx.diagnostics

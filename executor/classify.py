@@ -46,6 +46,7 @@ class Decision:
     wall_clear: bool = True  # both arms free of the virtual wall at their starts and goals
     goal_pair: dict | None = None  # joint: the collision-free pair of goal configurations found
     combined_free: bool | None = None  # the two goal configurations together: free, colliding, unknown
+    first: str | None = None  # sequential: the arm that must go first (the other's goal is free only once it has left)
 
 
 def classify(

@@ -17,6 +17,7 @@ from robots.world import Pose, WorldState
 
 RETREAT_CLEARANCE_M = 0.05  # beyond the threshold [m]
 RETREAT_LIFT_M = 0.05
+RETREAT_BACK_OFF_M = (0.08, 0.05, 0.03)  # the fallbacks' distances [m], tried in turn
 
 
 @dataclass(frozen=True)
@@ -27,6 +28,9 @@ class ArmGoal:
     allowed: tuple[tuple[str, str], ...] = ()
     carried: str | None = None  # object held during the motion
     moves: bool = True  # False for open / close
+    #: poses in order of preference (the first that has a free IK solution wins), each named
+    #: for messages; empty: the poses are equal alternatives, the nearest solution wins
+    preference: tuple[str, ...] = ()
 
     def target_y(self, kin: Kinematics, q: np.ndarray, spec: RobotSpec) -> float:
         """TCP y at the goal (the first alternative; poses differ only in rotation)."""
@@ -78,13 +82,38 @@ def arm_goal(
     if op.kind is OpKind.HOME:
         return ArmGoal(side, configuration=start_q[idx], carried=state.held_by(side))
     if op.kind is OpKind.RETREAT:
-        # fig. 5.8: leave the shared band sideways (and a little up) before the other arm comes
-        tcp = kin.tcp_pose(q, side)
-        th = regions.threshold(side, carried_radius(scene, state, side))
-        y = th + RETREAT_CLEARANCE_M if side == "left" else th - RETREAT_CLEARANCE_M
-        p = tcp.translation.copy()
-        if (side == "left" and p[1] < y) or (side == "right" and p[1] > y):
-            p[1] = y
-        p[2] += RETREAT_LIFT_M
-        return ArmGoal(side, (Pose.from_se3(pin.SE3(tcp.rotation, p)),), carried=state.held_by(side))
+        return retreat_goal(side, spec, scene, state, q, kin, regions)
     return ArmGoal(side, moves=False)
+
+
+def retreat_goal(side: str, spec: RobotSpec, scene: Scene, state: WorldState, q: np.ndarray, kin: Kinematics, regions: Regions) -> ArmGoal:
+    """Fig. 5.8: leave the shared band sideways (and a little up) before the other arm comes.
+
+    Where that pose is out of reach (an object placed near the robot), the hand backs off
+    along its approach axis, straight up, towards the body (its arm's mount) or away from it
+    and up, 8, then 5, then 3 cm: the first of these with a free IK solution is the goal
+    (issue 20.2).
+    """
+    tcp = kin.tcp_pose(q, side)
+    th = regions.threshold(side, carried_radius(scene, state, side))
+    y = th + RETREAT_CLEARANCE_M if side == "left" else th - RETREAT_CLEARANCE_M
+    p = tcp.translation.copy()
+    sideways = p.copy()
+    if (side == "left" and p[1] < y) or (side == "right" and p[1] > y):
+        sideways[1] = y
+    sideways[2] += RETREAT_LIFT_M
+    mount = kin.frame_pose(q, spec.arm(side).mount).translation
+    body = np.array([mount[0] - p[0], mount[1] - p[1], 0.0])
+    body = body / max(float(np.linalg.norm(body)), 1e-9)
+    up = np.array([0.0, 0.0, 1.0])
+    candidates = [(f"sideways out of the shared band to y = {sideways[1]:+.2f} m, {RETREAT_LIFT_M * 100:.0f} cm up", sideways)]
+    for d in RETREAT_BACK_OFF_M:
+        cm = f"{d * 100:.0f} cm"
+        candidates += [
+            (f"{cm} back along the approach axis", p - d * tcp.rotation[:, 2]),
+            (f"{cm} straight up", p + d * up),
+            (f"{cm} towards the body and up", p + d * (body + up) / np.sqrt(2)),
+            (f"{cm} away from the body and up", p + d * (up - body) / np.sqrt(2)),
+        ]
+    poses = tuple(Pose.from_se3(pin.SE3(tcp.rotation, np.asarray(x, float))) for _, x in candidates)
+    return ArmGoal(side, poses, carried=state.held_by(side), preference=tuple(n for n, _ in candidates))

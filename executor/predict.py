@@ -17,10 +17,11 @@ import numpy as np
 
 from dsl.errors import Diagnostic
 from dsl.graph import Op, OpGraph, OpKind, Step
+from executor.causes import explain
 from executor.classify import ArmSituation, Decision, Strategy, classify
 from executor.goals import ArmGoal, arm_goal, carried_radius, target_pose
 from executor.regions import regions_for
-from executor.world import World, apply_op, assume_done, placement_problem
+from executor.world import World, apply_op, assume_done, placement_problem, touch_at_start
 from robots.collision import CollisionChecker
 from robots.grasping import tcp_T_object
 from robots.ik import IKSolver
@@ -60,11 +61,13 @@ class CheckerCache:
         self._models: dict[tuple, CollisionChecker] = {}
         self.built = 0
 
-    def get(self, state: WorldState, *, wall: bool, moving: list[str], allowed) -> CollisionChecker:
-        key = (wall, tuple(moving))
+    def get(self, state: WorldState, *, wall: bool, moving: list[str], allowed, absent: frozenset[str] = frozenset()) -> CollisionChecker:
+        key = (wall, tuple(moving), absent)
         chk = self._models.get(key)
         if chk is None:
-            chk = self._models[key] = CollisionChecker(self.spec, self.scene, state, wall=wall, moving=moving, allowed=allowed)
+            chk = self._models[key] = CollisionChecker(
+                self.spec, self.scene, state, wall=wall, moving=moving, allowed=allowed, absent=absent
+            )
             self.built += 1
         else:
             chk.retarget(state, allowed)
@@ -80,9 +83,12 @@ def solve_goal(ik: dict[str, IKSolver], world: World, goal: ArmGoal, chk: Collis
     ``chk`` checks the world before the step (both arms where they stand).
     """
     spec = world.spec
+    idx = spec.indices(spec.arm(goal.side).group)
     if goal.configuration is not None:
+        if np.max(np.abs(world.q[idx] - goal.configuration)) < 1e-9:
+            return [goal.configuration], True  # it stands there already: nothing moves, nothing new touches
         q = world.q.copy()
-        q[spec.indices(spec.arm(goal.side).group)] = goal.configuration
+        q[idx] = goal.configuration
         return ([goal.configuration] if chk.is_free(q) else []), True
     sols: list[np.ndarray] = []
     any_ik = False
@@ -93,11 +99,10 @@ def solve_goal(ik: dict[str, IKSolver], world: World, goal: ArmGoal, chk: Collis
             sols.extend(res.solutions)
             any_ik = True
             hits += 1
-            if hits >= POSES_WITH_SOLUTIONS:
-                break
+            if hits >= POSES_WITH_SOLUTIONS or goal.preference:
+                break  # poses in order of preference: the first that has a solution
         elif not any_ik:
             any_ik = ik[goal.side].solve(world.q, pose.to_se3(), max_solutions=1).found
-    idx = spec.indices(spec.arm(goal.side).group)
     sols.sort(key=lambda s: float(np.linalg.norm(s - world.q[idx])))
     return sols[: max(k, 1) * 4], any_ik
 
@@ -118,14 +123,18 @@ class SequentialPlan:
 
 
 def sequential_plan(
-    spec, scene, kin, ik, regions, start_q, world: World, step: Step, goals, sols, checkers: CheckerCache | None = None
+    spec, scene, kin, ik, regions, start_q, world: World, step: Step, goals, sols, checkers: CheckerCache | None = None,
+    first: str | None = None,
 ) -> SequentialPlan | None:
-    """The sequential strategy's fixed part, the same for validation and the run (None: no goal for the first arm)."""
+    """The sequential strategy's fixed part, the same for validation and the run (None: no goal for the first arm).
+
+    ``first``: the arm that must go first (the other's goal is free only once it has left).
+    """
     dist = {}
-    for o in step.ops:  # the arm whose TCP travels less goes first (ties: left)
+    for o in step.ops:  # the arm whose TCP travels less goes first (ties: left) -- unless ``first`` says
         start = kin.tcp_pose(world.q, o.arm).translation
         dist[o.arm] = abs(goals[o.arm].target_y(kin, world.q, spec) - start[1]) + 1e-3 * (o.arm == "right")
-    a = step.op(min(dist, key=dist.get))
+    a = step.op(first or min(dist, key=dist.get))
     b = step.op("right" if a.arm == "left" else "left")
     if not sols.get(a.arm):
         return None
@@ -218,11 +227,25 @@ def predict(
     checkers = CheckerCache(spec, scene)
     start = spec.configuration(graph.start or scene.start)
     world = World(spec, scene, start)
-    if initial is not None:
-        world.q, world.state, world.released = initial.q.copy(), initial.state.copy(), dict(initial.released)
     out: list[StepPrediction] = []
     diags: list[Diagnostic] = []
+    if initial is not None:
+        world.q, world.state, world.released = initial.q.copy(), initial.state.copy(), dict(initial.released)
+    else:
+        touching = touch_at_start(world)
+        if touching and graph.start_span is not None:  # 20.3: said at the `start` line, before any step fails on it
+            name = graph.start or scene.start
+            diags.append(
+                Diagnostic(
+                    graph.start_span,
+                    f"the start configuration '{name}' is in contact: " + ", ".join(f"{a} <-> {b}" for a, b in touching),
+                    "a hand's first motion may leave such a contact; a motion back into it (`home`) collides while "
+                    "the object stands there -- choose another start, or move the object in the scene",
+                    severity="warning",
+                )
+            )
     coupled: CoupledPlanner | None = None
+    last_act: dict[str, str] = {}
     for step in graph.steps:
         try:
             if step.coupled:
@@ -246,13 +269,14 @@ def predict(
             groups = [spec.arm(op.arm).group for op in step.ops]
             goal_allowed = tuple(a for g in goals.values() for a in g.allowed)
 
-            def goal_checker(leaving: set[str], groups=groups, goal_allowed=goal_allowed) -> CollisionChecker:
+            def goal_checker(leaving: set[str], groups=groups, goal_allowed=goal_allowed, absent=frozenset()) -> CollisionChecker:
                 # a hand may touch what it let go of last only while it leaves it: at its goal it must
                 # be clear of it (else the next motion starts in contact); an arm still standing may
                 still = tuple(a for a in world.contact_allowances() if a[1] not in leaving)
-                return checkers.get(world.state, wall=False, moving=groups, allowed=goal_allowed + still)
+                return checkers.get(world.state, wall=False, moving=groups, allowed=goal_allowed + still, absent=absent)
 
             failed: set[str] = set()
+            after_other: dict[str, str] = {}  # side -> the arm whose leaving frees its goal
             for op in step.ops:
                 g = goals[op.arm]
                 if not g.moves:
@@ -266,15 +290,36 @@ def predict(
                     diags.append(Diagnostic(op.span, f"{op.describe()}: {problem}"))
                     continue
                 found, any_ik = solve_goal(ik, world, g, goal_checker({op.arm}), k=IK_CANDIDATES if step.two_arm else 1)
+                other = "right" if op.arm == "left" else "left"
+                if not found and any_ik and len(moving) == 2:
+                    # the other arm moves in this step too: judge this goal where it will have gone
+                    # (a crossed swap; the combined check below then pairs the two goals)
+                    found, _ = solve_goal(ik, world, g, goal_checker({op.arm}, absent=frozenset({other})), k=IK_CANDIDATES)
+                    if found:
+                        after_other[op.arm] = other
                 sols[op.arm] = found
                 if not found:
                     ok = False
                     failed.add(op.arm)
-                    why = "every IK solution collides" if any_ik else "out of reach: no IK solution"
-                    diags.append(Diagnostic(op.span, f"{op.describe()}: {why}", _reach_hint(op, world), source_line=""))
+                    f = explain(op, g, world.q, goal_checker({op.arm}), ik, any_ik, last_act, graph.start or scene.start)
+                    diags.append(Diagnostic(op.span, f.message, f.hint, source_line="", notes=f.notes))
             if step.two_arm and len(moving) == 2:
                 chk = goal_checker({op.arm for op in moving})  # both arms at their goals
                 decision = decide(spec, scene, kin, regions, world, step, goals, sols, forced, "forced by --strategy", chk, checkers)
+                if after_other:  # reported: the goal was judged where the other arm will be
+                    freed = "; ".join(f"the {s} goal is free only once the {o} arm has left" for s, o in sorted(after_other.items()))
+                    first = next(iter(after_other.values())) if len(after_other) == 1 else None
+                    decision = dataclasses.replace(decision, reason=f"{decision.reason}; {freed}", first=first)
+                    if decision.strategy is Strategy.SEQUENTIAL and first is None:
+                        ok = False  # neither arm can go first, and the two goals collide together
+                        diags.append(
+                            Diagnostic(
+                                step.span,
+                                f"{step.describe()}: each arm's goal lies where the other hand stands, and the two goal "
+                                "configurations collide together: neither arm can go first, nor can both move at once",
+                                "move one arm out of the way first (a `home` or `retreat` step before this one), or swap the targets",
+                            )
+                        )
                 if decision.forced and decision.strategy is Strategy.JOINT and decision.combined_free is False:
                     # no free pair among the first IK candidates: a warning, not an error -- the
                     # 14-DOF planner searches a larger goal set, and the run will try (a forced
@@ -306,8 +351,8 @@ def predict(
             if decision.goal_pair:  # joint: the pair that is collision-free together
                 chosen = dict(decision.goal_pair)
             seq = None
-            if decision.strategy is Strategy.SEQUENTIAL and not failed and len(moving) == 2:
-                seq = sequential_plan(spec, scene, kin, ik, regions, start, world, step, goals, sols, checkers)
+            if decision.strategy is Strategy.SEQUENTIAL and ok and not failed and len(moving) == 2:
+                seq = sequential_plan(spec, scene, kin, ik, regions, start, world, step, goals, sols, checkers, decision.first)
             if seq is not None:  # the world as the run will leave it: the first arm at its retreat
                 b_chk = checkers.get(
                     seq.second_world.state,
@@ -350,6 +395,9 @@ def predict(
         finally:  # which hand holds what once the step is done (validate --verbose, the report)
             if out and out[-1].step is step:
                 out[-1].holds = {side: a.object for side, a in sorted(world.state.attachments.items())}
+            for op in step.ops:  # where each arm stands now, for naming an arm in the way
+                if op.kind not in (OpKind.OPEN, OpKind.CLOSE):
+                    last_act[op.arm] = f"stands where line {op.span.line} (`{op.describe()}`) left it"
     return out, _once(diags)
 
 
@@ -437,11 +485,3 @@ def _once(diags: list[Diagnostic]) -> list[Diagnostic]:
 def _move_arm(spec: RobotSpec, world: World, side: str, arm_q: np.ndarray) -> None:
     """The arm moves on; what it let go of last stays noted (as in the run's retreat)."""
     world.q[spec.indices(spec.arm(side).group)] = arm_q
-
-
-def _reach_hint(op: Op, world: World) -> str:
-    if op.kind is OpKind.GRAB and op.object in world.state.objects:
-        x, y, _ = world.state.objects[op.object].position
-        other = "right" if op.arm == "left" else "left"
-        return f"{op.object} stands at ({x:.2f}, {y:.2f}) m; try the {other} arm"
-    return ""

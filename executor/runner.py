@@ -40,7 +40,7 @@ from executor.report import RunReport, StepReport
 from executor.sequential import run_sequential
 from executor.simulator import execute
 from executor.worker import PlanAnswer, WorkerError, WorkerHandle
-from executor.world import World, apply_op
+from executor.world import World, apply_op, touch_at_start
 from planners.request import JointGoal, PlanRequest, PlanResult, PoseGoal
 from planners.trajectory import Trajectory
 from robots.collision import CollisionChecker
@@ -101,6 +101,8 @@ class Runner:
         self.world = World(self.spec, self.scene, self.start_q)
         if initial is not None:
             self.world.q, self.world.state, self.world.released = initial.q.copy(), initial.state.copy(), dict(initial.released)
+        else:
+            touch_at_start(self.world)  # a start resting fingers on an object may leave it (20.3)
         self.workers: dict[str, WorkerHandle] = {}
         self.on_step = on_step
         self.frames: list[dict] = []

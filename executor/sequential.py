@@ -25,7 +25,9 @@ if TYPE_CHECKING:
 def run_sequential(r: Runner, step: Step, goals, rep: StepReport) -> None:
     deadline = r._deadline(step)
     sols = getattr(r, "_ik_solutions", {}) or {}
-    seq = sequential_plan(r.spec, r.scene, r.kin, r.ik, r.regions, r.start_q, r.world, step, goals, sols)
+    planned = r._planned.get(step.index)
+    seq = sequential_plan(r.spec, r.scene, r.kin, r.ik, r.regions, r.start_q, r.world, step, goals, sols,
+                          first=planned.first if planned is not None else None)  # fmt: skip
     if seq is None:
         first = min(step.ops, key=lambda o: not sols.get(o.arm))
         raise StepFailed(f"{first.describe()}: no collision-free goal configuration")

@@ -46,6 +46,25 @@ class World:
         return s
 
 
+def touch_at_start(world: World) -> list[tuple[str, str]]:
+    """The contacts of the robot in the world as it starts (robot link, object or obstacle).
+
+    A start configuration may rest fingers on the cubes (the thesis' crossing_5_5 does): a
+    hand that touches an object is noted as having let go of it, so that its first motion
+    may leave the contact (and only leave it: its goal must be clear, as after a place).
+    """
+    from robots.collision import CollisionChecker  # coal: only where a world is checked
+
+    spec = world.spec
+    chk = CollisionChecker(spec, world.scene, world.state, wall=False, allowed=world.contact_allowances())
+    pairs = [(c.a, c.b) if not c.a.startswith(("object:", "obstacle:")) else (c.b, c.a) for c in chk.contacts(world.q)]
+    for link, other in pairs:
+        side = next((s for s in spec.arms if link in spec.arm(s).hand_links), None)
+        if side is not None and other.startswith("object:") and side not in world.released:
+            world.released[side] = other.removeprefix("object:")
+    return pairs
+
+
 def apply_op(spec: RobotSpec, scene: Scene, kin: Kinematics, world: World, op: Op, arm_q: np.ndarray | None) -> str | None:
     """Move the arm to arm_q and apply the operation's effect; an error message or None."""
     side = op.arm

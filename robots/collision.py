@@ -144,6 +144,8 @@ class CollisionChecker:
         moving: groups whose motion is checked (None: the whole robot).
         allowed: (object, side) pairs whose contact is not a collision.
         ignore: objects left out of the model altogether.
+        absent: arms (sides) left out of every pair, with what they hold: a goal judged where
+            the other arm will no longer stand (a crossed swap in one two-arm step).
         padding: robot padding [m] (default: the profile's); execution checks use less
             than planning, so that the margin absorbs the discretisation of checks.
         backend: "broadphase" (dynamic AABB tree) or "pairs" (every active pair).
@@ -159,6 +161,7 @@ class CollisionChecker:
         moving: Iterable[str] | None = None,
         allowed: Iterable[tuple[str, str]] = (),
         ignore: Iterable[str] = (),
+        absent: Iterable[str] = (),
         padding: float | None = None,
         backend: str = "broadphase",
     ) -> None:
@@ -218,6 +221,14 @@ class CollisionChecker:
         self._pair_k = np.full((n, n), -1)
         self._pair_k[superset] = np.arange(int(superset.sum()))  # row-major: the order of gm.collisionPairs
         self._robot_moves = robot_moves
+        self._link_side: dict[str, str] = {}  # robot link -> the arm it moves with
+        for side in spec.arms:
+            arm = self._joints_of([spec.arm(side).group])
+            for go, b in zip(robot.model.geometryObjects, robot.bodies, strict=True):
+                if _below(self.model, go.parentJoint, arm):
+                    self._link_side[b.name] = side
+        self._absent = frozenset(absent)
+        self._absent_robot = np.array([self._link_side.get(b.name) in self._absent for b in robot.bodies], dtype=bool)
         self.geometry_data = pin.GeometryData(gm)
         # contacts of a movable object are tolerated up to TOUCH_TOLERANCE_M
         margins = np.where(self._is_object[:, None] | self._is_object[None, :], -TOUCH_TOLERANCE_M, 0.0)
@@ -226,6 +237,7 @@ class CollisionChecker:
         if backend == "broadphase":
             self._manager = pin.BroadPhaseManager_DynamicAABBTreeCollisionManager(self.model, gm, self.geometry_data)
         self.target: tuple | None = None
+        self.target_state: WorldState | None = None
         self.retarget(state, allowed)
 
     def retarget(self, state: WorldState, allowed: Iterable[tuple[str, str]] = ()) -> None:
@@ -280,11 +292,19 @@ class CollisionChecker:
         static[:n_robot] = False
         active &= ~(static[:, None] & static[None, :])  # static vs static never changes
         active[:, self._is_wall] &= on_arm[:, None]  # the wall is a device between the arms only
+        if self._absent:  # an arm that will have left: neither it nor what it holds is there
+            gone = np.zeros(n, dtype=bool)
+            gone[:n_robot] = self._absent_robot
+            for j, name in self._objects:
+                gone[j] = bool(self._absent & set(holders.get(name, ())))
+            active[gone, :] = False
+            active[:, gone] = False
         active &= self._superset
         self.geometry_data.setActiveCollisionPairs(gm, active, True)
         self.pairs = np.argwhere(active)  # (n_pairs, 2) body indices of the active pairs
         self._active_k = self._pair_k[active]
         self.target = key
+        self.target_state = state
 
     # -- pair selection ---------------------------------------------------------------
     def _joints_of(self, groups: Iterable[str]) -> set[int]:
@@ -316,6 +336,13 @@ class CollisionChecker:
             if self.geometry_data.collisionResults[int(k)].isCollision():
                 out.append(Contact(self.bodies[i].name, self.bodies[j].name))
         return out
+
+    def arm_of(self, body: str) -> str | None:
+        """The arm (side) a reported body moves with: one of its links, or an object it holds."""
+        if body.startswith("object:"):
+            held = self.target_state.attachments if self.target_state is not None else {}
+            return next((s for s, a in sorted(held.items()) if a.object == body.removeprefix("object:")), None)
+        return self._link_side.get(body)
 
     @property
     def n_pairs(self) -> int:
