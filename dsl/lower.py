@@ -393,6 +393,17 @@ def _lower_op(ctx: _Ctx, op: ast.Op, env, label: str | None, step_deadline: floa
     if isinstance(op, ast.Home):
         return [Op(idx, OpKind.HOME, arm, op.span, deadline_s=deadline)]
     if isinstance(op, ast.Hand):
+        held = ctx.held[arm]
+        if op.action == "open" and held is not None:
+            # 20.4: opening a hand that holds an object lets go of it where it stands; validation
+            # then checks that it rests on a support ("would drop" otherwise)
+            other = "right" if arm == "left" else "left"
+            if ctx.held[other] is not None and ctx.held[other][0] == held[0]:  # type: ignore[index]
+                ctx.fail(held[0], op.span, f"{held[0]} is held by both hands: one hand cannot let go of it", f"place_both {held[0]} at SLOT")
+                return []
+            ctx.held[arm] = None
+            ctx.placed[held[0]] = ("where the hand let go of it", line)
+            return [Op(idx, OpKind.OPEN, arm, op.span, object=held[0])]
         return [Op(idx, OpKind.OPEN if op.action == "open" else OpKind.CLOSE, arm, op.span)]
     if isinstance(op, ast.Retreat):
         return [Op(idx, OpKind.RETREAT, arm, op.span, deadline_s=deadline)]
@@ -500,9 +511,9 @@ def _lower_two_hand(ctx: _Ctx, stmt: ast.TwoHand, env) -> None:
         for arm in ARMS:
             held = ctx.held[arm]
             if held is None or held[0] != obj:
-                _not_held(
-                    ctx, obj, span, f"place_both {obj}: the {arm} hand does not hold it ({_holds(ctx, arm)})", f"grab_both {obj} first"
-                )
+                holder = next((x for x in ARMS if ctx.held[x] is not None and ctx.held[x][0] == obj), arm)  # type: ignore[index]
+                hint = f"grab_both {obj} first" if hands == 2 else f"{obj} is {_a(kind)}, held with one hand: place {holder} {obj} at SLOT"
+                _not_held(ctx, obj, span, f"place_both {obj}: the {arm} hand does not hold it ({_holds(ctx, arm)})", hint)
                 return
         target = _target(ctx, stmt.target, env, obj, line)
         ctx.held["left"] = ctx.held["right"] = None

@@ -52,7 +52,7 @@ def explain(
     if goal.configuration is not None:
         at = q.copy()
         at[idx] = goal.configuration
-        name = f"home (the start configuration '{start_name}')" if op.kind is OpKind.HOME else f"configuration '{op.configuration}'"
+        name = f"the start configuration '{start_name}'" if op.kind is OpKind.HOME else f"configuration '{op.configuration}'"
         return Failure(f"{op.describe()}: {name} collides: {_pairs(chk.contacts(at))}", _obstacle_hint(side, chk, at, last_act))
     tried = (f"tried: {'; '.join(goal.preference)}",) if goal.preference else ()
     if not any_ik:

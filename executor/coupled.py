@@ -36,6 +36,7 @@ import math
 import time
 from dataclasses import dataclass, field
 
+import coal
 import numpy as np
 import pinocchio as pin
 import ruckig
@@ -80,7 +81,12 @@ LIFT_PROBE_M = 0.02  # solutions per hand and grasp pair, the one with the most 
 
 
 class CoupledError(Exception):
-    """The step cannot be done: the reason, for validation's diagnostic and the run's report."""
+    """The step cannot be done: the reason, for validation's diagnostic and the run's report
+    (``hint``: what to do about it, where the cause says more than the step's kind)."""
+
+    def __init__(self, message: str, hint: str = "") -> None:
+        super().__init__(message)
+        self.hint = hint
 
 
 @dataclass
@@ -173,9 +179,24 @@ class CoupledPlanner:
                 out.append(pin.SE3(R, c) * centre.inverse())  # the frame whose geometry centre is at c
         return out
 
+    def _inside(self, obj: str, centre) -> str | None:
+        """The support or obstacle that ``obj`` (upright, its geometry centred at ``centre``) would overlap."""
+        geometry = self.scene.object(obj).type.geometry()
+        at = coal.Transform3s(np.eye(3), np.asarray(centre[:3], float))
+        for ob in self.scene.obstacles:
+            T = ob.pose.to_se3()
+            if coal.collide(geometry, at, ob.geometry(), coal.Transform3s(T.rotation, T.translation), coal.CollisionRequest(), coal.CollisionResult()):
+                return ob.name
+        return None
+
     def handover(self, world: World, obj: str, giver: str, receiver: str, at=None) -> Coupled:
         spec, scene = self.spec, self.scene
         otype = scene.object(obj).type
+        inside = self._inside(obj, at) if at is not None else None
+        if inside is not None:  # 20.8: said as it is, not as "out of reach"
+            where = "({:.2f}, {:.2f}, {:.2f}) m".format(*at[:3])
+            raise CoupledError(f"the meeting point {where} lies inside {inside}: {obj} would overlap it there",
+                               f"choose a point in free space, {obj} clear of {inside}, or leave `at` out")  # fmt: skip
         X_giver = world.state.attachments[giver].tcp_T_object.to_se3()  # giver TCP -> object
         height = spec.grasp_heights.get(otype.name)
         grasps = [g for grasp in otype.grasps for g in grasp.poses(RECEIVER_GRASP_STEP_DEG, height)]
@@ -236,7 +257,13 @@ class CoupledPlanner:
             why = f"every way both hands can hold {obj} {where} collides ({counts['receiver_ik']} tried)"
         else:
             why = f"the {giver} hand cannot back off from {obj} {where} without touching the {receiver} hand ({counts['receiver_free']} tried)"
-        raise CoupledError(f"no hand-over pose: {why}")
+        hint = (
+            "choose a meeting point nearer the robot, between the arms, or leave `at` out (bimanual then searches one)"
+            if at is not None
+            else f"bimanual searched {tried} meeting poses in front of the robot: put {obj} down for the other hand instead "
+            f"(`place`, then `grab` with the {receiver} arm)"
+        )
+        raise CoupledError(f"no hand-over pose: {why}", hint)
 
     def _receiver_grasps(self, world: World, P: pin.SE3, T_giver: pin.SE3, otype, grasps, receiver: str):
         """The receiving hand's candidate grasps at object pose P: the type's grasps turned by each

@@ -75,6 +75,18 @@ def load_task(path: str | Path, text: str | None = None, root: Path | None = Non
             ) from None
         raise
     robot = h.robot or scene.robot
+    if h.robot and h.robot != scene.robot:  # 20.9: one message at the robot line, not an unknown configuration later
+        span = h.robot_span or h.span
+        raise DSLError(
+            [
+                Diagnostic(
+                    span,
+                    f"robot {h.robot} contradicts the scene: {scene.name} ({h.scene}) is laid out for {scene.robot}",
+                    f"write `robot {scene.robot}`, leave the robot line out, or choose a scene made for {h.robot}",
+                    source_line=_src(path, text, span.line),
+                )
+            ]
+        )
     try:
         spec = load_robot(robot)
     except Exception as exc:

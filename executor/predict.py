@@ -256,6 +256,8 @@ def predict(
                 continue
             blocked = [op for op in step.ops if op.kind is OpKind.PLACE and op.arm not in world.state.attachments]
             if blocked:  # its grab failed (reported there): nothing to predict for this step
+                for op in blocked:
+                    assume_done(scene, world, op)
                 out.append(
                     StepPrediction(
                         step, Decision(Strategy.SINGLE, f"not predicted: {blocked[0].describe()} follows a grab that failed"), {}, False
@@ -424,17 +426,19 @@ def predict_coupled(
     if missing:  # what should have put it in the hand failed (reported there)
         _assume_coupled(spec, scene, planner.kin, world, step)
         return StepPrediction(step, Decision(Strategy.JOINT, f"not predicted: the {missing[0]} hand will not hold {obj}"), {}, False)
+    place = next((o for o in step.ops if o.kind is OpKind.PLACE_BOTH), None)
+    problem = placement_problem(scene, world.state, place) if place is not None else None
+    if problem:  # 20.5: the target is judged as a one-handed place's is, before any planning
+        diags.append(Diagnostic(step.span, f"{step.describe()}: {problem}"))
+        _assume_coupled(spec, scene, planner.kin, world, step)
+        return StepPrediction(step, Decision(Strategy.JOINT, f"not feasible: {problem}"), {}, False)
     try:
         c = planner.plan(world, step, then)
     except CoupledError as exc:
-        given = any(o.kind is OpKind.GIVE and o.pose is not None for o in step.ops)
-        hint = {
-            "handover": "choose a meeting point nearer the robot, between the arms, or leave `at` out (bimanual then searches one)"
-            if given
-            else "give a meeting point with `at (x, y, z)`, nearer the robot and between the arms",
+        hint = exc.hint or {
             "grab_both": "move the object nearer the robot, between the arms",
             "place_both": "choose a target nearer the robot, or clear the way",
-        }[kind]
+        }.get(kind, "")
         diags.append(Diagnostic(step.span, f"{step.describe()}: {exc}", hint))
         _assume_coupled(spec, scene, planner.kin, world, step)
         return StepPrediction(step, Decision(Strategy.JOINT, f"not feasible: {exc}"), {}, False)

@@ -27,7 +27,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from dsl.graph import Op, Step
+from dsl.graph import Op, OpKind, Step
 from executor.ahead import PlanAhead, Recorded
 from executor.classify import Decision, Strategy
 from executor.coupled import CoupledPlanner, run_coupled
@@ -466,7 +466,9 @@ class Runner:
                 if act[2] == "transfer":
                     rep.transfer_t_s = self.clock
             else:
-                apply_op(self.spec, self.scene, self.kin, self.world, act[1], None)
+                problem = apply_op(self.spec, self.scene, self.kin, self.world, act[1], None)
+                if problem and act[1].kind is OpKind.OPEN:  # it would drop what it holds (validation says so too)
+                    raise StepFailed(problem)
 
     def _plan_ahead(self, step: Step, actions: list[tuple]) -> None:
         """Dry-run the next step on the predicted world: its requests go to the workers (executor/ahead.py)."""

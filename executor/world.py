@@ -87,6 +87,13 @@ def apply_op(spec: RobotSpec, scene: Scene, kin: Kinematics, world: World, op: O
         return placed_problem(scene, world.state, att.object)
     elif op.kind is OpKind.OPEN:
         open_hand(spec, world, side)
+        att = world.state.attachments.pop(side, None)
+        if att is not None:  # 20.4: the hand lets go of what it holds, where it stands
+            world.state.objects[att.object] = Pose.from_se3(kin.tcp_pose(world.q, side) * att.tcp_T_object.to_se3())
+            world.released[side] = att.object
+            problem = placed_problem(scene, world.state, att.object)
+            if problem:
+                return f"{op.describe()} would drop {att.object}: {problem.removeprefix(att.object + ' ')}"
     elif op.kind is OpKind.CLOSE:
         close_on(spec, world, side, HAND_CLOSED)
     return None
@@ -170,16 +177,26 @@ def _overlap(scene: Scene, poses: dict[str, Pose], name: str, skip=()) -> str | 
     return None
 
 
-def assume_done(scene: Scene, world: World, op: Op) -> None:
-    """The effect of an operation that failed validation, as if it had succeeded (issue 10.11).
+#: where validation parks an object whose grab failed: it went with the hand, nobody knows where
+#: (out of every collision and overlap check until a later place puts it at its target)
+AWAY = Pose.from_xyz_yaw(0.0, 0.0, -100.0, 0.0)
 
-    A place puts its object at its target and frees the hand, so that what follows is judged
-    on its own and not as a consequence of the first error.
+
+def assume_done(scene: Scene, world: World, op: Op) -> None:
+    """The effect of an operation that failed validation, as if it had succeeded (issues 10.11, 20.7).
+
+    A grab takes its object out of the world (it went with the hand); a place puts its object
+    at its target and frees the hand -- also one that follows a grab that failed -- so that
+    what follows is judged on its own and not as a consequence of the first error.
     """
-    if op.kind is OpKind.PLACE and op.arm in world.state.attachments and op.target is not None:
-        att = world.state.attachments.pop(op.arm)
-        world.state.objects[att.object] = target_pose(op, scene, world.state)
-        world.released[op.arm] = att.object
+    if op.kind is OpKind.GRAB and op.object is not None:
+        world.state.objects[op.object] = AWAY
+    elif op.kind is OpKind.PLACE and op.target is not None:
+        att = world.state.attachments.pop(op.arm, None)
+        name = att.object if att is not None else op.object
+        if name is not None and (att is not None or world.state.objects.get(name) == AWAY):
+            world.state.objects[name] = target_pose(op, scene, world.state)
+            world.released[op.arm] = name
 
 
 def placed_problem(scene: Scene, state: WorldState, name: str) -> str | None:
