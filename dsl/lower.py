@@ -399,7 +399,9 @@ def _lower_op(ctx: _Ctx, op: ast.Op, env, label: str | None, step_deadline: floa
             # then checks that it rests on a support ("would drop" otherwise)
             other = "right" if arm == "left" else "left"
             if ctx.held[other] is not None and ctx.held[other][0] == held[0]:  # type: ignore[index]
-                ctx.fail(held[0], op.span, f"{held[0]} is held by both hands: one hand cannot let go of it", f"place_both {held[0]} at SLOT")
+                ctx.fail(
+                    held[0], op.span, f"{held[0]} is held by both hands: one hand cannot let go of it", f"place_both {held[0]} at SLOT"
+                )
                 return []
             ctx.held[arm] = None
             ctx.placed[held[0]] = ("where the hand let go of it", line)

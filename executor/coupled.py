@@ -185,7 +185,9 @@ class CoupledPlanner:
         at = coal.Transform3s(np.eye(3), np.asarray(centre[:3], float))
         for ob in self.scene.obstacles:
             T = ob.pose.to_se3()
-            if coal.collide(geometry, at, ob.geometry(), coal.Transform3s(T.rotation, T.translation), coal.CollisionRequest(), coal.CollisionResult()):
+            if coal.collide(
+                geometry, at, ob.geometry(), coal.Transform3s(T.rotation, T.translation), coal.CollisionRequest(), coal.CollisionResult()
+            ):
                 return ob.name
         return None
 

@@ -123,7 +123,17 @@ class SequentialPlan:
 
 
 def sequential_plan(
-    spec, scene, kin, ik, regions, start_q, world: World, step: Step, goals, sols, checkers: CheckerCache | None = None,
+    spec,
+    scene,
+    kin,
+    ik,
+    regions,
+    start_q,
+    world: World,
+    step: Step,
+    goals,
+    sols,
+    checkers: CheckerCache | None = None,
     first: str | None = None,
 ) -> SequentialPlan | None:
     """The sequential strategy's fixed part, the same for validation and the run (None: no goal for the first arm).
