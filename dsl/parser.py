@@ -127,8 +127,17 @@ class _ToAst(Transformer):
             fields[f"{kind}_span"] = span
         return ast.Header(**fields, span=self._s(meta))
 
+    def _string(self, tok) -> str:
+        """A string literal's text; a control character in it (a NUL byte in a path) is refused here."""
+        text = tok[1:-1]
+        bad = next((ch for ch in text if ord(ch) < 32 or ord(ch) == 127), None)
+        if bad is not None:
+            raise DSLError([Diagnostic(_tok_span(self.file, tok), f"the string holds a control character (U+{ord(bad):04X}): "
+                                       "paths and names are plain text")])  # fmt: skip
+        return text
+
     def scene_decl(self, meta, c):
-        return ("scene", c[0][1:-1], _tok_span(self.file, c[0]))
+        return ("scene", self._string(c[0]), _tok_span(self.file, c[0]))
 
     def robot_decl(self, meta, c):
         return ("robot", str(c[0]), _tok_span(self.file, c[0]))
@@ -176,7 +185,7 @@ class _ToAst(Transformer):
         return ast.ObjectsOn(support, nearest, of_type, span=self._s(meta))
 
     def slots_matching(self, meta, c):
-        return ast.SlotsMatching(c[0][1:-1], span=self._s(meta))
+        return ast.SlotsMatching(self._string(c[0]), span=self._s(meta))
 
     def slice(self, meta, c):
         return ast.Slice(str(c[0]), int(c[1]) if c[1] is not None else None, int(c[2]) if c[2] is not None else None, span=self._s(meta))
@@ -217,7 +226,7 @@ class _ToAst(Transformer):
         return ast.Let(str(c[0]), c[1], span=self._s(meta))
 
     def include_stmt(self, meta, c):
-        return ast.Include(c[0][1:-1], span=self._s(meta))
+        return ast.Include(self._string(c[0]), span=self._s(meta))
 
     def for_stmt(self, meta, c):
         names = tuple(str(x) for x in c if isinstance(x, Token) and x.type == "NAME")

@@ -16,6 +16,7 @@ from robots.errors import InputFileError
 from robots.scene import Scene, load_scene
 from robots.spec import RobotSpec, load_robot
 from robots.textio import read_text
+from robots.world import WorldState
 
 
 @dataclass
@@ -28,12 +29,15 @@ class LoadedTask:
     warnings: list[Diagnostic]
 
 
-def load_task(path: str | Path, text: str | None = None, root: Path | None = None, held: dict[str, str] | None = None) -> LoadedTask:
+def load_task(
+    path: str | Path, text: str | None = None, root: Path | None = None, held: dict[str, str] | None = None, world: WorldState | None = None
+) -> LoadedTask:
     """Parse, check and lower; DSLError with every diagnostic, or InputFileError for the scene.
 
     ``text``: the script's text, as if it were the file at ``path`` (a server's submission).
     ``root``: the scene and every include must lie inside this folder.
     ``held``: what each hand holds when the script starts (a served robot's world).
+    ``world``: where the objects stand when it starts (a served robot's): `objects on SUPPORT` reads it.
     """
     path = Path(path)
     program = parse_file(path) if text is None else parse(text, str(path))
@@ -87,15 +91,35 @@ def load_task(path: str | Path, text: str | None = None, root: Path | None = Non
                 )
             ]
         )
+    outside = robot_outside(robot, root)
+    if outside:  # 20.11: a scene inside the root names a robot profile outside it
+        span = h.robot_span if h.robot else (h.scene_span or h.span)
+        raise DSLError([Diagnostic(span, outside, "name a robot (justin, panda_dual) or a profile under the root",
+                                   source_line=_src(path, text, span.line))])  # fmt: skip
     try:
         spec = load_robot(robot)
     except Exception as exc:
         raise DSLError([Diagnostic(h.robot_span or h.span, str(exc), source_line=_line(path, (h.robot_span or h.span).line))]) from None
-    graph, diags = lower(program, scene_info(scene, spec), str(scene_path), robot, root=root, held=held)
+    graph, diags = lower(program, scene_info(scene, spec, world), str(scene_path), robot, root=root, held=held)
     errors = [d for d in diags if d.severity == "error"]
     if errors:
         raise DSLError(diags)
     return LoadedTask(path, program, scene, spec, graph, [d for d in diags if d.severity != "error"])
+
+
+def robot_outside(robot: str, root: Path | None) -> str | None:
+    """Why a robot given as a profile path may not be loaded under ``root`` (None: it may).
+
+    A robot is named (a folder under ``robots/``) or given as a profile path; with a root
+    (a server's) the path must lie inside it, as scenes and includes must.
+    """
+    if root is None or Path(robot).suffix not in (".yaml", ".yml"):
+        return None
+    if any(ord(ch) < 32 for ch in robot):
+        return f"robot {robot!r} holds a control character"
+    if not Path(robot).resolve().is_relative_to(root.resolve()):
+        return f"robot profile {robot!r} leaves the server's root"
+    return None
 
 
 def _src(path: Path, text: str | None, n: int) -> str:

@@ -242,7 +242,7 @@ def predict(
     if initial is not None:
         world.q, world.state, world.released = initial.q.copy(), initial.state.copy(), dict(initial.released)
     else:
-        touching = touch_at_start(world)
+        touching = touch_at_start(world, checkers.get(world.state, wall=False, moving=list(spec.arm_groups), allowed=()))
         if touching and graph.start_span is not None:  # 20.3: said at the `start` line, before any step fails on it
             name = graph.start or scene.start
             diags.append(

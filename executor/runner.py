@@ -80,12 +80,15 @@ class Runner:
         initial: World | None = None,
         cancel: threading.Event | None = None,
         on_event: Callable[[str, dict], None] | None = None,
+        workers: dict[str, WorkerHandle] | None = None,
     ) -> None:
         """``predictions``: validate's (executor.predict) for this task and strategy setting;
         computed here when not given. Their decisions are the strategies the steps run with.
         ``initial``: the world to start from (a served robot's), else the script's start.
         ``cancel``: set it to stop the run before its next motion (the world stays as the last
-        clean motion left it). ``on_event(kind, data)``: step events, for a live view."""
+        clean motion left it). ``on_event(kind, data)``: step events, for a live view.
+        ``workers``: planner workers already running for this scene and robot (a served robot's
+        warm pool): used and left running, their early answers drained at the end."""
         self.task, self.settings = task, settings
         self.cancel, self.on_event = cancel, on_event
         if predictions is None:
@@ -103,7 +106,9 @@ class Runner:
             self.world.q, self.world.state, self.world.released = initial.q.copy(), initial.state.copy(), dict(initial.released)
         else:
             touch_at_start(self.world)  # a start resting fingers on an object may leave it (20.3)
-        self.workers: dict[str, WorkerHandle] = {}
+        self.workers: dict[str, WorkerHandle] = dict(workers) if workers else {}
+        self._borrowed = bool(workers)
+        self._restarts0 = {s: w.restarts for s, w in self.workers.items()}
         self.on_step = on_step
         self.frames: list[dict] = []
         self.motions: list[tuple[int, Trajectory]] = []  # (step index, executed trajectory), with keep_motions
@@ -115,12 +120,17 @@ class Runner:
 
     # -- workers -----------------------------------------------------------------------
     def start_workers(self) -> None:
+        if self._borrowed:
+            return
         for side in ("left", "right"):
             self.workers[side] = WorkerHandle(side, self.scene.file, self.spec.name, self.settings.verbose, start=False,
                                               collision=self.settings.collision)  # fmt: skip
         WorkerHandle.start_all(list(self.workers.values()))
 
     def stop_workers(self) -> None:
+        if self._borrowed:  # they serve the next run: nothing of this one may stay in their pipes
+            self.ahead.drain()
+            return
         for w in self.workers.values():
             w.stop()
 
@@ -281,7 +291,7 @@ class Runner:
                     rep.message = note
             return self._dispatch(step, goals, rep, snapshot_q, snapshot_state, snapshot_released)
         finally:
-            rep.worker_restarts = sum(w.restarts for w in self.workers.values())
+            rep.worker_restarts = sum(w.restarts - self._restarts0.get(s, 0) for s, w in self.workers.items())
             rep.t_end_s = self.clock
             rep.plan_ahead_saved_s = self.ahead.saved_s - saved
 

@@ -72,7 +72,7 @@ def validate(
     """Parse, check, lower and predict; every problem collected, nothing raised for bad input."""
     try:
         held = {a.side: a.object for a in initial.state.attachments.values()} if initial is not None else None
-        task = load_task(path, text, root, held)
+        task = load_task(path, text, root, held, initial.state if initial is not None else None)
     except DSLError as exc:
         diags = [with_source(d) for d in exc.diagnostics]
         return Validation(False, [d for d in diags if d.severity == "error"], [d for d in diags if d.severity != "error"])

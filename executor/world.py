@@ -46,17 +46,18 @@ class World:
         return s
 
 
-def touch_at_start(world: World) -> list[tuple[str, str]]:
+def touch_at_start(world: World, checker=None) -> list[tuple[str, str]]:
     """The contacts of the robot in the world as it starts (robot link, object or obstacle).
 
     A start configuration may rest fingers on the cubes (the thesis' crossing_5_5 does): a
     hand that touches an object is noted as having let go of it, so that its first motion
     may leave the contact (and only leave it: its goal must be clear, as after a place).
+    ``checker``: one for this world with the arms moving (validation's cache), else one is built.
     """
     from robots.collision import CollisionChecker  # coal: only where a world is checked
 
     spec = world.spec
-    chk = CollisionChecker(spec, world.scene, world.state, wall=False, allowed=world.contact_allowances())
+    chk = checker or CollisionChecker(spec, world.scene, world.state, wall=False, allowed=world.contact_allowances())
     pairs = [(c.a, c.b) if not c.a.startswith(("object:", "obstacle:")) else (c.b, c.a) for c in chk.contacts(world.q)]
     for link, other in pairs:
         side = next((s for s in spec.arms if link in spec.arm(s).hand_links), None)

@@ -184,7 +184,27 @@ def load_robot(name_or_path: str | Path = DEFAULT_ROBOT) -> RobotSpec:
         if str(name_or_path) not in candidates:
             raise UnknownNameError("robot", str(name_or_path), candidates)
         path = ROBOTS_DIR / str(name_or_path) / "profile.yaml"
-    return _from_profile(path)
+    # a spec is immutable: one per profile file as it stands (a changed profile or URDF is read anew)
+    key = _file_key(path)
+    spec = _LOADED.get(key) if key is not None else None
+    if spec is None or _file_key(spec.urdf_path) != _URDF_KEYS.get(key):
+        spec = _from_profile(path)
+        if key is not None:
+            _LOADED[key] = spec
+            _URDF_KEYS[key] = _file_key(spec.urdf_path)
+    return spec
+
+
+_LOADED: dict[tuple, RobotSpec] = {}
+_URDF_KEYS: dict[tuple, tuple | None] = {}
+
+
+def _file_key(path) -> tuple | None:
+    try:
+        st = Path(path).stat()
+    except OSError:
+        return None
+    return (str(Path(path).resolve()), st.st_mtime_ns, st.st_size)
 
 
 def _from_profile(path: Path) -> RobotSpec:

@@ -9,6 +9,7 @@ import os
 import signal
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -28,8 +29,8 @@ PLACE = "move_both:\n    left: place cube_left at near_left\n    right: place cu
 
 
 @pytest.fixture(scope="module")
-def client():
-    service = RobotService(TASKS, "scenes/crossing.yaml")
+def client(tmp_path_factory):
+    service = RobotService(TASKS, "scenes/crossing.yaml", state=tmp_path_factory.mktemp("state"))
     with TestClient(create_app(service)) as c:
         c.service = service
         yield c
@@ -37,10 +38,12 @@ def client():
 
 
 @contextlib.contextmanager
-def _served():
-    """A real `bimanual serve` subprocess on a free loopback port (its first line says which)."""
+def _served(state: Path | None = None, scene: str | None = "scenes/crossing.yaml"):
+    """A real `bimanual serve` subprocess on a free loopback port (its first line says which),
+    its run history in ``state`` (default: a fresh folder)."""
+    state = state or Path(tempfile.mkdtemp(prefix="bimanual-state-"))
     proc = subprocess.Popen(
-        [sys.executable, "-m", "executor.cli", "serve", "--port", "0", "--scene", "scenes/crossing.yaml"],
+        [sys.executable, "-m", "executor.cli", "serve", "--port", "0", "--state", str(state), *(["--scene", scene] if scene else [])],
         cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
     )  # fmt: skip
     try:
@@ -157,7 +160,7 @@ def test_symlink_out_of_the_root_is_refused(tmp_path):
     root = tmp_path / "root"
     (root / "scenes").mkdir(parents=True)
     (root / "scenes" / "out.yaml").symlink_to(TASKS / "scenes" / "crossing.yaml")
-    service = RobotService(root)
+    service = RobotService(root, state=tmp_path / "state")
     try:
         v = service.validate('scene "scenes/out.yaml"\nhome\n', "t.task").to_json()
         assert not v["valid"] and "leaves the server's root" in v["errors"][0]["message"]
@@ -265,7 +268,8 @@ def test_command_page_in_headless_chromium():
             )
             page = browser.new_page(viewport={"width": 1300, "height": 950})
             errors: list[str] = []
-            page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
+            # an invalid script's validation is a 422 (issue 20.9), which Chromium logs as a failed resource: not a page error
+            page.on("console", lambda m: errors.append(m.text) if m.type == "error" and "status of 422" not in m.text else None)
             page.on("pageerror", lambda e: errors.append(str(e)))
             page.goto(base + "?task=crossing.task")  # /?task= opens a script under the root
             page.wait_for_function("window.commandPageReady === true", timeout=30000)

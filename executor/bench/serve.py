@@ -4,7 +4,12 @@
   concurrent clients, beside the command line's rate (`bimanual validate` in a loop);
 * ``/api/health`` latency (median, p99, max) polled while the DLR logo runs (target: p99
   under 50 ms);
-* event latency: a step's "done" event from the runner to the client's event stream.
+* event latency: a step's "done" event from the runner to the client's event stream;
+* ``--runs`` small runs one after the other (grab both crossing cubes from the scene's
+  start): submission -> the first ``planned`` event (median, p95; target: median <= 0.2 s,
+  issue 20.13: the run process and its planner workers are kept warm), and the server's
+  resident memory at start and after every quarter of them (issue 20.14: the run history
+  lives on disk; target: within +50 MB over 200 runs).
 
 ``--screenshot`` writes the command page during the DLR logo run (the README's picture).
 """
@@ -17,6 +22,7 @@ import shutil
 import statistics
 import subprocess
 import sys
+import tempfile
 import threading
 import time
 from pathlib import Path
@@ -24,7 +30,7 @@ from pathlib import Path
 from executor.argtypes import positive_float, positive_int
 from executor.errors import UsageError
 
-HELP = "the script server: validate throughput, health latency during a run, event latency"
+HELP = "the script server: validate throughput, start latency and memory over many runs, health latency during a run, event latency"
 ROOT = Path(__file__).resolve().parents[2]
 
 
@@ -33,6 +39,7 @@ def add_arguments(p) -> None:
     p.add_argument("--seconds", type=positive_float, default=10.0, help="how long the validate load lasts [default: 10]")
     p.add_argument("--cli-runs", type=positive_int, default=5, help="`bimanual validate` runs for the command line's rate [default: 5]")
     p.add_argument("--screenshot", metavar="PNG", help="write the command page during the DLR logo run here (needs chromium)")
+    p.add_argument("--runs", type=positive_int, default=200, help="small runs for the start latency and memory [default: 200]")
 
 
 def _percentile(xs: list[float], q: float) -> float:
@@ -44,8 +51,9 @@ def run(args):
     import httpx
 
     script = (ROOT / "tasks" / "dlr_logo.task").read_text()
-    proc = subprocess.Popen([sys.executable, "-m", "executor.cli", "serve", "--port", "0"], cwd=ROOT, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, start_new_session=True)  # fmt: skip
+    state = tempfile.mkdtemp(prefix="bimanual-bench-serve-")  # a fresh run history: memory from nothing
+    proc = subprocess.Popen([sys.executable, "-m", "executor.cli", "serve", "--port", "0", "--state", state], cwd=ROOT,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)  # fmt: skip
     figures: dict[str, float] = {}
     try:
         line = proc.stdout.readline()
@@ -79,7 +87,17 @@ def run(args):
             cli.append(time.perf_counter() - t)
         cli_rate = 1.0 / statistics.median(cli)
         figures.update(validate_requests_per_s=rps, cli_validations_per_s=cli_rate, validate_ratio_to_cli=rps / cli_rate)
-        # 2. health latency and 3. event latency during a DLR logo run
+        # 2. start latency and memory over many small runs
+        starts, memory = _small_runs(base, proc.pid, args.runs)
+        figures.update(
+            start_to_planned_median_s=statistics.median(starts),
+            start_to_planned_p95_s=_percentile(starts, 0.95),
+            rss_start_mb=memory[0][1],
+            rss_end_mb=memory[-1][1],
+            rss_growth_mb=memory[-1][1] - memory[0][1],
+            small_runs=float(len(starts)),
+        )
+        # 3. health latency and 4. event latency during a DLR logo run
         with httpx.Client(base_url=base, timeout=60) as c:
             c.post("/api/world/reset", json={"scene": "scenes/dlr_logo.yaml"})
             run_id = c.post("/api/runs", json={"script": script, "path": "dlr_logo.task", "reset": True}).json()["id"]
@@ -138,9 +156,54 @@ def run(args):
         f"  step event latency            median {figures['event_latency_median_ms']:.1f} ms, max {figures['event_latency_max_ms']:.1f} ms ({len(events)} steps)"
     )
     print(f"  the run: {state}")
+    print(f"  submission -> first planned   median {figures['start_to_planned_median_s']:.3f} s, p95 "
+          f"{figures['start_to_planned_p95_s']:.3f} s over {len(starts)} small runs (target median <= 0.2 s)")  # fmt: skip
+    print("  server memory (resident)      " + ", ".join(f"{mb:.0f} MB after {n} runs" if n else f"{mb:.0f} MB at start" for n, mb in memory)
+          + f"; growth {figures['rss_growth_mb']:+.1f} MB (target within +50 MB over 200 runs)")  # fmt: skip
     if args.screenshot:
         print(f"screenshot written to {args.screenshot}")
     return figures, {}
+
+
+SMALL_RUN = 'scene "scenes/crossing.yaml"\nstart crossing_5_5\n\nmove_both:\n    left: grab cube_left\n    right: grab cube_right\n'
+
+
+def _rss_mb(pid: int) -> float:
+    for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+        if line.startswith("VmRSS:"):
+            return int(line.split()[1]) / 1024.0
+    return float("nan")
+
+
+def _small_runs(base: str, pid: int, n: int) -> tuple[list[float], list[tuple[int, float]]]:
+    """``n`` small runs one after the other: each one's submission -> first ``planned`` event [s]
+    (the server's clock is this machine's), and the server's memory at start and every n/4 runs."""
+    import httpx
+
+    from executor.progress import Progress
+
+    starts: list[float] = []
+    memory = [(0, _rss_mb(pid))]
+    bar = Progress(n, "small runs")
+    with httpx.Client(base_url=base, timeout=120) as c:
+        c.post("/api/world/reset", json={"scene": "scenes/crossing.yaml"})
+        time.sleep(3.0)  # the warm run process and its planner workers start once, as a server's would
+        for k in range(1, n + 1):
+            t = time.time()
+            run_id = c.post("/api/runs", json={"script": SMALL_RUN, "path": "small.task", "reset": True}).json()["id"]
+            with c.stream("GET", f"/api/runs/{run_id}/events") as s:
+                for ln in s.iter_lines():
+                    if ln.startswith("data: "):
+                        ev = json.loads(ln[6:])
+                        if ev["kind"] == "planned" and len(starts) < k:
+                            starts.append(ev["wall"] - t)
+                        if ev["kind"] == "end":
+                            break
+            if k % max(1, n // 4) == 0 or k == n:
+                memory.append((k, _rss_mb(pid)))
+            bar.advance()
+    bar.close()
+    return starts, memory
 
 
 def _screenshot(base: str, run_id: str, path: str) -> None:

@@ -21,6 +21,7 @@ from pathlib import Path
 from executor.argtypes import PROJECT
 
 DEFAULT_ROOT = PROJECT / "tasks"
+DEFAULT_SCENE = "scenes/dlr_logo.yaml"
 
 
 def add_parser(sub) -> None:
@@ -32,7 +33,16 @@ def add_parser(sub) -> None:
         "--root", default=str(DEFAULT_ROOT), help="scripts, scenes and includes must lie under it [default: the project's tasks/]"
     )
     p.add_argument(
-        "--scene", default="scenes/dlr_logo.yaml", help="the world at start-up, relative to --root [default: scenes/dlr_logo.yaml]"
+        "--scene",
+        default=None,
+        help="the world at start-up, relative to --root [default: the world the last run left, kept in --state; "
+        "scenes/dlr_logo.yaml where there is none]",
+    )
+    p.add_argument(
+        "--state",
+        default=None,
+        help="folder of the run history and the world (each run's record, events, report and trajectory): a restarted "
+        "server lists the earlier runs and goes on from the world [default: ROOT/.bimanual-serve]",
     )
     p.set_defaults(handler=run)
 
@@ -59,9 +69,13 @@ def run(args: argparse.Namespace) -> int:
     if not loopback:
         print(f"warning: serving on {args.host}: anyone who can reach it can run scripts on this robot", file=sys.stderr)
     try:
-        service = RobotService(root, args.scene)
+        service = RobotService(root, args.scene, state=Path(args.state) if args.state else None)
+        if service.world is None:  # no --scene and nothing stored: the default world
+            service.reset(DEFAULT_SCENE)
     except Conflict as exc:
         raise UsageError(f"--scene: {exc}") from None
+    except OSError as exc:
+        raise UsageError(f"--state: {exc.strerror or exc}") from None
     sock = socket.socket(socket.AF_INET6 if ":" in args.host else socket.AF_INET, socket.SOCK_STREAM)
     sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
     # accepted connections inherit it: without, a keep-alive response waits ~40 ms for the
@@ -74,6 +88,9 @@ def run(args: argparse.Namespace) -> int:
     sock.listen(128)  # connections wait in the backlog until the server's loop takes them
     port = sock.getsockname()[1]
     print(f"bimanual serve: http://{args.host}:{port}/ (the API: /openapi.json); scripts under {root.resolve()}; Ctrl-C stops", flush=True)
+    earlier = len(service.runs)
+    restored = f"; {service.restored}" if service.restored else ""
+    print(f"  state: {service.store.directory} ({earlier} earlier run{'s' if earlier != 1 else ''}{restored})", file=sys.stderr, flush=True)
     config = uvicorn.Config(create_app(service, service.world.spec.name if service.world else DEFAULT_ROBOT), log_level="warning")
     server = uvicorn.Server(config)
     try:

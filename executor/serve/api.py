@@ -22,6 +22,7 @@ from starlette.concurrency import run_in_threadpool
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
 from executor.serve.service import Conflict, InvalidScript, RobotService
+from robots.errors import InputFileError
 from robots.spec import DEFAULT_ROBOT
 
 MAX_BODY_BYTES = 1_000_000
@@ -118,6 +119,11 @@ def create_app(service: RobotService, robot: str = DEFAULT_ROBOT) -> FastAPI:
     async def conflict(request: Request, exc: Conflict):
         return _error(409 if "run is executing" in str(exc) or "no world" in str(exc) else 400, str(exc))
 
+    @app.exception_handler(InputFileError)
+    async def bad_file(request: Request, exc: InputFileError):  # a scene (or its robot) that does not load
+        missing = [p for p in exc.problems if "not found" in str(p) or "No such file" in str(p)]
+        return _error(404 if missing else 422, "; ".join(map(str, exc.problems)) or str(exc))
+
     @app.exception_handler(KeyError)
     async def unknown(request: Request, exc: KeyError):
         return _error(404, f"no run {exc.args[0]!r}")
@@ -139,7 +145,7 @@ def create_app(service: RobotService, robot: str = DEFAULT_ROBOT) -> FastAPI:
 
     @app.get("/api/health")
     async def health():
-        return {"ok": True, "robot": robot, "version": VERSION}
+        return {"ok": True, "robot": service.robot or robot, "version": VERSION}  # the current world's robot
 
     @app.get("/api/scenes")
     async def scenes():
@@ -152,7 +158,7 @@ def create_app(service: RobotService, robot: str = DEFAULT_ROBOT) -> FastAPI:
     @app.post("/api/validate")
     async def validate(body: ValidateBody):
         v = await run_in_threadpool(service.validate, body.script, body.path, body.from_world)
-        return v.to_json()
+        return JSONResponse(v.to_json(), status_code=200 if v.valid else 422)  # an invalid script: 422, the same object
 
     @app.post("/api/runs", status_code=202)
     async def submit(body: RunBody):
@@ -161,15 +167,15 @@ def create_app(service: RobotService, robot: str = DEFAULT_ROBOT) -> FastAPI:
 
     @app.get("/api/runs")
     async def runs():
-        return {"runs": [r.summary() | {"report": None} for r in service.runs.values()]}
+        return {"runs": [r.summary() | {"report": None} for r in list(service.runs.values())]}
 
     @app.get("/api/runs/{run_id}")
     async def run(run_id: str):
-        return service.get(run_id).summary()
+        return await run_in_threadpool(service.summary, service.get(run_id))
 
     @app.post("/api/runs/{run_id}/cancel")
     async def cancel(run_id: str):
-        return service.cancel(run_id).summary()
+        return service.summary(service.cancel(run_id))
 
     @app.get("/api/runs/{run_id}/events")
     async def events(run_id: str, since: int = 0):
@@ -179,11 +185,12 @@ def create_app(service: RobotService, robot: str = DEFAULT_ROBOT) -> FastAPI:
             k = max(0, since)
             idle = time.monotonic()
             while True:
-                while k < len(rec.events):
-                    yield f"event: {rec.events[k]['kind']}\ndata: {json.dumps(rec.events[k])}\n\n"
+                events = service.events(rec)  # live while it runs, from disk once it has ended
+                while k < len(events):
+                    yield f"event: {events[k]['kind']}\ndata: {json.dumps(events[k])}\n\n"
                     k += 1
                     idle = time.monotonic()
-                if rec.finished and k >= len(rec.events) and rec.events and rec.events[-1]["kind"] == "end":
+                if rec.finished and k >= len(events) and events and events[-1]["kind"] == "end":
                     return
                 if time.monotonic() - idle > 15:
                     yield ": keep-alive\n\n"
@@ -254,7 +261,7 @@ def _model(service: RobotService, scene: str | None) -> dict:
     if path is None:
         raise Conflict("the robot has no world yet: name a scene")
     sc = load_scene(path)
-    spec = load_robot(sc.robot)
+    spec = load_robot(service.robot_of(sc))
     return {"robot": robot_model(spec), "scene": scene_model(spec, sc), "joint_names": list(spec.joint_names),
             "configurations": sorted(spec.configurations)}  # fmt: skip
 

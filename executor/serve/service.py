@@ -1,10 +1,12 @@
 """The served robot (thesis 6.2, TOP script server): one simulated robot, its world, a run queue.
 
-Runs execute one at a time, in submission order, each in a process of its own
-(executor/serve/runproc.py) that one thread of the server follows; each starts from the
-world the previous one left (as on a real robot) unless it asks for a reset, or names
-another scene. Validation and read-only requests never wait for a run: they read
-snapshots taken under a lock that is held only while the world is swapped.
+Runs execute one at a time, in submission order, in a warm run process (executor/serve/pool.py,
+runproc.py) that one thread of the server follows; each starts from the world the previous
+one left (as on a real robot) unless it asks for a reset, or names another scene. Validation
+and read-only requests never wait for a run: they read snapshots taken under a lock that is
+held only while the world is swapped. The run history and the world live on disk
+(executor/serve/store.py): memory stays flat however many runs a server does, and a
+restarted server lists every earlier run and goes on from the world the last one left.
 """
 
 from __future__ import annotations
@@ -18,14 +20,22 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
+from executor.serve.pool import RunPool
+from executor.serve.store import RunStore
 from executor.validation import Validation, validate
 from executor.view import trajectory
 from executor.world import World
+from robots.errors import InputFileError
+from robots.kinematics import Kinematics
+from robots.world import Pose, WorldState
 
 log = logging.getLogger(__name__)
 
 STATES = ("queued", "running", "succeeded", "failed", "cancelled")
 MAX_EVENTS = 10_000  # per run: far more than any task's steps x 5
+STATE_DIR = ".bimanual-serve"  # the run history's folder under the root, by default
 
 
 class InvalidScript(Exception):
@@ -42,6 +52,9 @@ class Conflict(Exception):
 
 @dataclass
 class RunRecord:
+    """One run. While it is queued or running its events and frames are here (the live view
+    reads them); once it has ended they, and its report, are on disk (:class:`RunStore`)."""
+
     id: str
     script: str
     path: Path
@@ -58,6 +71,7 @@ class RunRecord:
     header: dict | None = None  # robot, task, scene, joint names: from the run process
     frames: list[dict] = field(default_factory=list)  # recorded so far
     stop: Any = None  # the run process's cancel event
+    stored: bool = False  # ended and written: events, frames and report are on disk only
 
     def push(self, kind: str, data: dict) -> None:
         if len(self.events) < MAX_EVENTS:
@@ -70,35 +84,100 @@ class RunRecord:
         return self.state in ("succeeded", "failed", "cancelled")
 
     def summary(self) -> dict[str, Any]:
-        out: dict[str, Any] = {"id": self.id, "state": self.state, "step": self.step, "steps": self.steps, "seed": self.seed,
-                               "strategy": self.strategy, "path": str(self.path)}  # fmt: skip
-        if self.report is not None:
-            out["report"] = self.report
-        return out
+        return {"id": self.id, "state": self.state, "step": self.step, "steps": self.steps, "seed": self.seed,
+                "strategy": self.strategy, "path": str(self.path)}  # fmt: skip
+
+    def record(self) -> dict[str, Any]:
+        """What ``record.json`` holds."""
+        return {**self.summary(), "script": self.script, "reset": self.reset, "created": self.created}
+
+    @staticmethod
+    def from_record(r: dict[str, Any]) -> RunRecord:
+        rec = RunRecord(r["id"], r["script"], Path(r["path"]), int(r["seed"]), r["strategy"], bool(r["reset"]), r["state"],
+                        int(r["steps"]), int(r["step"]), created=float(r["created"]))  # fmt: skip
+        rec.stored = rec.finished
+        return rec
 
 
 class RobotService:
     """One robot, its world and its queue of runs; thread-safe."""
 
-    def __init__(self, root: Path, scene: str | None = None) -> None:
+    def __init__(self, root: Path, scene: str | None = None, state: Path | None = None) -> None:
+        """``scene``: the world to start in (relative to ``root``); None: the world the last run of
+        this state folder left, if there is one. ``state``: the run history's folder
+        (default: ``ROOT/.bimanual-serve``)."""
         self.root = root.resolve()
         self._lock = threading.Lock()
         self._queue: deque[RunRecord] = deque()
         self._wake = threading.Condition(self._lock)
         self.runs: dict[str, RunRecord] = {}
-        self._ids = itertools.count(1)
+        self.store = RunStore(Path(state) if state is not None else self.root / STATE_DIR)
         self.world: World | None = None  # None until the first run or reset
         self.scene_file: Path | None = None
+        self.restored: str | None = None  # what start-up took from the state folder (said by `serve`)
         self._stop = False
-        self._procs: dict = {}
+        self._running: dict = {}  # run id -> its run process, while it executes
+        self.pool = RunPool()
+        self._ids = itertools.count(self._recover() + 1)
         if scene is not None:
             self.reset(scene)
+        else:
+            self._restore_world()
         self._thread = threading.Thread(target=self._loop, name="bimanual-runs", daemon=True)
         self._thread.start()
+
+    def _recover(self) -> int:
+        """Every earlier run from the state folder; one that was executing or queued when the
+        server stopped is marked failed with that reason. The highest run number."""
+        top = 0
+        for r in self.store.records():
+            rec = RunRecord.from_record(r)
+            if not rec.finished:
+                why = ("the server stopped while this run was executing: it did not finish" if rec.state == "running"
+                       else "the server stopped before this run started: submit it again")  # fmt: skip
+                rec.state = "failed"
+                events = [*self.store.events(rec.id), {"seq": 0, "kind": "end", "wall": time.time(), "state": "failed"}]
+                self.store.save_end(rec.id, events, {"success": False, "steps": [], "notes": [why]}, None)
+                self.store.save_record(rec.id, rec.record())
+                rec.stored = True
+            rec.script = ""  # on disk; a finished run's script is read from there
+            self.runs[rec.id] = rec
+            top = max(top, int(rec.id.lstrip("r") or 0))
+        return top
+
+    def _restore_world(self) -> None:
+        w = self.store.world()
+        if w is None:
+            return
+        try:
+            from robots.scene import load_scene
+            from robots.spec import load_robot
+
+            path = self.inside(w["scene"], ".yaml")
+            sc = load_scene(path)
+            spec = load_robot(self.robot_of(sc))
+            world = World(spec, sc, np.asarray(w["q"], float))
+            world.q, world.state, world.released = np.asarray(w["q"], float), WorldState.from_json(w["state"]), dict(w["released"])
+        except (Conflict, InputFileError, KeyError, ValueError, TypeError) as exc:
+            log.warning("the stored world could not be restored (%s): starting without one", exc)
+            return
+        with self._lock:
+            self.world, self.scene_file = world, path
+        self.restored = f"the world as the last run left it ({w['scene']})"
+        self.pool.warm(str(path), spec.name)
+
+    def _save_world(self) -> None:
+        with self._lock:
+            w, scene = self.world, self.scene_file
+        if w is not None and scene is not None:
+            self.store.save_world({"scene": scene.relative_to(self.root).as_posix(), "q": [float(v) for v in w.q],
+                                   "state": w.state.to_json(), "released": dict(w.released)})  # fmt: skip
 
     # -- paths -------------------------------------------------------------------------------
     def inside(self, rel: str, suffix: str) -> Path:
         """``rel`` under the root (symbolic links resolved), with that suffix; Conflict otherwise."""
+        if any(ord(ch) < 32 for ch in rel):
+            raise Conflict(f"path {rel!r} holds a control character")
         p = Path(rel)
         if p.is_absolute() or not rel:
             raise Conflict(f"path {rel!r} must be relative to the server's root")
@@ -127,6 +206,7 @@ class RobotService:
             raise InvalidScript(v)
         with self._lock:
             rec = RunRecord(f"r{next(self._ids)}", script, full, seed, strategy, reset, steps=len(v.task.graph.steps) if v.task else 0)
+            self.store.save_record(rec.id, rec.record())  # on disk before it is queued: a restart knows of it
             self.runs[rec.id] = rec
             self._queue.append(rec)
             self._wake.notify()
@@ -150,10 +230,13 @@ class RobotService:
         if rec.stop is not None:
             rec.stop.set()
         with self._lock:
-            if rec.state == "queued":
+            dropped = rec.state == "queued"
+            if dropped:
                 self._queue.remove(rec)
                 rec.state = "cancelled"
                 rec.push("end", {"state": "cancelled"})
+        if dropped:
+            self._retire(rec)
         return rec
 
     def get(self, run_id: str) -> RunRecord:
@@ -161,6 +244,22 @@ class RobotService:
         if rec is None:
             raise KeyError(run_id)
         return rec
+
+    def summary(self, rec: RunRecord) -> dict[str, Any]:
+        """A run's state and, once it has ended, its report."""
+        report = self.store.report(rec.id) if rec.stored else rec.report
+        return rec.summary() | ({"report": report} if report is not None else {})
+
+    def events(self, rec: RunRecord) -> list[dict]:
+        """A run's events so far (from disk once it has ended)."""
+        return self.store.events(rec.id) if rec.stored else rec.events
+
+    def _retire(self, rec: RunRecord) -> None:
+        """An ended run goes to disk and leaves memory (its events, frames, report and script)."""
+        self.store.save_end(rec.id, rec.events, rec.report, self._live_trajectory(rec))
+        self.store.save_record(rec.id, rec.record())
+        rec.stored = True
+        rec.events, rec.frames, rec.report, rec.header, rec.script, rec.stop = [], [], None, None, "", None
 
     # -- the world -----------------------------------------------------------------------------
     def reset(self, scene: str | None = None) -> dict:
@@ -173,11 +272,28 @@ class RobotService:
         if self.busy:
             raise Conflict("a run is executing: cancel it or wait before resetting the world")
         sc = load_scene(path)
-        spec = load_robot(sc.robot)
+        spec = load_robot(self.robot_of(sc))
         with self._lock:
             self.world = World(spec, sc, spec.configuration(sc.start))
             self.scene_file = path
+        self._save_world()
+        self.pool.warm(str(path), spec.name)  # the next run's planner workers, for this scene
         return self.world_json()
+
+    def robot_of(self, scene) -> str:
+        """The scene's robot, refused when its profile path leaves the root (as scenes and includes are)."""
+        from executor.load import robot_outside
+
+        why = robot_outside(scene.robot, self.root)
+        if why:
+            raise Conflict(f"scene {scene.name}: {why}")
+        return scene.robot
+
+    @property
+    def robot(self) -> str | None:
+        """The robot of the current world (None before the first run or reset)."""
+        with self._lock:
+            return self.world.spec.name if self.world is not None else None
 
     @property
     def busy(self) -> bool:
@@ -187,12 +303,17 @@ class RobotService:
         with self._lock:
             w, scene = self.world, self.scene_file
         if w is None:
-            return {"scene": None, "joints": {}, "objects": {}, "held": {}}
+            return {"scene": None, "robot": None, "joints": {}, "objects": {}, "held": {}}
         snap = w.snapshot()
+        objects = dict(snap.objects)
+        kin = Kinematics.shared(w.spec)
+        for side, att in snap.attachments.items():  # a held object is where its hand has it (20.12)
+            objects[att.object] = Pose.from_se3(kin.tcp_pose(w.q, side) * att.tcp_T_object.to_se3())
         return {
             "scene": scene.relative_to(self.root).as_posix() if scene else None,
+            "robot": w.spec.name,
             "joints": snap.joints,
-            "objects": {k: v.to_json() for k, v in snap.objects.items()},
+            "objects": {k: v.to_json() for k, v in objects.items()},
             "held": {side: snap.held_by(side) for side in w.spec.arms},
         }
 
@@ -221,6 +342,7 @@ class RobotService:
                     return
                 rec = self._queue.popleft()
                 rec.state = "running"
+            self.store.save_record(rec.id, rec.record())
             try:
                 self._execute(rec)
             except Exception as exc:  # never lose the server to one run
@@ -228,58 +350,54 @@ class RobotService:
                 rec.state = "failed"
                 rec.report = rec.report or {"success": False, "notes": [f"internal error: {type(exc).__name__}: {exc}"], "steps": []}
             rec.push("end", {"state": rec.state})
+            self._retire(rec)
 
     def _execute(self, rec: RunRecord) -> None:
-        """Run ``rec`` in a process of its own (executor/serve/runproc.py) and follow it."""
-        import multiprocessing as mp
-
-        from executor.serve import runproc
-
+        """Run ``rec`` in the warm run process (executor/serve/pool.py) and follow it."""
         initial = self._initial_for(rec.path, rec.script, rec.reset)  # no run changes the world meanwhile: runs go one by one
         start = (str(self.scene_file), initial.q.copy(), initial.state.copy(), dict(initial.released)) if initial is not None else None
-        ctx = mp.get_context("spawn")
-        rec.stop = ctx.Event()
+        proc = self.pool.take()
+        proc.cancel.clear()
+        rec.stop = proc.cancel
         if rec.cancel.is_set():
-            rec.stop.set()
-        parent, child_end = ctx.Pipe(duplex=False)
-        spec = {
-            "path": str(rec.path),
-            "script": rec.script,
-            "root": str(self.root),
-            "seed": rec.seed,
-            "strategy": rec.strategy,
-            "initial": start,
-        }
-        proc = ctx.Process(target=runproc.child, args=(child_end, spec, rec.stop), name=f"run-{rec.id}")
-        proc.start()
-        child_end.close()
-        self._procs[rec.id] = proc
+            proc.cancel.set()
+        spec = {"path": str(rec.path), "script": rec.script, "root": str(self.root), "seed": rec.seed, "strategy": rec.strategy,
+                "initial": start}  # fmt: skip
+        self._running[rec.id] = proc
+        usable = False
         try:
-            self._follow(rec, parent, proc)
+            proc.conn.send(("run", spec))
+            usable = self._follow(rec, proc)
+        except (OSError, ValueError) as exc:  # the pipe broke as the run was handed over
+            rec.state = "failed"
+            rec.report = {"success": False, "steps": [], "notes": [f"the run process could not take the run: {exc}"]}
         finally:
-            self._procs.pop(rec.id, None)
-            parent.close()
-            proc.join(10)
-            if proc.is_alive():
-                proc.kill()
+            self._running.pop(rec.id, None)
+            self.pool.give_back(proc, usable)
 
-    def _follow(self, rec: RunRecord, conn, proc) -> None:
+    def _follow(self, rec: RunRecord, proc) -> bool:
+        """Follow the run's messages until it ends; False where the process died (it is replaced)."""
+        conn = proc.conn
         while True:
             try:
                 if not conn.poll(0.2):
-                    if not proc.is_alive():
+                    if not proc.alive:
                         raise EOFError
                     continue
                 msg = conn.recv()
             except (EOFError, OSError):
                 rec.state = "failed"
-                rec.report = {"success": False, "steps": [], "notes": [f"the run process died (exit code {proc.exitcode})"]}
-                return
+                rec.report = {"success": False, "steps": [], "notes": [f"the run process died (exit code {proc.proc.exitcode})"]}
+                return False
+            if msg[0] == "crashed":
+                rec.state = "failed"
+                rec.report = {"success": False, "steps": [], "notes": [f"internal error in the run process: {msg[1]}"]}
+                return False
             if msg[0] == "invalid":  # the world changed since it was queued
                 rec.state = "failed"
                 rec.report = {"success": False, "steps": [], "errors": msg[1]["errors"],
                               "notes": ["invalid in the world the runs before it left: nothing was planned"]}  # fmt: skip
-                return
+                return True
             if msg[0] == "started":
                 rec.header = msg[1]
                 rec.push("started", {k: msg[1][k] for k in ("steps", "from")})
@@ -293,7 +411,7 @@ class RobotService:
                 rec.report = report
                 self._set_world(Path(scene_file), q, state, released)
                 rec.state = "cancelled" if report.get("cancelled") else "succeeded" if report.get("success") else "failed"
-                return
+                return True
 
     def _set_world(self, scene_file: Path, q, state, released) -> None:
         from robots.scene import load_scene
@@ -304,9 +422,14 @@ class RobotService:
         w.q, w.state, w.released = q, state, released
         with self._lock:  # the robot is where the run left it (a failed step left it as before that step)
             self.world, self.scene_file = w, scene_file
+        self._save_world()
+        self.pool.warm(str(scene_file), w.spec.name)
 
     def trajectory(self, rec: RunRecord) -> dict | None:
         """The run's trajectory (so far, while it runs), in the viewer's format."""
+        return self.store.trajectory(rec.id) if rec.stored else self._live_trajectory(rec)
+
+    def _live_trajectory(self, rec: RunRecord) -> dict | None:
         if rec.header is None or not rec.frames:
             return None
         steps = (rec.report or {}).get("steps") or [e for e in rec.events if e["kind"] in ("done", "failed", "cancelled")]
@@ -322,7 +445,5 @@ class RobotService:
             rec.cancel.set()
             if rec.stop is not None:
                 rec.stop.set()
-        for proc in list(self._procs.values()):
-            proc.join(5)
-            if proc.is_alive():
-                proc.kill()
+        self._thread.join(30)
+        self.pool.close()
