@@ -49,7 +49,8 @@ def _served(state: Path | None = None, scene: str | None = "scenes/crossing.yaml
     try:
         yield proc
     finally:
-        os.killpg(proc.pid, signal.SIGINT)
+        with contextlib.suppress(ProcessLookupError):  # a test may have killed it
+            os.killpg(proc.pid, signal.SIGINT)
         proc.wait(30)
 
 
@@ -302,11 +303,13 @@ def test_command_page_in_headless_chromium():
 
 def test_a_run_that_dies_leaves_the_server_able_to_take_the_next(client):
     run_id = _cubes_22_run_at_step(client, 1)
-    client.service._procs[run_id].kill()  # the run process (simulator, planners' manager) is gone
+    started = client.service.pool.started
+    client.service._running[run_id].proc.kill()  # the run process (simulator, planners' manager) is gone
     dead = _wait(client, run_id)
     assert dead["state"] == "failed" and "the run process died" in dead["report"]["notes"][0]
     r = client.post("/api/runs", json={"script": GRAB, "path": "grab.task", "reset": True})
     assert _wait(client, r.json()["id"])["state"] == "succeeded"
+    assert client.service.pool.started == started + 1  # 20.13: replaced, once
 
 
 @pytest.mark.slow
@@ -360,7 +363,7 @@ def test_validate_from_the_current_world(client):
 
 def test_a_planner_worker_killed_during_a_served_run_is_restarted(client):
     run_id = _cubes_22_run_at_step(client, 2)
-    run_pid = client.service._procs[run_id].pid
+    run_pid = client.service._running[run_id].proc.pid
     children = Path(f"/proc/{run_pid}/task/{run_pid}/children").read_text().split()  # the run process's planner workers
     assert len(children) >= 2, children
     os.kill(int(children[0]), signal.SIGKILL)

@@ -26,7 +26,7 @@ from executor.serve.pool import RunPool
 from executor.serve.store import RunStore
 from executor.validation import Validation, validate
 from executor.view import trajectory
-from executor.world import World
+from executor.world import World, touch_at_start
 from robots.errors import InputFileError
 from robots.kinematics import Kinematics
 from robots.world import Pose, WorldState
@@ -273,8 +273,10 @@ class RobotService:
             raise Conflict("a run is executing: cancel it or wait before resetting the world")
         sc = load_scene(path)
         spec = load_robot(self.robot_of(sc))
+        world = World(spec, sc, spec.configuration(sc.start))
+        touch_at_start(world)  # a start that rests fingers on an object may leave it (20.3)
         with self._lock:
-            self.world = World(spec, sc, spec.configuration(sc.start))
+            self.world = world
             self.scene_file = path
         self._save_world()
         self.pool.warm(str(path), spec.name)  # the next run's planner workers, for this scene
