@@ -72,7 +72,7 @@ HOSTILE = st.one_of(
                      "crossing.task", "left", "right", "ready", "home", "move", "x" * 5000, "\ud7ff", "🤖", "\\x00", "%00", "\n\n"]),
     st.text(max_size=40),
     st.integers(),
-    st.floats(allow_nan=True),
+    st.floats(allow_nan=False, allow_infinity=False),  # JSON has neither
     st.booleans(),
     st.none(),
     st.lists(st.text(max_size=5), max_size=3),
@@ -92,7 +92,9 @@ QUERIES = {"/api/file": "path", "/api/model": "scene", "/api/runs/r1/trajectory"
 
 def _body(url: str):
     fields = FIELDS[url]
-    return st.fixed_dictionaries({}, optional={k: v for k, v in fields.items()}) | st.dictionaries(st.sampled_from([*fields, "bogus"]), HOSTILE)
+    return st.fixed_dictionaries({}, optional={k: v for k, v in fields.items()}) | st.dictionaries(
+        st.sampled_from([*fields, "bogus"]), HOSTILE
+    )
 
 
 @pytest.mark.slow
@@ -165,7 +167,10 @@ def test_the_warm_run_process_serves_one_run_after_another(client):
     client.post("/api/world/reset", json={"scene": "scenes/crossing.yaml"})
     started = client.service.pool.started
     for _ in range(3):
-        assert _wait(client, client.post("/api/runs", json={"script": GRAB, "path": "g.task", "reset": True}).json()["id"])["state"] == "succeeded"
+        assert (
+            _wait(client, client.post("/api/runs", json={"script": GRAB, "path": "g.task", "reset": True}).json()["id"])["state"]
+            == "succeeded"
+        )
     assert client.service.pool.started == started
 
 
@@ -192,7 +197,9 @@ def test_a_restarted_server_lists_every_earlier_run(tmp_path):
         with httpx.Client(base_url=base, timeout=120) as c:
             first = c.post("/api/runs", json={"script": GRAB, "path": "g.task", "reset": True}).json()["id"]
             assert _wait(c, first)["state"] == "succeeded"
-            long = c.post("/api/runs", json={"script": (TASKS / "cubes_22.task").read_text(), "path": "cubes_22.task", "reset": True}).json()["id"]
+            long = c.post(
+                "/api/runs", json={"script": (TASKS / "cubes_22.task").read_text(), "path": "cubes_22.task", "reset": True}
+            ).json()["id"]
             t0 = time.time()
             while c.get(f"/api/runs/{long}").json()["step"] < 1 and time.time() - t0 < 120:
                 time.sleep(0.05)

@@ -158,7 +158,11 @@ def create_app(service: RobotService, robot: str = DEFAULT_ROBOT) -> FastAPI:
     @app.post("/api/validate")
     async def validate(body: ValidateBody):
         v = await run_in_threadpool(service.validate, body.script, body.path, body.from_world)
-        return JSONResponse(v.to_json(), status_code=200 if v.valid else 422)  # an invalid script: 422, the same object
+        body = v.to_json()
+        if v.valid:
+            return body
+        n = len(body["errors"]) + len(body.get("problems", []))
+        return JSONResponse({"error": f"the script is invalid ({n} error{'s' if n != 1 else ''})", **body}, status_code=422)
 
     @app.post("/api/runs", status_code=202)
     async def submit(body: RunBody):
