@@ -66,7 +66,7 @@ class RunSettings:
     realtime: bool = False  # execute at the robot's speed (wall-clock paced), as the real robot would
     keep_motions: bool = False  # keep every executed trajectory (Runner.motions), e.g. to export them
     timing: str = "continuous"  # continuous (corners blended) | segments (rest to rest on every piece)
-    collision: str = "coal"  # coal | fast: the planners' collision back-end (the simulator checks with coal)
+    collision: str = "fast"  # fast | coal: the planners' collision back-end (the simulator re-checks with coal)
 
 
 class Runner:

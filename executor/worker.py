@@ -109,7 +109,7 @@ def _sigint_ignored():
         signal.signal(signal.SIGINT, old)
 
 
-def _serve(conn, scene_path: str, robot: str, verbose: bool, collision: str = "coal") -> None:
+def _serve(conn, scene_path: str, robot: str, verbose: bool, collision: str = "fast") -> None:
     # The terminal sends Ctrl-C to the whole process group: the manager decides what it
     # means (stop, write the report) and ends the workers; they never print a traceback.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
@@ -180,7 +180,7 @@ class WorkerHandle:
     """
 
     def __init__(
-        self, name: str, scene_path: str, robot: str = DEFAULT_ROBOT, verbose: bool = False, *, start: bool = True, collision: str = "coal"
+        self, name: str, scene_path: str, robot: str = DEFAULT_ROBOT, verbose: bool = False, *, start: bool = True, collision: str = "fast"
     ) -> None:
         self.name, self.scene_path, self.robot, self.verbose = name, scene_path, robot, verbose
         self.collision = collision  # "fast": the worker loads the compiled collision core when it starts

@@ -196,9 +196,11 @@ def _set_up(qa, q_full, F, N, B, PF, PN):
 
 @njit(cache=True)
 def edge_free(qa, qb, q_full, resolution, F, N, B, PF, PN):
-    """Every state of the edge qa -> qb free: n + 1 states, n = ceil(max |qb - qa| / resolution)
-    (at least 1; a single state when resolution <= 0), in bisection order, stopping at the first
-    collision. qa, qb: values of the plan's columns of pinocchio's q (the rest from q_full)."""
+    """Every state of the edge qa -> qb free: n + 1 states, n = ceil(|qb - qa| / resolution), the
+    Euclidean length as OMPL's motion validator and planners.smoothing.segment_states measure it,
+    so that both back-ends check the very same states (at least 1; a single state when
+    resolution <= 0), in bisection order, stopping at the first collision. qa, qb: values of the
+    plan's columns of pinocchio's q (the rest from q_full)."""
     jtype, jaxis = _i1(N, I_JTYPE), _f3(F, N, F_JAXIS)
     G, grid, cells, items, stamp, token = _world(F, N)
     lo, hi, tmp, checked, last = _f3(F, N, F_LO), _f3(F, N, F_HI), _f33(F, N, F_TMP), _i1(N, I_CHECKED), _i1(N, I_LAST)
@@ -218,8 +220,8 @@ def edge_free(qa, qb, q_full, resolution, F, N, B, PF, PN):
 
     span = 0.0
     for i in range(cols.shape[0]):
-        span = max(span, abs(qb[i] - qa[i]))
-    n_steps = 0 if resolution <= 0.0 else max(1, math.ceil(span / resolution - 1e-9))
+        span += (qb[i] - qa[i]) ** 2
+    n_steps = 0 if resolution <= 0.0 else max(1, math.ceil(math.sqrt(span) / resolution))
 
     # The set-up depends only on the joints the edge does not move: done again only when they
     # changed or another plan used the world's scratch since.

@@ -13,9 +13,10 @@ contact tolerance where a movable object is involved):
   minimised in closed form on the piece where its derivative changes sign) minus the
   radius; a segment inside the box counts as penetrating by its radius;
 * box against box: the separating-axis test (15 axes) on the boxes grown by a positive
-  margin or shrunk by |margin| / (2 sqrt 3) each for a negative one -- the shrink that no
-  axis's projection can lose more than |margin| from, so a penetration deeper than |margin|
-  is never missed (conservative).
+  margin; for a negative one (a tolerated touch) the overlap on every axis must exceed
+  |margin| -- the smallest overlap over the 15 axes is the penetration depth, so this is
+  coal's verdict exactly (issue 20.17: a padded finger 1 mm into a box it may touch is free,
+  as coal says).
 
 Everything is conservative against coal: where coal says collision at a margin, so does this.
 
@@ -38,7 +39,6 @@ from robots.dls_kernel import _rotation as _rot  # the same axis-angle rotation 
 
 SPHERE, CAPSULE, BOX, CYL = 0, 1, 2, 3
 REVOLUTE, PRISMATIC = 0, 1
-SQRT3 = math.sqrt(3.0)
 G_P, G_SIZE, G_RADIUS, G_MARGIN, G_KIND = 9, 12, 15, 16, 17  # a geometry's row: rotation 0-8, then these
 GEOM_COLS = 18
 
@@ -179,9 +179,16 @@ def _seg_box2(a0, a1, a2, b0, b1, b2, R, c, h):
 
 
 @njit(cache=True)
-def _box_box(R1, c1, h1, R2, c2, h2):
-    """True when two oriented boxes overlap (separating-axis test, 15 axes; Ericson, Real-Time
-    Collision Detection 4.4.1). R: 9-tuples (row-major, columns the box's axes), c, h: 3-tuples."""
+def _box_box(R1, c1, h1, R2, c2, h2, depth):
+    """True when two oriented boxes overlap by more than ``depth`` [m] (>= 0): separating-axis
+    test, 15 axes (Ericson, Real-Time Collision Detection 4.4.1). R: 9-tuples (row-major, columns
+    the box's axes), c, h: 3-tuples.
+
+    The overlap along an axis is the translation along it that separates the boxes, and the
+    penetration depth is the smallest of them over the 15 axes (the face normals of the
+    boxes' Minkowski difference are among them); so "overlap > depth on every axis" is
+    "penetration deeper than ``depth``" -- coal's test with a margin of -depth, exactly (an
+    edge-edge axis A_i x B_j has length sqrt(1 - r_ij^2): its overlap is scaled by it)."""
     e = 1e-12
     r00 = R1[0] * R2[0] + R1[3] * R2[3] + R1[6] * R2[6]
     r01 = R1[0] * R2[1] + R1[3] * R2[4] + R1[6] * R2[7]
@@ -201,35 +208,47 @@ def _box_box(R1, c1, h1, R2, c2, h2):
     t2 = R1[2] * d0 + R1[5] * d1 + R1[8] * d2
     p0, p1, p2 = h1[0], h1[1], h1[2]
     q0, q1, q2 = h2[0], h2[1], h2[2]
-    if abs(t0) > p0 + q0 * a00 + q1 * a01 + q2 * a02:
+    if abs(t0) > p0 + q0 * a00 + q1 * a01 + q2 * a02 - depth:
         return False
-    if abs(t1) > p1 + q0 * a10 + q1 * a11 + q2 * a12:
+    if abs(t1) > p1 + q0 * a10 + q1 * a11 + q2 * a12 - depth:
         return False
-    if abs(t2) > p2 + q0 * a20 + q1 * a21 + q2 * a22:
+    if abs(t2) > p2 + q0 * a20 + q1 * a21 + q2 * a22 - depth:
         return False
-    if abs(t0 * r00 + t1 * r10 + t2 * r20) > p0 * a00 + p1 * a10 + p2 * a20 + q0:
+    if abs(t0 * r00 + t1 * r10 + t2 * r20) > p0 * a00 + p1 * a10 + p2 * a20 + q0 - depth:
         return False
-    if abs(t0 * r01 + t1 * r11 + t2 * r21) > p0 * a01 + p1 * a11 + p2 * a21 + q1:
+    if abs(t0 * r01 + t1 * r11 + t2 * r21) > p0 * a01 + p1 * a11 + p2 * a21 + q1 - depth:
         return False
-    if abs(t0 * r02 + t1 * r12 + t2 * r22) > p0 * a02 + p1 * a12 + p2 * a22 + q2:
+    if abs(t0 * r02 + t1 * r12 + t2 * r22) > p0 * a02 + p1 * a12 + p2 * a22 + q2 - depth:
         return False
-    if abs(t2 * r10 - t1 * r20) > p1 * a20 + p2 * a10 + q1 * a02 + q2 * a01:
+    if depth > 0.0:  # the edge-edge axes' lengths (1 for the face axes above)
+        l00, l01, l02 = _sin(r00), _sin(r01), _sin(r02)
+        l10, l11, l12 = _sin(r10), _sin(r11), _sin(r12)
+        l20, l21, l22 = _sin(r20), _sin(r21), _sin(r22)
+    else:
+        l00 = l01 = l02 = l10 = l11 = l12 = l20 = l21 = l22 = 0.0
+    if abs(t2 * r10 - t1 * r20) > p1 * a20 + p2 * a10 + q1 * a02 + q2 * a01 - depth * l00:
         return False
-    if abs(t2 * r11 - t1 * r21) > p1 * a21 + p2 * a11 + q0 * a02 + q2 * a00:
+    if abs(t2 * r11 - t1 * r21) > p1 * a21 + p2 * a11 + q0 * a02 + q2 * a00 - depth * l01:
         return False
-    if abs(t2 * r12 - t1 * r22) > p1 * a22 + p2 * a12 + q0 * a01 + q1 * a00:
+    if abs(t2 * r12 - t1 * r22) > p1 * a22 + p2 * a12 + q0 * a01 + q1 * a00 - depth * l02:
         return False
-    if abs(t0 * r20 - t2 * r00) > p0 * a20 + p2 * a00 + q1 * a12 + q2 * a11:
+    if abs(t0 * r20 - t2 * r00) > p0 * a20 + p2 * a00 + q1 * a12 + q2 * a11 - depth * l10:
         return False
-    if abs(t0 * r21 - t2 * r01) > p0 * a21 + p2 * a01 + q0 * a12 + q2 * a10:
+    if abs(t0 * r21 - t2 * r01) > p0 * a21 + p2 * a01 + q0 * a12 + q2 * a10 - depth * l11:
         return False
-    if abs(t0 * r22 - t2 * r02) > p0 * a22 + p2 * a02 + q0 * a11 + q1 * a10:
+    if abs(t0 * r22 - t2 * r02) > p0 * a22 + p2 * a02 + q0 * a11 + q1 * a10 - depth * l12:
         return False
-    if abs(t1 * r00 - t0 * r10) > p0 * a10 + p1 * a00 + q1 * a22 + q2 * a21:
+    if abs(t1 * r00 - t0 * r10) > p0 * a10 + p1 * a00 + q1 * a22 + q2 * a21 - depth * l20:
         return False
-    if abs(t1 * r01 - t0 * r11) > p0 * a11 + p1 * a01 + q0 * a22 + q2 * a20:
+    if abs(t1 * r01 - t0 * r11) > p0 * a11 + p1 * a01 + q0 * a22 + q2 * a20 - depth * l21:
         return False
-    return not abs(t1 * r02 - t0 * r12) > p0 * a12 + p1 * a02 + q0 * a21 + q1 * a20
+    return not abs(t1 * r02 - t0 * r12) > p0 * a12 + p1 * a02 + q0 * a21 + q1 * a20 - depth * l22
+
+
+@njit(cache=True, inline="always")
+def _sin(c):
+    """sin of the angle whose cosine is c (the length of a cross product of two unit vectors)."""
+    return math.sqrt(max(0.0, 1.0 - c * c))
 
 
 _C45 = math.cos(math.pi / 4)
@@ -252,9 +271,10 @@ def _prim(ki, Ri, ci, si, kj, Rj, cj, sj, margin):
     """Two primitives (sphere, capsule, box: kinds ki, kj; rotations R as 9-tuples, centres c,
     sizes s) closer than ``margin`` (coal's convention)."""
     if ki == BOX and kj == BOX:
-        s = margin if margin > 0.0 else margin / (2.0 * SQRT3)
-        return _box_box(Ri, ci, (max(si[0] + s, 0.0), max(si[1] + s, 0.0), max(si[2] + s, 0.0)),
-                        Rj, cj, (max(sj[0] + s, 0.0), max(sj[1] + s, 0.0), max(sj[2] + s, 0.0)))  # fmt: skip
+        if margin <= 0.0:  # a tolerated touch: deeper than -margin is a collision, as coal judges it
+            return _box_box(Ri, ci, si, Rj, cj, sj, -margin)
+        return _box_box(Ri, ci, (si[0] + margin, si[1] + margin, si[2] + margin),
+                        Rj, cj, (sj[0] + margin, sj[1] + margin, sj[2] + margin), 0.0)  # fmt: skip
     if ki == BOX:  # the capsule or sphere first
         ki, Ri, ci, si, kj, Rj, cj, sj = kj, Rj, cj, sj, ki, Ri, ci, si
     hl = si[1] if ki == CAPSULE else 0.0

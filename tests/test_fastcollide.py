@@ -13,6 +13,7 @@ for the same seed and a motion coal finds free.
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -23,6 +24,8 @@ from planners.smoothing import segment_states
 from robots.collision import CollisionChecker
 from robots.fastcollide import FastChecker
 from robots.world import Attachment, Pose
+
+ROOT = Path(__file__).resolve().parent.parent
 
 CONFIGS_PER_SCENE = 100_000
 SCENES = ["cubes_22", "table_carafe", "shelf", "obstacles_case3", "crossing", "tray"]
@@ -294,3 +297,34 @@ def test_a_task_runs_with_the_fast_core(tmp_path):
         assert rep["success"] and all(not s["collisions"] for s in rep["steps"])
         motions.append([round(s["execution_s"], 9) for s in rep["steps"]])
     assert motions[0] == motions[1]
+
+
+def test_every_grasp_goal_coal_accepts_the_fast_core_accepts(spec):
+    """Issue 20.17: the same contact tolerance as coal -- a padded finger that reaches a little
+    into the object it is about to grasp is free for both (over the grasp sets of every scene)."""
+    from executor.world import World
+    from robots.grasping import grasp_poses
+    from robots.ik import IKSolver
+    from robots.scene import load_scene
+    from robots.spec import load_robot
+
+    checked = 0
+    for path in sorted((ROOT / "tasks" / "scenes").rglob("*.yaml")):
+        scene = load_scene(path)
+        robot = load_robot(scene.robot)
+        world = World(robot, scene, robot.configuration(scene.start))
+        ik = {s: IKSolver(robot, s) for s in robot.arms}
+        for name, obj in scene.objects.items():
+            poses = grasp_poses(obj, world.state.objects[name], height=robot.grasp_heights.get(obj.type.name))
+            for side in robot.arms:
+                coal = CollisionChecker(robot, scene, world.state, wall=False, moving=[robot.arm(side).group], allowed=((name, side),))
+                fast = FastChecker(coal)
+                idx = robot.indices(robot.arm(side).group)
+                for pose in poses[::2]:
+                    for sol in ik[side].solve(world.q, pose.to_se3(), max_solutions=2).solutions:
+                        q = world.q.copy()
+                        q[idx] = sol
+                        if coal.is_free(q):
+                            checked += 1
+                            assert fast.is_free(q), f"{path.name}: {side} grasp of {name}: coal free, fast core collides"
+    assert checked > 1000

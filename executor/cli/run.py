@@ -67,9 +67,10 @@ def add_parser(sub) -> None:
     p.add_argument(
         "--collision",
         choices=["coal", "fast"],
-        default="coal",
-        help="collision checks while planning: coal (the reference) or fast (the compiled core, whole edges per call; "
-        "every executed motion is re-checked with coal by the simulator either way) [default: coal]",
+        default="fast",
+        help="collision checks while planning: fast (the compiled core, whole edges per call, the same states and "
+        "contact tolerance as coal) or coal (the reference); every executed motion is re-checked with coal by the "
+        "simulator either way [default: fast]",
     )
     p.add_argument("--report", metavar="FILE", help="write the run report (JSON) here, also when the run fails")
     p.add_argument("--trajectory", metavar="FILE", help="write time-stamped joint values and every object's pose, 20 frames/s (JSON)")
