@@ -151,3 +151,20 @@ def test_benchmarks_run_from_any_folder(tmp_path):
                        capture_output=True, text=True, cwd=tmp_path, timeout=300, env={**os.environ, "PYTHONPATH": str(ROOT)})  # fmt: skip
     assert r.returncode == 0, r.stderr
     assert "checks/s" in r.stdout
+
+
+def test_a_closed_pipe_ends_our_process_with_141():
+    """Issue 20.16: `bimanual validate ... | head -c0` -- our own process, its exit code 128 +
+    SIGPIPE, and no traceback (the reader is gone before the output is written)."""
+    import os
+    import subprocess
+    import sys
+
+    r, w = os.pipe()
+    os.close(r)  # the reader is gone: the first write meets a closed pipe
+    proc = subprocess.Popen([sys.executable, "-m", "executor.cli", "validate", str(ROOT / "tasks" / "crossing.task"), "--json"],
+                            stdout=w, stderr=subprocess.PIPE, cwd=ROOT)  # fmt: skip
+    os.close(w)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 141, (proc.returncode, err)
+    assert b"Traceback" not in err

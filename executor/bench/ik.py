@@ -77,7 +77,12 @@ class _Tally:
 
     @property
     def rate(self) -> float:
-        return 1.0 / statistics.median(self.times) if self.times else float("nan")
+        """Throughput over the batch: solves / total time [1/s] (issue 20.16: not 1 / median)."""
+        return len(self.times) / sum(self.times) if self.times else float("nan")
+
+    @property
+    def median_us(self) -> float:
+        return 1e6 * statistics.median(self.times) if self.times else float("nan")
 
     @property
     def success(self) -> float:
@@ -108,13 +113,14 @@ def run(args):
         figures.update({f"{key}_success_rate": t.success, f"{key}_solves_per_s": t.rate, f"{key}_max_position_error_m": t.worst_p,
                         f"{key}_max_orientation_error_rad": t.worst_o, f"{key}_poses": t.tot})  # fmt: skip
         print(
-            f"  {names[method]}: success {t.success:.4%} of {t.tot}, median {t.rate:,.0f} solves/s, {t.nsol / max(t.ok, 1):.0f} solutions per pose"
+            f"  {names[method]}: success {t.success:.4%} of {t.tot}, {t.rate:,.0f} solves/s over the batch (median solve "
+            f"{t.median_us:,.0f} us), {t.nsol / max(t.ok, 1):.0f} solutions per pose"
         )
         print(f"    worst error over all {t.nsol} solutions: position {t.worst_p:.1e} m, orientation {t.worst_o:.1e} rad")
     if numerical.tot:
         figures.update({"numerical_success_rate": numerical.success, "numerical_solves_per_s": numerical.rate})
         print(f"  numerical (damped least squares) on the first {args.numerical_poses} poses per arm: success {numerical.success:.2%} "
-              f"of {numerical.tot}, median {numerical.rate:,.0f} solves/s; analytical / numerical speed "
+              f"of {numerical.tot}, {numerical.rate:,.0f} solves/s over the batch; analytical / numerical speed "
               f"{main['srs'].rate / numerical.rate:.0f}x")  # fmt: skip
     print("  targets (issue 13): >= 99.5 % success, >= 2,000 solves/s; thesis: IKFast with its free joint iterated, no timing published")
     return figures, {}

@@ -224,6 +224,7 @@ def _cubes_transfer(ctx, case, runs, rng, args):
         (transit,) = _transit_requests(ctx, case, k, args, joint=True)
         res = planner.plan(transit)  # not timed: it only provides the grasp configuration
         if not res.solved:
+            yield []  # counted as a failed attempt (issue 20.16), not left out
             continue
         q = transit.start.copy()
         q[np.concatenate([spec.indices(g) for g in spec.arm_groups])] = res.trajectory.end
@@ -314,8 +315,14 @@ def _run_case(ctx, case, args, bar) -> dict[str, float]:
     checks = 0
     busy = 0.0
     statuses: dict[str, int] = {}
+    every: list[float] = []  # every run's time, a failed one at its deadline (issue 20.16)
     for reqs in case.make(ctx, case, args.runs, rng, args):
         attempted += 1
+        if not reqs:  # the run could not be set up (a transfer whose transit failed): a failed attempt
+            statuses["set-up failed"] = statuses.get("set-up failed", 0) + 1
+            every.append(case.deadline_s)
+            bar.advance(note=case.name)
+            continue
         results: list[PlanResult] = []
         for req in reqs:
             t0 = time.perf_counter()
@@ -327,6 +334,7 @@ def _run_case(ctx, case, args, bar) -> dict[str, float]:
         if all(r.solved for r in results):
             ok += 1
             plan_s.append(max(r.timings.plan_smooth_s for r in results))  # 2 x 7: the slower arm (thesis 5.2.1.3)
+            every.append(plan_s[-1])
             smooth_s.append(max(r.timings.smoothing_s for r in results))
             lengths.append(sum(r.path_length_rad for r in results))
             raw_wp.append(sum(r.raw_waypoints for r in results))
@@ -334,12 +342,15 @@ def _run_case(ctx, case, args, bar) -> dict[str, float]:
             durations.append(max(r.trajectory.duration for r in results))
             straight += all(r.straight_line for r in results)
             over += any(r.path_source == "over the top" for r in results)
+        else:
+            every.append(max(r.deadline_s for r in reqs))
         bar.advance(note=case.name)
     total_plan = sum(plan_s)
     return {
         "runs": attempted,
         "success_rate": ok / attempted if attempted else float("nan"),
         "median_plan_smooth_s": _pct(plan_s, 50),
+        "median_all_runs_s": _pct(every, 50),
         "p95_plan_smooth_s": _pct(plan_s, 95),
         "max_plan_smooth_s": max(plan_s) if plan_s else float("nan"),
         "median_smooth_s": _pct(smooth_s, 50),
@@ -414,6 +425,11 @@ def run(args):
         )
         if any(k != "solved" for k in statuses):
             print(f"{'':22s} outcomes: {', '.join(f'{k} {v}' for k, v in sorted(statuses.items()))}")
+            print(f"{'':22s} median over all {s['runs']} runs, a failure at its {case.deadline_s:g} s deadline: "
+                  f"{f('median_all_runs_s', '.4f')} s (the median above: the solved runs only)")  # fmt: skip
+        if math.isfinite(s.get("max_chain_error_mm", float("nan"))):
+            print(f"{'':22s} executed in the simulator: the closed chain off by at most {s['max_chain_error_mm']:.2g} mm and "
+                  f"{s['max_chain_error_deg']:.2g} deg (limit 1 mm, 0.5 deg)")  # fmt: skip
         if case.note and case.custom is not None:
             print(f"{'':22s} {case.note}")
         elif case.note:

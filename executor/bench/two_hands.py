@@ -26,6 +26,7 @@ from executor.coupled import CoupledError, CoupledPlanner, grasp_both, meet, tra
 from executor.goals import arm_goal
 from executor.predict import CheckerCache, solve_goal
 from executor.regions import regions_for
+from executor.simulator import execute
 from executor.world import World, apply_op
 from planners.request import JointGoal
 from robots.world import Pose
@@ -35,12 +36,16 @@ def _pct(values: list[float], p: float) -> float:
     return float(np.percentile(values, p)) if values else float("nan")
 
 
-def _stats(runs: int, ok: int, plan_s: list[float], durations: list[float], lengths: list[float], statuses: dict) -> dict:
+def _stats(
+    runs: int, ok: int, plan_s: list[float], durations: list[float], lengths: list[float], statuses: dict, deadline_s: float
+) -> dict:
     nan = float("nan")
+    every = plan_s + [deadline_s] * (runs - ok)  # a failed run counted at its deadline (issue 20.16)
     return {
         "runs": runs,
         "success_rate": ok / runs if runs else nan,
         "median_plan_smooth_s": _pct(plan_s, 50),
+        "median_all_runs_s": _pct(every, 50),
         "p95_plan_smooth_s": _pct(plan_s, 95),
         "max_plan_smooth_s": max(plan_s) if plan_s else nan,
         "median_smooth_s": nan,
@@ -101,7 +106,7 @@ def handover_runs(ctx, case, args, bar, make_req) -> dict:
             durations.append(sum(r.trajectory.duration for r in parts))
             lengths.append(sum(r.path_length_rad for r in parts))
         bar.advance(note=case.name)
-    return _stats(args.runs, ok, plan_s, durations, lengths, statuses)
+    return _stats(args.runs, ok, plan_s, durations, lengths, statuses, case.deadline_s)
 
 
 def _holding(spec, scene, coupled: CoupledPlanner, regions, rng) -> World:
@@ -128,7 +133,7 @@ def carry_runs(ctx, case, args, bar, make_req) -> dict:
     planner = ctx.planners[case.scene]
     coupled = CoupledPlanner(spec, scene, CheckerCache(spec, scene))
     rng = np.random.default_rng(args.seed)
-    ok, plan_s, durations, lengths, statuses = 0, [], [], [], {}
+    ok, plan_s, durations, lengths, statuses, chains = 0, [], [], [], {}, []
     for k in range(args.runs):
         world = World(spec, scene, spec.configuration(scene.start))
         x, y, yaw = rng.uniform(0.62, 0.85), rng.uniform(-0.15, 0.15), rng.uniform(60.0, 120.0)
@@ -151,10 +156,34 @@ def carry_runs(ctx, case, args, bar, make_req) -> dict:
             bar.advance(note=case.name)
             continue
         plan_s.append(time.perf_counter() - t0)
+        assert carry.carry is not None
+        chain = _executed_chain(spec, scene, approach.trajectory, grab, carry, coupled)
+        if chain is None:  # the simulator refused a motion: a failure, not a figure
+            statuses["execution failed"] = statuses.get("execution failed", 0) + 1
+            plan_s.pop()
+            bar.advance(note=case.name)
+            continue
         ok += 1
         statuses["solved"] = statuses.get("solved", 0) + 1
-        assert carry.carry is not None
+        chains.append(chain)
         durations.append(approach.trajectory.duration + carry.carry.duration)
         lengths.append(approach.path_length_rad + float(np.sum(np.linalg.norm(np.diff(carry.carry.positions, axis=0), axis=1))))
         bar.advance(note=case.name)
-    return _stats(args.runs, ok, plan_s, durations, lengths, statuses)
+    out = _stats(args.runs, ok, plan_s, durations, lengths, statuses, case.deadline_s)
+    out["max_chain_error_mm"] = max((c[0] for c in chains), default=float("nan"))
+    out["max_chain_error_deg"] = max((c[1] for c in chains), default=float("nan"))
+    return out
+
+
+def _executed_chain(spec, scene, approach, grab, carry, coupled) -> tuple[float, float] | None:
+    """Run the approach and the carry in the kinematic simulator (as a task would): the closed
+    chain's largest error over the carry's samples [mm, deg], or None where a motion is refused."""
+    world = World(spec, scene, spec.configuration(scene.start))
+    touching = tuple(("tray_1", s) for s in spec.arms)
+    if not execute(world, approach, math.radians(1.0), touching + world.contact_allowances()).ok:
+        return None
+    grasp_both(spec, scene, coupled.kin, world, grab)
+    ex = execute(world, carry.carry, math.radians(1.0), touching + world.contact_allowances())
+    if not ex.ok or ex.chain_error is None:
+        return None
+    return ex.chain_error[0] * 1000.0, math.degrees(ex.chain_error[1])
