@@ -115,3 +115,31 @@ class PlanAhead:
         except WorkerError:
             self.workers[side].synced = p.state.copy()
             self.workers[side].restart()
+
+
+def plan_ahead(ctx, step, actions) -> None:
+    """Dry-run the steps after ``step`` on the world its ``actions`` will leave: the first one that
+    plans sends its requests to the workers and stops there (:class:`Recorded`); a step without
+    motion is followed on to the one after it. ``ctx``: the run's StepContext (its world is the
+    predicted one meanwhile)."""
+    from executor.report import StepReport
+    from executor.strategies import apply_action, plan_step
+
+    if ctx.ahead.pending:
+        return
+    master, solutions = ctx.world, ctx.ik_solutions
+    future = master.fork()
+    for act in actions:
+        apply_action(ctx, future, act)
+    ctx.world, ctx.ahead.recording = future, True
+    try:
+        for nxt in ctx.steps[step.index + 1 :]:
+            _, goals = ctx.goals(nxt, future)
+            for act in plan_step(ctx, nxt, goals, StepReport(nxt.index, nxt.span.line, "", [], "", "")):
+                apply_action(ctx, future, act)
+    except Recorded:
+        pass
+    except Exception as exc:  # the step will meet (and report) it when it runs for real
+        log.debug("planning ahead after step %d stopped: %s", step.index, exc)
+    finally:
+        ctx.world, ctx.ahead.recording, ctx.ik_solutions = master, False, solutions

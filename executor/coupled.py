@@ -33,7 +33,6 @@ from __future__ import annotations
 
 import itertools
 import math
-import time
 from dataclasses import dataclass, field
 
 import coal
@@ -42,8 +41,7 @@ import pinocchio as pin
 import ruckig
 
 from dsl.graph import OpKind, Step
-from executor.errors import StepFailed
-from executor.goals import ArmGoal, target_pose
+from executor.goals import target_pose
 from executor.world import World, close_on
 from planners.motion import MotionPlanner
 from planners.smoothing import segment_states
@@ -598,65 +596,3 @@ def apply(spec, scene, kin, world: World, c: Coupled) -> None:
         grasp_both(spec, scene, kin, world, c)
     else:
         release_both(spec, kin, world, c)
-
-
-# -- the run ------------------------------------------------------------------------------------------
-def run_coupled(runner, step: Step, rep, decide) -> None:
-    """Plan and execute a coupled step on the runner's master world (``decide``: Coupled -> Decision).
-
-    The hand-over and the two-handed grab plan one 14-DOF motion to the configurations fixed
-    here (the hand-over also the giving arm's back-off, on the world after the transfer);
-    the carry is the closed-chain trajectory itself. Planning happens before anything moves,
-    so that plan-ahead and a failure leave the world as it was.
-    """
-    spec, scene, world = runner.spec, runner.scene, runner.world
-    planner = runner.coupled_planner()
-    t0 = time.perf_counter()
-    try:
-        c = planner.plan(world, step, carry_target(runner._steps, step, scene, world.state))
-    except CoupledError as exc:
-        raise StepFailed(str(exc)) from None
-    rep.strategy, rep.reason = "joint", decide(c).reason
-    search_s = time.perf_counter() - t0
-    actions: list[tuple] = []
-    obj = c.obj
-    if c.kind in ("handover", "grab_both"):
-        touching = ((obj, c.receiver),) if c.kind == "handover" else tuple((obj, s) for s in spec.arms)
-        goals = [ArmGoal(s, configuration=c.goal[s], allowed=touching) for s in spec.arms]
-        req = runner._request(spec.arm_groups, goals, wall=False, seed=runner._seed(step, 2), deadline=runner._deadline(step),
-                              allowed=world.contact_allowances())  # fmt: skip
-        runner.sync("left")
-        ans = runner.plan_one("left", req)
-        res = runner._check(ans, "14-DOF")
-        rep.planning_s_by_arm = {"both": search_s + ans.elapsed_s}
-        rep.path_length_rad, rep.collision_checks = res.path_length_rad, res.collision_checks
-        rep.add_paths(res)
-        actions.append(("move", res.trajectory, req.allowed))
-        if c.kind == "grab_both":
-            actions.append(("do", lambda w: grasp_both(spec, scene, planner.kin, w, c), None))
-        else:
-            actions.append(("do", lambda w: (meet(spec, w, c), transfer(spec, scene, planner.kin, w, c)), "transfer"))
-            if c.back_off is not None:
-                after = world.fork()
-                meet(spec, after, c)
-                transfer(spec, scene, planner.kin, after, c)
-                back = ArmGoal(c.giver, configuration=c.back_off, allowed=((obj, c.giver),))
-                breq = runner._request((spec.arm(c.giver).group,), [back], wall=False, seed=runner._seed(step, 3),
-                                       deadline=runner._deadline(step), allowed=after.contact_allowances(), world=after)  # fmt: skip
-                runner.sync(c.giver, state=breq.state)  # its world once the object has changed hands
-                bans = runner.plan_one(c.giver, breq, state=breq.state)
-                bres = runner._check(bans, c.giver)
-                rep.planning_s_by_arm[c.giver] = bans.elapsed_s
-                rep.path_length_rad += bres.path_length_rad
-                rep.collision_checks += bres.collision_checks
-                rep.add_paths(bres)
-                actions.append(("move", bres.trajectory, breq.allowed))
-        rep.planning_s = sum(rep.planning_s_by_arm.values())
-    else:
-        assert c.carry is not None
-        rep.planning_s = search_s
-        rep.planning_s_by_arm = {"both": search_s}
-        rep.path_length_rad = float(np.sum(np.linalg.norm(np.diff(c.carry.positions, axis=0), axis=1)))
-        actions.append(("move", c.carry, tuple((obj, s) for s in spec.arms) + world.contact_allowances()))
-        actions.append(("do", lambda w: release_both(spec, planner.kin, w, c), None))
-    runner.perform(step, actions, rep)

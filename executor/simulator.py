@@ -134,5 +134,19 @@ def execute(
     return out
 
 
+class KinematicSimulator:
+    """The runner's simulator (``executor.runner.Simulator``): executes a timed motion on a world,
+    checks it as :func:`execute` does, and says what happened; the world changes only if the
+    whole motion ran clean."""
+
+    name = "kinematic"
+
+    def __init__(self, resolution_rad: float, record: bool = False) -> None:
+        self.resolution_rad, self.record = resolution_rad, record
+
+    def execute(self, world: World, traj: Trajectory, allowed: tuple[tuple[str, str], ...], t0: float) -> Execution:
+        return execute(world, traj, self.resolution_rad, allowed, self.record, t0)
+
+
 def _quat(R: np.ndarray):
     return pin.Quaternion(R).coeffs()

@@ -212,7 +212,7 @@ def test_second_arm_sets_off_while_the_first_retreats_when_that_is_free(crossing
     """Sequential steps: the second arm's motion overlaps the first arm's retreat where the two
     together are collision-free (checked before, and again by the simulator), so the step is
     shorter than its three motions one after the other."""
-    from executor.sequential import _free_together
+    from executor.strategies.sequential import _free_together
 
     task = load_task(ROOT / crossing)
     rep = Runner(task, RunSettings(seed=1, strategy="sequential", keep_motions=True))
@@ -237,8 +237,8 @@ def test_second_arm_sets_off_while_the_first_retreats_when_that_is_free(crossing
     sunk = now.copy()
     sunk[7:] = ik.solve(world.q, pin.SE3(np.diag([1.0, -1.0, -1.0]), np.array([0.6, -0.3, 0.70]))).best
     z = np.zeros((2, 14))
-    assert _free_together(rep, world, Trajectory(names, np.array([0.0, 0.5]), np.array([now, now]), z, z, 0.01), ())
-    assert not _free_together(rep, world, Trajectory(names, np.array([0.0, 0.5]), np.array([now, sunk]), z, z, 0.01), ())
+    assert _free_together(rep.ctx, world, Trajectory(names, np.array([0.0, 0.5]), np.array([now, now]), z, z, 0.01), ())
+    assert not _free_together(rep.ctx, world, Trajectory(names, np.array([0.0, 0.5]), np.array([now, sunk]), z, z, 0.01), ())
 
 
 def test_an_early_answer_for_another_world_is_dropped(spec, scenes):

@@ -20,8 +20,10 @@ SCRIPTS = sorted((ROOT / "tasks").rglob("*.task")) + sorted((ROOT / "examples").
 @pytest.mark.parametrize("path", SCRIPTS, ids=[p.stem for p in SCRIPTS])
 def test_predicted_strategy_is_executed(path):
     task = load_task(path)
-    predictions, errors = predict(task.graph, task.spec, task.scene)
-    assert errors == []
+    predictions, diags = predict(task.graph, task.spec, task.scene)
+    assert [d for d in diags if d.severity == "error"] == []
+    # the one warning a task may have: its start rests fingers on objects (the thesis' crossing_5_5, issue 20.3)
+    assert all("start configuration" in d.message for d in diags), [d.message for d in diags]
     report = Runner(task, RunSettings(seed=1), predictions=predictions).run()
     assert report.success, [(s.index, s.message) for s in report.steps if s.status != "ok"]
     assert [str(p.decision.strategy) for p in predictions] == [s.strategy for s in report.steps]
@@ -76,14 +78,15 @@ def test_retreat_of_an_arm_already_out_of_the_band_runs_as_validated(tmp_path, c
 def test_an_escalation_always_says_why(monkeypatch):
     """Issue 10.7: a chosen strategy that cannot be planned gives way to sequential, and says why."""
     from executor.errors import StepFailed
+    from executor.strategies import joint
 
     task = load_task(ROOT / "tasks" / "crossing.task")
     runner = Runner(task, RunSettings(seed=1))
 
-    def no_joint(self, step, goals, rep):
+    def no_joint(ctx, step, goals, rep):
         raise StepFailed("14-DOF: timeout (injected)")
 
-    monkeypatch.setattr(Runner, "_joint", no_joint)
+    monkeypatch.setattr(joint, "plan", no_joint)
     report = runner.run()
     joint = [s for s in report.steps if s.escalated_from == "joint"]
     assert joint and all(s.strategy == "sequential" and s.status == "ok" for s in joint)
@@ -92,14 +95,15 @@ def test_an_escalation_always_says_why(monkeypatch):
 
 def test_a_forced_strategy_is_never_replaced(monkeypatch):
     from executor.errors import StepFailed
+    from executor.strategies import joint
 
     task = load_task(ROOT / "tasks" / "crossing.task")
     runner = Runner(task, RunSettings(seed=1, strategy="joint"))
 
-    def no_joint(self, step, goals, rep):
+    def no_joint(ctx, step, goals, rep):
         raise StepFailed("14-DOF: timeout (injected)")
 
-    monkeypatch.setattr(Runner, "_joint", no_joint)
+    monkeypatch.setattr(joint, "plan", no_joint)
     report = runner.run()
     assert not report.success and report.steps[0].status == "failed" and report.steps[0].strategy == "joint"
     assert "joint (forced) could not be planned: 14-DOF: timeout (injected)" in report.steps[0].message

@@ -150,8 +150,10 @@ def test_the_moment_of_transfer_is_checked_with_the_object_in_both_hands(spec, s
     # the relabelled frame keeps the receiver's grasp one of the type's own: a later place is upright
     R = state.state.attachments["right"].tcp_T_object.to_se3().rotation
     assert abs(R[2, 2] + 1.0) < 1e-9 or abs(abs(R[2, 2]) - math.cos(math.radians(25))) < 1e-6
-    with pytest.raises(CoupledError, match="no hand-over pose"):
+    with pytest.raises(CoupledError, match="lies inside table"):  # issue 20.8: said as it is, not as unreachable
         planner.handover(world, "cube_left", "left", "right", (0.68, 0.0, 0.70, 0.0))
+    with pytest.raises(CoupledError, match="no hand-over pose"):
+        planner.handover(world, "cube_left", "left", "right", (1.60, 0.0, 1.0, 0.0))
 
 
 def _holding(spec, scene, planner, obj, side):
