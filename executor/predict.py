@@ -231,186 +231,199 @@ def predict(
 ) -> tuple[list[StepPrediction], list[Diagnostic]]:
     """Every step's strategy and goal configurations, from the script's start (or ``initial``,
     the world a served robot is in), and every kinematic problem."""
-    kin = Kinematics.shared(spec)
-    regions = regions_for(spec, scene)
-    ik = {s: IKSolver(spec, s) for s in spec.arms}
-    checkers = CheckerCache(spec, scene)
-    start = spec.configuration(graph.start or scene.start)
-    world = World(spec, scene, start)
+    p = _Predictor(graph, spec, scene, forced, initial)
     out: list[StepPrediction] = []
-    diags: list[Diagnostic] = []
-    if initial is not None:
-        world.q, world.state, world.released = initial.q.copy(), initial.state.copy(), dict(initial.released)
-    else:
-        touching = touch_at_start(world, checkers.get(world.state, wall=False, moving=list(spec.arm_groups), allowed=()))
-        if touching and graph.start_span is not None:  # 20.3: said at the `start` line, before any step fails on it
-            name = graph.start or scene.start
-            diags.append(
+    for step in graph.steps:
+        pred = p.step(step)
+        pred.holds = {side: a.object for side, a in sorted(p.world.state.attachments.items())}  # validate --verbose, the report
+        out.append(pred)
+        for op in step.ops:  # where each arm stands now, for naming an arm in the way
+            if op.kind not in (OpKind.OPEN, OpKind.CLOSE):
+                p.last_act[op.arm] = f"stands where line {op.span.line} (`{op.describe()}`) left it"
+    return out, _once(p.diags)
+
+
+class _Predictor:
+    """The world validation follows through the steps, and what it found (``diags``)."""
+
+    def __init__(self, graph: OpGraph, spec: RobotSpec, scene: Scene, forced: Strategy | None, initial: World | None) -> None:
+        self.graph, self.spec, self.scene, self.forced = graph, spec, scene, forced
+        self.kin = Kinematics.shared(spec)
+        self.regions = regions_for(spec, scene)
+        self.ik = {s: IKSolver(spec, s) for s in spec.arms}
+        self.checkers = CheckerCache(spec, scene)
+        self.start = spec.configuration(graph.start or scene.start)
+        self.start_name = graph.start or scene.start
+        self.world = World(spec, scene, self.start)
+        self.diags: list[Diagnostic] = []
+        self.last_act: dict[str, str] = {}  # side -> where that arm stands, in words
+        self.coupled: CoupledPlanner | None = None
+        if initial is not None:
+            self.world.q, self.world.state, self.world.released = initial.q.copy(), initial.state.copy(), dict(initial.released)
+        else:
+            self._start_contacts()
+
+    def _start_contacts(self) -> None:
+        """20.3: a start in contact is said at the `start` line, before any step fails on it."""
+        w = self.world
+        touching = touch_at_start(w, self.checkers.get(w.state, wall=False, moving=list(self.spec.arm_groups), allowed=()))
+        if touching and self.graph.start_span is not None:
+            self.diags.append(
                 Diagnostic(
-                    graph.start_span,
-                    f"the start configuration '{name}' is in contact: " + ", ".join(f"{a} <-> {b}" for a, b in touching),
+                    self.graph.start_span,
+                    f"the start configuration '{self.start_name}' is in contact: " + ", ".join(f"{a} <-> {b}" for a, b in touching),
                     "a hand's first motion may leave such a contact; a motion back into it (`home`) collides while "
                     "the object stands there -- choose another start, or move the object in the scene",
                     severity="warning",
                 )
             )
-    coupled: CoupledPlanner | None = None
-    last_act: dict[str, str] = {}
-    for step in graph.steps:
-        try:
-            if step.coupled:
-                from executor.coupled import CoupledPlanner, carry_target
 
-                coupled = coupled or CoupledPlanner(spec, scene, checkers)
-                out.append(predict_coupled(coupled, world, step, diags, forced, carry_target(graph.steps, step, scene, world.state)))
-                continue
-            blocked = [op for op in step.ops if op.kind is OpKind.PLACE and op.arm not in world.state.attachments]
-            if blocked:  # its grab failed (reported there): nothing to predict for this step
-                for op in blocked:
-                    assume_done(scene, world, op)
-                out.append(
-                    StepPrediction(
-                        step, Decision(Strategy.SINGLE, f"not predicted: {blocked[0].describe()} follows a grab that failed"), {}, False
-                    )
-                )
-                continue
-            goals = {op.arm: arm_goal(op, spec, scene, world.state, world.q, start, kin, regions) for op in step.ops}
-            sols: dict[str, list[np.ndarray]] = {}
-            ok = True
-            moving = [op for op in step.ops if goals[op.arm].moves]
-            groups = [spec.arm(op.arm).group for op in step.ops]
-            goal_allowed = tuple(a for g in goals.values() for a in g.allowed)
+    def step(self, step: Step) -> StepPrediction:
+        spec, scene, world = self.spec, self.scene, self.world
+        if step.coupled:
+            from executor.coupled import CoupledPlanner, carry_target
 
-            def goal_checker(leaving: set[str], groups=groups, goal_allowed=goal_allowed, absent=frozenset()) -> CollisionChecker:
-                # a hand may touch what it let go of last only while it leaves it: at its goal it must
-                # be clear of it (else the next motion starts in contact); an arm still standing may
-                still = tuple(a for a in world.contact_allowances() if a[1] not in leaving)
-                return checkers.get(world.state, wall=False, moving=groups, allowed=goal_allowed + still, absent=absent)
-
-            failed: set[str] = set()
-            after_other: dict[str, str] = {}  # side -> the arm whose leaving frees its goal
-            for op in step.ops:
-                g = goals[op.arm]
-                if not g.moves:
-                    sols[op.arm] = []
-                    continue
-                problem = placement_problem(scene, world.state, op) if op.kind is OpKind.PLACE else None
-                if problem:  # geometry first: IK would only say "collides" or "out of reach"
-                    ok = False
-                    failed.add(op.arm)
-                    sols[op.arm] = []
-                    diags.append(Diagnostic(op.span, f"{op.describe()}: {problem}"))
-                    continue
-                found, any_ik = solve_goal(ik, world, g, goal_checker({op.arm}), k=IK_CANDIDATES if step.two_arm else 1)
-                other = "right" if op.arm == "left" else "left"
-                if not found and any_ik and len(moving) == 2:
-                    # the other arm moves in this step too: judge this goal where it will have gone
-                    # (a crossed swap; the combined check below then pairs the two goals)
-                    found, _ = solve_goal(ik, world, g, goal_checker({op.arm}, absent=frozenset({other})), k=IK_CANDIDATES)
-                    if found:
-                        after_other[op.arm] = other
-                sols[op.arm] = found
-                if not found:
-                    ok = False
-                    failed.add(op.arm)
-                    f = explain(op, g, world.q, goal_checker({op.arm}), ik, any_ik, last_act, graph.start or scene.start)
-                    diags.append(Diagnostic(op.span, f.message, f.hint, source_line="", notes=f.notes))
-            if step.two_arm and len(moving) == 2:
-                chk = goal_checker({op.arm for op in moving})  # both arms at their goals
-                decision = decide(spec, scene, kin, regions, world, step, goals, sols, forced, "forced by --strategy", chk, checkers)
-                if after_other:  # reported: the goal was judged where the other arm will be
-                    freed = "; ".join(f"the {s} goal is free only once the {o} arm has left" for s, o in sorted(after_other.items()))
-                    first = next(iter(after_other.values())) if len(after_other) == 1 else None
-                    decision = dataclasses.replace(decision, reason=f"{decision.reason}; {freed}", first=first)
-                    if decision.strategy is Strategy.SEQUENTIAL and first is None:
-                        ok = False  # neither arm can go first, and the two goals collide together
-                        diags.append(
-                            Diagnostic(
-                                step.span,
-                                f"{step.describe()}: each arm's goal lies where the other hand stands, and the two goal "
-                                "configurations collide together: neither arm can go first, nor can both move at once",
-                                "move one arm out of the way first (a `home` or `retreat` step before this one), or swap the targets",
-                            )
-                        )
-                if decision.forced and decision.strategy is Strategy.JOINT and decision.combined_free is False:
-                    # no free pair among the first IK candidates: a warning, not an error -- the
-                    # 14-DOF planner searches a larger goal set, and the run will try (a forced
-                    # strategy is kept)
-                    diags.append(
-                        Diagnostic(
-                            step.span,
-                            f"{decision.strategy} ({decision.reason.split(';')[0]}): no pair of the arms' first {IK_CANDIDATES} goal "
-                            "configurations each is collision-free together; the 14-DOF plan may fail at this step",
-                            "use sequential for this step (or leave the choice to bimanual)",
-                            severity="warning",
-                        )
-                    )
-                if decision.forced and decision.strategy is Strategy.PARALLEL and not decision.wall_clear:
-                    ok = False  # run would plan both arms with the wall and fail: say so now (issue 10.6)
-                    diags.append(
-                        Diagnostic(
-                            step.span,
-                            f"{decision.strategy} ({decision.reason.split(';')[0]}): an arm touches the virtual wall at its start or goal, "
-                            "so the two arms cannot be planned apart",
-                            "use joint or sequential for this step (or leave the choice to bimanual)",
-                        )
-                    )
-            elif moving:
-                decision = Decision(Strategy.SINGLE, f"one arm ({moving[0].arm}) moves; the other stands still")
-            else:
-                decision = Decision(Strategy.HAND, "hands only")
-            chosen = {side: s[0] for side, s in sols.items() if s}
-            if decision.goal_pair:  # joint: the pair that is collision-free together
-                chosen = dict(decision.goal_pair)
-            seq = None
-            if decision.strategy is Strategy.SEQUENTIAL and ok and not failed and len(moving) == 2:
-                seq = sequential_plan(spec, scene, kin, ik, regions, start, world, step, goals, sols, checkers, decision.first)
+            self.coupled = self.coupled or CoupledPlanner(spec, scene, self.checkers)
+            return predict_coupled(
+                self.coupled, world, step, self.diags, self.forced, carry_target(self.graph.steps, step, scene, world.state)
+            )
+        blocked = [op for op in step.ops if op.kind is OpKind.PLACE and op.arm not in world.state.attachments]
+        if blocked:  # its grab failed (reported there): nothing to predict for this step
+            for op in blocked:
+                assume_done(scene, world, op)
+            return StepPrediction(
+                step, Decision(Strategy.SINGLE, f"not predicted: {blocked[0].describe()} follows a grab that failed"), {}, False
+            )
+        goals = {op.arm: arm_goal(op, spec, scene, world.state, world.q, self.start, self.kin, self.regions) for op in step.ops}
+        moving = [op for op in step.ops if goals[op.arm].moves]
+        sols, failed, after_other = self._solve(step, goals, moving)
+        ok = not failed
+        if step.two_arm and len(moving) == 2:
+            decision, ok = self._two_arm(step, goals, sols, moving, after_other, ok)
+        elif moving:
+            decision = Decision(Strategy.SINGLE, f"one arm ({moving[0].arm}) moves; the other stands still")
+        else:
+            decision = Decision(Strategy.HAND, "hands only")
+        chosen = dict(decision.goal_pair) if decision.goal_pair else {side: s[0] for side, s in sols.items() if s}
+        if decision.strategy is Strategy.SEQUENTIAL and ok and len(moving) == 2:
+            seq = sequential_plan(
+                spec, scene, self.kin, self.ik, self.regions, self.start, world, step, goals, sols, self.checkers, decision.first
+            )
             if seq is not None:  # the world as the run will leave it: the first arm at its retreat
-                b_chk = checkers.get(
-                    seq.second_world.state,
-                    wall=False,
-                    moving=[spec.arm(seq.second.arm).group],
-                    allowed=seq.second_goal.allowed + seq.second_world.contact_allowances(),
-                )
-                found, any_ik = solve_goal(ik, seq.second_world, seq.second_goal, b_chk, k=1)
-                if not found:
-                    ok = False
-                    why = "collides in every IK solution" if any_ik else "has no IK solution"
-                    diags.append(
-                        Diagnostic(
-                            seq.second.span,
-                            f"{seq.second.describe()}: after the {seq.first.arm} arm went first and retreated, its goal {why}",
-                        )
-                    )
-                    out.append(StepPrediction(step, decision, chosen, ok))
-                    continue
-                chosen = {seq.first.arm: seq.first_q, seq.second.arm: found[0]}
-                for problem in (
-                    apply_op(spec, scene, kin, world, seq.first, seq.first_q),
-                    _move_arm(spec, world, seq.first.arm, seq.retreat_q),
-                    apply_op(spec, scene, kin, world, seq.second, found[0]),
-                ):
-                    if problem:
-                        ok = False
-                        diags.append(Diagnostic(step.span, problem))
-                out.append(StepPrediction(step, decision, chosen, ok, retreat=seq.retreat_q))
+                return self._sequential(step, seq, decision, chosen)
+        for op in step.ops:
+            if op.arm in failed:
+                assume_done(scene, world, op)
                 continue
-            for op in step.ops:
-                if op.arm in failed:
-                    assume_done(scene, world, op)
-                    continue
-                problem = apply_op(spec, scene, kin, world, op, chosen.get(op.arm))
-                if problem:
-                    ok = False
-                    diags.append(Diagnostic(op.span, problem))
-            out.append(StepPrediction(step, decision, chosen, ok))
-        finally:  # which hand holds what once the step is done (validate --verbose, the report)
-            if out and out[-1].step is step:
-                out[-1].holds = {side: a.object for side, a in sorted(world.state.attachments.items())}
-            for op in step.ops:  # where each arm stands now, for naming an arm in the way
-                if op.kind not in (OpKind.OPEN, OpKind.CLOSE):
-                    last_act[op.arm] = f"stands where line {op.span.line} (`{op.describe()}`) left it"
-    return out, _once(diags)
+            problem = apply_op(spec, scene, self.kin, world, op, chosen.get(op.arm))
+            if problem:
+                ok = False
+                self.diags.append(Diagnostic(op.span, problem))
+        return StepPrediction(step, decision, chosen, ok)
+
+    def _checker(self, step: Step, goals, leaving: set[str], absent: frozenset[str] = frozenset()) -> CollisionChecker:
+        # a hand may touch what it let go of last only while it leaves it: at its goal it must
+        # be clear of it (else the next motion starts in contact); an arm still standing may
+        w = self.world
+        still = tuple(a for a in w.contact_allowances() if a[1] not in leaving)
+        goal_allowed = tuple(a for g in goals.values() for a in g.allowed)
+        groups = [self.spec.arm(op.arm).group for op in step.ops]
+        return self.checkers.get(w.state, wall=False, moving=groups, allowed=goal_allowed + still, absent=absent)
+
+    def _solve(self, step: Step, goals, moving) -> tuple[dict[str, list[np.ndarray]], set[str], dict[str, str]]:
+        """Each arm's goal configurations, the arms that have none (said), and the arms whose goal
+        is free only once the other arm has left (``after_other``: side -> the other side)."""
+        sols: dict[str, list[np.ndarray]] = {}
+        failed: set[str] = set()
+        after_other: dict[str, str] = {}
+        for op in step.ops:
+            g = goals[op.arm]
+            sols[op.arm] = []
+            if not g.moves:
+                continue
+            problem = placement_problem(self.scene, self.world.state, op) if op.kind is OpKind.PLACE else None
+            if problem:  # geometry first: IK would only say "collides" or "out of reach"
+                failed.add(op.arm)
+                self.diags.append(Diagnostic(op.span, f"{op.describe()}: {problem}"))
+                continue
+            found, any_ik = solve_goal(self.ik, self.world, g, self._checker(step, goals, {op.arm}), k=IK_CANDIDATES if step.two_arm else 1)
+            other = "right" if op.arm == "left" else "left"
+            if not found and any_ik and len(moving) == 2:
+                # the other arm moves in this step too: judge this goal where it will have gone
+                # (a crossed swap; the combined check then pairs the two goals)
+                found, _ = solve_goal(self.ik, self.world, g, self._checker(step, goals, {op.arm}, frozenset({other})), k=IK_CANDIDATES)
+                if found:
+                    after_other[op.arm] = other
+            sols[op.arm] = found
+            if not found:
+                failed.add(op.arm)
+                f = explain(op, g, self.world.q, self._checker(step, goals, {op.arm}), self.ik, any_ik, self.last_act, self.start_name)
+                self.diags.append(Diagnostic(op.span, f.message, f.hint, source_line="", notes=f.notes))
+        return sols, failed, after_other
+
+    def _two_arm(self, step: Step, goals, sols, moving, after_other: dict[str, str], ok: bool) -> tuple[Decision, bool]:
+        """Fig. 5.9 for a two-arm step, and what a forced strategy cannot do (said)."""
+        chk = self._checker(step, goals, {op.arm for op in moving})  # both arms at their goals
+        d = decide(
+            self.spec,
+            self.scene,
+            self.kin,
+            self.regions,
+            self.world,
+            step,
+            goals,
+            sols,
+            self.forced,
+            "forced by --strategy",
+            chk,
+            self.checkers,
+        )
+        if after_other:  # reported: the goal was judged where the other arm will be
+            freed = "; ".join(f"the {s} goal is free only once the {o} arm has left" for s, o in sorted(after_other.items()))
+            first = next(iter(after_other.values())) if len(after_other) == 1 else None
+            d = dataclasses.replace(d, reason=f"{d.reason}; {freed}", first=first)
+            if d.strategy is Strategy.SEQUENTIAL and first is None:
+                ok = False  # neither arm can go first, and the two goals collide together
+                self.diags.append(Diagnostic(step.span, f"{step.describe()}: each arm's goal lies where the other hand stands, and the two "
+                                             "goal configurations collide together: neither arm can go first, nor can both move at once",
+                                             "move one arm out of the way first (a `home` or `retreat` step before this one), or swap the targets"))  # fmt: skip
+        head = f"{d.strategy} ({d.reason.split(';')[0]})"
+        if d.forced and d.strategy is Strategy.JOINT and d.combined_free is False:
+            # no free pair among the first IK candidates: a warning, not an error -- the 14-DOF
+            # planner searches a larger goal set, and the run will try (a forced strategy is kept)
+            self.diags.append(Diagnostic(step.span, f"{head}: no pair of the arms' first {IK_CANDIDATES} goal configurations each is "
+                                         "collision-free together; the 14-DOF plan may fail at this step",
+                                         "use sequential for this step (or leave the choice to bimanual)", severity="warning"))  # fmt: skip
+        if d.forced and d.strategy is Strategy.PARALLEL and not d.wall_clear:
+            ok = False  # run would plan both arms with the wall and fail: say so now (issue 10.6)
+            self.diags.append(Diagnostic(step.span, f"{head}: an arm touches the virtual wall at its start or goal, so the two arms "
+                                         "cannot be planned apart", "use joint or sequential for this step (or leave the choice to bimanual)"))  # fmt: skip
+        return d, ok
+
+    def _sequential(self, step: Step, seq: SequentialPlan, decision: Decision, chosen) -> StepPrediction:
+        """The second arm's goal in the world where the first stands at its retreat; the world follows both."""
+        spec, w2 = self.spec, seq.second_world
+        b_chk = self.checkers.get(w2.state, wall=False, moving=[spec.arm(seq.second.arm).group],
+                                  allowed=seq.second_goal.allowed + w2.contact_allowances())  # fmt: skip
+        found, any_ik = solve_goal(self.ik, w2, seq.second_goal, b_chk, k=1)
+        if not found:
+            why = "collides in every IK solution" if any_ik else "has no IK solution"
+            self.diags.append(
+                Diagnostic(
+                    seq.second.span, f"{seq.second.describe()}: after the {seq.first.arm} arm went first and retreated, its goal {why}"
+                )
+            )
+            return StepPrediction(step, decision, chosen, False)
+        ok = True
+        for problem in (
+            apply_op(spec, self.scene, self.kin, self.world, seq.first, seq.first_q),
+            _move_arm(spec, self.world, seq.first.arm, seq.retreat_q),
+            apply_op(spec, self.scene, self.kin, self.world, seq.second, found[0]),
+        ):
+            if problem:
+                ok = False
+                self.diags.append(Diagnostic(step.span, problem))
+        return StepPrediction(step, decision, {seq.first.arm: seq.first_q, seq.second.arm: found[0]}, ok, retreat=seq.retreat_q)
 
 
 def coupled_decision(c: Coupled, forced: Strategy | None) -> Decision:

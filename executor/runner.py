@@ -34,7 +34,7 @@ from executor.simulator import Execution, KinematicSimulator
 from executor.strategies import Action, Effect, Move, apply_action, plan_step
 from executor.strategies.context import PlanSettings, StepContext
 from executor.worker import WorkerError, WorkerHandle
-from executor.world import World, touch_at_start
+from executor.world import World, hand_motions, touch_at_start
 from planners.trajectory import Trajectory
 
 log = logging.getLogger(__name__)
@@ -220,7 +220,10 @@ class Runner:
             if isinstance(act, Move):
                 self._exec(act.trajectory, act.allowed, rep)
                 continue
+            before = self.world.q.copy()
             problem = apply_action(self.ctx, self.world, act)
+            if self.settings.keep_motions and not problem:  # the hands' motions, for the export (issue 20.15)
+                self.motions.extend((rep.index, t) for t in hand_motions(self.spec, before, self.world.q))
             if isinstance(act, Effect) and act.label == "transfer":
                 rep.transfer_t_s = self.clock
             if problem:  # an open that would drop what the hand holds (validation says so too)

@@ -100,6 +100,24 @@ def apply_op(spec: RobotSpec, scene: Scene, kin: Kinematics, world: World, op: O
     return None
 
 
+def hand_motions(spec: RobotSpec, before: np.ndarray, after: np.ndarray) -> list:
+    """Each hand whose fingers moved between two joint vectors, as a timed motion of its finger
+    joints (the URDF's names) under the profile's limits -- the URDF's velocities, the
+    profile's accelerations and jerks -- so that an open or close takes the hand's real time
+    (issue 20.15). The kinematic simulator itself sets a hand at once."""
+    from planners.timing import time_parameterize  # ruckig: only where motions are kept
+
+    out = []
+    for arm in spec.arms.values():
+        idx = spec.indices(arm.hand)
+        if np.max(np.abs(after[idx] - before[idx]), initial=0.0) > 1e-9:
+            names = tuple(spec.joint_names[i] for i in idx)
+            out.append(
+                time_parameterize(np.array([before[idx], after[idx]]), names, spec.velocity[idx], spec.acceleration[idx], spec.jerk[idx])
+            )
+    return out
+
+
 def close_on(spec: RobotSpec, world: World, side: str, shape: str) -> None:
     """Close the hand of ``side`` to the grasp the profile gives this object shape, else fully."""
     hand = spec.arm(side).hand

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import json
 from pathlib import Path
 
 import numpy as np
@@ -57,14 +58,28 @@ def test_run_exports_every_motion_at_the_control_rate(tmp_path, spec, capsys):
     assert main(["run", str(ROOT / "tasks/crossing.task"), "--seed", "1", "--export", str(out), "--trajectory", str(traj)]) == 0
     yamls = sorted(out.glob("*.yaml"))
     # crossing: a parallel step (1 motion), a sequential one (first arm; then its retreat with the
-    # second arm setting off at once), a joint one
-    assert len(yamls) == 4 and len(sorted(out.glob("*.csv"))) == 4
-    assert "4 motions exported" in capsys.readouterr().out
+    # second arm setting off at once), a joint one -- and the two hands closing on their cubes
+    hands = [y for y in yamls if "_hand" in y.name]
+    assert len(yamls) == 6 and len(sorted(out.glob("*.csv"))) == 6 and len(hands) == 2
+    assert "6 motions exported" in capsys.readouterr().out
     for y in yamls:
         msg = _check_joint_trajectory(y, spec)
         _check_csv(y.with_suffix(".csv"), msg)
         t = [p["time_from_start"]["sec"] + p["time_from_start"]["nanosec"] * 1e-9 for p in msg["points"]]
         assert np.median(np.diff(t)) == pytest.approx(0.01, abs=1e-9)  # 100 Hz
+    # issue 20.15: a hand's fingers take its real time (the URDF's velocity, the profile's
+    # acceleration and jerk), and the exported files, fed back in order, end where the run ended
+    for y in hands:
+        msg = yaml.safe_load(y.read_text())
+        assert all(n.startswith(("left_f", "right_f")) for n in msg["joint_names"])
+        last = msg["points"][-1]["time_from_start"]
+        assert last["sec"] + last["nanosec"] * 1e-9 > 0.2
+    q = spec.configuration("crossing_5_5").copy()
+    for y in yamls:  # step, then motion order
+        msg = yaml.safe_load(y.read_text())
+        q[[spec.joint_index(j) for j in msg["joint_names"]]] = msg["points"][-1]["positions"]
+    final = json.loads(traj.read_text())["frames"][-1]["q"]
+    np.testing.assert_allclose(q, final, atol=1e-6)
     # ... and the same run's trajectory file exports one motion per moving step
     out2 = tmp_path / "from_file"
     assert main(["export", str(traj), "-o", str(out2)]) == 0

@@ -238,7 +238,7 @@ def _run(args: argparse.Namespace) -> int:
     if args.timeline and runner.frames:
         print(f"timeline written to {args.timeline}")
     if args.export:
-        print(f"{exported} motions exported to {args.export} (ROS JointTrajectory YAML and CSV, 100 Hz)")
+        print(f"{exported} motions exported to {args.export} (ROS JointTrajectory YAML and CSV, 100 Hz; the arms' and the hands' fingers')")
     return code
 
 
@@ -249,10 +249,14 @@ def _export(runner, task, out: Path) -> int:
     out.mkdir(parents=True, exist_ok=True)
     count: Counter = Counter()
     ops = {s.index: s.describe() for s in task.graph.steps}
+    hands = {task.spec.joint_names[i]: a.hand for a in task.spec.arms.values() for i in task.spec.indices(a.hand)}
     for index, traj in runner.motions:
         count[index] += 1
-        write_motion(out, f"step{index:03d}_{count[index]}", traj.joint_names, traj.times, traj.positions, traj.velocities,
-                     traj.accelerations, note=f"step {index}: {ops.get(index, '')}, motion {count[index]}")  # fmt: skip
+        hand = hands.get(traj.joint_names[0])  # a hand's fingers (issue 20.15): their own file, in order
+        name = f"step{index:03d}_{count[index]}" + (f"_{hand}" if hand else "")
+        what = f"{hand} fingers, {traj.duration:.2f} s" if hand else f"motion {count[index]}"
+        write_motion(out, name, traj.joint_names, traj.times, traj.positions, traj.velocities, traj.accelerations,
+                     note=f"step {index}: {ops.get(index, '')}, {what}")  # fmt: skip
     return sum(count.values())
 
 
