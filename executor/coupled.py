@@ -248,6 +248,11 @@ class CoupledPlanner:
                         )
                         return Coupled("handover", obj, reason, {giver: qg, receiver: qr}, giver, receiver, Pose.from_se3(P_new),
                                        Pose.from_se3(g.inverse()), back)  # fmt: skip
+        raise self._no_handover(obj, giver, receiver, at, tried, counts)
+
+    @staticmethod
+    def _no_handover(obj: str, giver: str, receiver: str, at, tried: int, counts: dict[str, int]) -> CoupledError:
+        """Why no meeting pose worked: the first stage no candidate passed (and what to do)."""
         where = "at ({:.2f}, {:.2f}, {:.2f}) m".format(*at[:3]) if at is not None else f"at any of {tried} poses in front of the robot"
         if counts["giver"] == 0:
             why = f"the {giver} arm cannot hold {obj} {where} with its grasp (no IK solution)"
@@ -263,7 +268,7 @@ class CoupledPlanner:
             else f"bimanual searched {tried} meeting poses in front of the robot: put {obj} down for the other hand instead "
             f"(`place`, then `grab` with the {receiver} arm)"
         )
-        raise CoupledError(f"no hand-over pose: {why}", hint)
+        return CoupledError(f"no hand-over pose: {why}", hint)
 
     def _receiver_grasps(self, world: World, P: pin.SE3, T_giver: pin.SE3, otype, grasps, receiver: str):
         """The receiving hand's candidate grasps at object pose P: the type's grasps turned by each
@@ -320,33 +325,8 @@ class CoupledPlanner:
         (the branch of IK each arm starts on decides whether it can follow the object)."""
         spec = self.spec
         o = self.scene.object(obj)
-        pose = world.state.objects[obj]
         chk = self._checker(world.snapshot(), tuple((obj, s) for s in spec.arms))
-        reached = {s: 0 for s in spec.arms}
-        room: dict[tuple, tuple[float, float]] = {}
-        candidates = []
-        for pair in two_hand_grasp_pairs(o, pose, spec.grasp_heights.get(o.type.name)):
-            ends = self._end_for(world, pair)
-            sols = {s: list(self.ik[s].solve(world.q, ends[s].to_se3(), max_solutions=GRAB_BOTH_IK).solutions) for s in spec.arms}
-            for s in spec.arms:
-                reached[s] += bool(sols[s])
-            if not all(sols.values()):
-                continue
-            # the carry starts with a lift: the solutions that can lift the object highest (their
-            # branch of IK meets no joint limit) first, then the ones furthest from the limits
-            score = {}
-            for s in spec.arms:
-                score[s] = []
-                for q in sols[s]:
-                    key = (s, ends[s], q.tobytes())
-                    if key not in room:
-                        room[key] = (self._lift_room(world.q, s, q, ends[s].to_se3()), self._margin(s, q))
-                    score[s].append(room[key])
-            for (sl, ql), (sr, qr) in itertools.product(
-                zip(score["left"], sols["left"], strict=True), zip(score["right"], sols["right"], strict=True)
-            ):
-                candidates.append(((min(sl[0], sr[0]), min(sl[1], sr[1])), len(candidates), ql, qr))
-        candidates.sort(key=lambda c: (-c[0][0], -c[0][1], c[1]))
+        candidates, reached = self._grasp_pairs(world, obj)
         first = None
         tried = 0
         for _, _, ql, qr in candidates:
@@ -376,6 +356,38 @@ class CoupledPlanner:
         if missing:
             raise CoupledError(f"the {missing[0]} hand reaches no grasp of {obj} (no IK solution at its end)")
         raise CoupledError(f"every pair of grasps of {obj} collides")
+
+    def _grasp_pairs(self, world: World, obj: str) -> tuple[list, dict[str, int]]:
+        """Every pair of IK solutions of the object's two-hand grasp pairs, best first: the carry
+        starts with a lift, so the pairs that can lift the object highest (their branch of IK
+        meets no joint limit) first, then the ones furthest from the limits. Also how many grasp
+        ends each hand reached."""
+        spec = self.spec
+        o = self.scene.object(obj)
+        reached = {s: 0 for s in spec.arms}
+        room: dict[tuple, tuple[float, float]] = {}
+        candidates = []
+        for pair in two_hand_grasp_pairs(o, world.state.objects[obj], spec.grasp_heights.get(o.type.name)):
+            ends = self._end_for(world, pair)
+            sols = {s: list(self.ik[s].solve(world.q, ends[s].to_se3(), max_solutions=GRAB_BOTH_IK).solutions) for s in spec.arms}
+            for s in spec.arms:
+                reached[s] += bool(sols[s])
+            if not all(sols.values()):
+                continue
+            score = {}
+            for s in spec.arms:
+                score[s] = []
+                for q in sols[s]:
+                    key = (s, ends[s], q.tobytes())
+                    if key not in room:
+                        room[key] = (self._lift_room(world.q, s, q, ends[s].to_se3()), self._margin(s, q))
+                    score[s].append(room[key])
+            for (sl, ql), (sr, qr) in itertools.product(
+                zip(score["left"], sols["left"], strict=True), zip(score["right"], sols["right"], strict=True)
+            ):
+                candidates.append(((min(sl[0], sr[0]), min(sl[1], sr[1])), len(candidates), ql, qr))
+        candidates.sort(key=lambda c: (-c[0][0], -c[0][1], c[1]))
+        return candidates, reached
 
     def _lift_room(self, q_full: np.ndarray, side: str, arm_q: np.ndarray, T0: pin.SE3) -> float:
         """How high [m] the hand can rise straight up from ``arm_q``, following by IK (up to the highest lift)."""

@@ -42,69 +42,56 @@ def load_task(
     path = Path(path)
     program = parse_file(path) if text is None else parse(text, str(path))
     h = program.header
-    if h.scene is None:
-        raise DSLError(
-            [
-                Diagnostic(
-                    ast.Span(str(path), 1, 1, 1, 2), "the script names no scene", 'add a first line such as: scene "scenes/cubes_22.yaml"'
-                )
-            ]
-        )
-    scene_path = (path.parent / h.scene).resolve()
-    if root is not None and not scene_path.is_relative_to(root.resolve()):
-        span = h.scene_span or h.span
-        raise DSLError(
-            [
-                Diagnostic(
-                    span,
-                    f"scene {h.scene!r} leaves the server's root",
-                    f"scenes must lie under {root.resolve()}",
-                    source_line=_src(path, text, span.line),
-                )
-            ]
-        )
-    try:
-        scene = load_scene(scene_path)
-    except InputFileError:
-        if not scene_path.exists():
-            raise DSLError(
-                [
-                    Diagnostic(
-                        h.scene_span or h.span,
-                        f"scene file not found: {h.scene}",
-                        f"paths are relative to {path.parent}",
-                        source_line=_line(path, (h.scene_span or h.span).line),
-                    )
-                ]
-            ) from None
-        raise
-    robot = h.robot or scene.robot
-    if h.robot and h.robot != scene.robot:  # 20.9: one message at the robot line, not an unknown configuration later
-        span = h.robot_span or h.span
-        raise DSLError(
-            [
-                Diagnostic(
-                    span,
-                    f"robot {h.robot} contradicts the scene: {scene.name} ({h.scene}) is laid out for {scene.robot}",
-                    f"write `robot {scene.robot}`, leave the robot line out, or choose a scene made for {h.robot}",
-                    source_line=_src(path, text, span.line),
-                )
-            ]
-        )
-    outside = robot_outside(robot, root)
-    if outside:  # 20.11: a scene inside the root names a robot profile outside it
-        span = h.robot_span if h.robot else (h.scene_span or h.span)
-        raise DSLError([Diagnostic(span, outside, "name a robot (justin, panda_dual) or a profile under the root",
-                                   source_line=_src(path, text, span.line))])  # fmt: skip
-    try:
-        spec = load_robot(robot)
-    except Exception as exc:
-        raise DSLError([Diagnostic(h.robot_span or h.span, str(exc), source_line=_line(path, (h.robot_span or h.span).line))]) from None
+    scene, scene_path = _scene(path, text, h, root)
+    spec, robot = _robot(path, text, h, scene, root)
     graph, diags = lower(program, scene_info(scene, spec, world), str(scene_path), robot, root=root, held=held)
     errors = [d for d in diags if d.severity == "error"]
     if errors:
         raise DSLError(diags)
     return LoadedTask(path, program, scene, spec, graph, [d for d in diags if d.severity != "error"])
+
+
+def _fail(path: Path, text: str | None, span: ast.Span, message: str, hint: str = "") -> DSLError:
+    return DSLError([Diagnostic(span, message, hint, source_line=_src(path, text, span.line))])
+
+
+def _scene(path: Path, text: str | None, h, root: Path | None) -> tuple[Scene, Path]:
+    """The script's scene (inside ``root``, where given), or one diagnostic at its line."""
+    if h.scene is None:
+        raise _fail(
+            path,
+            text,
+            ast.Span(str(path), 1, 1, 1, 2),
+            "the script names no scene",
+            'add a first line such as: scene "scenes/cubes_22.yaml"',
+        )
+    span = h.scene_span or h.span
+    scene_path = (path.parent / h.scene).resolve()
+    if root is not None and not scene_path.is_relative_to(root.resolve()):
+        raise _fail(path, text, span, f"scene {h.scene!r} leaves the server's root", f"scenes must lie under {root.resolve()}")
+    try:
+        return load_scene(scene_path), scene_path
+    except InputFileError:
+        if not scene_path.exists():
+            raise _fail(path, text, span, f"scene file not found: {h.scene}", f"paths are relative to {path.parent}") from None
+        raise
+
+
+def _robot(path: Path, text: str | None, h, scene: Scene, root: Path | None) -> tuple[RobotSpec, str]:
+    """The robot (the script's `robot` line must agree with the scene), or one diagnostic at its line."""
+    robot = h.robot or scene.robot
+    span = h.robot_span or h.span
+    if h.robot and h.robot != scene.robot:  # 20.9: one message at the robot line, not an unknown configuration later
+        raise _fail(path, text, span, f"robot {h.robot} contradicts the scene: {scene.name} ({h.scene}) is laid out for {scene.robot}",
+                    f"write `robot {scene.robot}`, leave the robot line out, or choose a scene made for {h.robot}")  # fmt: skip
+    outside = robot_outside(robot, root)
+    if outside:  # 20.11: a scene inside the root names a robot profile outside it
+        where = h.robot_span if h.robot else (h.scene_span or h.span)
+        raise _fail(path, text, where, outside, "name a robot (justin, panda_dual) or a profile under the root")
+    try:
+        return load_robot(robot), robot
+    except Exception as exc:
+        raise _fail(path, text, span, str(exc)) from None
 
 
 def robot_outside(robot: str, root: Path | None) -> str | None:

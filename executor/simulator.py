@@ -69,16 +69,33 @@ def execute(
     world: World, traj: Trajectory, resolution_rad: float, allowed: tuple[tuple[str, str], ...] = (), record: bool = False, t0: float = 0.0
 ) -> Execution:
     """Run ``traj`` on ``world`` (modified only if the whole motion is clean)."""
-    spec, scene = world.spec, world.scene
+    spec = world.spec
     idx = np.array([spec.joint_index(j) for j in traj.joint_names])
     out = Execution(True, traj.duration)
-    if np.max(np.abs(world.q[idx] - traj.start)) > 1e-6:
+    off = float(np.max(np.abs(world.q[idx] - traj.start)))
+    if off > 1e-6:
         out.ok = False
-        out.problems.append(
-            f"trajectory starts {np.degrees(np.max(np.abs(world.q[idx] - traj.start))):.3f} deg away from the robot's configuration"
-        )
+        out.problems.append(f"trajectory starts {np.degrees(off):.3f} deg away from the robot's configuration")
         return out
-    # velocity, acceleration and jerk from the positions alone, the robot at rest before and after
+    out.problems = _limit_problems(world, traj, idx, out)
+    if out.problems:
+        out.ok = False
+        return out
+    hit = _first_collision(world, traj, idx, resolution_rad, allowed)
+    if hit is not None:
+        out.ok, out.duration_s, out.collisions = False, hit[0], hit[1]
+        return out
+    if record:
+        out.frames = _frames(world, traj, idx, t0)
+    world.q[idx] = traj.end
+    return out
+
+
+def _limit_problems(world: World, traj: Trajectory, idx: np.ndarray, out: Execution) -> list[str]:
+    """Velocity, acceleration and jerk from the positions alone (the robot at rest before and
+    after), every joint limit at every sample, and the closed chain where both hands hold one
+    object (its error is left in ``out.chain_error``)."""
+    spec = world.spec
     problems = limit_violations(traj.times, traj.positions, traj.joint_names, spec.velocity[idx], spec.acceleration[idx], spec.jerk[idx])
     q = world.q.copy()
     for k in range(len(traj.times)):
@@ -95,42 +112,49 @@ def execute(
                 f"t = {chain[2]:.3f} s: the closed chain breaks: the hands' relative pose is off by "
                 f"{chain[0] * 1000:.2f} mm and {math.degrees(chain[1]):.2f} deg (at most 1 mm and 0.5 deg)"
             )
-    if problems:
-        out.ok, out.problems = False, problems
-        return out
-    checker = CollisionChecker(spec, scene, world.state, wall=False, allowed=allowed, padding=spec.padding_m * EXECUTION_PADDING_SHARE)
+    return problems
+
+
+def _first_collision(world: World, traj: Trajectory, idx: np.ndarray, resolution_rad: float, allowed) -> tuple[float, list[dict]] | None:
+    """The time and contacts of the motion's first collision at the resolution, with the execution padding."""
+    spec = world.spec
+    checker = CollisionChecker(
+        spec, world.scene, world.state, wall=False, allowed=allowed, padding=spec.padding_m * EXECUTION_PADDING_SHARE
+    )
     q = world.q.copy()
     prev = traj.positions[0]
     for k in range(len(traj.times)):
         for s in segment_states(prev, traj.positions[k], resolution_rad) if k else [prev]:
             q[idx] = s
             if not checker.is_free(q):
-                out.ok = False
-                out.duration_s = float(traj.times[k])
-                out.collisions = [{"t_s": round(float(traj.times[k]), 4), "a": c.a, "b": c.b} for c in checker.contacts(q)]
-                return out
+                t = float(traj.times[k])
+                return t, [{"t_s": round(t, 4), "a": c.a, "b": c.b} for c in checker.contacts(q)]
         prev = traj.positions[k]
-    if record:
-        kin = Kinematics(spec)
-        qq = world.q.copy()
-        step = max(1, round(0.05 / traj.dt))  # 20 frames per second is plenty for a viewer
-        for k in [*list(range(0, len(traj.times), step)), len(traj.times) - 1]:
-            qq[idx] = traj.positions[k]
-            # every object's pose [x, y, z, qx, qy, qz, qw]: held ones follow their hand
-            objects = {n: [*p.position, *p.quaternion] for n, p in world.state.objects.items()}
-            for side, att in world.state.attachments.items():
-                T = kin.tcp_pose(qq, side) * att.tcp_T_object.to_se3()
-                objects[att.object] = [*map(float, T.translation), *map(float, _quat(T.rotation))]
-            out.frames.append(
-                {
-                    "t_s": round(t0 + float(traj.times[k]), 4),
-                    "q": [round(float(v), 6) for v in qq],
-                    "objects": {n: [round(float(v), 6) for v in pose] for n, pose in objects.items()},
-                    "held": sorted(a.object for a in world.state.attachments.values()),
-                    "held_by": {side: a.object for side, a in sorted(world.state.attachments.items())},
-                }
-            )
-    world.q[idx] = traj.end
+    return None
+
+
+def _frames(world: World, traj: Trajectory, idx: np.ndarray, t0: float) -> list[dict]:
+    """20 frames per second of the motion (and its end): joints, every object's pose (held ones
+    follow their hand) [x, y, z, qx, qy, qz, qw], what each hand holds."""
+    kin = Kinematics(world.spec)
+    qq = world.q.copy()
+    step = max(1, round(0.05 / traj.dt))
+    out = []
+    for k in [*list(range(0, len(traj.times), step)), len(traj.times) - 1]:
+        qq[idx] = traj.positions[k]
+        objects = {n: [*p.position, *p.quaternion] for n, p in world.state.objects.items()}
+        for side, att in world.state.attachments.items():
+            T = kin.tcp_pose(qq, side) * att.tcp_T_object.to_se3()
+            objects[att.object] = [*map(float, T.translation), *map(float, _quat(T.rotation))]
+        out.append(
+            {
+                "t_s": round(t0 + float(traj.times[k]), 4),
+                "q": [round(float(v), 6) for v in qq],
+                "objects": {n: [round(float(v), 6) for v in pose] for n, pose in objects.items()},
+                "held": sorted(a.object for a in world.state.attachments.values()),
+                "held_by": {side: a.object for side, a in sorted(world.state.attachments.items())},
+            }
+        )
     return out
 
 

@@ -116,6 +116,30 @@ def _run(args: argparse.Namespace) -> int:
     check_output_paths(report=args.report, trajectory=args.trajectory, replay=args.replay, timeline=args.timeline)
     if args.export:
         check_output_dir("--export", args.export)
+    got = _validated(args)
+    if isinstance(got, int):
+        return got
+    task, predictions = got
+    bar = Progress(len(task.graph.steps), f"running {Path(args.task).name}")
+    runner = Runner(task, _settings(args), on_step=lambda rep: bar.advance(note=f"{rep.strategy} {rep.status}"), predictions=predictions)
+    code, interrupted = 1, ""
+    try:
+        report = runner.run()
+        code = 0 if report.success else 1
+    except KeyboardInterrupt as exc:
+        report = runner.report
+        code, interrupted = exit_code_of(exc), _signal_name(exc)
+        report.notes.append(f"interrupted ({interrupted}): the report holds the steps finished so far")
+    finally:
+        _ignore_signals()  # a second Ctrl-C must not cut the report in half
+        bar.close()
+        failed, replay, exported = _write_outputs(args, task, runner)
+    _summary(args, task, report, interrupted, replay, exported, bool(runner.frames))
+    return code or failed
+
+
+def _validated(args: argparse.Namespace):
+    """The task and validation's predictions, or the exit code of a script that is invalid (or interrupted)."""
     try:
         task = load_task(args.task)
     except DSLError as exc:
@@ -135,70 +159,56 @@ def _run(args: argparse.Namespace) -> int:
             report.write(args.report)
         print(f"INTERRUPTED ({what}) while validating; nothing was planned", file=sys.stderr)
         return exit_code_of(exc)
-    kin_errors = [d for d in kin if d.severity == "error"]
-    for d in kin:
-        if d.severity != "error":
-            print(with_source(d).render(), file=sys.stderr)
-    if kin_errors:
-        for d in kin_errors:
-            print(with_source(d).render(), file=sys.stderr)
+    for d in [d for d in kin if d.severity != "error"] + [d for d in kin if d.severity == "error"]:
+        print(with_source(d).render(), file=sys.stderr)
+    if any(d.severity == "error" for d in kin):
         print(f"{args.task}: kinematically invalid; nothing was planned", file=sys.stderr)
         return 1
     if args.explain:
         print(regions_for(task.spec, task.scene).describe())
         for p in predictions:
             print(f"  step {p.step.index:3d} line {p.step.span.line:3d}: {p.step.describe()}: {p.decision.strategy} -- {p.decision.reason}")
-    settings = RunSettings(
-        seed=args.seed,
-        strategy=args.strategy,
-        planner=args.planner,
-        deadline_s=args.deadline,
-        resolution_rad=math.radians(args.resolution),
-        record=bool(args.trajectory or args.replay or args.timeline),
-        verbose=args.verbose,
-        plan_ahead=args.plan_ahead,
-        timing=args.timing,
-        collision=args.collision,
-        realtime=args.realtime,
-        keep_motions=bool(args.export),
-    )
-    bar = Progress(len(task.graph.steps), f"running {Path(args.task).name}")
-    runner = Runner(task, settings, on_step=lambda rep: bar.advance(note=f"{rep.strategy} {rep.status}"), predictions=predictions)
-    code, interrupted = 1, ""
-    try:
-        report = runner.run()
-        code = 0 if report.success else 1
-    except KeyboardInterrupt as exc:
-        report = runner.report
-        code, interrupted = exit_code_of(exc), _signal_name(exc)
-        report.notes.append(f"interrupted ({interrupted}): the report holds the steps finished so far")
-    finally:
-        _ignore_signals()  # a second Ctrl-C must not cut the report in half
-        bar.close()
-        if args.report:
-            runner.report.write(args.report)
-        doc = trajectory.document(task, runner.report, runner.frames, args.seed)
-        if args.trajectory:
-            write_atomic(args.trajectory, json.dumps(doc) + "\n")
-        replay = None
-        if (args.replay or args.timeline) and runner.frames:
-            from executor.view.write import write_replay, write_timeline_png
+    return task, predictions
 
-            try:  # the report is written already: a page that cannot be written costs only the page
-                if args.replay:
-                    replay = write_replay(doc, str(task.path), args.replay, runner.report.to_json())
-                if args.timeline:
-                    write_timeline_png(doc, str(task.path), args.timeline)
-            except OSError as exc:
-                print(f"error: cannot write the replay or timeline: {exc.strerror or exc}", file=sys.stderr)
-                code = code or 1
-        exported = 0
-        if args.export:
-            try:
-                exported = _export(runner, task, Path(args.export))
-            except OSError as exc:
-                print(f"error: cannot write the exported motions: {exc.strerror or exc}", file=sys.stderr)
-                code = code or 1
+
+def _settings(args: argparse.Namespace) -> RunSettings:
+    return RunSettings(seed=args.seed, strategy=args.strategy, planner=args.planner, deadline_s=args.deadline,
+                       resolution_rad=math.radians(args.resolution), record=bool(args.trajectory or args.replay or args.timeline),
+                       verbose=args.verbose, plan_ahead=args.plan_ahead, timing=args.timing, collision=args.collision,
+                       realtime=args.realtime, keep_motions=bool(args.export))  # fmt: skip
+
+
+def _write_outputs(args: argparse.Namespace, task, runner: Runner) -> tuple[int, Path | None, int]:
+    """The report first, then the trajectory, the page, the timeline and the export: an exit code
+    (1 where one of them could not be written), the replay's path and how many motions went out."""
+    code, replay, exported = 0, None, 0
+    if args.report:
+        runner.report.write(args.report)
+    doc = trajectory.document(task, runner.report, runner.frames, args.seed)
+    if args.trajectory:
+        write_atomic(args.trajectory, json.dumps(doc) + "\n")
+    if (args.replay or args.timeline) and runner.frames:
+        from executor.view.write import write_replay, write_timeline_png
+
+        try:  # the report is written already: a page that cannot be written costs only the page
+            if args.replay:
+                replay = write_replay(doc, str(task.path), args.replay, runner.report.to_json())
+            if args.timeline:
+                write_timeline_png(doc, str(task.path), args.timeline)
+        except OSError as exc:
+            print(f"error: cannot write the replay or timeline: {exc.strerror or exc}", file=sys.stderr)
+            code = 1
+    if args.export:
+        try:
+            exported = _export(runner, task, Path(args.export))
+        except OSError as exc:
+            print(f"error: cannot write the exported motions: {exc.strerror or exc}", file=sys.stderr)
+            code = 1
+    return code, replay, exported
+
+
+def _summary(args: argparse.Namespace, task, report: RunReport, interrupted: str, replay, exported: int, moved: bool) -> None:
+    """The end-of-run table, the strategies and timing in a line each, the verdict, what was written."""
     print(report.table())
     t = report.totals()
     by = t["by_strategy"]
@@ -222,8 +232,9 @@ def _run(args: argparse.Namespace) -> int:
             f"real time: wall-clock {report.wall_s:.2f} s for {motion:.2f} s of motion and {first:.2f} s of planning the first step "
             f"({report.wall_s / (motion + first) - 1:+.1%}; the rest of the planning {'ran during motion' if args.plan_ahead else 'waited'})"
         )
+    steps = len(task.graph.steps)
     verdict = (
-        f"INTERRUPTED ({interrupted}) after {len(report.steps)} of {len(task.graph.steps)} steps"
+        f"INTERRUPTED ({interrupted}) after {len(report.steps)} of {steps} steps"
         if interrupted
         else "SUCCESS"
         if report.success
@@ -235,11 +246,10 @@ def _run(args: argparse.Namespace) -> int:
         print(f"report written to {args.report}")
     if replay is not None:
         print(f"replay written to {replay} (open it in a browser; it needs no network)")
-    if args.timeline and runner.frames:
+    if args.timeline and moved:
         print(f"timeline written to {args.timeline}")
     if args.export:
         print(f"{exported} motions exported to {args.export} (ROS JointTrajectory YAML and CSV, 100 Hz; the arms' and the hands' fingers')")
-    return code
 
 
 def _export(runner, task, out: Path) -> int:

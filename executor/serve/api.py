@@ -98,6 +98,16 @@ class _TooLarge(Exception):
 def create_app(service: RobotService, robot: str = DEFAULT_ROBOT) -> FastAPI:
     app = FastAPI(title="bimanual script server", version=VERSION, description=__doc__)
     app.add_middleware(_LimitBody)
+    _errors(app)
+    _pages(app, service, robot)
+    _runs(app, service)
+    _streams(app, service)
+    _world(app, service)
+    return app
+
+
+def _errors(app: FastAPI) -> None:
+    """Every error a 4xx with one JSON line (issue 20.10: never a 500 for bad input)."""
 
     @app.exception_handler(RequestValidationError)
     async def bad_request(request: Request, exc: RequestValidationError):
@@ -135,6 +145,10 @@ def create_app(service: RobotService, robot: str = DEFAULT_ROBOT) -> FastAPI:
             {"error": "the script is invalid; nothing was queued", "valid": False, "errors": body["errors"]}, status_code=422
         )
 
+
+def _pages(app: FastAPI, service: RobotService, robot: str) -> None:
+    """The command page, health, the listings and a task's text."""
+
     @app.get("/", response_class=HTMLResponse, include_in_schema=False)
     async def page():
         return HTMLResponse(_page_html())
@@ -154,6 +168,21 @@ def create_app(service: RobotService, robot: str = DEFAULT_ROBOT) -> FastAPI:
     @app.get("/api/tasks")
     async def tasks():
         return {"root": str(service.root), "tasks": service.listing(".task")}
+
+    @app.get("/api/file")
+    async def file(path: str):
+        """The text of a task script under the root (the page's 'open')."""
+        from robots.textio import TextFileError, read_text
+
+        full = service.inside(path, ".task")
+        try:
+            return {"path": path, "text": read_text(full)}
+        except (OSError, TextFileError) as exc:
+            return _error(404, f"{path}: {getattr(exc, 'strerror', None) or exc}")
+
+
+def _runs(app: FastAPI, service: RobotService) -> None:
+    """Validation, runs, their events and trajectories."""
 
     @app.post("/api/validate")
     async def validate(body: ValidateBody):
@@ -180,6 +209,10 @@ def create_app(service: RobotService, robot: str = DEFAULT_ROBOT) -> FastAPI:
     @app.post("/api/runs/{run_id}/cancel")
     async def cancel(run_id: str):
         return service.summary(service.cancel(run_id))
+
+
+def _streams(app: FastAPI, service: RobotService) -> None:
+    """A run's live events (server-sent) and its trajectory so far."""
 
     @app.get("/api/runs/{run_id}/events")
     async def events(run_id: str, since: int = 0):
@@ -224,16 +257,9 @@ def create_app(service: RobotService, robot: str = DEFAULT_ROBOT) -> FastAPI:
             return _error(404, f"run {run_id!r} has no trajectory yet (it has not moved)")
         return Response(text, media_type="application/json")
 
-    @app.get("/api/file")
-    async def file(path: str):
-        """The text of a task script under the root (the page's 'open')."""
-        from robots.textio import TextFileError, read_text
 
-        full = service.inside(path, ".task")
-        try:
-            return {"path": path, "text": read_text(full)}
-        except (OSError, TextFileError) as exc:
-            return _error(404, f"{path}: {getattr(exc, 'strerror', None) or exc}")
+def _world(app: FastAPI, service: RobotService) -> None:
+    """Elementary operations, the world and the model for a 3-D view."""
 
     @app.post("/api/operations", status_code=202)
     async def operation(body: OperationBody):
@@ -252,8 +278,6 @@ def create_app(service: RobotService, robot: str = DEFAULT_ROBOT) -> FastAPI:
     async def model(scene: str | None = None):
         """The robot's kinematic tree and collision primitives and a scene, for the page's 3-D view."""
         return await run_in_threadpool(_model, service, scene)
-
-    return app
 
 
 def _model(service: RobotService, scene: str | None) -> dict:
