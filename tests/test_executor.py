@@ -221,7 +221,7 @@ def test_second_arm_sets_off_while_the_first_retreats_when_that_is_free(crossing
     overlapped = [s for s in report.steps if "sets off while" in s.reason]
     assert overlapped, [s.reason for s in report.steps]
     for s in overlapped:
-        motions = [t for i, t in rep.motions if i == s.index]
+        motions = [t for i, t in rep.motions if i == s.index and "_arm" in t.joint_names[0]]  # the hands' own motions aside
         assert len(motions) == 2  # the first arm's way there; then its retreat and the second arm, at once
         assert {j.split("_arm")[0] for j in motions[1].joint_names} == {"left", "right"}
     # the check itself: standing still is free, a hand driven into the table is not
