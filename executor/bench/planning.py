@@ -345,6 +345,26 @@ def _run_case(ctx, case, args, bar) -> dict[str, float]:
         else:
             every.append(max(r.deadline_s for r in reqs))
         bar.advance(note=case.name)
+    return _case_stats(
+        attempted,
+        ok,
+        every,
+        plan_s,
+        smooth_s,
+        lengths,
+        raw_wp,
+        wp,
+        durations,
+        straight,
+        over,
+        checks / busy if busy > 0 else float("nan"),
+        statuses,
+    )
+
+
+def _case_stats(attempted, ok, every, plan_s, smooth_s, lengths, raw_wp, wp, durations, straight, over, checks_per_s, statuses) -> dict:
+    """A case's figures: success, the solved runs' medians / p95 / max (and every run's median,
+    a failure at its deadline), smoothing's share, path quality, how the paths were found."""
     total_plan = sum(plan_s)
     return {
         "runs": attempted,
@@ -363,7 +383,7 @@ def _run_case(ctx, case, args, bar) -> dict[str, float]:
         "median_duration_s": _pct(durations, 50),
         "straight_line_share": straight / ok if ok else float("nan"),
         "over_the_top_share": over / ok if ok else float("nan"),
-        "checks_per_s": checks / busy if busy > 0 else float("nan"),
+        "checks_per_s": checks_per_s,
         "_statuses": statuses,  # type: ignore[dict-item]
     }
 
@@ -401,6 +421,12 @@ def run(args):
                 rows.append((case, stats, statuses, backend))
             for k, v in case.thesis.items():
                 thesis[f"{case.name}.{k}"] = v
+    _print_table(args, backends, rows, figures)
+    return figures, thesis
+
+
+def _print_table(args, backends: list[str], rows: list, figures: dict[str, float]) -> None:
+    """One row per case (and back-end), its outcomes and notes; fast vs coal where both ran."""
     first = "" if args.search_only else " (after the straight line and the over-the-top path)"
     print(
         f"planning benchmark: {args.planner}{first}, resolution {args.resolution:g} deg, {args.runs} runs per case, seed {args.seed}, "
@@ -445,4 +471,3 @@ def run(args):
             print(
                 f"{'':22s} fast vs coal: plan + smooth median {r:.2f}x as fast; success {s['success_rate']:.0%} vs {c['success_rate']:.0%}"
             )
-    return figures, thesis

@@ -62,28 +62,7 @@ def run(args):
         size_mb = page.stat().st_size / 1e6
         if args.timeline:
             write_timeline_png(doc, args.task, args.timeline)
-        loads, fps, in_page = [], [], []
-        with sync_playwright() as p:
-            browser = p.chromium.launch(
-                executable_path=exe, args=["--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader"]
-            )
-            for k in range(max(1, args.runs)):
-                tab = browser.new_page(viewport={"width": 1280, "height": 900})
-                errors: list[str] = []
-                tab.on("pageerror", lambda e, errors=errors: errors.append(str(e)))
-                t = time.perf_counter()
-                tab.goto(page.as_uri())
-                tab.wait_for_function("window.bimanual && window.bimanual.ready", timeout=60000)
-                loads.append(time.perf_counter() - t)
-                in_page.append(tab.evaluate("window.bimanual.loadMs") / 1000)
-                fps.append(tab.evaluate(f"window.bimanual.fps({args.play_s})"))
-                if errors:
-                    raise RuntimeError(f"the page raised: {errors[0]}")
-                if k == 0 and args.screenshot:
-                    tab.evaluate(f"window.bimanual.setTime(window.bimanual.duration * {args.at})")
-                    tab.screenshot(path=args.screenshot)
-                tab.close()
-            browser.close()
+        loads, fps, in_page = _measure(sync_playwright, exe, page, args)
     figures = {
         "page_mb": size_mb,
         "load_s_median": statistics.median(loads),
@@ -94,18 +73,49 @@ def run(args):
         "run_and_page_build_s": build_s,
         "run_success": float(report.success),
     }
+    _print(args, seed, report, doc, figures)
+    return figures, {}
+
+
+def _measure(sync_playwright, exe: str, page: Path, args) -> tuple[list[float], list[float], list[float]]:
+    """Load the page ``--runs`` times in headless Chromium: time to ready (ours and the page's
+    own clock) and frames per second while it plays; the first load's screenshot."""
+    loads, fps, in_page = [], [], []
+    with sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=exe, args=["--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader"])
+        for k in range(max(1, args.runs)):
+            tab = browser.new_page(viewport={"width": 1280, "height": 900})
+            errors: list[str] = []
+            tab.on("pageerror", lambda e, errors=errors: errors.append(str(e)))
+            t = time.perf_counter()
+            tab.goto(page.as_uri())
+            tab.wait_for_function("window.bimanual && window.bimanual.ready", timeout=60000)
+            loads.append(time.perf_counter() - t)
+            in_page.append(tab.evaluate("window.bimanual.loadMs") / 1000)
+            fps.append(tab.evaluate(f"window.bimanual.fps({args.play_s})"))
+            if errors:
+                raise RuntimeError(f"the page raised: {errors[0]}")
+            if k == 0 and args.screenshot:
+                tab.evaluate(f"window.bimanual.setTime(window.bimanual.duration * {args.at})")
+                tab.screenshot(path=args.screenshot)
+            tab.close()
+        browser.close()
+    return loads, fps, in_page
+
+
+def _print(args, seed: int, report, doc: dict, figures: dict) -> None:
+    size_mb, fps_min = figures["page_mb"], figures["fps_min"]
     print(
         f"replay of {args.task} (seed {seed}, {'success' if report.success else 'FAILED'}): {len(doc['frames'])} frames, {len(report.steps)} steps"
     )
     print(f"  page size                     {size_mb:7.2f} MB   (target < {TARGETS['size_mb']:.0f} MB)")
     print(
-        f"  load to ready, median of {len(loads)}    {figures['load_s_median']:7.2f} s    (target < {TARGETS['load_s']:.0f} s; in the page's own clock {figures['load_in_page_s_median']:.2f} s)"
+        f"  load to ready, median of {max(1, args.runs)}    {figures['load_s_median']:7.2f} s    (target < {TARGETS['load_s']:.0f} s; in the page's own clock {figures['load_in_page_s_median']:.2f} s)"
     )
     print(
-        f"  frames per second at 1x       {figures['fps_median']:7.1f}      (target >= {TARGETS['fps']:.0f}; slowest load {min(fps):.1f}; software WebGL)"
+        f"  frames per second at 1x       {figures['fps_median']:7.1f}      (target >= {TARGETS['fps']:.0f}; slowest load {fps_min:.1f}; software WebGL)"
     )
     if args.screenshot:
         print(f"screenshot written to {args.screenshot}")
     if args.timeline:
         print(f"timeline written to {args.timeline}")
-    return figures, {}

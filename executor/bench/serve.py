@@ -48,11 +48,9 @@ def _percentile(xs: list[float], q: float) -> float:
 
 
 def run(args):
-    import httpx
-
     script = (ROOT / "tasks" / "dlr_logo.task").read_text()
-    state = tempfile.mkdtemp(prefix="bimanual-bench-serve-")  # a fresh run history: memory from nothing
-    proc = subprocess.Popen([sys.executable, "-m", "executor.cli", "serve", "--port", "0", "--state", state], cwd=ROOT,
+    state_dir = tempfile.mkdtemp(prefix="bimanual-bench-serve-")  # a fresh run history: memory from nothing
+    proc = subprocess.Popen([sys.executable, "-m", "executor.cli", "serve", "--port", "0", "--state", state_dir], cwd=ROOT,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)  # fmt: skip
     figures: dict[str, float] = {}
     try:
@@ -60,109 +58,112 @@ def run(args):
         if not line.startswith("bimanual serve: "):
             raise UsageError(f"the server did not start: {line}{proc.stderr.read()}")
         base = line.split()[2].rstrip("/")
-        # 1. validation throughput
-        counts = [0] * args.clients
-        stop = time.perf_counter() + args.seconds
-
-        def client(k: int) -> None:
-            with httpx.Client(base_url=base, timeout=60) as c:
-                while time.perf_counter() < stop:
-                    r = c.post("/api/validate", json={"script": script, "path": "dlr_logo.task"})
-                    if r.status_code == 200 and r.json()["valid"]:
-                        counts[k] += 1
-
-        t0 = time.perf_counter()
-        threads = [threading.Thread(target=client, args=(k,)) for k in range(args.clients)]
-        for t in threads:
-            t.start()
-        for t in threads:
-            t.join()
-        rps = sum(counts) / (time.perf_counter() - t0)
-        cli = []
-        for _ in range(args.cli_runs):
-            t = time.perf_counter()
-            subprocess.run(
-                [sys.executable, "-m", "executor.cli", "validate", "tasks/dlr_logo.task"], cwd=ROOT, capture_output=True, check=False
-            )
-            cli.append(time.perf_counter() - t)
-        cli_rate = 1.0 / statistics.median(cli)
-        figures.update(validate_requests_per_s=rps, cli_validations_per_s=cli_rate, validate_ratio_to_cli=rps / cli_rate)
-        # 2. start latency and memory over many small runs
-        starts, memory = _small_runs(base, proc.pid, args.runs)
-        figures.update(
-            start_to_planned_median_s=statistics.median(starts),
-            start_to_planned_p95_s=_percentile(starts, 0.95),
-            rss_start_mb=memory[0][1],
-            rss_end_mb=memory[-1][1],
-            rss_growth_mb=memory[-1][1] - memory[0][1],
-            small_runs=float(len(starts)),
-        )
-        # 3. health latency and 4. event latency during a DLR logo run
-        with httpx.Client(base_url=base, timeout=60) as c:
-            c.post("/api/world/reset", json={"scene": "scenes/dlr_logo.yaml"})
-            run_id = c.post("/api/runs", json={"script": script, "path": "dlr_logo.task", "reset": True}).json()["id"]
-        latencies: list[float] = []
-        events: list[float] = []
-        finished = threading.Event()
-
-        def stream() -> None:
-            with httpx.Client(base_url=base, timeout=None) as c, c.stream("GET", f"/api/runs/{run_id}/events") as s:
-                for ln in s.iter_lines():
-                    if ln.startswith("data: "):
-                        ev = json.loads(ln[6:])
-                        if ev["kind"] == "done":
-                            events.append(time.time() - ev["wall"])
-                        if ev["kind"] == "end":
-                            break
-            finished.set()
-
-        threading.Thread(target=stream, daemon=True).start()
-        host, port = base.split("//")[1].split(":")
-        probe = http.client.HTTPConnection(host, int(port), timeout=60)
-        while not finished.is_set():  # one keep-alive connection, as a monitoring client would poll
-            t = time.perf_counter()
-            probe.request("GET", "/api/health")
-            probe.getresponse().read()
-            latencies.append(time.perf_counter() - t)
-            time.sleep(0.01)
-        probe.close()
-        with httpx.Client(base_url=base, timeout=60) as c:
-            state = c.get(f"/api/runs/{run_id}").json()["state"]
-            if args.screenshot:  # a second run for the picture, after the measurement: the browser takes a core
-                second = c.post("/api/runs", json={"script": script, "path": "dlr_logo.task", "reset": True}).json()["id"]
-                _screenshot(base, second, args.screenshot)
-        figures.update(
-            health_median_ms=1e3 * statistics.median(latencies),
-            health_p99_ms=1e3 * _percentile(latencies, 0.99),
-            health_max_ms=1e3 * max(latencies),
-            health_requests=float(len(latencies)),
-            event_latency_median_ms=1e3 * statistics.median(events) if events else float("nan"),
-            event_latency_max_ms=1e3 * max(events) if events else float("nan"),
-            run_succeeded=float(state == "succeeded"),
-        )
+        figures.update(_validate_load(base, script, args))  # 1. validation throughput
+        starts, memory = _small_runs(base, proc.pid, args.runs)  # 2. start latency and memory over many small runs
+        figures.update(start_to_planned_median_s=statistics.median(starts), start_to_planned_p95_s=_percentile(starts, 0.95),
+                       rss_start_mb=memory[0][1], rss_end_mb=memory[-1][1], rss_growth_mb=memory[-1][1] - memory[0][1],
+                       small_runs=float(len(starts)))  # fmt: skip
+        figures.update(_during_a_run(base, script, args))  # 3. health latency and 4. event latency during a DLR logo run
     finally:
         import os
         import signal
 
         os.killpg(proc.pid, signal.SIGINT)
         proc.wait(30)
+    f = figures
     print(f"script server benchmark ({base}, DLR logo):")
-    print(
-        f"  /api/validate, {args.clients} clients      {rps:7.2f} requests/s   (bimanual validate in a loop: {cli_rate:.2f}/s; ratio {rps / cli_rate:.1f}x, target >= 1)"
-    )
-    print(f"  /api/health during the run    median {figures['health_median_ms']:.1f} ms, p99 {figures['health_p99_ms']:.1f} ms, max "
-          f"{figures['health_max_ms']:.1f} ms over {len(latencies)} requests (target p99 < 50 ms)")  # fmt: skip
-    print(
-        f"  step event latency            median {figures['event_latency_median_ms']:.1f} ms, max {figures['event_latency_max_ms']:.1f} ms ({len(events)} steps)"
-    )
-    print(f"  the run: {state}")
-    print(f"  submission -> first planned   median {figures['start_to_planned_median_s']:.3f} s, p95 "
-          f"{figures['start_to_planned_p95_s']:.3f} s over {len(starts)} small runs (target median <= 0.2 s)")  # fmt: skip
+    print(f"  /api/validate, {args.clients} clients      {f['validate_requests_per_s']:7.2f} requests/s   (bimanual validate in a loop: "
+          f"{f['cli_validations_per_s']:.2f}/s; ratio {f['validate_ratio_to_cli']:.1f}x, target >= 1)")  # fmt: skip
+    print(f"  /api/health during the run    median {f['health_median_ms']:.1f} ms, p99 {f['health_p99_ms']:.1f} ms, max "
+          f"{f['health_max_ms']:.1f} ms over {f['health_requests']:.0f} requests (target p99 < 50 ms)")  # fmt: skip
+    print(f"  step event latency            median {f['event_latency_median_ms']:.1f} ms, max {f['event_latency_max_ms']:.1f} ms "
+          f"({f['event_steps']:.0f} steps)")  # fmt: skip
+    print(f"  the run: {'succeeded' if f['run_succeeded'] else 'FAILED'}")
+    print(f"  submission -> first planned   median {f['start_to_planned_median_s']:.3f} s, p95 "
+          f"{f['start_to_planned_p95_s']:.3f} s over {len(starts)} small runs (target median <= 0.2 s)")  # fmt: skip
     print("  server memory (resident)      " + ", ".join(f"{mb:.0f} MB after {n} runs" if n else f"{mb:.0f} MB at start" for n, mb in memory)
-          + f"; growth {figures['rss_growth_mb']:+.1f} MB (target within +50 MB over 200 runs)")  # fmt: skip
+          + f"; growth {f['rss_growth_mb']:+.1f} MB (target within +50 MB over 200 runs)")  # fmt: skip
     if args.screenshot:
         print(f"screenshot written to {args.screenshot}")
     return figures, {}
+
+
+def _validate_load(base: str, script: str, args) -> dict[str, float]:
+    """``--clients`` clients validating the DLR logo for ``--seconds``, beside `bimanual validate` in a loop."""
+    import httpx
+
+    counts = [0] * args.clients
+    stop = time.perf_counter() + args.seconds
+
+    def client(k: int) -> None:
+        with httpx.Client(base_url=base, timeout=60) as c:
+            while time.perf_counter() < stop:
+                r = c.post("/api/validate", json={"script": script, "path": "dlr_logo.task"})
+                if r.status_code == 200 and r.json()["valid"]:
+                    counts[k] += 1
+
+    t0 = time.perf_counter()
+    threads = [threading.Thread(target=client, args=(k,)) for k in range(args.clients)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    rps = sum(counts) / (time.perf_counter() - t0)
+    cli = []
+    for _ in range(args.cli_runs):
+        t = time.perf_counter()
+        subprocess.run(
+            [sys.executable, "-m", "executor.cli", "validate", "tasks/dlr_logo.task"], cwd=ROOT, capture_output=True, check=False
+        )
+        cli.append(time.perf_counter() - t)
+    cli_rate = 1.0 / statistics.median(cli)
+    return {"validate_requests_per_s": rps, "cli_validations_per_s": cli_rate, "validate_ratio_to_cli": rps / cli_rate}
+
+
+def _during_a_run(base: str, script: str, args) -> dict[str, float]:
+    """/api/health polled on one keep-alive connection while the DLR logo runs, and each step's
+    "done" event's latency from the runner to an event-stream client; then the screenshot."""
+    import httpx
+
+    with httpx.Client(base_url=base, timeout=60) as c:
+        c.post("/api/world/reset", json={"scene": "scenes/dlr_logo.yaml"})
+        run_id = c.post("/api/runs", json={"script": script, "path": "dlr_logo.task", "reset": True}).json()["id"]
+    latencies: list[float] = []
+    events: list[float] = []
+    finished = threading.Event()
+
+    def stream() -> None:
+        with httpx.Client(base_url=base, timeout=None) as c, c.stream("GET", f"/api/runs/{run_id}/events") as s:
+            for ln in s.iter_lines():
+                if ln.startswith("data: "):
+                    ev = json.loads(ln[6:])
+                    if ev["kind"] == "done":
+                        events.append(time.time() - ev["wall"])
+                    if ev["kind"] == "end":
+                        break
+        finished.set()
+
+    threading.Thread(target=stream, daemon=True).start()
+    host, port = base.split("//")[1].split(":")
+    probe = http.client.HTTPConnection(host, int(port), timeout=60)
+    while not finished.is_set():  # as a monitoring client would poll
+        t = time.perf_counter()
+        probe.request("GET", "/api/health")
+        probe.getresponse().read()
+        latencies.append(time.perf_counter() - t)
+        time.sleep(0.01)
+    probe.close()
+    with httpx.Client(base_url=base, timeout=60) as c:
+        state = c.get(f"/api/runs/{run_id}").json()["state"]
+        if args.screenshot:  # a second run for the picture, after the measurement: the browser takes a core
+            second = c.post("/api/runs", json={"script": script, "path": "dlr_logo.task", "reset": True}).json()["id"]
+            _screenshot(base, second, args.screenshot)
+    nan = float("nan")
+    return {"health_median_ms": 1e3 * statistics.median(latencies), "health_p99_ms": 1e3 * _percentile(latencies, 0.99),
+            "health_max_ms": 1e3 * max(latencies), "health_requests": float(len(latencies)),
+            "event_latency_median_ms": 1e3 * statistics.median(events) if events else nan,
+            "event_latency_max_ms": 1e3 * max(events) if events else nan, "event_steps": float(len(events)),
+            "run_succeeded": float(state == "succeeded")}  # fmt: skip
 
 
 SMALL_RUN = 'scene "scenes/crossing.yaml"\nstart crossing_5_5\n\nmove_both:\n    left: grab cube_left\n    right: grab cube_right\n'
