@@ -5,7 +5,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test browser lint format bench clean pyc
+.PHONY: demo test browser lint format bench clean pyc mutation
 
 $(BIN)/python:
 	$(PY) -m venv $(VENV)
@@ -69,6 +69,15 @@ bench: pyc browser
 	$(BIN)/bimanual bench validate --json bench_validate.json
 	$(BIN)/bimanual bench replay --json bench_replay.json --screenshot docs/dlr_logo_replay.png --timeline docs/dlr_logo_timeline.png
 	$(BIN)/bimanual bench serve --json bench_serve.json --screenshot docs/serve_page.png
+
+# Mutation testing of the modules that guard users (issue 20.19; [tool.mutmut] in
+# pyproject.toml says which modules and which tests). Slow, so not part of `make test`;
+# mutmut comes from the package registry here, not as a dependency of the project.
+mutation: pyc
+	$(BIN)/python -m pip install --quiet 'mutmut>=3.3'
+	rm -rf mutants
+	$(BIN)/mutmut run --max-children 2 || true
+	$(BIN)/mutmut results
 
 lint: $(STAMP)
 	$(BIN)/ruff check . && $(BIN)/ruff format --check .
