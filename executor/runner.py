@@ -20,7 +20,6 @@ import math
 import threading
 import time
 from collections.abc import Callable
-from typing import Protocol
 
 from dsl.graph import Step
 from executor.ahead import PlanAhead, plan_ahead
@@ -30,7 +29,7 @@ from executor.goals import ArmGoal
 from executor.load import LoadedTask
 from executor.predict import StepPrediction, predict
 from executor.report import RunReport, StepReport
-from executor.simulator import Execution, KinematicSimulator
+from executor.simulator import KinematicSimulator, Simulator
 from executor.strategies import Action, Effect, Move, apply_action, plan_step
 from executor.strategies.context import PlanSettings, StepContext
 from executor.worker import WorkerError, WorkerHandle
@@ -59,13 +58,6 @@ class RunSettings:
 
     def planning(self) -> PlanSettings:
         return PlanSettings(self.seed, self.strategy, self.planner, self.deadline_s, self.resolution_rad, self.timing, self.collision)
-
-
-class Simulator(Protocol):
-    """What the runner asks of a simulator: run a timed motion on a world (changed only where it
-    ran clean), say what happened (executor/simulator.py's kinematic one; a physics one beside it)."""
-
-    def execute(self, world: World, traj: Trajectory, allowed: tuple[tuple[str, str], ...], t0: float) -> Execution: ...
 
 
 class Runner:

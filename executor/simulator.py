@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Protocol
 
 import numpy as np
 import pinocchio as pin
@@ -156,6 +157,13 @@ def _frames(world: World, traj: Trajectory, idx: np.ndarray, t0: float) -> list[
             }
         )
     return out
+
+
+class Simulator(Protocol):
+    """What the runner asks of a simulator: run a timed motion on a world (changed only where it
+    ran clean), say what happened -- the kinematic one below; a physics one beside it."""
+
+    def execute(self, world: World, traj: Trajectory, allowed: tuple[tuple[str, str], ...], t0: float) -> Execution: ...
 
 
 class KinematicSimulator:
