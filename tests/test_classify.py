@@ -52,3 +52,29 @@ def test_thresholds_are_computed_from_the_hand(spec, scenes):
     assert regions.threshold("left") == pytest.approx(extent + regions.margin_m)
     assert regions.threshold("right", 0.042) == pytest.approx(-(extent + regions.margin_m + 0.042))
     assert "Th_l" in regions.describe()
+
+
+def test_hand_extents_are_the_padded_reach_around_the_tcp(spec):
+    """Issue 20.19 (mutation testing): the figures the README states, for both robots -- the
+    open hand's padded reach around its TCP (Justin 0.097 m; the Panda's open gripper 0.114 m)."""
+    from robots.spec import load_robot
+
+    panda = load_robot("panda_dual")
+    for robot, value in ((spec, 0.09732), (panda, 0.11440)):
+        for side in ("left", "right"):
+            assert hand_extent(robot, side) == pytest.approx(value, abs=1e-5), (robot.name, side)
+
+
+def test_the_regions_describe_themselves(spec, scenes):
+    assert regions_for(spec, scenes["dlr_logo"]).describe() == (
+        "virtual wall at y = +0.000 m; hand extent 0.097 m + margin 0.020 m -> Th_l = +0.117 m, Th_r = -0.117 m "
+        "(empty hands; + the carried object's radius)"
+    )
+
+
+def test_a_target_on_the_threshold_is_outside_the_band():
+    for side, sign in (("left", 1.0), ("right", -1.0)):
+        th = R.threshold(side)
+        assert th == pytest.approx(sign * 0.12)
+        assert R.disjoint(side, th) and not R.disjoint(side, th - sign * 1e-9)
+        assert R.threshold(side, carried_radius=0.05) == pytest.approx(sign * 0.17)
