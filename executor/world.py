@@ -79,25 +79,27 @@ def apply_op(spec: RobotSpec, scene: Scene, kin: Kinematics, world: World, op: O
         )
         close_on(spec, world, side, obj.type.shape)
     elif op.kind is OpKind.PLACE:
-        att = world.state.attachments.pop(side)
-        pose = Pose.from_se3(kin.tcp_pose(world.q, side) * att.tcp_T_object.to_se3())
-        world.state.objects[att.object] = pose
-        world.released[side] = att.object
         # the fingers keep their shape: opening them fully next to the cubes already
         # placed would touch them (a script says `open` where it wants that)
-        return placed_problem(scene, world.state, att.object)
+        return placed_problem(scene, world.state, _let_go(kin, world, side))
     elif op.kind is OpKind.OPEN:
         open_hand(spec, world, side)
-        att = world.state.attachments.pop(side, None)
-        if att is not None:  # 20.4: the hand lets go of what it holds, where it stands
-            world.state.objects[att.object] = Pose.from_se3(kin.tcp_pose(world.q, side) * att.tcp_T_object.to_se3())
-            world.released[side] = att.object
-            problem = placed_problem(scene, world.state, att.object)
+        if side in world.state.attachments:  # 20.4: the hand lets go of what it holds, where it stands
+            name = _let_go(kin, world, side)
+            problem = placed_problem(scene, world.state, name)
             if problem:
-                return f"{op.describe()} would drop {att.object}: {problem.removeprefix(att.object + ' ')}"
+                return f"{op.describe()} would drop {name}: {problem.removeprefix(name + ' ')}"
     elif op.kind is OpKind.CLOSE:
         close_on(spec, world, side, HAND_CLOSED)
     return None
+
+
+def _let_go(kin: Kinematics, world: World, side: str) -> str:
+    """The hand lets go of what it holds: the object stays where the hand has it. Its name."""
+    att = world.state.attachments.pop(side)
+    world.state.objects[att.object] = Pose.from_se3(kin.tcp_pose(world.q, side) * att.tcp_T_object.to_se3())
+    world.released[side] = att.object
+    return att.object
 
 
 def hand_motions(spec: RobotSpec, before: np.ndarray, after: np.ndarray) -> list:

@@ -220,35 +220,32 @@ def _box_box(R1, c1, h1, R2, c2, h2, depth):
         return False
     if abs(t0 * r02 + t1 * r12 + t2 * r22) > p0 * a02 + p1 * a12 + p2 * a22 + q2 - depth:
         return False
-    if depth > 0.0:  # the edge-edge axes' lengths (1 for the face axes above)
-        l00, l01, l02 = _sin(r00), _sin(r01), _sin(r02)
-        l10, l11, l12 = _sin(r10), _sin(r11), _sin(r12)
-        l20, l21, l22 = _sin(r20), _sin(r21), _sin(r22)
-    else:
-        l00 = l01 = l02 = l10 = l11 = l12 = l20 = l21 = l22 = 0.0
-    if abs(t2 * r10 - t1 * r20) > p1 * a20 + p2 * a10 + q1 * a02 + q2 * a01 - depth * l00:
+    # the edge-edge axes: each one's length (1 for the face axes above) taken only where it is
+    # reached, and only for a tolerated touch (depth > 0)
+    if abs(t2 * r10 - t1 * r20) > p1 * a20 + p2 * a10 + q1 * a02 + q2 * a01 - depth * _sin(r00, depth):
         return False
-    if abs(t2 * r11 - t1 * r21) > p1 * a21 + p2 * a11 + q0 * a02 + q2 * a00 - depth * l01:
+    if abs(t2 * r11 - t1 * r21) > p1 * a21 + p2 * a11 + q0 * a02 + q2 * a00 - depth * _sin(r01, depth):
         return False
-    if abs(t2 * r12 - t1 * r22) > p1 * a22 + p2 * a12 + q0 * a01 + q1 * a00 - depth * l02:
+    if abs(t2 * r12 - t1 * r22) > p1 * a22 + p2 * a12 + q0 * a01 + q1 * a00 - depth * _sin(r02, depth):
         return False
-    if abs(t0 * r20 - t2 * r00) > p0 * a20 + p2 * a00 + q1 * a12 + q2 * a11 - depth * l10:
+    if abs(t0 * r20 - t2 * r00) > p0 * a20 + p2 * a00 + q1 * a12 + q2 * a11 - depth * _sin(r10, depth):
         return False
-    if abs(t0 * r21 - t2 * r01) > p0 * a21 + p2 * a01 + q0 * a12 + q2 * a10 - depth * l11:
+    if abs(t0 * r21 - t2 * r01) > p0 * a21 + p2 * a01 + q0 * a12 + q2 * a10 - depth * _sin(r11, depth):
         return False
-    if abs(t0 * r22 - t2 * r02) > p0 * a22 + p2 * a02 + q0 * a11 + q1 * a10 - depth * l12:
+    if abs(t0 * r22 - t2 * r02) > p0 * a22 + p2 * a02 + q0 * a11 + q1 * a10 - depth * _sin(r12, depth):
         return False
-    if abs(t1 * r00 - t0 * r10) > p0 * a10 + p1 * a00 + q1 * a22 + q2 * a21 - depth * l20:
+    if abs(t1 * r00 - t0 * r10) > p0 * a10 + p1 * a00 + q1 * a22 + q2 * a21 - depth * _sin(r20, depth):
         return False
-    if abs(t1 * r01 - t0 * r11) > p0 * a11 + p1 * a01 + q0 * a22 + q2 * a20 - depth * l21:
+    if abs(t1 * r01 - t0 * r11) > p0 * a11 + p1 * a01 + q0 * a22 + q2 * a20 - depth * _sin(r21, depth):
         return False
-    return not abs(t1 * r02 - t0 * r12) > p0 * a12 + p1 * a02 + q0 * a21 + q1 * a20 - depth * l22
+    return not abs(t1 * r02 - t0 * r12) > p0 * a12 + p1 * a02 + q0 * a21 + q1 * a20 - depth * _sin(r22, depth)
 
 
 @njit(cache=True, inline="always")
-def _sin(c):
-    """sin of the angle whose cosine is c (the length of a cross product of two unit vectors)."""
-    return math.sqrt(max(0.0, 1.0 - c * c))
+def _sin(c, depth):
+    """sin of the angle whose cosine is c (the length of a cross product of two unit vectors);
+    0 where depth is 0 (no tolerance: the length does not matter)."""
+    return math.sqrt(max(0.0, 1.0 - c * c)) if depth > 0.0 else 0.0
 
 
 _C45 = math.cos(math.pi / 4)

@@ -150,21 +150,35 @@ class RobotService:
         if w is None:
             return
         try:
-            from robots.scene import load_scene
-            from robots.spec import load_robot
-
             path = self.inside(w["scene"], ".yaml")
-            sc = load_scene(path)
-            spec = load_robot(self.robot_of(sc))
-            world = World(spec, sc, np.asarray(w["q"], float))
-            world.q, world.state, world.released = np.asarray(w["q"], float), WorldState.from_json(w["state"]), dict(w["released"])
+            world = self._world_at(path, np.asarray(w["q"], float), WorldState.from_json(w["state"]), dict(w["released"]))
         except (Conflict, InputFileError, KeyError, ValueError, TypeError) as exc:
             log.warning("the stored world could not be restored (%s): starting without one", exc)
             return
+        self._adopt(world, path)
+        self.restored = f"the world as the last run left it ({w['scene']})"
+
+    def _world_at(self, path: Path, q=None, state: WorldState | None = None, released: dict | None = None) -> World:
+        """A world of the scene at ``path``: at its start (its contacts noted, 20.3), or the given one."""
+        from robots.scene import load_scene
+        from robots.spec import load_robot
+
+        sc = load_scene(path)
+        spec = load_robot(self.robot_of(sc))
+        if q is None:
+            world = World(spec, sc, spec.configuration(sc.start))
+            touch_at_start(world)  # a start that rests fingers on an object may leave it
+            return world
+        world = World(spec, sc, q)
+        world.q, world.state, world.released = q, state, released
+        return world
+
+    def _adopt(self, world: World, path: Path) -> None:
+        """The robot's world from now on: kept on disk, and the warm run process's workers for its scene."""
         with self._lock:
             self.world, self.scene_file = world, path
-        self.restored = f"the world as the last run left it ({w['scene']})"
-        self.pool.warm(str(path), spec.name)
+        self._save_world()
+        self.pool.warm(str(path), world.spec.name)
 
     def _save_world(self) -> None:
         with self._lock:
@@ -263,23 +277,12 @@ class RobotService:
 
     # -- the world -----------------------------------------------------------------------------
     def reset(self, scene: str | None = None) -> dict:
-        from robots.scene import load_scene
-        from robots.spec import load_robot
-
         path = self.inside(scene, ".yaml") if scene else self.scene_file
         if path is None:
             raise Conflict("no scene to reset to: name one")
         if self.busy:
             raise Conflict("a run is executing: cancel it or wait before resetting the world")
-        sc = load_scene(path)
-        spec = load_robot(self.robot_of(sc))
-        world = World(spec, sc, spec.configuration(sc.start))
-        touch_at_start(world)  # a start that rests fingers on an object may leave it (20.3)
-        with self._lock:
-            self.world = world
-            self.scene_file = path
-        self._save_world()
-        self.pool.warm(str(path), spec.name)  # the next run's planner workers, for this scene
+        self._adopt(self._world_at(path), path)
         return self.world_json()
 
     def robot_of(self, scene) -> str:
@@ -416,16 +419,8 @@ class RobotService:
                 return True
 
     def _set_world(self, scene_file: Path, q, state, released) -> None:
-        from robots.scene import load_scene
-        from robots.spec import load_robot
-
-        sc = load_scene(scene_file)
-        w = World(load_robot(sc.robot), sc, q)
-        w.q, w.state, w.released = q, state, released
-        with self._lock:  # the robot is where the run left it (a failed step left it as before that step)
-            self.world, self.scene_file = w, scene_file
-        self._save_world()
-        self.pool.warm(str(scene_file), w.spec.name)
+        """The robot is where the run left it (a failed step left it as before that step)."""
+        self._adopt(self._world_at(scene_file, q, state, released), scene_file)
 
     def trajectory(self, rec: RunRecord) -> dict | None:
         """The run's trajectory (so far, while it runs), in the viewer's format."""
