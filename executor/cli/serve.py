@@ -68,14 +68,6 @@ def run(args: argparse.Namespace) -> int:
         loopback = args.host == "localhost"
     if not loopback:
         print(f"warning: serving on {args.host}: anyone who can reach it can run scripts on this robot", file=sys.stderr)
-    try:
-        service = RobotService(root, args.scene, state=Path(args.state) if args.state else None)
-        if service.world is None:  # no --scene and nothing stored: the default world
-            service.reset(DEFAULT_SCENE)
-    except Conflict as exc:
-        raise UsageError(f"--scene: {exc}") from None
-    except OSError as exc:
-        raise UsageError(f"--state: {exc.strerror or exc}") from None
     sock = socket.socket(socket.AF_INET6 if ":" in args.host else socket.AF_INET, socket.SOCK_STREAM)
     sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
     # accepted connections inherit it: without, a keep-alive response waits ~40 ms for the
@@ -86,6 +78,17 @@ def run(args: argparse.Namespace) -> int:
     except OSError as exc:
         raise UsageError(f"cannot listen on {args.host}:{args.port}: {exc.strerror or exc}") from None
     sock.listen(128)  # connections wait in the backlog until the server's loop takes them
+    # the service (and its warm run process) only once the port is ours: a refused bind starts nothing
+    try:
+        service = RobotService(root, args.scene, state=Path(args.state) if args.state else None)
+        if service.world is None:  # no --scene and nothing stored: the default world
+            service.reset(DEFAULT_SCENE)
+    except Conflict as exc:
+        sock.close()
+        raise UsageError(f"--scene: {exc}") from None
+    except OSError as exc:
+        sock.close()
+        raise UsageError(f"--state: {exc.strerror or exc}") from None
     port = sock.getsockname()[1]
     print(f"bimanual serve: http://{args.host}:{port}/ (the API: /openapi.json); scripts under {root.resolve()}; Ctrl-C stops", flush=True)
     earlier = len(service.runs)
