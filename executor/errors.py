@@ -4,11 +4,14 @@ from __future__ import annotations
 
 
 class StepFailed(Exception):
-    """The step failed (planning, IK or a collision in the simulator); the world is restored."""
+    """The step failed (planning, IK or a collision in the simulator); the world is restored --
+    unless the failure is ``physical`` (physics dropped an object, a grasp held nothing): then
+    the world is as physics measured it, and the step is not tried again."""
 
-    def __init__(self, message: str, collisions: list[dict] | None = None) -> None:
+    def __init__(self, message: str, collisions: list[dict] | None = None, *, physical: bool = False) -> None:
         super().__init__(message)
         self.collisions = collisions or []
+        self.physical = physical
 
 
 class Terminated(KeyboardInterrupt):

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import copy
+
 import json
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -53,6 +55,8 @@ class StepReport:
     chain_error_deg: float | None = None
     transfer_t_s: float | None = None  # a hand-over: the simulated moment the object changes hands
     holds: dict[str, str] = field(default_factory=dict)  # after the step: side -> what that hand holds
+    #: --sim physics: what MuJoCo measured in the step (executor/physics.py merge_physics); None: kinematic
+    physics: dict | None = None
 
     def add_paths(self, *results) -> None:
         """Count the corners of the planned paths this step executes (planners' PlanResults)."""
@@ -77,6 +81,7 @@ class RunReport:
     timing: str = "continuous"  # continuous | segments (RunSettings.timing)
     plan_ahead_saving_s: float = 0.0  # projected for a real robot: sum min(plan k+1, motion k)
     plan_ahead_saved_s: float = 0.0  # measured here: planning overlapped with simulation
+    physics: dict | None = None  # --sim physics: placements' final errors, physical and wall time
 
     def two_hands(self) -> list[str]:
         """Lines on hand-overs and closed-chain motions (empty when the run had none)."""
@@ -162,3 +167,22 @@ class RunReport:
         if any(s.escalated_from for s in self.steps):
             out.append("  * escalated: the first strategy failed, see the report's escalated_from and message")
         return "\n".join(out)
+
+
+def merge_physics(acc: dict | None, new: dict | None) -> dict | None:
+    """A step's physics from its motions' and hand actions': the worst TCP error per arm, the
+    largest slip per object, every contact and push, the physical time."""
+    if new is None:
+        return acc
+    if acc is None:
+        return copy.deepcopy(new)
+    for side, e in new["tcp_error"].items():
+        old = acc["tcp_error"].get(side, {"max_mm": 0.0, "rms_mm": 0.0})
+        acc["tcp_error"][side] = {"max_mm": max(old["max_mm"], e["max_mm"]), "rms_mm": max(old["rms_mm"], e["rms_mm"])}
+    for name, mm in new["slip_mm"].items():
+        acc["slip_mm"][name] = max(acc["slip_mm"].get(name, 0.0), mm)
+    seen = {(c["link"], c["other"]) for c in acc["contacts"]}
+    acc["contacts"] += [c for c in new["contacts"] if (c["link"], c["other"]) not in seen]
+    acc["pushed"] += new["pushed"]
+    acc["physical_s"] = round(acc["physical_s"] + new["physical_s"], 3)
+    return acc

@@ -28,7 +28,7 @@ from executor.errors import Cancelled, StepFailed
 from executor.goals import ArmGoal
 from executor.load import LoadedTask
 from executor.predict import StepPrediction, predict
-from executor.report import RunReport, StepReport
+from executor.report import RunReport, StepReport, merge_physics
 from executor.simulator import KinematicSimulator, Simulator
 from executor.strategies import Action, Effect, Move, apply_action, plan_step
 from executor.strategies.context import PlanSettings, StepContext
@@ -55,9 +55,13 @@ class RunSettings:
     keep_motions: bool = False  # keep every executed trajectory (Runner.motions), e.g. to export them
     timing: str = "continuous"  # continuous (corners blended) | segments (rest to rest on every piece)
     collision: str = "fast"  # fast | coal: the planners' collision back-end (the simulator re-checks with coal)
+    #: > 0: a hand touches what it does not hold (a grab's object, a released one) only on straight
+    #: pieces this long at a motion's ends (planners/approach.py); physics runs use APPROACH_M
+    approach_m: float = 0.0
 
     def planning(self) -> PlanSettings:
-        return PlanSettings(self.seed, self.strategy, self.planner, self.deadline_s, self.resolution_rad, self.timing, self.collision)
+        return PlanSettings(self.seed, self.strategy, self.planner, self.deadline_s, self.resolution_rad, self.timing, self.collision,
+                            self.approach_m)  # fmt: skip
 
 
 class Runner:
@@ -126,6 +130,9 @@ class Runner:
         self.report.notes.append(self.ctx.regions.describe())
         try:
             self.start_workers()
+            note = self.sim.start(self.world)  # physics: the world settles, empty hands open (a grasp closes from open)
+            if note:
+                self.report.notes.append(note)
             for step in self.task.graph.steps:
                 if self.cancel is not None and self.cancel.is_set():
                     self.report.cancelled = True
@@ -156,6 +163,7 @@ class Runner:
             s = self.report.steps  # thesis 7.1: planning step k+1 while step k executes would save min(plan, motion)
             self.report.plan_ahead_saving_s = float(sum(min(s[k + 1].planning_s, s[k].execution_s) for k in range(len(s) - 1)))
             self.report.plan_ahead_saved_s = sum(st.plan_ahead_saved_s for st in s)
+            self.report.physics = self.sim.finish(self.world)
             self.stop_workers()
         return self.report
 
@@ -188,10 +196,12 @@ class Runner:
             rep.status = "ok"
             rep.holds = {side: a.object for side, a in sorted(self.world.state.attachments.items())}
         except (StepFailed, WorkerError) as exc:
-            del self.frames[frames:], self.motions[motions:]
-            self.clock = clock
-            self.world.q, self.world.state, self.world.released = before[0].copy(), before[1].copy(), dict(before[2])
-            if reraise and isinstance(exc, StepFailed):
+            physical = getattr(exc, "physical", False)
+            if not physical:  # a physical failure happened: the world stays as physics measured it
+                del self.frames[frames:], self.motions[motions:]
+                self.clock = clock
+                self.world.q, self.world.state, self.world.released = before[0].copy(), before[1].copy(), dict(before[2])
+            if reraise and isinstance(exc, StepFailed) and not physical:
                 rep.status = "retry"
                 rep.message = f"the validated goal configuration could not be reached ({exc}); planned to any goal instead"
             else:
@@ -220,6 +230,11 @@ class Runner:
                 rep.transfer_t_s = self.clock
             if problem:  # an open that would drop what the hand holds (validation says so too)
                 raise StepFailed(problem)
+            ex = self.sim.effect(self.world, before, act, self.clock)  # a physical hand follows
+            if ex is not None:
+                self._took(ex, rep)
+                if not ex.ok:
+                    raise StepFailed("; ".join(ex.problems), physical=True)
 
     def _exec(self, traj: Trajectory, allowed, rep: StepReport) -> None:
         if self.cancel is not None and self.cancel.is_set():
@@ -235,13 +250,22 @@ class Runner:
             if pause > 0:
                 (self.cancel.wait if self.cancel is not None else time.sleep)(pause)
         if not ex.ok:
+            if ex.physics is not None:  # it happened on the (simulated) robot: say what physics saw
+                self._took(ex, rep)
+                raise StepFailed("; ".join(ex.problems), physical=True)
             collided = f"collision at t = {ex.duration_s:.3f} s: " + ", ".join(f"{c['a']} <-> {c['b']}" for c in ex.collisions)
             raise StepFailed("; ".join(ex.problems) if ex.problems else collided, ex.collisions)
         if ex.chain_error is not None:  # both hands on one object: what the simulator measured
             rep.chain_error_mm = max(rep.chain_error_mm or 0.0, ex.chain_error[0] * 1000.0)
             rep.chain_error_deg = max(rep.chain_error_deg or 0.0, math.degrees(ex.chain_error[1]))
         rep.execution_s += ex.duration_s
-        self.clock += ex.duration_s
-        self.frames.extend(ex.frames)
+        self._took(ex, rep)
         if self.settings.keep_motions:
             self.motions.append((rep.index, traj))
+
+    def _took(self, ex, rep: StepReport) -> None:
+        """A motion's or a physical hand action's time, frames and measurements."""
+        if ex.physics is not None:
+            rep.physics = merge_physics(rep.physics, ex.physics)
+        self.clock += ex.duration_s
+        self.frames.extend(ex.frames)

@@ -37,6 +37,8 @@ class Execution:
     #: an object both hands hold: the largest difference between its pose as each hand holds
     #: it, over every sample [m, rad] (None: no such object)
     chain_error: tuple[float, float] | None = None
+    #: a physics simulator's measurements (executor/physics.py); None: kinematic
+    physics: dict | None = None
 
 
 CHAIN_TOLERANCE = (0.001, math.radians(0.5))  # the hands' relative pose on a closed chain: 1 mm, 0.5 deg
@@ -161,9 +163,19 @@ def _frames(world: World, traj: Trajectory, idx: np.ndarray, t0: float) -> list[
 
 class Simulator(Protocol):
     """What the runner asks of a simulator: run a timed motion on a world (changed only where it
-    ran clean), say what happened -- the kinematic one below; a physics one beside it."""
+    ran clean), say what happened -- the kinematic one below, MuJoCo in executor/physics.py.
+    ``start``: before the first step, the world as the simulator has it (it may change it:
+    physics lets it settle). ``effect``: the world was changed by a grab, place, open or close
+    (``before_q``: its joints before); the simulator's hands follow (None: nothing to do).
+    ``finish``: the run's measurements at its end (None: none)."""
+
+    def start(self, world: World) -> str | None: ...
 
     def execute(self, world: World, traj: Trajectory, allowed: tuple[tuple[str, str], ...], t0: float) -> Execution: ...
+
+    def effect(self, world: World, before_q: np.ndarray, act, t0: float) -> Execution | None: ...
+
+    def finish(self, world: World) -> dict | None: ...
 
 
 class KinematicSimulator:
@@ -178,6 +190,15 @@ class KinematicSimulator:
 
     def execute(self, world: World, traj: Trajectory, allowed: tuple[tuple[str, str], ...], t0: float) -> Execution:
         return execute(world, traj, self.resolution_rad, allowed, self.record, t0)
+
+    def start(self, world: World) -> str | None:
+        return None
+
+    def effect(self, world: World, before_q: np.ndarray, act, t0: float) -> Execution | None:
+        return None  # the world's hands are the simulated ones
+
+    def finish(self, world: World) -> dict | None:
+        return None
 
 
 def _quat(R: np.ndarray):

@@ -8,6 +8,7 @@ statuses, never exceptions.
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import itertools
 import logging
@@ -16,6 +17,7 @@ import time
 import numpy as np
 import pinocchio as pin
 
+from planners import approach
 from planners.blend import MAX_DEVIATION_RAD, distances_to_segment, time_continuous
 from planners.errors import InvalidRequestError
 from planners.ompl_backend import PLANNERS, plan_geometric
@@ -79,11 +81,14 @@ class MotionPlanner:
                 return side
         raise InvalidRequestError(f"group {group!r} is not an arm; arms: {', '.join(a.group for a in self.spec.arms.values())}")
 
-    def checker(self, req: PlanRequest, groups: tuple[str, ...] | None = None, padding: float | None = None) -> CollisionChecker:
-        """A collision model for this setting (wall, moving groups, left-out objects, padding),
-        built once per planner and pointed at each request's world (``retarget``): building one
-        costs ~7 ms, as much as a whole short plan. Its check count starts at zero."""
-        key = (req.wall, tuple(groups or req.groups), tuple(sorted(req.ignore)), padding)
+    def checker(self, req: PlanRequest, groups: tuple[str, ...] | None = None, padding: float | None = None, strict: bool = False) -> CollisionChecker:
+        """A collision model for this setting (wall, moving groups, left-out objects, padding;
+        ``strict``: without the request's allowed contacts), built once per planner and pointed
+        at each request's world (``retarget``): building one costs ~7 ms, as much as a whole
+        short plan. Its check count starts at zero."""
+        if strict:
+            req = dataclasses.replace(req, allowed=())
+        key = (req.wall, tuple(groups or req.groups), tuple(sorted(req.ignore)), padding, strict)
         chk = self._checkers.get(key)
         if chk is None:
             chk = self._checkers[key] = CollisionChecker(
@@ -177,12 +182,18 @@ class MotionPlanner:
         timings.ik_s = time.perf_counter() - t0
         if status is not None:
             return self._fail(result, status, message, checker)
+        ends, search = None, None
+        if req.approach_m > 0 and req.allowed:  # touch what the hands do not hold only on straight pieces at the ends
+            ends, search = self._approach_ends(req, idx, start_full, start, goals, segment_free)
+            if ends.notes:  # an end without a free straight piece: the allowance covers the whole path
+                result.message = "; ".join(ends.notes)
+                ends = search = None
 
         # Attempts: a path whose timed motion fails verification (a thin contact between
         # two checked states) is planned again with the next seed while time remains.
         problems: list[str] = []
         for attempt in range(VERIFY_ATTEMPTS):
-            outcome = self._attempt(req, result, timings, goals, start, idx, is_valid, segment_free, deadline, checker, attempt)
+            outcome = self._attempt(req, result, timings, goals, start, idx, is_valid, segment_free, deadline, checker, attempt, ends, search)
             if isinstance(outcome, PlanResult):
                 return outcome
             path, traj, problems = outcome
@@ -197,17 +208,25 @@ class MotionPlanner:
         result.path = path
         return self._fail(result, PlanStatus.FAILED, "verification failed: " + "; ".join(problems), checker)
 
-    def _attempt(self, req, result, timings, goals, start, idx, is_valid, segment_free, deadline, checker, attempt):
-        """One plan -> smooth -> time -> verify pass: (path, trajectory, problems) or a failed result."""
+    def _attempt(self, req, result, timings, goals, start, idx, is_valid, segment_free, deadline, checker, attempt, ends=None, search=None):
+        """One plan -> smooth -> time -> verify pass: (path, trajectory, problems) or a failed result.
+        ``ends``, ``search``: the search runs between approach and departure poses with no
+        allowed contacts (planners/approach.py), the straight pieces join it to start and goal."""
         t0 = time.perf_counter()
         path = None
+        motion_goals, motion_free = goals, segment_free
+        if ends is not None:
+            start, goals = ends.start, ends.goals
+            is_valid_search, segment_free = search
+        else:
+            is_valid_search = is_valid
         if attempt == 0:  # straight line first
             for k, g in enumerate(goals[:STRAIGHT_LINE_GOALS]):
                 if segment_free(start, g):
                     path, result.goal_index, result.straight_line = np.array([start, g]), k, True
                     result.path_source = "straight line"
                     break
-        if path is None and attempt == 0 and req.over_the_top:  # then over the top: one corner, above the joint-space midpoint
+        if path is None and attempt == 0 and req.over_the_top and ends is None:  # then over the top: one corner, above the joint-space midpoint
             path, k = self._lifted_path(req, idx, start, goals, segment_free, deadline, checker if req.collision == "fast" else None)
             if path is not None:
                 result.goal_index, result.straight_line, result.path_source = k, False, "over the top"
@@ -221,7 +240,7 @@ class MotionPlanner:
                 req.planner,
                 self.spec.lower[idx],
                 self.spec.upper[idx],
-                is_valid,
+                is_valid_search,
                 start,
                 goals,
                 resolution_rad=req.resolution_rad,
@@ -246,6 +265,11 @@ class MotionPlanner:
             budget = min(SMOOTH_MAX_S, max(0.0, SMOOTH_SHARE * (deadline - t0)))
             path = smooth(path, segment_free, req.seed + attempt, budget, self.spec.velocity[idx])
             timings.smoothing_s += time.perf_counter() - t0
+        if ends is not None:  # the straight departure and approach pieces, where they are
+            k = result.goal_index
+            path, result.goal_index = ends.join(path, motion_goals, k), ends.goal_of[k]
+            result.straight_line = result.straight_line and len(path) == 2
+        segment_free = motion_free
 
         t0 = time.perf_counter()
         names, limits = (
@@ -264,6 +288,35 @@ class MotionPlanner:
         problems += self._verify_collisions(req, idx, path, traj, segment_free, tolerance)
         timings.timing_s += time.perf_counter() - t0
         return path, traj, problems
+
+    def _approach_ends(self, req: PlanRequest, idx: np.ndarray, start_full: np.ndarray, start: np.ndarray, goals, segment_free):
+        """The search's ends and its collision tests without the allowed contacts (planners/approach.py)."""
+        strict = self.checker(req, strict=True)
+        q = start_full.copy()
+        if req.collision == "fast":
+            fs = _fast(strict)
+
+            def strict_valid(x):
+                return fs.edge_free(q, idx, x, x, 0.0)
+
+            def strict_segment(a, b):
+                return fs.edge_free(q, idx, a, b, req.resolution_rad)
+        else:
+
+            def strict_valid(x):
+                q[idx] = x
+                return strict.is_free(q)
+
+            def strict_segment(a, b):
+                return all(strict_valid(s) for s in segment_states(a, b, req.resolution_rad))
+
+        def touching_sides(x):
+            q[idx] = x
+            sides = {strict.arm_of(c.a) or strict.arm_of(c.b) for c in strict.contacts(q)}
+            return sorted(s for s in sides if s is not None)
+
+        e = approach.ends(self.spec, self._kin, start_full, idx, start, list(goals), strict_valid, touching_sides, segment_free, req.approach_m)
+        return e, (strict_valid, strict_segment)
 
     def _lifted_path(self, req: PlanRequest, idx: np.ndarray, start: np.ndarray, goals, segment_free, deadline: float, fast=None):
         """A path over the top, before any search: (path, goal index) or (None, -1).

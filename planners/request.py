@@ -77,6 +77,9 @@ class PlanRequest:
             robots/fastcollide.py: whole edges in one call, OMPL's motion validator); the
             planner checks its timed motion with the same back-end at the execution padding,
             and the simulator re-checks every executed motion with coal either way.
+        approach_m: > 0: an allowed contact (a grab's object at the goal, a released one at the
+            start) is kept to straight pieces of this length along the hand's approach axis at
+            the ends; the search between them allows none (planners/approach.py).
     """
 
     groups: tuple[str, ...]
@@ -94,6 +97,7 @@ class PlanRequest:
     timing: str = "continuous"
     over_the_top: bool = True
     collision: str = "coal"
+    approach_m: float = 0.0
 
 
 @dataclass

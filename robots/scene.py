@@ -77,6 +77,10 @@ class ObjectType:
     #: 2: an object carried with both hands (a tray): ``grasps`` are then one family per
     #: end, the first for one hand and the second for the other
     hands: int = 1
+    #: for physics (executor/physics.py): mass [kg] and sliding friction coefficient against
+    #: a finger pad or a table (None: not given -- physics refuses the object, naming it)
+    mass_kg: float | None = None
+    friction: float | None = None
 
     def symmetries(self) -> tuple[pin.SE3, ...]:
         """Rotations about the geometry's centre that map the object onto itself (object frame).
@@ -150,17 +154,24 @@ def _side_grasp(h: float, step: float) -> Grasp:
 # a top grasp at h keeps the padded fingertips h - 0.075 m above the support (the
 # cube grasp sits where A.2/A.3 put it: wrist 0.39 m above the cube);
 # side grasps hold the object at about 60 % of its height.
+# Masses and friction for physics [EST]: the thesis gives neither. A 6 cm cube of beech
+# (~700 kg/m^3) weighs 0.15 kg; a carafe of 1 l glass, empty, ~0.6 kg; a drinking glass
+# 0.25 kg; a cardboard tea box 0.1 kg; a 40 x 30 cm plastic tray 0.8 kg. Friction 0.6 is
+# wood or glass against rubber finger pads and a wooden table top (MuJoCo takes the larger
+# coefficient of the two bodies in contact; finger pads are 1.0, robots/mjcf.py).
 OBJECT_TYPES: dict[str, ObjectType] = {
     "cube": ObjectType(
-        "cube", "box", (0.06, 0.06, 0.06), (_top_grasp(0.10, 15.0, (0.0, 25.0)),)
+        "cube", "box", (0.06, 0.06, 0.06), (_top_grasp(0.10, 15.0, (0.0, 25.0)),), mass_kg=0.15, friction=0.6
     ),  # edge 0.06 m [T 5.2.1]; h, tilt as A.2/A.3
-    "carafe": ObjectType("carafe", "cylinder", (0.045, 0.21), (_side_grasp(0.12, 5.0),)),  # h 0.21, d 0.09 [T 4.2]
-    "glass": ObjectType("glass", "cylinder", (0.0435, 0.16), (_side_grasp(0.09, 5.0),)),  # h 0.16, d 0.087 [T 4.3]
-    "teabox": ObjectType("teabox", "cylinder", (0.045, 0.18), (_side_grasp(0.10, 5.0),)),  # h 0.18, d 0.09 [T 4.3]
+    "carafe": ObjectType("carafe", "cylinder", (0.045, 0.21), (_side_grasp(0.12, 5.0),), mass_kg=0.6, friction=0.6),  # h 0.21, d 0.09 [T 4.2]
+    "glass": ObjectType("glass", "cylinder", (0.0435, 0.16), (_side_grasp(0.09, 5.0),), mass_kg=0.25, friction=0.6),  # h 0.16, d 0.087 [T 4.3]
+    "teabox": ObjectType("teabox", "cylinder", (0.045, 0.18), (_side_grasp(0.10, 5.0),), mass_kg=0.1, friction=0.6),  # h 0.18, d 0.09 [T 4.3]
     # Thesis 2.2's tray (issue 12: 0.40 x 0.30 x 0.03 m), carried with both hands: each hand
     # closes on the middle of a short rim, thumb inside, from above; the TCP 0.095 m above the
     # bottom keeps the padded fingertips 2 cm above the support it stands on.
-    "tray": ObjectType("tray", "box", (0.40, 0.30, 0.03), _end_grasps(0.20, 0.095, (0.0, 20.0, -20.0)), hands=2),
+    "tray": ObjectType(
+        "tray", "box", (0.40, 0.30, 0.03), _end_grasps(0.20, 0.095, (0.0, 20.0, -20.0)), hands=2, mass_kg=0.8, friction=0.6
+    ),
 }
 
 
@@ -426,9 +437,13 @@ def _pose(c: Checker, p: Any, where: str) -> Pose | None:
 
 
 def _object_type(c: Checker, where: str, name: str, t: Any) -> ObjectType | None:
-    t = c.mapping(t, where, required=("grasps",), optional=("box", "cylinder", "hands"))
+    t = c.mapping(t, where, required=("grasps",), optional=("box", "cylinder", "hands", "mass", "friction"))
     if t is None:
         return None
+    phys = {
+        "mass_kg": c.number(t["mass"], f"{where}.mass", positive=True) if "mass" in t else None,
+        "friction": c.number(t["friction"], f"{where}.friction", positive=True) if "friction" in t else None,
+    }
     shape, size = _shape(c, t, where)
     grasps = []
     for k, g in enumerate(_as_list(c, t.get("grasps"), f"{where}.grasps")):
@@ -451,8 +466,8 @@ def _object_type(c: Checker, where: str, name: str, t: Any) -> ObjectType | None
         if shape != "box" or not grasps:
             c.error(where, "a two-handed object type is a box with one grasp (its height gives the TCP's above the bottom)")
             return None
-        return ObjectType(name, shape, size, _end_grasps(size[0] / 2, grasps[0].tcp_in_object.position[2], (0.0, 20.0, -20.0)), hands=2)
-    return ObjectType(name, shape, size, tuple(grasps))
+        return ObjectType(name, shape, size, _end_grasps(size[0] / 2, grasps[0].tcp_in_object.position[2], (0.0, 20.0, -20.0)), hands=2, **phys)
+    return ObjectType(name, shape, size, tuple(grasps), **phys)
 
 
 def object_placement(obj: ObjectType, pose: Pose) -> pin.SE3:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import logging
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -56,6 +57,23 @@ class Coupling:
     gain: float
 
 
+@dataclass(frozen=True)
+class PhysicsSpec:
+    """What a physics simulator needs beyond the URDF (profile ``physics:``), per joint in
+    ``joint_names`` order: the stiffness of the position servo between command and joint
+    [N m/rad or N/m] -- the thesis' linear spring (6.1.2) --, its damping ratio, the
+    reflected rotor inertia (armature) [kg m^2 or kg] and the force limit [N m or N]
+    (inf: none); ``squeeze``: how far past the contact a grasping finger is commanded, so that
+    it presses with stiffness x squeeze (a grab closes each finger until it touches the
+    object, executor/physics.py) [rad or m]."""
+
+    stiffness: np.ndarray
+    damping_ratio: float
+    armature: np.ndarray
+    force_limit: np.ndarray
+    squeeze: np.ndarray
+
+
 @dataclass(frozen=True, eq=False)
 class RobotSpec:
     """Everything the code knows about one robot. Build it with :func:`load_robot`.
@@ -86,6 +104,8 @@ class RobotSpec:
     #: object type -> TCP height above the object's bottom in a grasp with this robot's hand
     #: (profile ``grasp_heights_m``; absent: the object type's own, sized for Justin's hand)
     grasp_heights: Mapping[str, float] = field(default_factory=lambda: MappingProxyType({}))
+    #: the profile's ``physics:`` (None: the robot cannot run in physics; robots/mjcf.py says so)
+    physics: PhysicsSpec | None = None
 
     @property
     def nq(self) -> int:
@@ -214,7 +234,7 @@ def _from_profile(path: Path) -> RobotSpec:
         raw,
         "",
         required=("name", "urdf", "groups", "arms", "limits", "collision", "configurations"),
-        optional=("description", "couplings", "hands", "grasp_heights_m"),
+        optional=("description", "couplings", "hands", "grasp_heights_m", "physics"),
     )
     c.raise_if_any()
     assert top is not None
@@ -342,6 +362,7 @@ def _from_profile(path: Path) -> RobotSpec:
         cylinders_as_capsules=capsules,
         disabled_pairs=frozenset(disabled),
         grasp_heights=MappingProxyType(_grasp_heights(c, top.get("grasp_heights_m"))),
+        physics=_physics(c, top.get("physics"), joints, groups, prismatic),
     )
     # Coupled joints are derived, so a configuration only has to give its sources;
     # a given value that disagrees with the coupling is an error (checked below).
@@ -386,6 +407,52 @@ def _configuration(c: Checker, path: str, conf, spec: dict) -> np.ndarray | None
 
 
 _PRISMATIC = ("JointModelPX", "JointModelPY", "JointModelPZ", "JointModelPrismaticUnaligned")
+
+
+def _physics(c: Checker, raw, joints: tuple[str, ...], groups: dict, prismatic: np.ndarray) -> PhysicsSpec | None:
+    """The profile's ``physics:`` section; every joint needs a stiffness (a joint left out is
+    named: no silent default that makes a robot stiffer than it is)."""
+    if raw is None:
+        return None
+    p = c.mapping(raw, "physics", required=("stiffness", "damping_ratio"), optional=("armature", "force_limit", "squeeze"))
+    if p is None or "stiffness" not in p:
+        return None
+    stiffness = _joint_values(c, p["stiffness"], "physics.stiffness", joints, groups, positive=True)
+    armature = _joint_values(c, p.get("armature", {}), "physics.armature", joints, groups, fill=0.0)
+    force = _joint_values(c, p.get("force_limit", {}), "physics.force_limit", joints, groups, positive=True, fill=math.inf)
+    squeeze = _joint_values(c, p.get("squeeze", {}), "physics.squeeze", joints, groups, fill=0.0)
+    zeta = c.number(p.get("damping_ratio"), "physics.damping_ratio", positive=True)
+    if stiffness is None or armature is None or force is None or squeeze is None or zeta is None:
+        return None
+    return PhysicsSpec(stiffness, zeta, armature, force, _to_si(squeeze, prismatic))
+
+
+def _joint_values(c: Checker, value, path: str, joints: tuple[str, ...], groups: dict, *, positive: bool = False, fill: float | None = None):
+    """Per joint: a number for all, or per group (or ``default``) a number or a list; a joint
+    with no value gets ``fill``, or (``fill`` None) is an error that names it."""
+    if not isinstance(value, dict):
+        value = {"default": value}
+    out = np.full(len(joints), np.nan)
+    if "default" in value:
+        d = c.number(value["default"], f"{path}.default", positive=positive)
+        out[:] = np.nan if d is None else d
+    for gname, v in value.items():
+        if gname == "default":
+            continue
+        if gname not in groups:
+            c.error(f"{path}.{gname}", f"unknown group; groups: {', '.join(groups)}")
+            continue
+        idx = [joints.index(j) for j in groups[gname]]
+        vals = c.numbers(v if isinstance(v, list) else [v] * len(idx), f"{path}.{gname}", length=len(idx))
+        if vals is not None:
+            if positive and any(x <= 0 for x in vals):
+                c.error(f"{path}.{gname}", "every value must be positive")
+            out[idx] = vals
+    missing = [j for j, v in zip(joints, out, strict=True) if np.isnan(v)]
+    if missing and fill is None:
+        c.error(path, f"no value for {', '.join(missing)}: give each joint's group (or a 'default')")
+        return None
+    return np.where(np.isnan(out), fill if fill is not None else 0.0, out)
 
 
 def _grasp_heights(c: Checker, raw) -> dict[str, float]:

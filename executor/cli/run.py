@@ -30,6 +30,7 @@ from executor.regions import regions_for
 from executor.report import RunReport
 from executor.runner import DEFAULT_DEADLINE_S, Runner, RunSettings
 from executor.view import trajectory
+from planners.approach import APPROACH_M
 from planners.ompl_backend import PLANNERS
 from robots.textio import write_atomic
 
@@ -71,6 +72,27 @@ def add_parser(sub) -> None:
         help="collision checks while planning: fast (the compiled core, whole edges per call, the same states and "
         "contact tolerance as coal) or coal (the reference); every executed motion is re-checked with coal by the "
         "simulator either way [default: fast]",
+    )
+    p.add_argument(
+        "--sim",
+        choices=["kinematic", "physics"],
+        default="kinematic",
+        help="kinematic: the ideal robot (rigid joints, held objects follow the hand, exact placements) -- fast; "
+        "physics: MuJoCo, the robot sags under gravity (its joints are springs), hands hold by friction, objects can "
+        "slip, fall or be pushed, and every step starts from the world physics measured [default: kinematic]",
+    )
+    p.add_argument(
+        "--no-compensate",
+        dest="compensate",
+        action="store_false",
+        help="with --sim physics: command the plan as it is, so the robot sags (by default the command adds the "
+        "model's gravity deflection K^-1 g(q), so the robot stands where the plan says, thesis 6.1.2)",
+    )
+    p.add_argument(
+        "--physics-scene",
+        metavar="YAML",
+        help="with --sim physics: the world physics runs in, if not the one planned in (same objects; e.g. a table "
+        "that stands higher than the planner believes)",
     )
     p.add_argument("--report", metavar="FILE", help="write the run report (JSON) here, also when the run fails")
     p.add_argument("--trajectory", metavar="FILE", help="write time-stamped joint values and every object's pose, 20 frames/s (JSON)")
@@ -120,8 +142,10 @@ def _run(args: argparse.Namespace) -> int:
     if isinstance(got, int):
         return got
     task, predictions = got
-    bar = Progress(len(task.graph.steps), f"running {Path(args.task).name}")
-    runner = Runner(task, _settings(args), on_step=lambda rep: bar.advance(note=f"{rep.strategy} {rep.status}"), predictions=predictions)
+    sim = _simulator(args, task)
+    bar = Progress(len(task.graph.steps), f"running {Path(args.task).name}" + (" in physics" if sim else ""))
+    runner = Runner(task, _settings(args), on_step=lambda rep: bar.advance(note=f"{rep.strategy} {rep.status}"), predictions=predictions,
+                    simulator=sim)  # fmt: skip
     code, interrupted = 1, ""
     try:
         report = runner.run()
@@ -171,11 +195,32 @@ def _validated(args: argparse.Namespace):
     return task, predictions
 
 
+def _simulator(args: argparse.Namespace, task):
+    """The physics simulator of ``--sim physics`` (None: the runner's kinematic one)."""
+    from executor.errors import UsageError
+
+    physics_only = [f for f, v in (("--no-compensate", not args.compensate), ("--physics-scene", args.physics_scene)) if v]
+    if args.sim != "physics":
+        if physics_only:
+            raise UsageError(f"{', '.join(physics_only)} needs --sim physics")
+        return None
+    if args.plan_ahead:
+        raise UsageError("--plan-ahead plans from the world a step will leave, which physics only measures afterwards: "
+                         "use it with --sim kinematic")  # fmt: skip
+    from executor.physics import PhysicsSimulator
+    from robots.scene import load_scene
+
+    scene = load_scene(args.physics_scene) if args.physics_scene else None
+    return PhysicsSimulator(task.spec, task.scene, math.radians(args.resolution), compensate=args.compensate, physics_scene=scene,
+                            record=bool(args.trajectory or args.replay or args.timeline))  # fmt: skip
+
+
 def _settings(args: argparse.Namespace) -> RunSettings:
     return RunSettings(seed=args.seed, strategy=args.strategy, planner=args.planner, deadline_s=args.deadline,
                        resolution_rad=math.radians(args.resolution), record=bool(args.trajectory or args.replay or args.timeline),
                        verbose=args.verbose, plan_ahead=args.plan_ahead, timing=args.timing, collision=args.collision,
-                       realtime=args.realtime, keep_motions=bool(args.export))  # fmt: skip
+                       realtime=args.realtime, keep_motions=bool(args.export),
+                       approach_m=APPROACH_M if args.sim == "physics" else 0.0)  # fmt: skip
 
 
 def _write_outputs(args: argparse.Namespace, task, runner: Runner) -> tuple[int, Path | None, int]:

@@ -40,6 +40,7 @@ class PlanSettings:
     resolution_rad: float
     timing: str
     collision: str
+    approach_m: float = 0.0  # > 0: allowed contacts only on straight pieces at a motion's ends (planners/approach.py)
 
 
 class StepContext:
@@ -103,7 +104,8 @@ class StepContext:
         allowed = tuple(a for g in goals for a in g.allowed) + tuple(allowed)
         s = self.settings
         return PlanRequest(groups, world.q.copy(), goal, world.snapshot(), wall=wall, allowed=allowed, resolution_rad=s.resolution_rad,
-                           deadline_s=deadline, planner=s.planner, seed=seed, timing=s.timing, collision=s.collision)  # fmt: skip
+                           deadline_s=deadline, planner=s.planner, seed=seed, timing=s.timing, collision=s.collision,
+                           approach_m=s.approach_m)  # fmt: skip
 
     # -- the workers ---------------------------------------------------------------------------------
     def plan(self, reqs: dict[str, PlanRequest], labels: dict[str, str] | None = None) -> dict[str, PlanResult]:

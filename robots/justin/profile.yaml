@@ -114,3 +114,37 @@ configurations:
     right_hand: open
     left_hand: open
     head: [0.00, 33.97]
+
+# What physics (bimanual run --sim physics, robots/mjcf.py) needs beyond the URDF's inertials.
+# Sources: [C] ../shared/research/justin-compliance.md (the facts sheet; its sources S1-S7),
+# [T] the thesis, [H2] DLR Hand II data sheet, [EST] our estimate with its reason.
+physics:
+  # A position servo per joint whose gain is the joint's stiffness: a linear spring
+  # between command and joint, the thesis' compliance model (6.1.2) [N m/rad].
+  #  * torso_4 (the passive chest joint, coupled q4 = -(q2 + q3)): 6,440 [C 4.3]: the
+  #    2020 calibration (6,450) and the thesis' "up to 3 cm" give the same value.
+  #  * torso_1..3 and the head: 100,000, i.e. rigid: the thesis names joint 4 alone
+  #    ("model A" of [C 6]); 100 N m then tilts a joint by 0.06 deg. Agile Justin's hip
+  #    (8,900, [C 4.2]) would add ~28 mm with the arms forward, which the thesis' 3 cm
+  #    leaves no room for -- the robot of 2020 is not the robot of 2010 [C 4.3].
+  #  * arms 1-5: the 2020 refit (right arm) scaled to the thesis' "several millimetres"
+  #    of arm sag: k = k_2020 / 0.18 [C 4.3]; arms 6, 7 (not calibrated; they carry the
+  #    hand's ~2 N m): arm 5's value.
+  #  * fingers [EST]: 20 N m/rad, force-limited below; a grip holds by friction alone.
+  stiffness:
+    torso: [100000, 100000, 100000, 6440]
+    head: 100000
+    left_arm: [17900, 13700, 13300, 13700, 8600, 8600, 8600]
+    right_arm: [17900, 13700, 13300, 13700, 8600, 8600, 8600]
+    left_hand: 20
+    right_hand: 20
+  # kv = 2 * ratio * sqrt(k * (M_ii + armature)) at the start configuration: critically damped
+  damping_ratio: 1.0
+  # [EST] reflected rotor inertia [kg m^2]: 0.1 on torso and arm joints (MuJoCo's Panda
+  # model uses the same; it keeps a 2 ms step stable with these stiffnesses), 0.001 on the fingers
+  armature: {default: 0.1, left_hand: 0.001, right_hand: 0.001}
+  # [H2] 30 N at the fingertip, ~0.07 m from a finger's base joint: 2 N m per finger joint
+  force_limit: {left_hand: 2.0, right_hand: 2.0}
+  # a grab closes each finger until it touches the object, then commands it 5 deg further [deg]:
+  # it presses with 20 N m/rad x 0.087 rad = 1.75 N m, ~11 N at a fingertip 0.155 m out
+  squeeze: {left_hand: 5, right_hand: 5}

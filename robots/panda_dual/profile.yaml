@@ -89,3 +89,26 @@ configurations:
 # grasp of a 6 cm cube holds it 0.035 m above its bottom, the fingertips 5 mm lower.
 grasp_heights_m:
   cube: 0.035
+
+# What physics (bimanual run --sim physics, robots/mjcf.py) needs beyond the URDF's inertials.
+# [MJ] MuJoCo Menagerie's Panda (position servos tuned to Franka's joint controller),
+# [FE] Franka's hand data sheet, [EST] our estimate with its reason.
+physics:
+  # [MJ] kp per joint [N m/rad]; fingers [EST] 2,000 N/m, force-limited below
+  stiffness:
+    left_arm: [4500, 4500, 3500, 3500, 2000, 2000, 2000]
+    right_arm: [4500, 4500, 3500, 3500, 2000, 2000, 2000]
+    left_hand: 2000
+    right_hand: 2000
+  damping_ratio: 1.0  # critically damped (kv from the joint's inertia at the start)
+  # [MJ] armature 0.1 kg m^2 on the arm joints; fingers [EST] 0.01 kg
+  armature: {default: 0.1, left_hand: 0.01, right_hand: 0.01}
+  # [MJ] torque limits 87 N m (joints 1-4), 12 N m (5-7); [FE] 70 N continuous grip: 35 N a finger
+  force_limit:
+    left_arm: [87, 87, 87, 87, 12, 12, 12]
+    right_arm: [87, 87, 87, 87, 12, 12, 12]
+    left_hand: 35
+    right_hand: 35
+  # a grab closes each finger until it touches the object, then commands it 1 cm further [m]:
+  # each finger presses with 2,000 N/m x 0.01 m = 20 N
+  squeeze: {left_hand: 0.01, right_hand: 0.01}

@@ -1,0 +1,501 @@
+"""Physics simulator (MuJoCo): the runner's motions on a robot that bends, with objects that
+are held by friction and can slip, fall, be pushed or land off their slot (issue 21).
+
+The model is generated from the robot and the scene (robots/mjcf.py). Per motion:
+
+1. the planned trajectory is checked as the kinematic simulator checks it (limits, our
+   collision model): a plan that is wrong in our own model never reaches physics;
+2. it becomes the servos' commands at 500 Hz (one per 2 ms step) -- with ``compensate``
+   the command is q + K^-1 g(q) on the merged two-arm trajectory with what the hands carry
+   (robots/compliance.py), so the robot stands where the plan says -- and is held at its end
+   until the robot settles;
+3. the world for the next step is *measured*: joint values, every object's pose, what each
+   hand really holds (a held object's grasp as it is now, slip included), so errors
+   accumulate as on a robot and the next plan starts from them.
+
+A grab closes the fingers towards the hand's ``closed`` configuration: force-limited, they stop
+on the object and press with their limit (nothing is welded); the grab fails if fewer than two of the hand's
+bodies touch the object. A place relaxes the fingers, an open opens them, and the object
+settles. What physics saw is in ``Execution.physics`` per motion and hand action: the TCP
+error planned vs measured per arm, each held object's slip, drops (they fail the step),
+every contact the plan did not intend, objects pushed or tipped, placements' errors.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import mujoco
+import numpy as np
+import pinocchio as pin
+
+from dsl.graph import OpKind
+from executor.goals import target_pose
+from executor.simulator import Execution, KinematicSimulator
+from executor.world import World
+from planners.trajectory import Trajectory
+from robots.compliance import Compliance, Payload
+from robots.kinematics import Kinematics
+from robots.errors import InputFileError, Problem
+from robots.mjcf import TIMESTEP_S, PhysicsModel, below, build, require_physics
+from robots.scene import Scene, object_placement
+from robots.world import Pose
+
+SETTLE_MAX_S = 1.0  # a motion's end is held until the robot is still, at most this long
+SETTLE_SPEED = 0.005  # [rad/s]: still
+START_SETTLE_S = 0.5  # the robot and the objects come to rest under gravity before the first motion
+HAND_MOVE_S = 0.3  # the fingers travel to their new command in this time ...
+HAND_HOLD_S = 0.2  # ... and hold it this long before the hand is measured
+CLOSE_MAX_S = 1.5  # a closing hand stops after this long, touching or not
+DROP_M = 0.02  # a held object 2 cm off its grasp has left the hand
+PUSH_M, PUSH_RAD = 0.003, math.radians(3.0)  # an object not held that moved more was pushed
+SAMPLE_TICKS = 5  # TCP errors, contacts and drops are looked at every 10 ms
+FRAME_TICKS = 25  # a replay frame every 50 ms
+
+
+@dataclass
+class _Motion:
+    """What one motion (or hand action) did in physics."""
+
+    tcp: dict[str, list[float]] = field(default_factory=dict)  # side -> TCP errors [m] at the samples
+    contacts: dict[tuple[str, str], float] = field(default_factory=dict)  # unintended: (robot link, other) -> first time
+    touches: dict[tuple[str, str], float] = field(default_factory=dict)  # every (robot link, object) contact -> first time
+    physical_s: float = 0.0
+
+
+class PhysicsSimulator:
+    """The runner's simulator on MuJoCo (``executor.simulator.Simulator``)."""
+
+    name = "physics"
+
+    def __init__(self, spec, scene: Scene, resolution_rad: float, *, compensate: bool = True, physics_scene: Scene | None = None,
+                 record: bool = False) -> None:  # fmt: skip
+        """``physics_scene``: the world physics runs in, if it is not the one planned in (a
+        table that stands higher than the planner believes)."""
+        self.spec, self.scene, self.compensate, self.record = spec, scene, compensate, record
+        self.physical_scene = physics_scene or scene
+        problems = require_physics(spec, self.physical_scene, self.physical_scene.objects)
+        missing = sorted(set(scene.objects) - set(self.physical_scene.objects))
+        if missing:
+            problems.append(Problem(str(self.physical_scene.file), "objects", f"the physics scene lacks {', '.join(missing)} of the task's scene"))
+        if problems:  # before anything runs: one message naming what physics lacks
+            raise InputFileError(problems)
+        self.check = KinematicSimulator(resolution_rad)
+        self.compliance = Compliance(spec)
+        self.kin = Kinematics(spec)
+        self.pm: PhysicsModel | None = None
+        self.data: mujoco.MjData | None = None
+        self.cmd = np.zeros(spec.nq)  # the servos' commands now (plan coordinates + compensation)
+        self.targets: dict[str, Pose] = {}  # placed object -> where it was meant to go
+        self.grasped: dict[str, Pose] = {}  # held object -> its grasp when the hand closed on it
+        self.wall_s = 0.0
+        self.physical_s = 0.0
+        self.hands = {s: spec.indices(a.hand) for s, a in spec.arms.items()}
+        self.springs = self.compliance.springs
+        self._holding: dict[str, str] = {}  # side -> what it holds in the motion under way
+        self._touchable: dict[str | None, set[str]] = {}  # side -> objects its hand may touch in it
+        self.held: dict[str, str] = {}  # side -> what physics has the hand hold
+        self.damping_over_stiffness = np.zeros(spec.nq)  # kv / kp per servo (set with the model)
+        model = spec.model
+        links = {f.name: f.parentJoint for f in model.frames if f.type == pin.FrameType.BODY}
+        #: per joint index: the links it moves (a finger joint stops closing when one touches)
+        self.moved_by = {k: {n for n, j in links.items() if below(model, j, model.getJointId(jn))} for k, jn in enumerate(spec.joint_names)}
+
+    # -- the model ---------------------------------------------------------------------
+    def _ensure(self, world: World) -> None:
+        if self.pm is not None:
+            return
+        objects = dict(world.state.objects)
+        for side, att in world.state.attachments.items():
+            objects[att.object] = Pose.from_se3(self.kin.tcp_pose(world.q, side) * att.tcp_T_object.to_se3())
+        self.pm = build(self.spec, self.physical_scene, objects, world.q)
+        self.data = mujoco.MjData(self.pm.model)
+        d, pm = self.data, self.pm
+        self.damping_over_stiffness = -pm.model.actuator_biasprm[pm.actuator, 2] / pm.model.actuator_gainprm[pm.actuator, 0]
+        d.qpos[pm.qpos] = world.q
+        for name, pose in objects.items():
+            a = pm.object_qpos[name]
+            x, y, z, w = pose.quaternion
+            d.qpos[a : a + 7] = [*pose.position, w, x, y, z]
+        self.cmd = world.q.copy()  # the fingers hold their shape (a held object is squeezed below)
+        self.cmd = self._command(world.q, world)
+        d.ctrl[pm.actuator] = self.cmd
+        mujoco.mj_forward(pm.model, d)
+        for side, att in world.state.attachments.items():
+            self.grasped.setdefault(att.object, att.tcp_T_object)
+            self.held[side] = att.object
+            open_, closed = self._hand_shapes(side)  # a hand holding at the start squeezes as a grab would
+            self.cmd[self.hands[side]] = world.q[self.hands[side]] + np.sign(closed - open_) * self.spec.physics.squeeze[self.hands[side]]
+        d.ctrl[pm.actuator] = self.cmd
+        self._run(int(START_SETTLE_S / TIMESTEP_S), _Motion())
+        self._measure(world)
+
+    def start(self, world: World) -> str | None:
+        """Before the first step: build the model, let the robot and the objects settle, and
+        open every hand that holds nothing (a friction grasp closes from open; the plans then
+        start from the world as physics measured it)."""
+        self._ensure(world)
+        empty = {s: self._hand_shapes(s)[0] for s in self.hands if s not in world.state.attachments}
+        shut = [s for s, g in empty.items() if np.max(np.abs(world.q[self.hands[s]] - g)) > 1e-6]
+        if shut:
+            self._move_hands({s: empty[s] for s in shut}, _Motion(), 0.0, None)
+            self._run(int(HAND_HOLD_S / TIMESTEP_S), _Motion())
+            self._measure(world)
+        return (f"physics ({'compensated' if self.compensate else 'not compensated'}): the world settled under gravity"
+                + (f"; the {' and '.join(shut)} hand{'s' if len(shut) > 1 else ''}, empty, opened before the first step (a grasp closes from open)" if shut else ""))
+
+    def _command(self, q_plan: np.ndarray, world: World, v: np.ndarray | None = None, a: np.ndarray | None = None) -> np.ndarray:
+        """The servo commands that make the robot follow ``q_plan`` (moving with ``v``, ``a``):
+        the plan, plus the velocity feed-forward (kv / kp) v -- a servo damps the velocity
+        error, not the velocity --, plus with compensation K^-1 times the torques gravity and
+        (in motion) the inverse dynamics ask, with what the hands carry (robots/compliance.py).
+        The fingers keep their commands (a grab, a release and an open set them: ``effect``)."""
+        cmd = self.spec.apply_couplings(q_plan)
+        if v is not None:
+            cmd = cmd + self.damping_over_stiffness * v
+        if self.compensate:
+            cmd = cmd + self.compliance.compensation(self.spec.apply_couplings(q_plan), self._payloads(world), v, a)
+        for side, idx in self.hands.items():
+            cmd[idx] = self.cmd[idx]
+        return cmd
+
+    def _payloads(self, world: World) -> tuple[Payload, ...]:
+        out = []
+        for side, att in world.state.attachments.items():
+            t = self.scene.object(att.object).type
+            n = len(world.state.holders_of(att.object))
+            com = (att.tcp_T_object.to_se3() * t.center_offset()).translation
+            out.append(Payload(side, float(t.mass_kg or 0.0) / n, com))
+        return tuple(out)
+
+    def _hand_shapes(self, side: str) -> tuple[np.ndarray, np.ndarray]:
+        arm = self.spec.arm(side)
+        return tuple(self.spec.hand_configuration(arm.hand, arm.hand_shape(k)) for k in ("open", "closed"))  # type: ignore[return-value]
+
+    # -- stepping ------------------------------------------------------------------------
+    def _run(self, ticks: int, motion: _Motion, plan=None, t0: float = 0.0, frames: list | None = None) -> str | None:
+        """Step ``ticks`` times; ``plan(i) -> (q_plan, cmd)`` gives each tick's command (None:
+        hold). Samples TCP errors, contacts and drops; returns a drop's message or None."""
+        pm, d = self.pm, self.data
+        assert pm is not None and d is not None
+        q_plan = None
+        for i in range(1, ticks + 1):
+            if plan is not None:
+                q_plan, self.cmd = plan(i)
+                d.ctrl[pm.actuator] = self.cmd
+            mujoco.mj_step(pm.model, d)
+            motion.physical_s += TIMESTEP_S
+            if i % SAMPLE_TICKS == 0 or i == ticks:
+                t = t0 + motion.physical_s
+                self._contacts(motion, t)
+                if q_plan is not None:
+                    self._tcp_errors(motion, q_plan)
+                dropped = self._dropped(t)
+                if dropped:
+                    return dropped
+            if frames is not None and i % FRAME_TICKS == 0:
+                frames.append(self._frame(t0 + motion.physical_s, q_plan))
+        return None
+
+    def _settle(self, motion: _Motion, t0: float, frames) -> str | None:
+        d = self.data
+        for _ in range(int(SETTLE_MAX_S / (SAMPLE_TICKS * TIMESTEP_S))):
+            dropped = self._run(SAMPLE_TICKS, motion, None, t0 + motion.physical_s, frames)
+            if dropped:
+                return dropped
+            if np.max(np.abs(d.qvel[self.pm.dof[self.springs]])) < SETTLE_SPEED:
+                break
+        return None
+
+    def _measured_q(self) -> np.ndarray:
+        q = self.data.qpos[self.pm.qpos].copy()
+        return np.clip(q, self.spec.lower, self.spec.upper)  # physics' joint limits are soft
+
+    def _tcp_errors(self, motion: _Motion, q_plan: np.ndarray) -> None:
+        q = self._measured_q()
+        for side in self.spec.arms:
+            e = np.linalg.norm(self.kin.tcp_pose(q, side).translation - self.kin.tcp_pose(q_plan, side).translation)
+            motion.tcp.setdefault(side, []).append(float(e))
+
+    def _contacts(self, motion: _Motion, t: float) -> None:
+        """Every contact of a robot body the plan did not intend: a link against an obstacle,
+        another link or an object its hand neither holds nor is about to take."""
+        pm, d = self.pm, self.data
+        for c in d.contact[: d.ncon]:
+            a, b = pm.owner[c.geom1], pm.owner[c.geom2]
+            if a[0] != "robot":
+                a, b = b, a
+            if a[0] != "robot" or c.dist > 0:
+                continue
+            if b[0] == "object":
+                motion.touches.setdefault((a[1], b[1]), round(t, 3))
+                if b[1] in self._touchable.get(self._side_of(a[1]), ()):
+                    continue
+            motion.contacts.setdefault((a[1], f"{b[0]}:{b[1]}" if b[0] != "robot" else b[1]), round(t, 3))
+
+    def _side_of(self, link: str) -> str | None:
+        return next((s for s, a in self.spec.arms.items() if link in a.hand_links), None)
+
+    def _object_pose(self, name: str) -> Pose:
+        a = self.pm.object_qpos[name]
+        x, y, z, w, qx, qy, qz = self.data.qpos[a : a + 7]
+        q = np.array([qx, qy, qz, w]) / np.linalg.norm([qx, qy, qz, w])
+        return Pose((float(x), float(y), float(z)), tuple(float(v) for v in (q if q[3] >= 0 else -q)))  # type: ignore[arg-type]
+
+    def _grasp_now(self, side: str, name: str) -> pin.SE3:
+        return self.kin.tcp_pose(self._measured_q(), side).inverse() * self._object_pose(name).to_se3()
+
+    def _dropped(self, t: float) -> str | None:
+        for side, name in self._holding.items():
+            ref = self.grasped.get(name)
+            if ref is None:
+                continue
+            off = float(np.linalg.norm(self._grasp_now(side, name).translation - ref.to_se3().translation))
+            if off > DROP_M:
+                p = self._object_pose(name).position
+                return (f"{name} dropped from the {side} hand at t = {t:.2f} s: {off * 1000:.0f} mm off its grasp, "
+                        f"at ({p[0]:.3f}, {p[1]:.3f}, {p[2]:.3f} m)")  # fmt: skip
+        return None
+
+    def _frame(self, t: float, q_plan) -> dict:
+        q = self._measured_q()
+        frame = {
+            "t_s": round(t, 4),
+            "q": [round(float(v), 6) for v in q],
+            "objects": {n: [round(v, 6) for v in (*p.position, *p.quaternion)] for n in self.pm.objects for p in [self._object_pose(n)]},
+            "held": sorted(self._holding.values()),
+            "held_by": dict(sorted(self._holding.items())),
+        }
+        if q_plan is not None:  # the planned TCPs: the replay draws them as ghost lines
+            frame["plan_tcp"] = {s: [round(float(v), 4) for v in self.kin.tcp_pose(q_plan, s).translation] for s in self.spec.arms}
+        return frame
+
+    # -- what the runner calls -------------------------------------------------------------------
+    def execute(self, world: World, traj: Trajectory, allowed: tuple[tuple[str, str], ...], t0: float) -> Execution:
+        trial = world.fork()
+        ex = self.check.execute(trial, traj, allowed, t0)  # the plan, in our own model
+        if not ex.ok:
+            return ex
+        wall = time.perf_counter()
+        self._ensure(world)
+        self._begin(world, allowed)
+        idx = np.array([self.spec.joint_index(j) for j in traj.joint_names])
+        q_plan = world.q.copy()
+        q_plan[idx] = traj.start
+        offset = self.cmd - self._command(q_plan, world)  # blended away over the motion: no jump
+        offset[[i for ix in self.hands.values() for i in ix]] = 0.0
+        n = max(1, math.ceil(traj.duration / TIMESTEP_S - 1e-9))
+
+        v, a = np.zeros(self.spec.nq), np.zeros(self.spec.nq)
+
+        def plan(i: int):
+            q = world.q.copy()
+            q[idx], v[idx], a[idx] = _sample(traj, min(i * TIMESTEP_S, traj.duration))
+            return q, self._command(q, world, self.spec.apply_couplings(v), self.spec.apply_couplings(a)) + (1.0 - i / n) * offset
+
+        motion, frames = _Motion(), [] if self.record else None
+        before = {name: self._object_pose(name) for name in self.pm.objects if name not in self._holding.values()}
+        dropped = self._run(n, motion, plan, t0, frames) or self._settle(motion, t0, frames)
+        out = Execution(not dropped, motion.physical_s, frames=frames or [], chain_error=ex.chain_error)
+        if dropped:
+            out.problems.append(dropped)
+        out.physics = self._summary(motion, before)
+        self._measure(world)
+        self.wall_s += time.perf_counter() - wall
+        self.physical_s += motion.physical_s
+        return out
+
+    def effect(self, world: World, before_q: np.ndarray, act, t0: float) -> Execution | None:
+        """After an effect on ``world`` (a grab, place, open, close, a hand-over's transfer):
+        the hands follow in physics. A hand that lets go opens; one that takes an object opens,
+        then closes each finger until it touches the object and squeezes (``_close_on``); any
+        other hand whose shape changed goes to it."""
+        wall = time.perf_counter()
+        self._ensure(world)
+        op = getattr(act, "op", None)
+        now = {s: a.object for s, a in world.state.attachments.items()}
+        taken = {s: o for s, o in now.items() if self.held.get(s) != o}
+        let_go = [s for s in self.held if s not in now]
+        reshaped = [s for s, ix in self.hands.items() if s not in taken and s not in let_go and np.max(np.abs(world.q[ix] - before_q[ix])) > 1e-9]
+        self._begin(world, tuple((o, s) for s, o in {**world.released, **taken}.items()))
+        self._holding = {s: o for s, o in now.items() if s not in taken}  # a new grasp is not held yet
+        goal = {s: self._hand_shapes(s)[0] for s in [*let_go, *taken]} | {s: world.q[self.hands[s]] for s in reshaped}
+        involved = {op.object} if op is not None and op.object else set(taken.values())
+        before = {n: self._object_pose(n) for n in self.pm.objects if not world.state.holders_of(n) and n not in involved}
+        motion, frames = _Motion(), [] if self.record else None
+        problems = []
+        dropped = self._move_hands(goal, motion, t0, frames)
+        if dropped:
+            problems.append(dropped)
+        if taken:
+            problems += self._close_on(taken, motion, t0, frames)
+        dropped = self._run(int(HAND_HOLD_S / TIMESTEP_S), motion, None, t0 + motion.physical_s, frames)
+        if dropped:
+            problems.append(dropped)
+        for s, name in taken.items():
+            self.grasped[name] = Pose.from_se3(self._grasp_now(s, name))
+        self.held = now
+        self._holding = dict(now)
+        if op is not None and op.kind is OpKind.PLACE and op.object:
+            self.targets[op.object] = target_pose(op, self.scene, world.state)
+        out = Execution(not problems, motion.physical_s, problems=problems, frames=frames or [])
+        out.physics = self._summary(motion, before)
+        self._measure(world)
+        self.wall_s += time.perf_counter() - wall
+        self.physical_s += motion.physical_s
+        return out
+
+    def _move_hands(self, goal: dict[str, np.ndarray], motion: _Motion, t0: float, frames) -> str | None:
+        """The hands' commands from where they are to ``goal`` (side -> hand joints) in HAND_MOVE_S."""
+        if not goal:
+            return None
+        start = {s: self.cmd[self.hands[s]].copy() for s in goal}
+        ticks = int(HAND_MOVE_S / TIMESTEP_S)
+
+        def plan(i: int):
+            cmd = self.cmd.copy()
+            for s, g in goal.items():
+                cmd[self.hands[s]] = start[s] + min(1.0, i / ticks) * (g - start[s])
+            return None, cmd
+
+        return self._run(ticks, motion, plan, t0 + motion.physical_s, frames)
+
+    def _close_on(self, taken: dict[str, str], motion: _Motion, t0: float, frames) -> list[str]:
+        """Each hand of ``taken`` closes on its object: every finger joint moves towards the
+        hand's ``closed`` configuration at its speed limit until a body it moves touches the
+        object, then is commanded ``squeeze`` past where it stopped; a hand whose fingers
+        touch the object with fewer than two bodies holds nothing (one problem each)."""
+        phys = self.spec.physics
+        active = {s: np.ones(len(self.hands[s]), dtype=bool) for s in taken}
+        closed = {s: self._hand_shapes(s)[1] for s in taken}
+        for _ in range(int(CLOSE_MAX_S / (SAMPLE_TICKS * TIMESTEP_S))):
+            for s, name in taken.items():
+                idx = self.hands[s]
+                touching = self._touching(s, name)
+                q = self.data.qpos[self.pm.qpos[idx]]
+                for k, j in enumerate(idx):
+                    if not active[s][k]:
+                        continue
+                    direction = np.sign(closed[s][k] - self.cmd[j])
+                    if touching & self.moved_by[j]:  # this joint's finger is on the object: squeeze
+                        active[s][k] = False
+                        self.cmd[j] = q[k] + np.sign(closed[s][k] - self._hand_shapes(s)[0][k]) * phys.squeeze[j]
+                    elif direction == 0:
+                        active[s][k] = False
+                    else:
+                        step = self.spec.velocity[j] * SAMPLE_TICKS * TIMESTEP_S
+                        self.cmd[j] = closed[s][k] if abs(closed[s][k] - self.cmd[j]) <= step else self.cmd[j] + direction * step
+            if not any(a.any() for a in active.values()):
+                break
+            self.data.ctrl[self.pm.actuator] = self.cmd
+            self._run(SAMPLE_TICKS, motion, None, t0 + motion.physical_s, frames)
+        problems = []
+        for s, name in taken.items():
+            touching = self._touching(s, name)
+            if len(touching) < 2:
+                on = f" (only {', '.join(sorted(touching))})" if touching else ""
+                problems.append(f"the {s} hand closed on {name} but fewer than two of its bodies touch it{on}: it holds nothing")
+        return problems
+
+    def finish(self, world: World) -> dict | None:
+        """The run's physics: each placed object's final error against its target, times."""
+        if self.pm is None:
+            return None
+        placements = {}
+        for name, target in sorted(self.targets.items()):
+            e_m, e_rad = placement_error(self.scene, name, self._object_pose(name), target)
+            placements[name] = {"error_mm": round(e_m * 1000, 2), "error_deg": round(math.degrees(e_rad), 2)}
+        return {
+            "compensate": self.compensate,
+            "placements": placements,
+            "physical_s": round(self.physical_s, 3),
+            "wall_s": round(self.wall_s, 3),
+            "realtime_factor": round(self.physical_s / self.wall_s, 2) if self.wall_s else None,
+        }
+
+    # -- bookkeeping -----------------------------------------------------------------------------
+    def _begin(self, world: World, allowed) -> None:
+        """What the hands hold and may touch during the next motion."""
+        self._holding = {s: a.object for s, a in world.state.attachments.items()}
+        touch: dict[str | None, set[str]] = {}
+        for obj, side in allowed:
+            touch.setdefault(side, set()).add(obj)
+        for side, obj in self._holding.items():
+            touch.setdefault(side, set()).add(obj)
+        self._touchable = touch
+        for obj in list(self.grasped):
+            if obj not in self._holding.values():
+                del self.grasped[obj]
+
+    def _touching(self, side: str, name: str) -> set[str]:
+        pm, d = self.pm, self.data
+        links = set(self.spec.arm(side).hand_links)
+        out = set()
+        for c in d.contact[: d.ncon]:
+            a, b = pm.owner[c.geom1], pm.owner[c.geom2]
+            for x, y in ((a, b), (b, a)):
+                if x[0] == "robot" and x[1] in links and y == ("object", name) and c.dist <= 0:
+                    out.add(x[1])
+        return out
+
+    def _measure(self, world: World) -> None:
+        """The world as physics has it: joints, objects, each held object's grasp now."""
+        world.q[:] = self._measured_q()
+        for name in self.pm.objects:
+            holders = world.state.holders_of(name)
+            if not holders:
+                world.state.objects[name] = self._object_pose(name)
+        for side, att in list(world.state.attachments.items()):
+            if len(world.state.holders_of(att.object)) == 1:
+                world.state.attachments[side] = type(att)(att.object, side, Pose.from_se3(self._grasp_now(side, att.object)))
+
+    def _summary(self, motion: _Motion, before: dict[str, Pose]) -> dict:
+        tcp = {s: {"max_mm": round(max(v) * 1000, 2), "rms_mm": round(math.sqrt(float(np.mean(np.square(v)))) * 1000, 2)}
+               for s, v in motion.tcp.items() if v}  # fmt: skip
+        slip = {}
+        for side, name in self._holding.items():
+            ref = self.grasped.get(name)
+            if ref is not None:
+                slip[name] = round(float(np.linalg.norm(self._grasp_now(side, name).translation - ref.to_se3().translation)) * 1000, 2)
+        pushed = []
+        for name, pose in before.items():
+            now = self._object_pose(name)
+            moved = float(np.linalg.norm(np.subtract(now.position, pose.position)))
+            turned = float(np.linalg.norm(pin.log3(pose.to_se3().rotation.T @ now.to_se3().rotation)))
+            if moved > PUSH_M or turned > PUSH_RAD:
+                by = sorted({link for (link, obj), _ in motion.touches.items() if obj == name})
+                pushed.append({"object": name, "moved_mm": round(moved * 1000, 1), "turned_deg": round(math.degrees(turned), 1), "by": by})
+        contacts = [{"t_s": t, "link": link, "other": other} for (link, other), t in sorted(motion.contacts.items(), key=lambda kv: kv[1])]
+        return {"tcp_error": tcp, "slip_mm": slip, "contacts": contacts, "pushed": pushed, "physical_s": round(motion.physical_s, 3)}
+
+
+def _sample(traj: Trajectory, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Positions, velocities and accelerations at ``t`` (linear between samples)."""
+    k = int(np.clip(np.searchsorted(traj.times, t, side="right") - 1, 0, len(traj.times) - 2)) if len(traj.times) > 1 else 0
+    if len(traj.times) == 1:
+        return traj.positions[0], traj.velocities[0], traj.accelerations[0]
+    w = float(np.clip((t - traj.times[k]) / (traj.times[k + 1] - traj.times[k]), 0.0, 1.0))
+    return tuple((1 - w) * x[k] + w * x[k + 1] for x in (traj.positions, traj.velocities, traj.accelerations))  # type: ignore[return-value]
+
+
+def placement_error(scene: Scene, name: str, pose: Pose, target: Pose) -> tuple[float, float]:
+    """Distance [m] between the object's geometry centre and its target's, and the smallest
+    rotation [rad] between them over the object's symmetries (a cube turned by 90 deg is placed)."""
+    t = scene.object(name).type
+    A, B = object_placement(t, pose), object_placement(t, target)
+    angle = min(float(np.linalg.norm(pin.log3(B.rotation.T @ A.rotation @ S.rotation))) for S in t.symmetries())
+    return float(np.linalg.norm(A.translation - B.translation)), angle
+    if acc is None:
+        return {k: (v.copy() if isinstance(v, (dict, list)) else v) for k, v in new.items()}
+    for side, e in new["tcp_error"].items():
+        old = acc["tcp_error"].get(side, {"max_mm": 0.0, "rms_mm": 0.0})
+        acc["tcp_error"][side] = {"max_mm": max(old["max_mm"], e["max_mm"]), "rms_mm": max(old["rms_mm"], e["rms_mm"])}
+    for name, mm in new["slip_mm"].items():
+        acc["slip_mm"][name] = max(acc["slip_mm"].get(name, 0.0), mm)
+    seen = {(c["link"], c["other"]) for c in acc["contacts"]}
+    acc["contacts"] += [c for c in new["contacts"] if (c["link"], c["other"]) not in seen]
+    acc["pushed"] += new["pushed"]
+    acc["physical_s"] = round(acc["physical_s"] + new["physical_s"], 3)
+    return acc

@@ -1,0 +1,127 @@
+"""Approach and depart: a hand touches an object only on a short straight piece along its axis.
+
+A motion may be allowed to touch an object its hand does not hold -- the object a grab takes
+(its goal has the fingers around it) or the one the hand just let go of (its start has them
+there). Our collision model then ignores that pair along the *whole* path, which no robot
+can afford: a hand that sweeps through a cube on its way pushes it (issue 21). With
+``PlanRequest.approach_m`` > 0 the planner keeps the allowance to two short pieces:
+
+* depart: from a start that touches such an object, the TCP backs off ``approach_m`` along
+  its approach axis (TCP -z, orientation kept; where that leaves the joint limits, straight
+  up, or 70 % or 40 % of the distance), a straight joint-space piece;
+* approach: to a goal that touches one, the mirror piece from the backed-off pose;
+
+and plans between the backed-off configurations with no such allowance (so smoothing and
+shortcuts cannot cut through the object either). Where a backed-off pose is out of reach or
+not free, the motion keeps the allowance along its whole path (``Ends.notes`` says why).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import pinocchio as pin
+
+from robots.kinematics import Kinematics
+from robots.spec import RobotSpec
+
+APPROACH_M = 0.05  # physics runs: 5 cm straight along the hand's axis at a grab's end and a release's start
+DLS_DAMPING = 1e-3
+DLS_ITERATIONS = 15
+TOLERANCE_M = 1e-4
+
+
+@dataclass
+class Ends:
+    """The search's start and goals, and what joins them to the motion's own."""
+
+    origin: np.ndarray  # the motion's start (arm vector)
+    start: np.ndarray  # ... the search's: the origin, or the departure from it
+    departed: bool
+    goals: list[np.ndarray]  # arm vectors the search ends at (approach poses, or the goals)
+    goal_of: list[int]  # each search goal's index in the motion's goals
+    approached: list[bool]
+    notes: list[str] = field(default_factory=list)
+
+    def join(self, path: np.ndarray, goals: list[np.ndarray], k: int) -> np.ndarray:
+        """The motion's path from the search's (ending at search goal ``k``)."""
+        head = [np.array([self.origin])] if self.departed else []
+        tail = [np.array([goals[self.goal_of[k]]])] if self.approached[k] else []
+        return np.concatenate([*head, path, *tail])
+
+
+def backed_off(kin: Kinematics, spec: RobotSpec, q: np.ndarray, side: str, distance: float) -> np.ndarray | None:
+    """``q`` with the arm of ``side`` moved so that its TCP stands back from where it is,
+    orientation kept: ``distance`` along its approach axis (TCP -z), else straight up, each
+    also at 70 % and 40 % of it (damped least squares; the first within the joint limits).
+    None: none is."""
+    for share in BACK_OFF_SHARES:
+        for axis in ("tcp", "up"):
+            x = _moved(kin, spec, q, side, share * distance, axis)
+            if x is not None:
+                return x
+    return None
+
+
+BACK_OFF_SHARES = (1.0, 0.7, 0.4)
+
+
+def _moved(kin: Kinematics, spec: RobotSpec, q: np.ndarray, side: str, distance: float, axis: str) -> np.ndarray | None:
+    arm = spec.arm(side)
+    idx = spec.indices(arm.group)
+    lo, hi = spec.lower[idx] + 1e-6, spec.upper[idx] - 1e-6
+    T0 = kin.tcp_pose(q, side)
+    if axis == "tcp":
+        target = T0 * pin.SE3(np.eye(3), np.array([0.0, 0.0, -distance]))
+    else:
+        target = pin.SE3(T0.rotation, T0.translation + np.array([0.0, 0.0, distance]))
+    x = q.copy()
+    for _ in range(DLS_ITERATIONS * 2):
+        T = kin.tcp_pose(x, side)
+        e = np.concatenate([target.translation - T.translation, pin.log3(target.rotation @ T.rotation.T)])
+        if np.linalg.norm(e[:3]) < TOLERANCE_M and np.linalg.norm(e[3:]) < 1e-3:
+            break
+        J = kin.frame_jacobian(x, arm.tcp, arm.group)
+        x[idx] = np.clip(x[idx] + J.T @ np.linalg.solve(J @ J.T + DLS_DAMPING * np.eye(6), e), lo, hi)  # the others make up for a joint at its limit
+    T = kin.tcp_pose(x, side)
+    if np.linalg.norm(target.translation - T.translation) > TOLERANCE_M or spec.limit_violations(x):
+        return None
+    return x
+
+
+def ends(spec: RobotSpec, kin: Kinematics, full: np.ndarray, idx: np.ndarray, start: np.ndarray, goals: list[np.ndarray],
+         strict_valid, touching_sides, segment_free, distance: float) -> Ends:  # fmt: skip
+    """Where the search runs without the allowance. ``strict_valid(x)``: free with no
+    allowance; ``touching_sides(x)``: the arms whose hands touch an object there;
+    ``segment_free(a, b)``: free with the allowance (the straight pieces)."""
+
+    def off(x: np.ndarray) -> np.ndarray | None:
+        if strict_valid(x):
+            return x
+        q = full.copy()
+        q[idx] = x
+        for side in touching_sides(x):
+            q = backed_off(kin, spec, q, side, distance)
+            if q is None:
+                return None
+        y = q[idx]
+        return y if strict_valid(y) and segment_free(x, y) else None
+
+    out = Ends(start, start, False, [], [], [])
+    s = off(start)
+    if s is None:
+        out.notes.append(f"the start touches an object and no straight departure of {distance * 100:.0f} cm is free: "
+                         "the allowed contact covers the whole path")  # fmt: skip
+    elif s is not start:
+        out.start, out.departed = s, True
+    for k, g in enumerate(goals):
+        a = off(g)
+        if a is None:
+            continue
+        out.goals.append(a)
+        out.goal_of.append(k)
+        out.approached.append(a is not g)
+    if not out.goals:
+        out.notes.append(f"no goal has a free straight approach of {distance * 100:.0f} cm: the allowed contact covers the whole path")
+    return out
