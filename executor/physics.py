@@ -331,7 +331,7 @@ class PhysicsSimulator:
             problems.append(dropped)
         if taken:
             problems += self._close_on(taken, motion, t0, frames)
-        dropped = self._run(int(HAND_HOLD_S / TIMESTEP_S), motion, None, t0 + motion.physical_s, frames)
+        dropped = self._hold(motion, t0, frames)
         if dropped:
             problems.append(dropped)
         for s, name in taken.items():
@@ -346,6 +346,19 @@ class PhysicsSimulator:
         self.wall_s += time.perf_counter() - wall
         self.physical_s += motion.physical_s
         return out
+
+    def _hold(self, motion: _Motion, t0: float, frames) -> str | None:
+        """Hold the commands until the fingers and what they hold are still (at least
+        HAND_HOLD_S, at most SETTLE_MAX_S): a grasp settles before the hand is measured."""
+        d = self.data
+        fingers = self.pm.dof[[i for ix in self.hands.values() for i in ix]]
+        ticks = int(HAND_HOLD_S / TIMESTEP_S)
+        dropped = self._run(ticks, motion, None, t0 + motion.physical_s, frames)
+        for _ in range(int((SETTLE_MAX_S - HAND_HOLD_S) / (SAMPLE_TICKS * TIMESTEP_S))):
+            if dropped or np.max(np.abs(d.qvel[fingers])) < SETTLE_SPEED:
+                break
+            dropped = self._run(SAMPLE_TICKS, motion, None, t0 + motion.physical_s, frames)
+        return dropped
 
     def _move_hands(self, goal: dict[str, np.ndarray], motion: _Motion, t0: float, frames) -> str | None:
         """The hands' commands from where they are to ``goal`` (side -> hand joints) in HAND_MOVE_S."""

@@ -7,12 +7,15 @@ can afford: a hand that sweeps through a cube on its way pushes it (issue 21). W
 ``PlanRequest.approach_m`` > 0 the planner keeps the allowance to two short pieces:
 
 * depart: from a start that touches such an object, the TCP backs off ``approach_m`` along
-  its approach axis (TCP -z, orientation kept; where that leaves the joint limits, straight
-  up, or 70 % or 40 % of the distance), a straight joint-space piece;
+  its approach axis (TCP -z, orientation kept within 10 deg; where the joint limits do not
+  allow it, straight up, or 70 % or 40 % of the distance), a straight joint-space piece;
 * approach: to a goal that touches one, the mirror piece from the backed-off pose;
 
 and plans between the backed-off configurations with no such allowance (so smoothing and
-shortcuts cannot cut through the object either). Where a backed-off pose is out of reach or
+shortcuts cannot cut through the object either). A held object resting on a support -- just
+grabbed at the start, set down at a place's goal -- is the same case: our model tolerates it
+touching the table, so a path could drag it along; the object leaves and meets the support
+on the straight pieces, and between them keeps ``CLEARANCE_M`` above every support. Where a backed-off pose is out of reach or
 not free, the motion keeps the allowance along its whole path (``Ends.notes`` says why).
 """
 
@@ -27,9 +30,13 @@ from robots.kinematics import Kinematics
 from robots.spec import RobotSpec
 
 APPROACH_M = 0.05  # physics runs: 5 cm straight along the hand's axis at a grab's end and a release's start
+CLEARANCE_M = 0.01  # a carried object between the straight pieces: this far above any support
+RESTING_M = 0.005  # ... and closer than this it rests on one (the pieces lift it off, set it down)
 DLS_DAMPING = 1e-3
-DLS_ITERATIONS = 15
-TOLERANCE_M = 1e-4
+DLS_ITERATIONS = 40
+TOLERANCE_M = 2e-3  # a departure need not be exact: the straight piece is checked
+ROTATION_WEIGHT = 0.3  # the hand may turn a little on the way out (a wrist at its limit)
+ROTATION_TOLERANCE_RAD = np.radians(10.0)
 
 
 @dataclass
@@ -77,15 +84,17 @@ def _moved(kin: Kinematics, spec: RobotSpec, q: np.ndarray, side: str, distance:
     else:
         target = pin.SE3(T0.rotation, T0.translation + np.array([0.0, 0.0, distance]))
     x = q.copy()
-    for _ in range(DLS_ITERATIONS * 2):
+    W = np.diag([1.0, 1.0, 1.0, ROTATION_WEIGHT, ROTATION_WEIGHT, ROTATION_WEIGHT])
+    for _ in range(DLS_ITERATIONS):
         T = kin.tcp_pose(x, side)
         e = np.concatenate([target.translation - T.translation, pin.log3(target.rotation @ T.rotation.T)])
-        if np.linalg.norm(e[:3]) < TOLERANCE_M and np.linalg.norm(e[3:]) < 1e-3:
+        if np.linalg.norm(e[:3]) < TOLERANCE_M and np.linalg.norm(e[3:]) < ROTATION_TOLERANCE_RAD:
             break
-        J = kin.frame_jacobian(x, arm.tcp, arm.group)
-        x[idx] = np.clip(x[idx] + J.T @ np.linalg.solve(J @ J.T + DLS_DAMPING * np.eye(6), e), lo, hi)  # the others make up for a joint at its limit
+        J = W @ kin.frame_jacobian(x, arm.tcp, arm.group)
+        # a joint at its limit stays there; the others make up for it
+        x[idx] = np.clip(x[idx] + J.T @ np.linalg.solve(J @ J.T + DLS_DAMPING * np.eye(6), W @ e), lo, hi)
     T = kin.tcp_pose(x, side)
-    if np.linalg.norm(target.translation - T.translation) > TOLERANCE_M or spec.limit_violations(x):
+    if np.linalg.norm(target.translation - T.translation) > TOLERANCE_M or np.linalg.norm(pin.log3(target.rotation.T @ T.rotation)) > ROTATION_TOLERANCE_RAD:
         return None
     return x
 
@@ -124,4 +133,26 @@ def ends(spec: RobotSpec, kin: Kinematics, full: np.ndarray, idx: np.ndarray, st
         out.approached.append(a is not g)
     if not out.goals:
         out.notes.append(f"no goal has a free straight approach of {distance * 100:.0f} cm: the allowed contact covers the whole path")
+    return out
+
+
+def lowest_clearance(kin: Kinematics, scene, state, q: np.ndarray, sides) -> dict[str, float]:
+    """Per arm of ``sides`` that holds an object: the height of the object's lowest point
+    above the top of the support under it [m] (inf: none under it)."""
+    out = {}
+    for side in sides:
+        att = state.attachments.get(side)
+        if att is None:
+            continue
+        t = scene.object(att.object).type
+        M = kin.tcp_pose(q, side) * att.tcp_T_object.to_se3() * t.center_offset()  # the geometry's centre
+        R, c = M.rotation, M.translation
+        if t.shape == "box":
+            half = np.asarray(t.size) / 2
+            bottom = c[2] - float(np.abs(R[2]) @ half)
+        else:
+            r, h = t.size
+            bottom = c[2] - (abs(R[2, 2]) * h / 2 + r * np.sqrt(max(0.0, 1.0 - R[2, 2] ** 2)))
+        tops = [o.top_z() for o in scene.supports if o.contains_xy(c[0], c[1])]
+        out[side] = bottom - max(tops) if tops else np.inf
     return out

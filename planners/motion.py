@@ -183,7 +183,8 @@ class MotionPlanner:
         if status is not None:
             return self._fail(result, status, message, checker)
         ends, search = None, None
-        if req.approach_m > 0 and req.allowed:  # touch what the hands do not hold only on straight pieces at the ends
+        holding = [s for s in req.state.attachments if self.spec.arm(s).group in req.groups]
+        if req.approach_m > 0 and (req.allowed or holding):  # touch what the hands do not hold only on straight pieces at the ends
             ends, search = self._approach_ends(req, idx, start_full, start, goals, segment_free)
             if ends.notes:  # an end without a free straight piece: the allowance covers the whole path
                 result.message = "; ".join(ends.notes)
@@ -293,26 +294,38 @@ class MotionPlanner:
         """The search's ends and its collision tests without the allowed contacts (planners/approach.py)."""
         strict = self.checker(req, strict=True)
         q = start_full.copy()
+        holding = [s for s in req.state.attachments if self.spec.arm(s).group in req.groups]
+
+        def clear(x) -> dict[str, float]:  # carried objects' heights above the supports under them
+            q[idx] = x
+            return approach.lowest_clearance(self._kin, self.scene, req.state, q, holding)
+
         if req.collision == "fast":
             fs = _fast(strict)
 
-            def strict_valid(x):
+            def free(x):
                 return fs.edge_free(q, idx, x, x, 0.0)
 
-            def strict_segment(a, b):
-                return fs.edge_free(q, idx, a, b, req.resolution_rad)
+            def strict_segment(a, b) -> bool:
+                return bool(fs.edge_free(q, idx, a, b, req.resolution_rad)) and all(
+                    min(clear(s).values(), default=np.inf) >= approach.CLEARANCE_M for s in segment_states(a, b, req.resolution_rad * 4)
+                )
         else:
 
-            def strict_valid(x):
+            def free(x):
                 q[idx] = x
                 return strict.is_free(q)
 
             def strict_segment(a, b):
                 return all(strict_valid(s) for s in segment_states(a, b, req.resolution_rad))
 
+        def strict_valid(x) -> bool:  # a Python bool: OMPL's binding takes no numpy one
+            return bool(free(x) and min(clear(x).values(), default=np.inf) >= approach.CLEARANCE_M)
+
         def touching_sides(x):
             q[idx] = x
             sides = {strict.arm_of(c.a) or strict.arm_of(c.b) for c in strict.contacts(q)}
+            sides |= {s for s, h in clear(x).items() if h < approach.RESTING_M}
             return sorted(s for s in sides if s is not None)
 
         e = approach.ends(self.spec, self._kin, start_full, idx, start, list(goals), strict_valid, touching_sides, segment_free, req.approach_m)

@@ -83,6 +83,13 @@ hands:
     closed: [0, 60, 60, 0, 60, 60, 0, 60, 60, 0, 60, 60]
     cube3: [-12.03, 10.37, 0.00, 0.00, 30.86, 0.00, 0.00, 34.68, 0.00, 0.00, 71.96, 81.02]  # [T] table 5.2
 
+# [EST] A top grasp of a 6 cm cube holds the TCP 0.08 m above its bottom: the straight
+# fingers (0.055 m past the TCP) then close on its lower 4 cm, their padded tips 1.5 cm above
+# the table. A.2/A.3's 0.10 m (the object type's default) leaves them 1.5 cm of the cube's
+# top edge, a grip that physics shows slipping out within a carry (issue 21).
+grasp_heights_m:
+  cube: 0.08
+
 # Named whole-robot configurations [deg]; a hand may name one of its configurations.
 configurations:
   table_4_1:  # [T] table 4.1, one-arm table scenarios
@@ -143,8 +150,12 @@ physics:
   # [EST] reflected rotor inertia [kg m^2]: 0.1 on torso and arm joints (MuJoCo's Panda
   # model uses the same; it keeps a 2 ms step stable with these stiffnesses), 0.001 on the fingers
   armature: {default: 0.1, left_hand: 0.001, right_hand: 0.001}
-  # [H2] 30 N at the fingertip, ~0.07 m from a finger's base joint: 2 N m per finger joint
-  force_limit: {left_hand: 2.0, right_hand: 2.0}
-  # a grab closes each finger until it touches the object, then commands it 5 deg further [deg]:
-  # it presses with 20 N m/rad x 0.087 rad = 1.75 N m, ~11 N at a fingertip 0.155 m out
-  squeeze: {left_hand: 5, right_hand: 5}
+  # [H2] 30 N at the fingertip, 0.155 m from a finger's base joint: 4.5 N m per finger joint
+  force_limit: {left_hand: 4.5, right_hand: 4.5}
+  # a grab closes each finger until it touches the object, then commands it further [deg]:
+  # the thumb (f1) opposes three fingers, so it is commanded 3 x as far -- 7.5 deg, 20 N m/rad
+  # x 0.131 rad = 2.6 N m, ~17 N at its tip -- against 2.5 deg (~6 N) each: the forces balance
+  # and the object stays where the hand closed on it
+  squeeze:
+    left_hand: [0, 7.5, 7.5, 0, 2.5, 2.5, 0, 2.5, 2.5, 0, 2.5, 2.5]
+    right_hand: [0, 7.5, 7.5, 0, 2.5, 2.5, 0, 2.5, 2.5, 0, 2.5, 2.5]
