@@ -36,6 +36,7 @@ from executor.goals import target_pose
 from executor.simulator import Execution, KinematicSimulator
 from executor.world import World
 from planners.trajectory import Trajectory
+from robots.collision import CollisionChecker
 from robots.compliance import Compliance, Payload
 from robots.kinematics import Kinematics
 from robots.errors import InputFileError, Problem
@@ -43,12 +44,17 @@ from robots.mjcf import TIMESTEP_S, PhysicsModel, below, build, require_physics
 from robots.scene import Scene, object_placement
 from robots.world import Pose
 
+#: a motion planned before the one ahead of it ran starts where the plan said, not exactly where
+#: physics left the robot (a sequential step's second arm): it may differ by this much and
+#: the command blends the difference away
+START_TOLERANCE_RAD = math.radians(1.0)
 SETTLE_MAX_S = 1.0  # a motion's end is held until the robot is still, at most this long
 SETTLE_SPEED = 0.005  # [rad/s]: still
 START_SETTLE_S = 0.5  # the robot and the objects come to rest under gravity before the first motion
 HAND_MOVE_S = 0.3  # the fingers travel to their new command in this time ...
 HAND_HOLD_S = 0.2  # ... and hold it this long before the hand is measured
 CLOSE_MAX_S = 1.5  # a closing hand stops after this long, touching or not
+RELEASE_BACK_OFF = np.array([math.radians(5.0), 0.005])  # a place's fingers back off at least this much (revolute, prismatic)
 DROP_M = 0.02  # a held object 2 cm off its grasp has left the hand
 PUSH_M, PUSH_RAD = 0.003, math.radians(3.0)  # an object not held that moved more was pushed
 SAMPLE_TICKS = 5  # TCP errors, contacts and drops are looked at every 10 ms
@@ -69,6 +75,7 @@ class PhysicsSimulator:
     """The runner's simulator on MuJoCo (``executor.simulator.Simulator``)."""
 
     name = "physics"
+    irreversible = True  # what a motion did stays done: a step that fails after one is not undone (runner)
 
     def __init__(self, spec, scene: Scene, resolution_rad: float, *, compensate: bool = True, physics_scene: Scene | None = None,
                  record: bool = False) -> None:  # fmt: skip
@@ -97,7 +104,9 @@ class PhysicsSimulator:
         self._holding: dict[str, str] = {}  # side -> what it holds in the motion under way
         self._touchable: dict[str | None, set[str]] = {}  # side -> objects its hand may touch in it
         self.held: dict[str, str] = {}  # side -> what physics has the hand hold
+        self._padded: CollisionChecker | None = None  # our planning model, to see where a measured hand touches
         self.damping_over_stiffness = np.zeros(spec.nq)  # kv / kp per servo (set with the model)
+        self.prismatic = np.array([spec.model.joints[spec.model.getJointId(j)].shortname().startswith(("JointModelP",)) for j in spec.joint_names])
         model = spec.model
         links = {f.name: f.parentJoint for f in model.frames if f.type == pin.FrameType.BODY}
         #: per joint index: the links it moves (a finger joint stops closing when one touches)
@@ -274,14 +283,18 @@ class PhysicsSimulator:
 
     # -- what the runner calls -------------------------------------------------------------------
     def execute(self, world: World, traj: Trajectory, allowed: tuple[tuple[str, str], ...], t0: float) -> Execution:
+        idx = np.array([self.spec.joint_index(j) for j in traj.joint_names])
+        off = float(np.max(np.abs(world.q[idx] - traj.start)))
+        if off > START_TOLERANCE_RAD:  # planned before the motion ahead of it ran: physics moved the arm since
+            return Execution(False, 0.0, problems=[f"trajectory starts {math.degrees(off):.2f} deg away from where physics measured the robot"])
         trial = world.fork()
-        ex = self.check.execute(trial, traj, allowed, t0)  # the plan, in our own model
+        trial.q[idx] = traj.start  # the plan, in our own model, from where it was planned
+        ex = self.check.execute(trial, traj, allowed, t0)
         if not ex.ok:
             return ex
         wall = time.perf_counter()
         self._ensure(world)
         self._begin(world, allowed)
-        idx = np.array([self.spec.joint_index(j) for j in traj.joint_names])
         q_plan = world.q.copy()
         q_plan[idx] = traj.start
         offset = self.cmd - self._command(q_plan, world)  # blended away over the motion: no jump
@@ -321,7 +334,9 @@ class PhysicsSimulator:
         reshaped = [s for s, ix in self.hands.items() if s not in taken and s not in let_go and np.max(np.abs(world.q[ix] - before_q[ix])) > 1e-9]
         self._begin(world, tuple((o, s) for s, o in {**world.released, **taken}.items()))
         self._holding = {s: o for s, o in now.items() if s not in taken}  # a new grasp is not held yet
-        goal = {s: self._hand_shapes(s)[0] for s in [*let_go, *taken]} | {s: world.q[self.hands[s]] for s in reshaped}
+        placing = op is not None and op.kind in (OpKind.PLACE,)
+        goal = {s: self._hand_shapes(s)[0] for s in taken} | {s: world.q[self.hands[s]] for s in reshaped}
+        goal |= {s: self._released(s) if placing else self._hand_shapes(s)[0] for s in let_go}
         involved = {op.object} if op is not None and op.object else set(taken.values())
         before = {n: self._object_pose(n) for n in self.pm.objects if not world.state.holders_of(n) and n not in involved}
         motion, frames = _Motion(), [] if self.record else None
@@ -346,6 +361,16 @@ class PhysicsSimulator:
         self.wall_s += time.perf_counter() - wall
         self.physical_s += motion.physical_s
         return out
+
+    def _released(self, side: str) -> np.ndarray:
+        """A place lets go without opening the hand (open fingers would touch the objects
+        placed beside it; the kinematic world keeps the shape too): each finger joint backs off
+        from where it presses by twice its squeeze, RELEASE_RAD at least."""
+        idx = self.hands[side]
+        open_, closed = self._hand_shapes(side)
+        least = RELEASE_BACK_OFF[self.prismatic[idx].astype(int)]
+        back = np.where(np.sign(closed - open_) != 0, np.maximum(2.0 * self.spec.physics.squeeze[idx], least), 0.0)
+        return self.data.qpos[self.pm.qpos[idx]] - np.sign(closed - open_) * back
 
     def _hold(self, motion: _Motion, t0: float, frames) -> str | None:
         """Hold the commands until the fingers and what they hold are still (at least
@@ -463,6 +488,22 @@ class PhysicsSimulator:
         for side, att in list(world.state.attachments.items()):
             if len(world.state.holders_of(att.object)) == 1:
                 world.state.attachments[side] = type(att)(att.object, side, Pose.from_se3(self._grasp_now(side, att.object)))
+        world.touching = self._padded_touches(world)
+
+    def _padded_touches(self, world: World) -> dict[str, tuple[str, ...]]:
+        """Per hand: the objects it neither holds nor let go of that it touches in our padded
+        collision model as measured (physics puts a finger where the plan did not): the next
+        motion may start there, and leaves on a straight piece (planners/approach.py)."""
+        if self._padded is None:
+            self._padded = CollisionChecker(self.spec, self.scene, world.state, wall=False)
+        self._padded.retarget(world.state, world.contact_allowances())
+        out: dict[str, set[str]] = {}
+        for c in self._padded.contacts(world.q):
+            a, b = (c.a, c.b) if not c.a.startswith(("object:", "obstacle:")) else (c.b, c.a)
+            side = self._side_of(a)
+            if side is not None and b.startswith("object:") and world.released.get(side) != b.removeprefix("object:"):
+                out.setdefault(side, set()).add(b.removeprefix("object:"))
+        return {s: tuple(sorted(v)) for s, v in out.items()}
 
     def _summary(self, motion: _Motion, before: dict[str, Pose]) -> dict:
         tcp = {s: {"max_mm": round(max(v) * 1000, 2), "rms_mm": round(math.sqrt(float(np.mean(np.square(v)))) * 1000, 2)}

@@ -196,7 +196,8 @@ class Runner:
             rep.status = "ok"
             rep.holds = {side: a.object for side, a in sorted(self.world.state.attachments.items())}
         except (StepFailed, WorkerError) as exc:
-            physical = getattr(exc, "physical", False)
+            # on a simulator whose motions cannot be undone (physics), a failure after one ran is physical
+            physical = getattr(exc, "physical", False) or (getattr(self.sim, "irreversible", False) and self.clock > clock)
             if not physical:  # a physical failure happened: the world stays as physics measured it
                 del self.frames[frames:], self.motions[motions:]
                 self.clock = clock

@@ -29,15 +29,20 @@ class World:
         #: the object each hand let go of last: the hand still touches it, so its next
         #: motion (leaving the object) may start in contact with it
         self.released: dict[str, str] = {}
+        #: objects a hand touches besides the one it let go of, as physics measured the world
+        #: (a finger within the padding of a neighbour): its next motion may start there too
+        self.touching: dict[str, tuple[str, ...]] = {}
 
     def contact_allowances(self) -> tuple[tuple[str, str], ...]:
-        return tuple((obj, side) for side, obj in self.released.items())
+        released = tuple((obj, side) for side, obj in self.released.items())
+        return released + tuple((obj, side) for side, objs in sorted(self.touching.items()) for obj in objs if (obj, side) not in released)
 
     def fork(self) -> World:
         """An independent copy: joints, objects, attachments and what each hand let go of."""
         other = World.__new__(World)
         other.spec, other.scene = self.spec, self.scene
         other.q, other.state, other.released = self.q.copy(), self.state.copy(), dict(self.released)
+        other.touching = dict(self.touching)
         return other
 
     def snapshot(self) -> WorldState:
@@ -72,6 +77,7 @@ def apply_op(spec: RobotSpec, scene: Scene, kin: Kinematics, world: World, op: O
     if arm_q is not None:
         world.q[spec.indices(spec.arm(side).group)] = arm_q
         world.released.pop(side, None)
+        world.touching.pop(side, None)
     if op.kind is OpKind.GRAB:
         obj = scene.object(op.object)  # type: ignore[arg-type]
         world.state.attachments[side] = Attachment(

@@ -16,8 +16,9 @@ Solver settings, and why: a 2 ms step (500 Hz, the command rate); ``implicitfast
 integration (servo damping integrated implicitly: stable with stiff servos and light
 fingers); elliptic friction cones with ``impratio`` 10 (MuJoCo's advice against slip in
 grasps: frictional constraints ten times harder than normal ones); condim 4 on fingers and
-objects (torsional friction: a cube does not spin between two fingertips); 0.1 kg m^2 of
-armature on arm joints (the profile's).
+objects (torsional friction: a cube does not spin between two fingertips); contacts of finger
+pads and objects with a 4 ms time constant (``GRIP_SOLREF``); 0.1 kg m^2 of armature on arm
+joints (the profile's).
 
 What physics needs and a robot or scene lacks -- a moving body without mass, a joint without
 stiffness, an object type without mass or friction -- is one :class:`InputFileError` naming
@@ -45,6 +46,10 @@ FINGER_FRICTION = 1.0  # rubber finger pads
 ROBOT_FRICTION = 0.5
 SUPPORT_FRICTION = 0.6  # a wooden table top
 MIN_MASS_KG = 1e-4
+#: contacts of finger pads and objects: a time constant of 4 ms (twice the step, MuJoCo's
+#: stable minimum) instead of its default 20 ms -- softer contacts let a held cube creep out
+#: of the fingers by 4-7 mm in a carry, these by ~1-2 mm
+GRIP_SOLREF = (0.004, 1.0)
 
 
 @dataclass
@@ -137,6 +142,8 @@ def build(spec: RobotSpec, scene: Scene, objects: dict[str, Pose], q: np.ndarray
         g = bodies[go.parentJoint].add_geom(name=go.name, pos=go.placement.translation, quat=_wxyz(go.placement.rotation), **kw)
         g.friction = [FINGER_FRICTION if link in fingers else ROBOT_FRICTION, 0.005, 0.0001]
         g.condim = 4 if link in fingers else 3
+        if link in fingers:
+            g.solref = list(GRIP_SOLREF)
         g.rgba = [0.75, 0.75, 0.8, 1.0]
         owner[go.name] = ("robot", link)
     for ob in scene.obstacles:
@@ -151,6 +158,7 @@ def build(spec: RobotSpec, scene: Scene, objects: dict[str, Pose], q: np.ndarray
         b.add_freejoint(name=f"object:{name}")
         g = b.add_geom(name=f"object:{name}", pos=(pose.to_se3().inverse() * M).translation, **_geom(t.geometry(), False))
         g.mass, g.friction, g.condim, g.rgba = float(t.mass_kg), [float(t.friction), 0.005, 0.0001], 4, [0.9, 0.6, 0.2, 1.0]
+        g.solref = list(GRIP_SOLREF)
         owner[g.name] = ("object", name)
     _exclude(ms, spec, links, fingers)
     for k, jn in enumerate(spec.joint_names):
