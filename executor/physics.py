@@ -54,7 +54,6 @@ START_SETTLE_S = 0.5  # the robot and the objects come to rest under gravity bef
 HAND_MOVE_S = 0.3  # the fingers travel to their new command in this time ...
 HAND_HOLD_S = 0.2  # ... and hold it this long before the hand is measured
 CLOSE_MAX_S = 1.5  # a closing hand stops after this long, touching or not
-RELEASE_BACK_OFF = np.array([math.radians(5.0), 0.005])  # a place's fingers back off at least this much (revolute, prismatic)
 DROP_M = 0.02  # a held object 2 cm off its grasp has left the hand
 PUSH_M, PUSH_RAD = 0.003, math.radians(3.0)  # an object not held that moved more was pushed
 SAMPLE_TICKS = 5  # TCP errors, contacts and drops are looked at every 10 ms
@@ -106,7 +105,6 @@ class PhysicsSimulator:
         self.held: dict[str, str] = {}  # side -> what physics has the hand hold
         self._padded: CollisionChecker | None = None  # our planning model, to see where a measured hand touches
         self.damping_over_stiffness = np.zeros(spec.nq)  # kv / kp per servo (set with the model)
-        self.prismatic = np.array([spec.model.joints[spec.model.getJointId(j)].shortname().startswith(("JointModelP",)) for j in spec.joint_names])
         model = spec.model
         links = {f.name: f.parentJoint for f in model.frames if f.type == pin.FrameType.BODY}
         #: per joint index: the links it moves (a finger joint stops closing when one touches)
@@ -334,9 +332,7 @@ class PhysicsSimulator:
         reshaped = [s for s, ix in self.hands.items() if s not in taken and s not in let_go and np.max(np.abs(world.q[ix] - before_q[ix])) > 1e-9]
         self._begin(world, tuple((o, s) for s, o in {**world.released, **taken}.items()))
         self._holding = {s: o for s, o in now.items() if s not in taken}  # a new grasp is not held yet
-        placing = op is not None and op.kind in (OpKind.PLACE,)
-        goal = {s: self._hand_shapes(s)[0] for s in taken} | {s: world.q[self.hands[s]] for s in reshaped}
-        goal |= {s: self._released(s) if placing else self._hand_shapes(s)[0] for s in let_go}
+        goal = {s: self._hand_shapes(s)[0] for s in [*let_go, *taken]} | {s: world.q[self.hands[s]] for s in reshaped}
         involved = {op.object} if op is not None and op.object else set(taken.values())
         before = {n: self._object_pose(n) for n in self.pm.objects if not world.state.holders_of(n) and n not in involved}
         motion, frames = _Motion(), [] if self.record else None
@@ -361,16 +357,6 @@ class PhysicsSimulator:
         self.wall_s += time.perf_counter() - wall
         self.physical_s += motion.physical_s
         return out
-
-    def _released(self, side: str) -> np.ndarray:
-        """A place lets go without opening the hand (open fingers would touch the objects
-        placed beside it; the kinematic world keeps the shape too): each finger joint backs off
-        from where it presses by twice its squeeze, RELEASE_RAD at least."""
-        idx = self.hands[side]
-        open_, closed = self._hand_shapes(side)
-        least = RELEASE_BACK_OFF[self.prismatic[idx].astype(int)]
-        back = np.where(np.sign(closed - open_) != 0, np.maximum(2.0 * self.spec.physics.squeeze[idx], least), 0.0)
-        return self.data.qpos[self.pm.qpos[idx]] - np.sign(closed - open_) * back
 
     def _hold(self, motion: _Motion, t0: float, frames) -> str | None:
         """Hold the commands until the fingers and what they hold are still (at least
@@ -496,7 +482,7 @@ class PhysicsSimulator:
         motion may start there, and leaves on a straight piece (planners/approach.py)."""
         if self._padded is None:
             self._padded = CollisionChecker(self.spec, self.scene, world.state, wall=False)
-        self._padded.retarget(world.state, world.contact_allowances())
+        self._padded.retarget(world.state, tuple((o, s) for s, o in world.released.items()))  # not the touches themselves
         out: dict[str, set[str]] = {}
         for c in self._padded.contacts(world.q):
             a, b = (c.a, c.b) if not c.a.startswith(("object:", "obstacle:")) else (c.b, c.a)

@@ -58,20 +58,30 @@ class Ends:
         return np.concatenate([*head, path, *tail])
 
 
-def backed_off(kin: Kinematics, spec: RobotSpec, q: np.ndarray, side: str, distance: float) -> np.ndarray | None:
-    """``q`` with the arm of ``side`` moved so that its TCP stands back from where it is,
-    orientation kept: ``distance`` along its approach axis (TCP -z), else straight up, each
-    also at 70 % and 40 % of it (damped least squares; the first within the joint limits).
-    None: none is."""
+def backed_off(kin: Kinematics, spec: RobotSpec, q: np.ndarray, side: str, distance: float, ik=None):
+    """Candidates for ``q`` with the arm of ``side`` moved so that its TCP stands back from
+    where it is, orientation kept: ``distance`` x each of BACK_OFF_SHARES, along the hand's
+    approach axis (TCP -z) or straight up, by damped least squares from ``q`` (a joint at its
+    limit stays there, the others make up for it) and, with ``ik(side, q, target)`` (arm
+    solutions nearest ``q`` first), the nearest IK solution within MAX_JUMP_RAD."""
+    idx = spec.indices(spec.arm(side).group)
+    T0 = kin.tcp_pose(q, side)
     for share in BACK_OFF_SHARES:
         for axis in ("tcp", "up"):
             x = _moved(kin, spec, q, side, share * distance, axis)
             if x is not None:
-                return x
-    return None
+                yield x
+        if ik is not None:
+            target = T0 * pin.SE3(np.eye(3), np.array([0.0, 0.0, -share * distance]))
+            for sol in ik(side, q, target)[:2]:
+                if np.max(np.abs(sol - q[idx])) <= MAX_JUMP_RAD:
+                    x = q.copy()
+                    x[idx] = sol
+                    yield x
 
 
-BACK_OFF_SHARES = (1.0, 0.7, 0.4)
+BACK_OFF_SHARES = (1.5, 1.0, 0.7)
+MAX_JUMP_RAD = 0.5  # an IK solution further from the start is no straight piece
 
 
 def _moved(kin: Kinematics, spec: RobotSpec, q: np.ndarray, side: str, distance: float, axis: str) -> np.ndarray | None:
@@ -100,22 +110,21 @@ def _moved(kin: Kinematics, spec: RobotSpec, q: np.ndarray, side: str, distance:
 
 
 def ends(spec: RobotSpec, kin: Kinematics, full: np.ndarray, idx: np.ndarray, start: np.ndarray, goals: list[np.ndarray],
-         strict_valid, touching_sides, segment_free, distance: float) -> Ends:  # fmt: skip
+         strict_valid, touching_sides, segment_free, distance: float, ik=None) -> Ends:  # fmt: skip
     """Where the search runs without the allowance. ``strict_valid(x)``: free with no
     allowance; ``touching_sides(x)``: the arms whose hands touch an object there;
-    ``segment_free(a, b)``: free with the allowance (the straight pieces)."""
+    ``segment_free(a, b)``: free with the allowance (the straight pieces); ``ik``: see
+    :func:`backed_off`."""
 
     def off(x: np.ndarray) -> np.ndarray | None:
         if strict_valid(x):
             return x
         q = full.copy()
         q[idx] = x
-        for side in touching_sides(x):
-            q = backed_off(kin, spec, q, side, distance)
-            if q is None:
-                return None
-        y = q[idx]
-        return y if strict_valid(y) and segment_free(x, y) else None
+        options = [q]
+        for side in touching_sides(x):  # each touching arm backs off (both, in a 14-DOF motion)
+            options = [y for o in options[:3] for y in backed_off(kin, spec, o, side, distance, ik)]
+        return next((o[idx] for o in options if strict_valid(o[idx]) and segment_free(x, o[idx])), None)
 
     out = Ends(start, start, False, [], [], [])
     s = off(start)

@@ -328,7 +328,10 @@ class MotionPlanner:
             sides |= {s for s, h in clear(x).items() if h < approach.RESTING_M}
             return sorted(s for s in sides if s is not None)
 
-        e = approach.ends(self.spec, self._kin, start_full, idx, start, list(goals), strict_valid, touching_sides, segment_free, req.approach_m)
+        def ik(side, q_full, target):
+            return list(self._ik[side].solve(q_full, target, max_solutions=4, coarse=True).solutions)
+
+        e = approach.ends(self.spec, self._kin, start_full, idx, start, list(goals), strict_valid, touching_sides, segment_free, req.approach_m, ik)
         return e, (strict_valid, strict_segment)
 
     def _lifted_path(self, req: PlanRequest, idx: np.ndarray, start: np.ndarray, goals, segment_free, deadline: float, fast=None):
