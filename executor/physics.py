@@ -230,11 +230,18 @@ class PhysicsSimulator:
         """Every contact of a robot body the plan did not intend: a link against an obstacle,
         another link or an object its hand neither holds nor is about to take."""
         pm, d = self.pm, self.data
+        held = set(self._holding.values())
         for c in d.contact[: d.ncon]:
             a, b = pm.owner[c.geom1], pm.owner[c.geom2]
+            if c.dist > 0:
+                continue
+            if a[0] == "object" and b[0] == "object" and (a[1] in held) != (b[1] in held):  # what a hand carries hits an object
+                carried, other = (a[1], b[1]) if a[1] in held else (b[1], a[1])
+                motion.touches.setdefault((f"held {carried}", other), round(t, 3))
+                continue
             if a[0] != "robot":
                 a, b = b, a
-            if a[0] != "robot" or c.dist > 0:
+            if a[0] != "robot":
                 continue
             if b[0] == "object":
                 motion.touches.setdefault((a[1], b[1]), round(t, 3))

@@ -133,6 +133,7 @@ class RunReport:
             "steps": [asdict(s) for s in self.steps],
             "totals": self.totals(),
             "notes": self.notes,
+            "physics": self.physics,
         }
 
     def write(self, path: str | Path) -> None:

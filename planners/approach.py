@@ -15,7 +15,9 @@ and plans between the backed-off configurations with no such allowance (so smoot
 shortcuts cannot cut through the object either). A held object resting on a support -- just
 grabbed at the start, set down at a place's goal -- is the same case: our model tolerates it
 touching the table, so a path could drag it along; the object leaves and meets the support
-on the straight pieces, and between them keeps ``CLEARANCE_M`` above every support. Where a backed-off pose is out of reach or
+on the straight pieces, and between them keeps ``CLEARANCE_M`` above every support and from
+every other object (our model lets a carried object pass 2 mm into another: on a robot
+whose grasp slipped by a millimetre or two that is a push). Where a backed-off pose is out of reach or
 not free, the motion keeps the allowance along its whole path (``Ends.notes`` says why).
 """
 
@@ -165,3 +167,32 @@ def lowest_clearance(kin: Kinematics, scene, state, q: np.ndarray, sides) -> dic
         tops = [o.top_z() for o in scene.supports if o.contains_xy(c[0], c[1])]
         out[side] = bottom - max(tops) if tops else np.inf
     return out
+
+
+def object_clearance(kin: Kinematics, scene, state, q: np.ndarray, sides) -> float:
+    """The smallest distance between an object the arms of ``sides`` carry and any object
+    not carried [m] (inf: none within CLEARANCE_M of a bounding sphere)."""
+    import coal
+
+    best = np.inf
+    carried = {a.object for s, a in state.attachments.items()}
+    for side in sides:
+        att = state.attachments.get(side)
+        if att is None:
+            continue
+        t = scene.object(att.object).type
+        M = kin.tcp_pose(q, side) * att.tcp_T_object.to_se3() * t.center_offset()
+        ra = float(np.linalg.norm(np.asarray(t.size[:3] if t.shape == "box" else (t.size[0], t.size[0], t.size[1] / 2)))) / (2 if t.shape == "box" else 1)
+        for name, pose in state.objects.items():
+            if name in carried:
+                continue
+            u = scene.object(name).type
+            N = pose.to_se3() * u.center_offset()
+            rb = u.footprint_radius + u.height / 2
+            if np.linalg.norm(M.translation - N.translation) - ra - rb > CLEARANCE_M:
+                continue
+            res = coal.DistanceResult()
+            d = coal.distance(t.geometry(), coal.Transform3s(M.rotation, M.translation), u.geometry(), coal.Transform3s(N.rotation, N.translation),
+                              coal.DistanceRequest(), res)  # fmt: skip
+            best = min(best, float(d))
+    return best

@@ -300,6 +300,10 @@ class MotionPlanner:
             q[idx] = x
             return approach.lowest_clearance(self._kin, self.scene, req.state, q, holding)
 
+        def apart(x) -> bool:  # carried objects keep CLEARANCE_M from the others
+            q[idx] = x
+            return not holding or approach.object_clearance(self._kin, self.scene, req.state, q, holding) >= approach.CLEARANCE_M
+
         if req.collision == "fast":
             fs = _fast(strict)
 
@@ -308,7 +312,8 @@ class MotionPlanner:
 
             def strict_segment(a, b) -> bool:
                 return bool(fs.edge_free(q, idx, a, b, req.resolution_rad)) and all(
-                    min(clear(s).values(), default=np.inf) >= approach.CLEARANCE_M for s in segment_states(a, b, req.resolution_rad * 4)
+                    min(clear(s).values(), default=np.inf) >= approach.CLEARANCE_M and apart(s)
+                    for s in segment_states(a, b, req.resolution_rad * 4)
                 )
         else:
 
@@ -320,7 +325,7 @@ class MotionPlanner:
                 return all(strict_valid(s) for s in segment_states(a, b, req.resolution_rad))
 
         def strict_valid(x) -> bool:  # a Python bool: OMPL's binding takes no numpy one
-            return bool(free(x) and min(clear(x).values(), default=np.inf) >= approach.CLEARANCE_M)
+            return bool(free(x) and min(clear(x).values(), default=np.inf) >= approach.CLEARANCE_M and apart(x))
 
         def touching_sides(x):
             q[idx] = x
