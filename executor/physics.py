@@ -41,6 +41,7 @@ from robots.compliance import Compliance, Payload
 from robots.kinematics import Kinematics
 from robots.errors import InputFileError, Problem
 from robots.mjcf import TIMESTEP_S, PhysicsModel, below, build, require_physics
+from robots.grasping import PLACE_YAW_STEP_DEG
 from robots.scene import Scene, object_placement
 from robots.world import Pose
 
@@ -53,6 +54,9 @@ SETTLE_SPEED = 0.005  # [rad/s]: still
 START_SETTLE_S = 0.5  # the robot and the objects come to rest under gravity before the first motion
 HAND_MOVE_S = 0.3  # the fingers travel to their new command in this time ...
 HAND_HOLD_S = 0.2  # ... and hold it this long before the hand is measured
+RELAX_S = 0.15  # a hand letting go first stops squeezing, in this time, then opens
+LOOSEN_RAD, LOOSEN_M = math.radians(3.0), 0.003  # a place backs the fingers off at least this much
+OPEN_AFTER_M = 0.05  # a hand that let go of a placed object opens once its TCP is this far from where it let go
 CLOSE_MAX_S = 1.5  # a closing hand stops after this long, touching or not
 DROP_M = 0.02  # a held object 2 cm off its grasp has left the hand
 PUSH_M, PUSH_RAD = 0.003, math.radians(3.0)  # an object not held that moved more was pushed
@@ -105,6 +109,7 @@ class PhysicsSimulator:
         self.held: dict[str, str] = {}  # side -> what physics has the hand hold
         self._padded: CollisionChecker | None = None  # our planning model, to see where a measured hand touches
         self.damping_over_stiffness = np.zeros(spec.nq)  # kv / kp per servo (set with the model)
+        self.sliding = np.array([spec.model.joints[spec.model.getJointId(j)].shortname().startswith("JointModelP") for j in spec.joint_names])
         model = spec.model
         links = {f.name: f.parentJoint for f in model.frames if f.type == pin.FrameType.BODY}
         #: per joint index: the links it moves (a finger joint stops closing when one touches)
@@ -121,6 +126,8 @@ class PhysicsSimulator:
         self.data = mujoco.MjData(self.pm.model)
         d, pm = self.data, self.pm
         self.damping_over_stiffness = -pm.model.actuator_biasprm[pm.actuator, 2] / pm.model.actuator_gainprm[pm.actuator, 0]
+        self._is_robot = np.array([o[0] == "robot" for o in pm.owner])
+        self._is_object = np.array([o[0] == "object" for o in pm.owner])
         d.qpos[pm.qpos] = world.q
         for name, pose in objects.items():
             a = pm.object_qpos[name]
@@ -153,7 +160,11 @@ class PhysicsSimulator:
         return (f"physics ({'compensated' if self.compensate else 'not compensated'}): the world settled under gravity"
                 + (f"; the {' and '.join(shut)} hand{'s' if len(shut) > 1 else ''}, empty, opened before the first step (a grasp closes from open)" if shut else ""))
 
-    def _command(self, q_plan: np.ndarray, world: World, v: np.ndarray | None = None, a: np.ndarray | None = None) -> np.ndarray:
+    def _compensation(self, q_plan: np.ndarray, world: World, v: np.ndarray | None = None, a: np.ndarray | None = None) -> np.ndarray:
+        return self.compliance.compensation(self.spec.apply_couplings(q_plan), self._payloads(world), v, a)
+
+    def _command(self, q_plan: np.ndarray, world: World, v: np.ndarray | None = None, a: np.ndarray | None = None,
+                 compensation: np.ndarray | None = None) -> np.ndarray:  # fmt: skip
         """The servo commands that make the robot follow ``q_plan`` (moving with ``v``, ``a``):
         the plan, plus the velocity feed-forward (kv / kp) v -- a servo damps the velocity
         error, not the velocity --, plus with compensation K^-1 times the torques gravity and
@@ -163,7 +174,7 @@ class PhysicsSimulator:
         if v is not None:
             cmd = cmd + self.damping_over_stiffness * v
         if self.compensate:
-            cmd = cmd + self.compliance.compensation(self.spec.apply_couplings(q_plan), self._payloads(world), v, a)
+            cmd = cmd + (compensation if compensation is not None else self._compensation(q_plan, world, v, a))
         for side, idx in self.hands.items():
             cmd[idx] = self.cmd[idx]
         return cmd
@@ -230,11 +241,14 @@ class PhysicsSimulator:
         """Every contact of a robot body the plan did not intend: a link against an obstacle,
         another link or an object its hand neither holds nor is about to take."""
         pm, d = self.pm, self.data
+        if d.ncon == 0:
+            return
         held = set(self._holding.values())
-        for c in d.contact[: d.ncon]:
-            a, b = pm.owner[c.geom1], pm.owner[c.geom2]
-            if c.dist > 0:
-                continue
+        geoms, dist = d.contact.geom[: d.ncon], d.contact.dist[: d.ncon]
+        robot = self._is_robot[geoms]  # a robot body in the contact, or an object against an object
+        keep = (dist <= 0) & (robot[:, 0] | robot[:, 1] | (self._is_object[geoms[:, 0]] & self._is_object[geoms[:, 1]]))
+        for g1, g2 in geoms[keep]:
+            a, b = pm.owner[g1], pm.owner[g2]
             if a[0] == "object" and b[0] == "object" and (a[1] in held) != (b[1] in held):  # what a hand carries hits an object
                 carried, other = (a[1], b[1]) if a[1] in held else (b[1], a[1])
                 motion.touches.setdefault((f"held {carried}", other), round(t, 3))
@@ -308,10 +322,21 @@ class PhysicsSimulator:
 
         v, a = np.zeros(self.spec.nq), np.zeros(self.spec.nq)
 
+        held = {"dynamics": np.zeros(self.spec.nq)}  # the compensation, evaluated every SAMPLE_TICKS (it changes slowly)
+
+        opening = self._opening_times(world, traj, idx)
+        shut = {s: self.cmd[self.hands[s]].copy() for s in opening}
+
         def plan(i: int):
             q = world.q.copy()
-            q[idx], v[idx], a[idx] = _sample(traj, min(i * TIMESTEP_S, traj.duration))
-            return q, self._command(q, world, self.spec.apply_couplings(v), self.spec.apply_couplings(a)) + (1.0 - i / n) * offset
+            t = min(i * TIMESTEP_S, traj.duration)
+            q[idx], v[idx], a[idx] = _sample(traj, t)
+            for s, t_open in opening.items():  # an empty hand opens in the air
+                share = float(np.clip((t - t_open) / HAND_MOVE_S, 0.0, 1.0))
+                self.cmd[self.hands[s]] = shut[s] + share * (self._hand_shapes(s)[0] - shut[s])
+            if self.compensate and (i % SAMPLE_TICKS == 1 or i == 1):
+                held["dynamics"] = self._compensation(q, world, self.spec.apply_couplings(v), self.spec.apply_couplings(a))
+            return q, self._command(q, world, self.spec.apply_couplings(v), compensation=held["dynamics"]) + (1.0 - i / n) * offset
 
         motion, frames = _Motion(), [] if self.record else None
         before = {name: self._object_pose(name) for name in self.pm.objects if name not in self._holding.values()}
@@ -339,11 +364,18 @@ class PhysicsSimulator:
         reshaped = [s for s, ix in self.hands.items() if s not in taken and s not in let_go and np.max(np.abs(world.q[ix] - before_q[ix])) > 1e-9]
         self._begin(world, tuple((o, s) for s, o in {**world.released, **taken}.items()))
         self._holding = {s: o for s, o in now.items() if s not in taken}  # a new grasp is not held yet
-        goal = {s: self._hand_shapes(s)[0] for s in [*let_go, *taken]} | {s: world.q[self.hands[s]] for s in reshaped}
+        placing = op is not None and op.kind is OpKind.PLACE
+        goal = {s: self._hand_shapes(s)[0] for s in taken} | {s: world.q[self.hands[s]] for s in reshaped}
+        # an open opens the hand; a place stops squeezing and backs its fingers off the object a little
+        # (opened beside the objects placed before, they could touch them): the hand opens in the air,
+        # on its way out (execute)
+        goal |= {s: self._loosened(s) if placing else self._hand_shapes(s)[0] for s in let_go}
         involved = {op.object} if op is not None and op.object else set(taken.values())
         before = {n: self._object_pose(n) for n in self.pm.objects if not world.state.holders_of(n) and n not in involved}
         motion, frames = _Motion(), [] if self.record else None
         problems = []
+        if let_go:  # first the squeeze goes (the fingers stay where they are), then they open: no drag on the object
+            self._move_hands({s: self.data.qpos[self.pm.qpos[self.hands[s]]].copy() for s in let_go}, motion, t0, frames, RELAX_S)
         dropped = self._move_hands(goal, motion, t0, frames)
         if dropped:
             problems.append(dropped)
@@ -365,6 +397,36 @@ class PhysicsSimulator:
         self.physical_s += motion.physical_s
         return out
 
+    def _loosened(self, side: str) -> np.ndarray:
+        """The hand's fingers backed off from where they hold by twice their squeeze, at least
+        LOOSEN_RAD (LOOSEN_M for a sliding finger): off the object, still beside it."""
+        idx = self.hands[side]
+        open_, closed = self._hand_shapes(side)
+        direction = np.sign(closed - open_)
+        least = np.where(self.sliding[idx], LOOSEN_M, LOOSEN_RAD)
+        back = np.where(direction != 0, np.maximum(2.0 * self.spec.physics.squeeze[idx], least), 0.0)
+        q = self.data.qpos[self.pm.qpos[idx]]
+        return np.where(direction > 0, np.maximum(q - back, np.minimum(open_, q)), np.minimum(q + back, np.maximum(open_, q)))
+
+    def _opening_times(self, world: World, traj: Trajectory, idx: np.ndarray) -> dict[str, float]:
+        """Per empty hand that is not open: when in ``traj`` its TCP is OPEN_AFTER_M from where it
+        starts (it opens then, in the air, after leaving what it let go of); a motion that never
+        gets that far opens nothing."""
+        out = {}
+        q = world.q.copy()
+        for side in self.spec.arms:
+            if side in world.state.attachments or np.max(np.abs(self.cmd[self.hands[side]] - self._hand_shapes(side)[0])) < 1e-3:
+                continue
+            if not set(self.spec.group(self.spec.arm(side).group)) & set(traj.joint_names):
+                continue
+            p0 = self.kin.tcp_pose(world.q, side).translation
+            for k in range(0, len(traj.times), 5):
+                q[idx] = traj.positions[k]
+                if np.linalg.norm(self.kin.tcp_pose(q, side).translation - p0) >= OPEN_AFTER_M:
+                    out[side] = float(traj.times[k])
+                    break
+        return out
+
     def _hold(self, motion: _Motion, t0: float, frames) -> str | None:
         """Hold the commands until the fingers and what they hold are still (at least
         HAND_HOLD_S, at most SETTLE_MAX_S): a grasp settles before the hand is measured."""
@@ -378,12 +440,12 @@ class PhysicsSimulator:
             dropped = self._run(SAMPLE_TICKS, motion, None, t0 + motion.physical_s, frames)
         return dropped
 
-    def _move_hands(self, goal: dict[str, np.ndarray], motion: _Motion, t0: float, frames) -> str | None:
-        """The hands' commands from where they are to ``goal`` (side -> hand joints) in HAND_MOVE_S."""
+    def _move_hands(self, goal: dict[str, np.ndarray], motion: _Motion, t0: float, frames, duration: float = HAND_MOVE_S) -> str | None:
+        """The hands' commands from where they are to ``goal`` (side -> hand joints) in ``duration``."""
         if not goal:
             return None
         start = {s: self.cmd[self.hands[s]].copy() for s in goal}
-        ticks = int(HAND_MOVE_S / TIMESTEP_S)
+        ticks = int(duration / TIMESTEP_S)
 
         def plan(i: int):
             cmd = self.cmd.copy()
@@ -529,10 +591,13 @@ def _sample(traj: Trajectory, t: float) -> tuple[np.ndarray, np.ndarray, np.ndar
 
 def placement_error(scene: Scene, name: str, pose: Pose, target: Pose) -> tuple[float, float]:
     """Distance [m] between the object's geometry centre and its target's, and the smallest
-    rotation [rad] between them over the object's symmetries (a cube turned by 90 deg is placed)."""
+    rotation [rad] between them over the object's symmetries (a cube turned by 90 deg is placed)
+    and the turns about the vertical a place may choose (``PLACE_YAW_STEP_DEG``: the planner
+    picks the one its arm reaches best; robots/grasping.py place_poses)."""
     t = scene.object(name).type
     A, B = object_placement(t, pose), object_placement(t, target)
-    angle = min(float(np.linalg.norm(pin.log3(B.rotation.T @ A.rotation @ S.rotation))) for S in t.symmetries())
+    turns = [pin.utils.rotate("z", math.radians(k * PLACE_YAW_STEP_DEG)) for k in range(round(360 / PLACE_YAW_STEP_DEG))]
+    angle = min(float(np.linalg.norm(pin.log3((Z @ B.rotation).T @ A.rotation @ S.rotation))) for S in t.symmetries() for Z in turns)
     return float(np.linalg.norm(A.translation - B.translation)), angle
     if acc is None:
         return {k: (v.copy() if isinstance(v, (dict, list)) else v) for k, v in new.items()}

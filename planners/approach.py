@@ -112,13 +112,13 @@ def _moved(kin: Kinematics, spec: RobotSpec, q: np.ndarray, side: str, distance:
 
 
 def ends(spec: RobotSpec, kin: Kinematics, full: np.ndarray, idx: np.ndarray, start: np.ndarray, goals: list[np.ndarray],
-         strict_valid, touching_sides, segment_free, distance: float, ik=None) -> Ends:  # fmt: skip
+         strict_valid, touching_sides, depart_free, approach_free, distance: float, ik=None) -> Ends:  # fmt: skip
     """Where the search runs without the allowance. ``strict_valid(x)``: free with no
     allowance; ``touching_sides(x)``: the arms whose hands touch an object there;
-    ``segment_free(a, b)``: free with the allowance (the straight pieces); ``ik``: see
-    :func:`backed_off`."""
+    ``depart_free(a, b)``, ``approach_free(a, b)``: the straight pieces free with the
+    allowance (the hands as they start, and as they arrive); ``ik``: see :func:`backed_off`."""
 
-    def off(x: np.ndarray) -> np.ndarray | None:
+    def off(x: np.ndarray, segment_free) -> np.ndarray | None:
         if strict_valid(x):
             return x
         q = full.copy()
@@ -129,14 +129,14 @@ def ends(spec: RobotSpec, kin: Kinematics, full: np.ndarray, idx: np.ndarray, st
         return next((o[idx] for o in options if strict_valid(o[idx]) and segment_free(x, o[idx])), None)
 
     out = Ends(start, start, False, [], [], [])
-    s = off(start)
+    s = off(start, depart_free)
     if s is None:
         out.notes.append(f"the start touches an object and no straight departure of {distance * 100:.0f} cm is free: "
                          "the allowed contact covers the whole path")  # fmt: skip
     elif s is not start:
         out.start, out.departed = s, True
     for k, g in enumerate(goals):
-        a = off(g)
+        a = off(g, approach_free)
         if a is None:
             continue
         out.goals.append(a)

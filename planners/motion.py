@@ -185,7 +185,7 @@ class MotionPlanner:
         ends, search = None, None
         holding = [s for s in req.state.attachments if self.spec.arm(s).group in req.groups]
         if req.approach_m > 0 and (req.allowed or holding):  # touch what the hands do not hold only on straight pieces at the ends
-            ends, search = self._approach_ends(req, idx, start_full, start, goals, segment_free)
+            ends, search = self._approach_ends(req, idx, start_full, start, goals, segment_free, checker)
             if ends.notes:  # an end without a free straight piece: the allowance covers the whole path
                 result.message = "; ".join(ends.notes)
                 ends = search = None
@@ -290,11 +290,29 @@ class MotionPlanner:
         timings.timing_s += time.perf_counter() - t0
         return path, traj, problems
 
-    def _approach_ends(self, req: PlanRequest, idx: np.ndarray, start_full: np.ndarray, start: np.ndarray, goals, segment_free):
-        """The search's ends and its collision tests without the allowed contacts (planners/approach.py)."""
+    def _approach_ends(self, req: PlanRequest, idx: np.ndarray, start_full: np.ndarray, start: np.ndarray, goals, segment_free, checker):
+        """The search's ends and its collision tests without the allowed contacts (planners/approach.py).
+        A moving arm's empty hand that is not open opens on its way, after the departure (the
+        physics simulator opens it there): the search and the approach see it open."""
         strict = self.checker(req, strict=True)
         q = start_full.copy()
         holding = [s for s in req.state.attachments if self.spec.arm(s).group in req.groups]
+        for side in self.spec.arms:
+            if self.spec.arm(side).group in req.groups and side not in req.state.attachments:
+                q[self.spec.indices(self.spec.arm(side).hand)] = self.spec.open_hand(side)
+        q_open = q.copy()  # the allowed contacts with open hands: the approach piece
+        if req.collision == "fast":  # ``checker`` is the fast twin already (plan())
+
+            def approach_free(a, b) -> bool:
+                return bool(checker.edge_free(q_open, idx, a, b, req.resolution_rad))
+        else:
+
+            def approach_free(a, b) -> bool:
+                for x in segment_states(a, b, req.resolution_rad):
+                    q_open[idx] = x
+                    if not checker.is_free(q_open):
+                        return False
+                return True
 
         def clear(x) -> dict[str, float]:  # carried objects' heights above the supports under them
             q[idx] = x
@@ -336,7 +354,8 @@ class MotionPlanner:
         def ik(side, q_full, target):
             return list(self._ik[side].solve(q_full, target, max_solutions=4, coarse=True).solutions)
 
-        e = approach.ends(self.spec, self._kin, start_full, idx, start, list(goals), strict_valid, touching_sides, segment_free, req.approach_m, ik)
+        e = approach.ends(self.spec, self._kin, q.copy(), idx, start, list(goals), strict_valid, touching_sides, segment_free, approach_free,
+                          req.approach_m, ik)  # fmt: skip
         return e, (strict_valid, strict_segment)
 
     def _lifted_path(self, req: PlanRequest, idx: np.ndarray, start: np.ndarray, goals, segment_free, deadline: float, fast=None):

@@ -24,7 +24,10 @@ def tcp_T_object(tcp_world: pin.SE3, object_world: pin.SE3) -> Pose:
     return Pose.from_se3(tcp_world.actInv(object_world))
 
 
-def place_poses(obj: MovableObject, tcp_T_obj: Pose, target: Pose, yaw_step_deg: float = 15.0, symmetric: bool = True) -> tuple[Pose, ...]:
+PLACE_YAW_STEP_DEG = 15.0  # a place may turn its object about the vertical in these steps
+
+
+def place_poses(obj: MovableObject, tcp_T_obj: Pose, target: Pose, yaw_step_deg: float = PLACE_YAW_STEP_DEG, symmetric: bool = True) -> tuple[Pose, ...]:
     """World TCP poses that put a held object down at ``target`` (bottom centre).
 
     The object may be turned about its z axis in ``yaw_step_deg`` steps (objects in

@@ -12,7 +12,9 @@ the profile's ``physics:`` and the scene -- no hand-written MJCF per robot (issu
 * Supports and obstacles are static geoms, movable objects free bodies with their type's
   mass and friction; gravity is on.
 
-Solver settings, and why: a 2 ms step (500 Hz, the command rate); ``implicitfast``
+Solver settings, and why: a 2 ms step (500 Hz, the command rate); sleeping islands (MuJoCo's
+``mjENBL_SLEEP``: an object at rest costs nothing until something touches it, which makes a
+step with 22 resting cubes ~3x faster); ``implicitfast``
 integration (servo damping integrated implicitly: stable with stiff servos and light
 fingers); elliptic friction cones with ``impratio`` 10 (MuJoCo's advice against slip in
 grasps: frictional constraints ten times harder than normal ones); condim 4 on fingers and
@@ -43,6 +45,7 @@ from robots.world import Pose
 TIMESTEP_S = 0.002
 IMPRATIO = 10.0
 FINGER_FRICTION = 1.0  # rubber finger pads
+PAD_TORSION_M = 0.02  # ... and their torsional friction (a pad's contact patch ~2 cm across): a held cube does not pivot
 ROBOT_FRICTION = 0.5
 SUPPORT_FRICTION = 0.6  # a wooden table top
 MIN_MASS_KG = 1e-4
@@ -115,6 +118,7 @@ def build(spec: RobotSpec, scene: Scene, objects: dict[str, Pose], q: np.ndarray
     opt = ms.option
     opt.timestep, opt.integrator, opt.cone, opt.impratio = TIMESTEP_S, mujoco.mjtIntegrator.mjINT_IMPLICITFAST, mujoco.mjtCone.mjCONE_ELLIPTIC, IMPRATIO
     opt.gravity = [0.0, 0.0, -9.81]
+    opt.enableflags |= mujoco.mjtEnableBit.mjENBL_SLEEP  # objects at rest sleep until touched: 3x faster with 22 cubes
     owner: dict[str, tuple[str, str]] = {}  # geom name -> what it is
     m = spec.model
     links = _joint_links(m)
@@ -140,7 +144,7 @@ def build(spec: RobotSpec, scene: Scene, objects: dict[str, Pose], q: np.ndarray
         link = m.frames[go.parentFrame].name
         kw = _geom(go.geometry, spec.cylinders_as_capsules)
         g = bodies[go.parentJoint].add_geom(name=go.name, pos=go.placement.translation, quat=_wxyz(go.placement.rotation), **kw)
-        g.friction = [FINGER_FRICTION if link in fingers else ROBOT_FRICTION, 0.005, 0.0001]
+        g.friction = [FINGER_FRICTION, PAD_TORSION_M, 0.0001] if link in fingers else [ROBOT_FRICTION, 0.005, 0.0001]
         g.condim = 4 if link in fingers else 3
         if link in fingers:
             g.solref = list(GRIP_SOLREF)

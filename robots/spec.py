@@ -150,6 +150,11 @@ class RobotSpec:
             raise UnknownNameError(f"{hand} configuration", name, confs)
         return confs[name].copy()
 
+    def open_hand(self, side: str) -> np.ndarray:
+        """The hand's ``open`` configuration (its current shape where it has none)."""
+        arm = self.arm(side)
+        return self.hand_configuration(arm.hand, arm.hand_shape(HAND_OPEN))
+
     def apply_couplings(self, q: np.ndarray) -> np.ndarray:
         """A copy of q with every coupled joint set from its sources."""
         q = np.array(q, dtype=float)
