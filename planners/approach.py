@@ -12,13 +12,14 @@ can afford: a hand that sweeps through a cube on its way pushes it (issue 21). W
 * approach: to a goal that touches one, the mirror piece from the backed-off pose;
 
 and plans between the backed-off configurations with no such allowance (so smoothing and
-shortcuts cannot cut through the object either). A held object resting on a support -- just
+shortcuts cannot cut through the object either); where no free straight piece exists the
+request fails (a path allowed to touch all the way would sweep through the object). A held object resting on a support -- just
 grabbed at the start, set down at a place's goal -- is the same case: our model tolerates it
 touching the table, so a path could drag it along; the object leaves and meets the support
 on the straight pieces, and between them keeps ``CLEARANCE_M`` above every support and from
 every other object (our model lets a carried object pass 2 mm into another: on a robot
 whose grasp slipped by a millimetre or two that is a push). Where a backed-off pose is out of reach or
-not free, the motion keeps the allowance along its whole path (``Ends.notes`` says why).
+not free, ``Ends.notes`` says why and the planner fails the request.
 """
 
 from __future__ import annotations
@@ -33,6 +34,7 @@ from robots.spec import RobotSpec
 
 APPROACH_M = 0.05  # physics runs: 5 cm straight along the hand's axis at a grab's end and a release's start
 CLEARANCE_M = 0.01  # a carried object between the straight pieces: this far above any support
+NEAR_M = 0.15  # a hand this close to an object it may touch (its TCP to the object's origin) gets its straight piece
 RESTING_M = 0.005  # ... and closer than this it rests on one (the pieces lift it off, set it down)
 DLS_DAMPING = 1e-3
 DLS_ITERATIONS = 40
@@ -119,20 +121,20 @@ def ends(spec: RobotSpec, kin: Kinematics, full: np.ndarray, idx: np.ndarray, st
     allowance (the hands as they start, and as they arrive); ``ik``: see :func:`backed_off`."""
 
     def off(x: np.ndarray, segment_free) -> np.ndarray | None:
-        if strict_valid(x):
+        sides = touching_sides(x)
+        if not sides and strict_valid(x):
             return x
         q = full.copy()
         q[idx] = x
         options = [q]
-        for side in touching_sides(x):  # each touching arm backs off (both, in a 14-DOF motion)
+        for side in sides:  # each touching arm backs off (both, in a 14-DOF motion)
             options = [y for o in options[:3] for y in backed_off(kin, spec, o, side, distance, ik)]
         return next((o[idx] for o in options if strict_valid(o[idx]) and segment_free(x, o[idx])), None)
 
     out = Ends(start, start, False, [], [], [])
     s = off(start, depart_free)
     if s is None:
-        out.notes.append(f"the start touches an object and no straight departure of {distance * 100:.0f} cm is free: "
-                         "the allowed contact covers the whole path")  # fmt: skip
+        out.notes.append(f"the start touches an object and no straight departure of up to {BACK_OFF_SHARES[0] * distance * 100:.1f} cm is free")
     elif s is not start:
         out.start, out.departed = s, True
     for k, g in enumerate(goals):
@@ -143,7 +145,7 @@ def ends(spec: RobotSpec, kin: Kinematics, full: np.ndarray, idx: np.ndarray, st
         out.goal_of.append(k)
         out.approached.append(a is not g)
     if not out.goals:
-        out.notes.append(f"no goal has a free straight approach of {distance * 100:.0f} cm: the allowed contact covers the whole path")
+        out.notes.append(f"no goal has a free straight approach of up to {BACK_OFF_SHARES[0] * distance * 100:.1f} cm (the hand open)")
     return out
 
 

@@ -186,9 +186,8 @@ class MotionPlanner:
         holding = [s for s in req.state.attachments if self.spec.arm(s).group in req.groups]
         if req.approach_m > 0 and (req.allowed or holding):  # touch what the hands do not hold only on straight pieces at the ends
             ends, search = self._approach_ends(req, idx, start_full, start, goals, segment_free, checker)
-            if ends.notes:  # an end without a free straight piece: the allowance covers the whole path
-                result.message = "; ".join(ends.notes)
-                ends = search = None
+            if ends.notes:  # an end without a free straight piece: a path that may touch all the way is no plan
+                return self._fail(result, PlanStatus.FAILED, "; ".join(ends.notes), checker)
 
         # Attempts: a path whose timed motion fails verification (a thin contact between
         # two checked states) is planned again with the next seed while time remains.
@@ -345,10 +344,22 @@ class MotionPlanner:
         def strict_valid(x) -> bool:  # a Python bool: OMPL's binding takes no numpy one
             return bool(free(x) and min(clear(x).values(), default=np.inf) >= approach.CLEARANCE_M and apart(x))
 
+        near = {}  # side -> the objects its hand may touch (the allowed contacts), their positions
+        for obj, side in req.allowed:
+            if obj in req.state.objects and self.spec.arm(side).group in req.groups and obj not in {a.object for a in req.state.attachments.values()}:
+                near.setdefault(side, []).append(np.array(req.state.objects[obj].position))
+
         def touching_sides(x):
+            """The arms whose hands touch an object at ``x``, whose carried object rests on a
+            support, or whose TCP is within NEAR_M of an object it may touch (a grab's goal, a
+            place's start: they get their straight piece even where the open hand is free)."""
             q[idx] = x
             sides = {strict.arm_of(c.a) or strict.arm_of(c.b) for c in strict.contacts(q)}
             sides |= {s for s, h in clear(x).items() if h < approach.RESTING_M}
+            for side, points in near.items():
+                tcp = self._kin.tcp_pose(q, side).translation
+                if min(float(np.linalg.norm(tcp - p)) for p in points) < approach.NEAR_M:
+                    sides.add(side)
             return sorted(s for s in sides if s is not None)
 
         def ik(side, q_full, target):
