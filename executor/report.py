@@ -170,6 +170,50 @@ class RunReport:
         return "\n".join(out)
 
 
+PLACE_TOLERANCE = (5.0, 3.0)  # a placement within 5 mm and 3 deg of its target counts as placed (issue 21)
+
+
+def physics_lines(report: RunReport) -> list[str]:
+    """--sim physics: per step what MuJoCo measured, each placed object's final error, the totals."""
+    phys = report.physics
+    if phys is None:
+        return []
+    out = [f"physics ({'compensated' if phys['compensate'] else 'not compensated'}): per step the largest TCP error planned vs measured, slip, unintended contacts, pushes",
+           f"{'step':>4s}  {'TCP L [mm]':>10s} {'TCP R [mm]':>10s} {'slip [mm]':>9s} {'contacts':>8s} {'pushed':>6s}"]  # fmt: skip
+    contacts = drops = 0
+    for st in report.steps:
+        p = st.physics
+        if p is None:
+            continue
+        tcp = {s: p["tcp_error"].get(s, {}).get("max_mm") for s in ("left", "right")}
+        slip = max(p["slip_mm"].values(), default=0.0)
+        contacts += len(p["contacts"])
+        drops += "dropped" in st.message
+        out.append(
+            f"{st.index:4d}  {_mm(tcp['left']):>10s} {_mm(tcp['right']):>10s} {slip:9.1f} {len(p['contacts']):8d} {len(p['pushed']):6d}"
+            + "".join(f"\n      contact at t = {c['t_s']:.2f} s: {c['link']} <-> {c['other']}" for c in p["contacts"])
+            + "".join(f"\n      pushed: {q['object']} by {', '.join(q['by']) or 'something'}, {q['moved_mm']:.0f} mm, {q['turned_deg']:.0f} deg" for q in p["pushed"])
+        )
+    placed = phys["placements"]
+    ok = [n for n, e in placed.items() if e["error_mm"] <= PLACE_TOLERANCE[0] and e["error_deg"] <= PLACE_TOLERANCE[1]]
+    if placed:
+        out.append(f"placements (final error against the target: position of the centre, rotation modulo the object's symmetries and the 15 deg turns a place may choose):")
+        for n, e in sorted(placed.items(), key=lambda kv: -kv[1]["error_mm"]):
+            flag = "" if n in ok else "  <- beyond 5 mm / 3 deg"
+            out.append(f"  {n:12s} {e['error_mm']:6.2f} mm {e['error_deg']:6.2f} deg{flag}")
+        worst_mm = max(e["error_mm"] for e in placed.values())
+        worst_deg = max(e["error_deg"] for e in placed.values())
+        out.append(f"placed: {len(ok)} of {len(placed)} within 5 mm and 3 deg (largest {worst_mm:.1f} mm, {worst_deg:.1f} deg)")
+    rt = phys.get("realtime_factor")
+    out.append(f"physics: {drops} drops, {contacts} unintended contacts; {phys['physical_s']:.1f} s simulated in {phys['wall_s']:.1f} s of wall time"
+               + (f" ({rt:.1f}x real time)" if rt else ""))  # fmt: skip
+    return out
+
+
+def _mm(v) -> str:
+    return "-" if v is None else f"{v:.1f}"
+
+
 def merge_physics(acc: dict | None, new: dict | None) -> dict | None:
     """A step's physics from its motions' and hand actions': the worst TCP error per arm, the
     largest slip per object, every contact and push, the physical time."""

@@ -27,7 +27,7 @@ from executor.load import load_task, with_source
 from executor.predict import predict
 from executor.progress import Progress
 from executor.regions import regions_for
-from executor.report import RunReport
+from executor.report import RunReport, physics_lines
 from executor.runner import DEFAULT_DEADLINE_S, Runner, RunSettings
 from executor.view import trajectory
 from planners.approach import APPROACH_M
@@ -266,6 +266,8 @@ def _summary(args: argparse.Namespace, task, report: RunReport, interrupted: str
     dev = max((s.max_deviation_rad for s in report.steps), default=0.0)
     print(f"timing {report.timing}: {corners} path corners, the arm stops at {stops}; largest blend deviation {dev:.3f} rad")
     for line in report.two_hands():
+        print(line)
+    for line in physics_lines(report):
         print(line)
     print(
         f"plan-ahead (thesis 7.1): {report.plan_ahead_saved_s:.2f} s of planning ran while the simulator executed the step before; "
