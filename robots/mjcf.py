@@ -256,3 +256,22 @@ def _geom(g, capsules: bool) -> dict:
 def _wxyz(R: np.ndarray) -> list[float]:
     x, y, z, w = pin.Quaternion(R).coeffs()
     return [float(w), float(x), float(y), float(z)]
+
+
+def empty_scene(spec: RobotSpec) -> Scene:
+    """No supports, obstacles or objects: the robot alone."""
+    from types import MappingProxyType
+
+    return Scene(name="empty", file="", robot=spec.name, start="", description="the robot alone", obstacles=(),
+                 objects=MappingProxyType({}), slots=MappingProxyType({}), wall=None)  # type: ignore[arg-type]  # fmt: skip
+
+
+def settle(spec: RobotSpec, command: np.ndarray, seconds: float = 3.0) -> np.ndarray:
+    """Where the compliant robot, alone, stands after ``seconds`` under the servo ``command``."""
+    pm = build(spec, empty_scene(spec), {}, command)
+    data = mujoco.MjData(pm.model)
+    data.qpos[pm.qpos] = command
+    data.ctrl[pm.actuator] = command
+    for _ in range(int(seconds / TIMESTEP_S)):
+        mujoco.mj_step(pm.model, data)
+    return data.qpos[pm.qpos].copy()

@@ -21,13 +21,14 @@ BENCHES = {
     "replay": "executor.bench.replay",
     "serve": "executor.bench.serve",
     "motion": "executor.bench.motion",
+    "compliance": "executor.bench.compliance",
 }
 
 
 def add_parser(sub) -> None:
     p = sub.add_parser(
         "bench",
-        help="run a benchmark (ik, collision, planning, tasks, motion, validate, replay, serve)",
+        help="run a benchmark (ik, collision, planning, tasks, motion, validate, replay, serve, compliance)",
         description=__doc__,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )

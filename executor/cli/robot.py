@@ -21,14 +21,72 @@ def add_parser(sub) -> None:
     )
     p.add_argument("--robot", default=DEFAULT_ROBOT, help=f"robot name (a folder under robots/) or profile path [default: {DEFAULT_ROBOT}]")
     p.add_argument("--scene", help="also check every named configuration for collisions in this scene file")
+    p.add_argument(
+        "--mjcf",
+        metavar="OUT",
+        help="write the MuJoCo model physics runs (generated from the URDF, the profile's physics: and -- with --scene -- "
+        "the scene: supports, obstacles, objects as free bodies) as MJCF XML, for inspection",
+    )
+    p.add_argument(
+        "--sag",
+        metavar="CONFIG",
+        help="print how far each TCP sags under gravity at a named configuration (the compliance model K^-1 g(q), "
+        "thesis 6.1.2) and where MuJoCo's compliant robot settles, without and with compensation",
+    )
     p.set_defaults(handler=run)
 
 
 def run(args: argparse.Namespace) -> int:
     spec = load_robot(args.robot)
     scene = load_scene(args.scene) if args.scene else None
+    if args.mjcf or args.sag:
+        from executor.errors import UsageError
+
+        if args.sag and args.sag not in spec.configurations:
+            raise UsageError(f"unknown configuration {args.sag!r}; {spec.name} has: {', '.join(spec.configurations)}")
+        if args.mjcf:
+            from robots.mjcf import build, empty_scene
+            from robots.textio import write_atomic
+
+            q = spec.configuration(args.sag) if args.sag else spec.neutral()
+            objects = {n: o.pose for n, o in scene.objects.items()} if scene else {}
+            write_atomic(args.mjcf, build(spec, scene or empty_scene(spec), objects, q).to_xml())
+            print(f"MuJoCo model of {spec.name}{' in ' + scene.name if scene else ''} written to {args.mjcf}")
+        if args.sag:
+            print(sag_report(spec, args.sag))
+        return 0
     print(summary(spec, scene))
     return 0
+
+
+def sag_report(spec: RobotSpec, config: str) -> str:
+    """The TCP sag at a configuration: the compliance model's, and MuJoCo's settled robot
+    commanded without and with compensation (robots/compliance.py, robots/mjcf.py)."""
+    from robots.compliance import Compliance
+    from robots.mjcf import settle
+
+    model = Compliance(spec)
+    q = spec.configuration(config)
+    predicted = model.tcp_sag(q)
+    plain = settle(spec, q)
+    compensated = settle(spec, q + model.compensation(q))
+    kin = Kinematics(spec)
+    out = [f"{spec.name} at {config}: TCP sag under gravity [mm] (x, y, z; |d|)",
+           f"  {'arm':6s} {'model':>30s} {'MuJoCo':>30s} {'MuJoCo compensated':>30s}"]  # fmt: skip
+    for side in spec.arms:
+        nominal = kin.tcp_pose(q, side).translation
+        cols = [predicted[side], kin.tcp_pose(plain, side).translation - nominal, kin.tcp_pose(compensated, side).translation - nominal]
+        out.append(f"  {side:6s} " + " ".join(f"{_vec_mm(v):>30s}" for v in cols))
+    tau = model.gravity(q)
+    worst = int(np.argmax(np.abs(model.compliance * tau)))
+    out.append(f"  largest joint deflection: {spec.joint_names[worst]} {np.degrees(model.compliance[worst] * tau[worst]):.3f} deg "
+               f"(gravity torque {tau[worst]:.1f} N m, stiffness {spec.physics.stiffness[worst]:.0f} N m/rad)")  # fmt: skip
+    return "\n".join(out)
+
+
+def _vec_mm(v) -> str:
+    v = np.asarray(v) * 1000
+    return f"({v[0]:+5.1f}, {v[1]:+5.1f}, {v[2]:+5.1f}; {np.linalg.norm(v):4.1f})"
 
 
 def _deg(v: float) -> str:
