@@ -107,6 +107,7 @@ class PhysicsSimulator:
         self._holding: dict[str, str] = {}  # side -> what it holds in the motion under way
         self._touchable: dict[str | None, set[str]] = {}  # side -> objects its hand may touch in it
         self.held: dict[str, str] = {}  # side -> what physics has the hand hold
+        self.believed: np.ndarray | None = None  # without compensation: the joints as the plans left them
         self._padded: CollisionChecker | None = None  # our planning model, to see where a measured hand touches
         self.damping_over_stiffness = np.zeros(spec.nq)  # kv / kp per servo (set with the model)
         self.sliding = np.array([spec.model.joints[spec.model.getJointId(j)].shortname().startswith("JointModelP") for j in spec.joint_names])
@@ -123,6 +124,8 @@ class PhysicsSimulator:
         for side, att in world.state.attachments.items():
             objects[att.object] = Pose.from_se3(self.kin.tcp_pose(world.q, side) * att.tcp_T_object.to_se3())
         self.pm = build(self.spec, self.physical_scene, objects, world.q)
+        if not self.compensate:
+            self.believed = world.q.copy()  # the robot as its controller is commanded: where the plans start
         self.data = mujoco.MjData(self.pm.model)
         d, pm = self.data, self.pm
         self.damping_over_stiffness = -pm.model.actuator_biasprm[pm.actuator, 2] / pm.model.actuator_gainprm[pm.actuator, 0]
@@ -345,6 +348,10 @@ class PhysicsSimulator:
         if dropped:
             out.problems.append(dropped)
         out.physics = self._summary(motion, before)
+        out.physics["sag_split"] = self._sag_split(world, traj, idx)
+        if not self.compensate:
+            self.believed = world.q.copy()
+            self.believed[idx] = traj.end
         self._measure(world)
         self.wall_s += time.perf_counter() - wall
         self.physical_s += motion.physical_s
@@ -407,6 +414,33 @@ class PhysicsSimulator:
         back = np.where(direction != 0, np.maximum(2.0 * self.spec.physics.squeeze[idx], least), 0.0)
         q = self.data.qpos[self.pm.qpos[idx]]
         return np.where(direction > 0, np.maximum(q - back, np.minimum(open_, q)), np.minimum(q + back, np.maximum(open_, q)))
+
+    def _sag_split(self, world: World, traj: Trajectory, idx: np.ndarray) -> dict[str, dict[str, float]]:
+        """A motion of both arms (thesis 6.3.3/6.4): per arm, the largest TCP sag the model
+        predicts uncompensated over the motion, split into the arm's own -- the other arm held
+        where it started, as an arm planned alone knows it -- and what the other arm's motion
+        adds through the torso [mm]. Empty for a motion of one arm."""
+        moving = [s for s in self.spec.arms if set(self.spec.group(self.spec.arm(s).group)) <= set(traj.joint_names)]
+        if len(moving) < 2:
+            return {}
+        payloads = self._payloads(world)
+        q = world.q.copy()
+        q[idx] = traj.start
+        start = q.copy()
+        out = {s: {"own_mm": 0.0, "other_mm": 0.0, "total_mm": 0.0} for s in moving}
+        for k in range(0, len(traj.times), max(1, round(0.05 / traj.dt))):
+            q[idx] = traj.positions[k]
+            total = self.compliance.tcp_sag(q, payloads)
+            for s in moving:
+                alone = q.copy()
+                other = self.spec.indices(self.spec.arm(next(o for o in moving if o != s)).group)
+                alone[other] = start[other]
+                own = self.compliance.tcp_sag(alone, payloads)[s]
+                e = out[s]
+                e["own_mm"] = max(e["own_mm"], 1000 * float(np.linalg.norm(own)))
+                e["other_mm"] = max(e["other_mm"], 1000 * float(np.linalg.norm(total[s] - own)))
+                e["total_mm"] = max(e["total_mm"], 1000 * float(np.linalg.norm(total[s])))
+        return {s: {k: round(v, 2) for k, v in e.items()} for s, e in out.items()}
 
     def _opening_times(self, world: World, traj: Trajectory, idx: np.ndarray) -> dict[str, float]:
         """Per empty hand that is not open: when in ``traj`` its TCP is OPEN_AFTER_M from where it
@@ -534,15 +568,25 @@ class PhysicsSimulator:
         return out
 
     def _measure(self, world: World) -> None:
-        """The world as physics has it: joints, objects, each held object's grasp now."""
-        world.q[:] = self._measured_q()
+        """The world as physics has it: objects, each held object's grasp now, the joints --
+        measured where the run compensates; without compensation the arms as the plan left
+        them (the thesis' robot: its planner knew the commanded joints, not how far they sag),
+        a held object's grasp then relative to that belief."""
+        measured = self._measured_q()
+        if self.compensate or self.believed is None:
+            world.q[:] = measured
+        else:
+            world.q[:] = self.believed
+            hands = [i for ix in self.hands.values() for i in ix]
+            world.q[hands] = measured[hands]
         for name in self.pm.objects:
             holders = world.state.holders_of(name)
             if not holders:
                 world.state.objects[name] = self._object_pose(name)
         for side, att in list(world.state.attachments.items()):
             if len(world.state.holders_of(att.object)) == 1:
-                world.state.attachments[side] = type(att)(att.object, side, Pose.from_se3(self._grasp_now(side, att.object)))
+                grasp = self.kin.tcp_pose(world.q, side).inverse() * self._object_pose(att.object).to_se3()
+                world.state.attachments[side] = type(att)(att.object, side, Pose.from_se3(grasp))
         world.touching = self._padded_touches(world)
 
     def _padded_touches(self, world: World) -> dict[str, tuple[str, ...]]:

@@ -230,4 +230,7 @@ def merge_physics(acc: dict | None, new: dict | None) -> dict | None:
     acc["contacts"] += [c for c in new["contacts"] if (c["link"], c["other"]) not in seen]
     acc["pushed"] += new["pushed"]
     acc["physical_s"] = round(acc["physical_s"] + new["physical_s"], 3)
+    for side, e in new.get("sag_split", {}).items():
+        old = acc.setdefault("sag_split", {}).get(side, {})
+        acc["sag_split"][side] = {k: max(v, old.get(k, 0.0)) for k, v in e.items()}
     return acc
