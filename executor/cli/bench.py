@@ -22,13 +22,14 @@ BENCHES = {
     "serve": "executor.bench.serve",
     "motion": "executor.bench.motion",
     "compliance": "executor.bench.compliance",
+    "physics": "executor.bench.physics",
 }
 
 
 def add_parser(sub) -> None:
     p = sub.add_parser(
         "bench",
-        help="run a benchmark (ik, collision, planning, tasks, motion, validate, replay, serve, compliance)",
+        help="run a benchmark (ik, collision, planning, tasks, motion, validate, replay, serve, compliance, physics)",
         description=__doc__,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
