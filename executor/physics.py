@@ -49,6 +49,7 @@ from robots.world import Pose
 #: physics left the robot (a sequential step's second arm): it may differ by this much and
 #: the command blends the difference away
 START_TOLERANCE_RAD = math.radians(1.0)
+START_OVERLAP_M = 0.001  # a start with a finger deeper in an object is noted (physics pushes the object out)
 SETTLE_MAX_S = 1.0  # a motion's end is held until the robot is still, at most this long
 SETTLE_SPEED = 0.005  # [rad/s]: still
 START_SETTLE_S = 0.5  # the robot and the objects come to rest under gravity before the first motion
@@ -57,6 +58,7 @@ HAND_HOLD_S = 0.2  # ... and hold it this long before the hand is measured
 RELAX_S = 0.15  # a hand letting go first stops squeezing, in this time, then opens
 LOOSEN_RAD, LOOSEN_M = math.radians(3.0), 0.003  # a place backs the fingers off at least this much
 OPEN_AFTER_M = 0.05  # a hand that let go of a placed object opens once its TCP is this far from where it let go
+OPPOSED_COS = -0.5  # two grip contacts whose normals are more than 120 deg apart press from opposite sides
 CLOSE_MAX_S = 1.5  # a closing hand stops after this long, touching or not
 DROP_M = 0.02  # a held object 2 cm off its grasp has left the hand
 PUSH_M, PUSH_RAD = 0.003, math.radians(3.0)  # an object not held that moved more was pushed
@@ -107,6 +109,7 @@ class PhysicsSimulator:
         self._holding: dict[str, str] = {}  # side -> what it holds in the motion under way
         self._touchable: dict[str | None, set[str]] = {}  # side -> objects its hand may touch in it
         self.held: dict[str, str] = {}  # side -> what physics has the hand hold
+        self._start_overlaps: dict[tuple[str, str], float] = {}
         self.believed: np.ndarray | None = None  # without compensation: the joints as the plans left them
         self._padded: CollisionChecker | None = None  # our planning model, to see where a measured hand touches
         self.damping_over_stiffness = np.zeros(spec.nq)  # kv / kp per servo (set with the model)
@@ -121,6 +124,8 @@ class PhysicsSimulator:
         if self.pm is not None:
             return
         objects = dict(world.state.objects)
+        if self.physical_scene is not self.scene:  # a world physics has apart from the planner's: its objects stand where it says
+            objects.update({n: o.pose for n, o in self.physical_scene.objects.items() if not world.state.holders_of(n)})
         for side, att in world.state.attachments.items():
             objects[att.object] = Pose.from_se3(self.kin.tcp_pose(world.q, side) * att.tcp_T_object.to_se3())
         self.pm = build(self.spec, self.physical_scene, objects, world.q)
@@ -140,6 +145,12 @@ class PhysicsSimulator:
         self.cmd = self._command(world.q, world)
         d.ctrl[pm.actuator] = self.cmd
         mujoco.mj_forward(pm.model, d)
+        self._start_overlaps = {}  # (robot link, object) -> depth [mm]: a start that puts a finger inside an object
+        for c in d.contact[: d.ncon]:
+            a, b = pm.owner[c.geom1], pm.owner[c.geom2]
+            if {a[0], b[0]} == {"robot", "object"} and c.dist < -START_OVERLAP_M:
+                link, obj = (a[1], b[1]) if a[0] == "robot" else (b[1], a[1])
+                self._start_overlaps[(link, obj)] = max(self._start_overlaps.get((link, obj), 0.0), -1000 * c.dist)
         for side, att in world.state.attachments.items():
             self.grasped.setdefault(att.object, att.tcp_T_object)
             self.held[side] = att.object
@@ -154,14 +165,16 @@ class PhysicsSimulator:
         open every hand that holds nothing (a friction grasp closes from open; the plans then
         start from the world as physics measured it)."""
         self._ensure(world)
+        overlaps = self._start_overlaps
         empty = {s: self._hand_shapes(s)[0] for s in self.hands if s not in world.state.attachments}
-        shut = [s for s, g in empty.items() if np.max(np.abs(world.q[self.hands[s]] - g)) > 1e-6]
+        shut = [s for s, g in empty.items() if np.max(np.abs(world.q[self.hands[s]] - g)) > 1e-3]
         if shut:
             self._move_hands({s: empty[s] for s in shut}, _Motion(), 0.0, None)
             self._run(int(HAND_HOLD_S / TIMESTEP_S), _Motion())
             self._measure(world)
         return (f"physics ({'compensated' if self.compensate else 'not compensated'}): the world settled under gravity"
-                + (f"; the {' and '.join(shut)} hand{'s' if len(shut) > 1 else ''}, empty, opened before the first step (a grasp closes from open)" if shut else ""))
+                + (f"; the {' and '.join(shut)} hand{'s' if len(shut) > 1 else ''}, empty, opened before the first step (a grasp closes from open)" if shut else "")
+                + "".join(f"; at the start {link} overlaps {obj} by {mm:.0f} mm: physics pushes it out" for (link, obj), mm in sorted(overlaps.items())))
 
     def _compensation(self, q_plan: np.ndarray, world: World, v: np.ndarray | None = None, a: np.ndarray | None = None) -> np.ndarray:
         return self.compliance.compensation(self.spec.apply_couplings(q_plan), self._payloads(world), v, a)
@@ -521,10 +534,44 @@ class PhysicsSimulator:
         problems = []
         for s, name in taken.items():
             touching = self._touching(s, name)
-            if len(touching) < 2:
-                on = f" (only {', '.join(sorted(touching))})" if touching else ""
-                problems.append(f"the {s} hand closed on {name} but fewer than two of its bodies touch it{on}: it holds nothing")
+            if len(touching) < 2 or not self._opposed(s, name):
+                on = f" (only {', '.join(sorted(touching))}, from one side)" if touching else ""
+                problems.append(f"the {s} hand closed on {name} but its fingers do not touch it from opposite sides{on}: it holds nothing")
         return problems
+
+    def _opposed(self, side: str, name: str) -> bool:
+        """Whether the hand's contacts with the object press from opposite sides (two contact
+        normals more than 120 deg apart): fingers on one face alone hold nothing."""
+        pm, d = self.pm, self.data
+        links = set(self.spec.arm(side).hand_links)
+        normals = []
+        for c in d.contact[: d.ncon]:
+            a, b = pm.owner[c.geom1], pm.owner[c.geom2]
+            if c.dist > 0:
+                continue
+            if a == ("object", name) and b[0] == "robot" and b[1] in links:
+                normals.append(np.array(c.frame[:3]))
+            elif b == ("object", name) and a[0] == "robot" and a[1] in links:
+                normals.append(-np.array(c.frame[:3]))
+        return any(float(u @ v) < OPPOSED_COS for i, u in enumerate(normals) for v in normals[i + 1 :])
+
+    def hold(self, world: World, seconds: float, t0: float = 0.0) -> Execution:
+        """Let physics run ``seconds`` with every command held (the robot standing, the hands
+        as they are); the world is measured after. How far held objects slipped in that time,
+        what dropped."""
+        self._ensure(world)
+        self._begin(world, world.contact_allowances())
+        motion = _Motion()
+        before = {n: self._object_pose(n) for n in self.pm.objects if not world.state.holders_of(n)}
+        grasps = {o: self._grasp_now(s, o).translation for s, o in self._holding.items()}
+        dropped = self._run(int(round(seconds / TIMESTEP_S)), motion, None, t0)
+        out = Execution(not dropped, motion.physical_s, problems=[dropped] if dropped else [])
+        out.physics = self._summary(motion, before)
+        out.physics["slip_mm"] = {o: round(1000 * float(np.linalg.norm(self._grasp_now(s, o).translation - grasps[o])), 3)
+                                  for s, o in self._holding.items()}  # fmt: skip  # while held, not since the grasp
+        self._measure(world)
+        self.physical_s += motion.physical_s
+        return out
 
     def finish(self, world: World) -> dict | None:
         """The run's physics: each placed object's final error against its target, times."""

@@ -41,6 +41,7 @@ DLS_ITERATIONS = 40
 TOLERANCE_M = 2e-3  # a departure need not be exact: the straight piece is checked
 ROTATION_WEIGHT = 0.3  # the hand may turn a little on the way out (a wrist at its limit)
 ROTATION_TOLERANCE_RAD = np.radians(10.0)
+TURN_TOLERANCE_RAD = np.radians(30.0)  # last resort: straight up, the hand turning by up to this (a wrist at its limit)
 
 
 @dataclass
@@ -65,13 +66,13 @@ class Ends:
 def backed_off(kin: Kinematics, spec: RobotSpec, q: np.ndarray, side: str, distance: float, ik=None):
     """Candidates for ``q`` with the arm of ``side`` moved so that its TCP stands back from
     where it is, orientation kept: ``distance`` x each of BACK_OFF_SHARES, along the hand's
-    approach axis (TCP -z) or straight up, by damped least squares from ``q`` (a joint at its
+    approach axis (TCP -z) or straight up (last, turning by up to 30 deg), by damped least squares from ``q`` (a joint at its
     limit stays there, the others make up for it) and, with ``ik(side, q, target)`` (arm
     solutions nearest ``q`` first), the nearest IK solution within MAX_JUMP_RAD."""
     idx = spec.indices(spec.arm(side).group)
     T0 = kin.tcp_pose(q, side)
     for share in BACK_OFF_SHARES:
-        for axis in ("tcp", "up"):
+        for axis in ("tcp", "up", "up, turning"):
             x = _moved(kin, spec, q, side, share * distance, axis)
             if x is not None:
                 yield x
@@ -98,17 +99,18 @@ def _moved(kin: Kinematics, spec: RobotSpec, q: np.ndarray, side: str, distance:
     else:
         target = pin.SE3(T0.rotation, T0.translation + np.array([0.0, 0.0, distance]))
     x = q.copy()
-    W = np.diag([1.0, 1.0, 1.0, ROTATION_WEIGHT, ROTATION_WEIGHT, ROTATION_WEIGHT])
+    weight, tolerance = (ROTATION_WEIGHT, ROTATION_TOLERANCE_RAD) if axis != "up, turning" else (0.02, TURN_TOLERANCE_RAD)
+    W = np.diag([1.0, 1.0, 1.0, weight, weight, weight])
     for _ in range(DLS_ITERATIONS):
         T = kin.tcp_pose(x, side)
         e = np.concatenate([target.translation - T.translation, pin.log3(target.rotation @ T.rotation.T)])
-        if np.linalg.norm(e[:3]) < TOLERANCE_M and np.linalg.norm(e[3:]) < ROTATION_TOLERANCE_RAD:
+        if np.linalg.norm(e[:3]) < TOLERANCE_M and np.linalg.norm(e[3:]) < tolerance:
             break
         J = W @ kin.frame_jacobian(x, arm.tcp, arm.group)
         # a joint at its limit stays there; the others make up for it
         x[idx] = np.clip(x[idx] + J.T @ np.linalg.solve(J @ J.T + DLS_DAMPING * np.eye(6), W @ e), lo, hi)
     T = kin.tcp_pose(x, side)
-    if np.linalg.norm(target.translation - T.translation) > TOLERANCE_M or np.linalg.norm(pin.log3(target.rotation.T @ T.rotation)) > ROTATION_TOLERANCE_RAD:
+    if np.linalg.norm(target.translation - T.translation) > TOLERANCE_M or np.linalg.norm(pin.log3(target.rotation.T @ T.rotation)) > tolerance:
         return None
     return x
 

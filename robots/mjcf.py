@@ -17,7 +17,8 @@ Solver settings, and why: a 2 ms step (500 Hz, the command rate); sleeping islan
 step with 22 resting cubes ~3x faster); ``implicitfast``
 integration (servo damping integrated implicitly: stable with stiff servos and light
 fingers); elliptic friction cones with ``impratio`` 10 (MuJoCo's advice against slip in
-grasps: frictional constraints ten times harder than normal ones); condim 4 on fingers and
+grasps: frictional constraints ten times harder than normal ones) and 10 iterations of the
+noslip solver (MuJoCo's soft friction otherwise lets a held cube creep ~0.2 mm/s); condim 4 on fingers and
 objects (torsional friction: a cube does not spin between two fingertips); contacts of finger
 pads and objects with a 4 ms time constant (``GRIP_SOLREF``); 0.1 kg m^2 of armature on arm
 joints (the profile's).
@@ -44,6 +45,7 @@ from robots.world import Pose
 
 TIMESTEP_S = 0.002
 IMPRATIO = 10.0
+NOSLIP_ITERATIONS = 10  # MuJoCo's post-pass that removes friction creep: a lifted cube slips 0.03 mm in 10 s, not 1.9
 FINGER_FRICTION = 1.0  # rubber finger pads
 PAD_TORSION_M = 0.02  # ... and their torsional friction (a pad's contact patch ~2 cm across): a held cube does not pivot
 ROBOT_FRICTION = 0.5
@@ -118,6 +120,7 @@ def build(spec: RobotSpec, scene: Scene, objects: dict[str, Pose], q: np.ndarray
     opt = ms.option
     opt.timestep, opt.integrator, opt.cone, opt.impratio = TIMESTEP_S, mujoco.mjtIntegrator.mjINT_IMPLICITFAST, mujoco.mjtCone.mjCONE_ELLIPTIC, IMPRATIO
     opt.gravity = [0.0, 0.0, -9.81]
+    opt.noslip_iterations = NOSLIP_ITERATIONS
     opt.enableflags |= mujoco.mjtEnableBit.mjENBL_SLEEP  # objects at rest sleep until touched: 3x faster with 22 cubes
     owner: dict[str, tuple[str, str]] = {}  # geom name -> what it is
     m = spec.model

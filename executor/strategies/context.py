@@ -25,8 +25,10 @@ from executor.world import World
 from planners.request import JointGoal, PlanRequest, PlanResult, PoseGoal
 from robots.collision import CollisionChecker
 from robots.ik import IKSolver
-from robots.kinematics import Kinematics
+from robots.kinematics import Kinematics, pose_error
 from robots.world import Pose
+
+STALE_GOAL = (0.002, np.radians(1.0))  # a validated goal further than this from every goal pose is not used
 
 
 @dataclasses.dataclass(frozen=True)
@@ -78,9 +80,17 @@ class StepContext:
         out = dict(goals)
         for side, g in goals.items():
             q = pred.goals.get(side)
-            if g.moves and q is not None and g.configuration is None:
+            if g.moves and q is not None and g.configuration is None and self._still_reaches(world, side, np.asarray(q, float), g):
                 out[side] = dataclasses.replace(g, poses=(), configuration=np.asarray(q, float))
         return goals, (out if any(out[s] is not goals[s] for s in goals) else goals)
+
+    def _still_reaches(self, world: World, side: str, q: np.ndarray, goal: ArmGoal) -> bool:
+        """Whether the validated configuration still puts the TCP on one of the goal's poses in
+        ``world`` (physics may have moved the object since validation: then it is stale)."""
+        x = world.q.copy()
+        x[self.spec.indices(self.spec.arm(side).group)] = q
+        T = self.kin.tcp_pose(x, side)
+        return any(e[0] < STALE_GOAL[0] and e[1] < STALE_GOAL[1] for e in (pose_error(T, p.to_se3()) for p in goal.poses))
 
     # -- requests ----------------------------------------------------------------------------------
     def request(self, groups: tuple[str, ...], goals: list[ArmGoal], *, wall: bool, seed: int, deadline: float, allowed=(),

@@ -1,0 +1,240 @@
+"""Physics (issue 21): the generated MuJoCo model, the compliance model against it, friction
+grasps that hold and ones that do not, contacts the plan did not intend, determinism, and
+the messages for what physics needs and a robot or scene lacks. Runs are short tasks in the
+hand-off scene; the whole DLR logo in physics is one slow test."""
+
+from __future__ import annotations
+
+import math
+import re
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import pytest
+import yaml
+
+from executor.cli import main
+from executor.load import load_task
+from executor.physics import PhysicsSimulator, placement_error
+from executor.runner import Runner, RunSettings
+from planners.approach import APPROACH_M
+from robots.compliance import Compliance
+from robots.errors import InputFileError
+from robots.kinematics import Kinematics
+from robots.mjcf import build, empty_scene, settle
+from robots.scene import load_scene
+from robots.spec import load_robot
+from robots.world import Pose
+
+ROOT = Path(__file__).resolve().parent.parent
+HANDOFF = ROOT / "tasks" / "scenes" / "handoff.yaml"
+LOGO = ROOT / "tasks" / "scenes" / "dlr_logo.yaml"  # its start (table 5.2) keeps the fingers out of the cubes
+LIFT = "grab left cube_9\nmove left to (0.40, 0.60, 0.95)\n"
+
+
+def _task(tmp_path: Path, body: str, scene: Path = LOGO, name: str = "t.task"):
+    path = tmp_path / name
+    path.write_text(f'scene "{scene}"\nstart cubes_5_2\n{body}')
+    return load_task(path)
+
+
+def _physics_run(task, **kw):
+    sim = PhysicsSimulator(task.spec, task.scene, math.radians(1.0), **kw)
+    runner = Runner(task, RunSettings(approach_m=APPROACH_M), simulator=sim)
+    return runner, sim, runner.run()
+
+
+@pytest.mark.parametrize("robot", ["justin", "panda_dual"])
+def test_generated_model_equals_urdf_and_profile(robot):
+    spec = load_robot(robot)
+    pm = build(spec, empty_scene(spec), {}, spec.neutral())
+    m = pm.model
+    urdf_mass = sum(float(spec.model.inertias[j].mass) for j in range(1, spec.model.njoints))
+    assert math.isclose(float(m.body_mass[1:].sum()), urdf_mass, rel_tol=1e-6)
+    for k, name in enumerate(spec.joint_names):
+        j = m.joint(name).id
+        assert np.allclose(m.jnt_range[j], [spec.lower[k], spec.upper[k]])
+        a = pm.actuator[k]
+        assert m.actuator_gainprm[a, 0] == pytest.approx(spec.physics.stiffness[k])  # the servo is the joint's spring
+        assert m.actuator_biasprm[a, 2] < 0  # ... damped
+    assert m.opt.integrator == mujoco.mjtIntegrator.mjINT_IMPLICITFAST and m.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC
+    if spec.couplings:  # the coupled joint has its own servo, commanded by the coupling (Justin's chest)
+        task_like = PhysicsSimulator(spec, load_scene(ROOT / "tasks/scenes/dlr_logo.yaml"), 0.02)
+        q = spec.configuration("cubes_5_2")
+        q[spec.joint_index("torso_2")] += 0.1
+        cmd = task_like._command(q, type("W", (), {"state": type("S", (), {"attachments": {}})()})())
+        c = spec.couplings[0]
+        expected = c.gain * sum(q[spec.joint_index(s)] for s in c.sources)
+        assert cmd[spec.joint_index(c.joint)] == pytest.approx(expected + task_like.compliance.compensation(spec.apply_couplings(q))[spec.joint_index(c.joint)])
+
+
+def test_compliance_model_predicts_mujoco_within_a_millimetre():
+    spec = load_robot("justin")
+    model, kin = Compliance(spec), Kinematics(spec)
+    rng = np.random.default_rng(3)
+    q = spec.configuration("cubes_5_2")
+    for _ in range(3):
+        for a in spec.arms.values():
+            idx = spec.indices(a.group)
+            q[idx] = np.clip(spec.configuration("cubes_5_2")[idx] + rng.uniform(-0.4, 0.4, len(idx)), spec.lower[idx], spec.upper[idx])
+        settled, predicted = settle(spec, q, seconds=2.0), model.stands_at(q)
+        for side in spec.arms:
+            assert np.linalg.norm(kin.tcp_pose(settled, side).translation - kin.tcp_pose(predicted, side).translation) < 1e-3
+        sag = np.linalg.norm(kin.tcp_pose(settled, "left").translation - kin.tcp_pose(q, "left").translation)
+        compensated = settle(spec, q + model.compensation(q), seconds=2.0)
+        assert sag > 2e-3  # the robot does sag ...
+        assert np.linalg.norm(kin.tcp_pose(compensated, "left").translation - kin.tcp_pose(q, "left").translation) < 2e-3  # ... and compensation removes it
+
+
+def test_a_cube_held_ten_seconds_slips_less_than_a_millimetre(tmp_path):
+    task = _task(tmp_path, LIFT)
+    runner, sim, report = _physics_run(task)
+    assert report.success, report.steps[-1].message
+    held = sim.hold(runner.world, 10.0)
+    assert held.ok and held.physics["slip_mm"]["cube_9"] < 1.0
+    grasp = runner.world.state.attachments["left"]  # the world measured after: the hand still holds it
+    assert grasp.object == "cube_9"
+    assert report.physics["compensate"] and report.physics["realtime_factor"] > 0
+    steps = report.steps
+    assert steps[0].physics["contacts"] == [] and steps[1].physics["tcp_error"]["left"]["max_mm"] < 10.0
+
+
+def _weak_profile(tmp_path: Path) -> Path:
+    """Justin with fingers that squeeze with 0.02 N m (a tenth of a newton at the tip)."""
+    raw = yaml.safe_load((ROOT / "robots/justin/profile.yaml").read_text())
+    raw["urdf"] = str(ROOT / "robots/justin/justin.urdf")
+    raw["physics"]["force_limit"] = {"left_hand": 0.02, "right_hand": 0.02}
+    path = tmp_path / "weak.yaml"
+    path.write_text(yaml.safe_dump(raw))
+    return path
+
+
+def _scene_with(tmp_path: Path, name: str, change) -> Path:
+    raw = yaml.safe_load(LOGO.read_text())
+    change(raw)
+    path = tmp_path / name
+    path.write_text(yaml.safe_dump(raw))
+    return path
+
+
+def test_a_hand_that_squeezes_too_weakly_drops_the_cube_and_the_step_fails_saying_so(tmp_path):
+    weak = _weak_profile(tmp_path)
+    scene = _scene_with(tmp_path, "weak_scene.yaml", lambda raw: raw.update(robot=str(weak)))
+    task = _task(tmp_path, LIFT, scene)
+    _, _, report = _physics_run(task)
+    assert not report.success
+    failed = report.steps[-1]
+    assert failed.status == "failed" and failed.index == 1  # the grab held nothing worth a carry: the lift fails
+    assert re.search(r"cube_9 dropped from the left hand at t = [\d.]+ s: \d+ mm off its grasp", failed.message), failed.message
+
+
+def test_a_table_higher_than_planned_is_an_unintended_contact_naming_the_link_and_the_time(tmp_path):
+    def raise_table(raw):
+        for o in raw["obstacles"]:
+            if o["name"] == "table":
+                o["box"]["size"][2] += 0.02
+                o["pose"]["z"] += 0.01
+    raised = load_scene(_scene_with(tmp_path, "raised.yaml", raise_table))
+    task = _task(tmp_path, "move left to (0.60, 0.30, 0.836)\n")  # open fingertips 1.5 cm above the planned table top
+    _, _, planned = _physics_run(task)
+    assert planned.success and planned.steps[0].physics["contacts"] == []
+    _, _, report = _physics_run(task, physics_scene=raised)
+    contacts = report.steps[0].physics["contacts"]
+    assert contacts, report.steps[0].physics
+    assert all(c["other"] == "obstacle:table" and c["link"].startswith("left_f") for c in contacts)
+    assert 0.0 < contacts[0]["t_s"] <= report.steps[0].t_end_s + 1.0
+    assert "contact at t = " in "\n".join(__import__("executor.report", fromlist=["physics_lines"]).physics_lines(report))
+
+
+def test_same_seed_same_physical_result(tmp_path):
+    task = _task(tmp_path, LIFT + "place left cube_9 at D1\n")
+    results = []
+    for _ in range(2):
+        runner, _, report = _physics_run(task)
+        assert report.success, report.steps[-1].message
+        results.append((report.physics["placements"], [s.physics for s in report.steps], runner.world.q.copy(),
+                        {n: p.position for n, p in runner.world.state.objects.items()}))  # fmt: skip
+    assert results[0][0] == results[1][0] and results[0][1] == results[1][1]
+    assert np.array_equal(results[0][2], results[1][2]) and results[0][3] == results[1][3]
+    assert results[0][0]["cube_9"]["error_mm"] < 5.0  # placed where it was meant to go
+
+
+def test_placement_error_counts_symmetries_and_the_turns_a_place_may_choose():
+    scene = load_scene(LOGO)
+    target = Pose.from_xyz_yaw(0.5, 0.3, 0.766)
+    assert placement_error(scene, "cube_9", Pose.from_xyz_yaw(0.5, 0.3, 0.766, math.radians(90)), target) == pytest.approx((0.0, 0.0), abs=1e-9)
+    assert placement_error(scene, "cube_9", Pose.from_xyz_yaw(0.5, 0.3, 0.766, math.radians(30)), target)[1] == pytest.approx(0.0, abs=1e-9)
+    e_m, e_rad = placement_error(scene, "cube_9", Pose.from_xyz_yaw(0.503, 0.304, 0.766, math.radians(5)), target)
+    assert e_m == pytest.approx(0.005) and math.degrees(e_rad) == pytest.approx(5.0)
+
+
+def test_what_physics_lacks_is_one_message(tmp_path, capsys):
+    raw = yaml.safe_load((ROOT / "robots/justin/profile.yaml").read_text())
+    raw["urdf"] = str(ROOT / "robots/justin/justin.urdf")
+    del raw["physics"]
+    (tmp_path / "rigid.yaml").write_text(yaml.safe_dump(raw))
+    no_physics = _scene_with(tmp_path, "rigid_scene.yaml", lambda r: r.update(robot=str(tmp_path / "rigid.yaml")))
+    task = _task(tmp_path, LIFT, no_physics, "a.task")
+    with pytest.raises(InputFileError, match="no physics: section"):
+        PhysicsSimulator(task.spec, task.scene, 0.02)
+    assert main(["run", str(tmp_path / "a.task"), "--sim", "physics"]) == 1
+    err = capsys.readouterr().err
+    assert "no physics: section" in err and "Traceback" not in err
+
+    def massless(r):
+        r["object_types"] = {"brick": {"box": {"size": [0.06, 0.06, 0.06]}, "grasps": [{"kind": "top", "height": 0.085}]}}
+        r["objects"][0]["type"] = "brick"
+    brick = _scene_with(tmp_path, "brick.yaml", massless)
+    task = _task(tmp_path, LIFT, brick, "b.task")
+    with pytest.raises(InputFileError, match="object type brick .* has no mass or friction"):
+        PhysicsSimulator(task.spec, task.scene, 0.02)
+
+    raw = yaml.safe_load((ROOT / "robots/justin/profile.yaml").read_text())
+    raw["urdf"] = str(ROOT / "robots/justin/justin.urdf")
+    del raw["physics"]["stiffness"]["head"]
+    (tmp_path / "headless.yaml").write_text(yaml.safe_dump(raw))
+    with pytest.raises(InputFileError, match=r"physics.stiffness: no value for head_pan, head_tilt"):
+        load_robot(tmp_path / "headless.yaml")
+
+
+def test_physics_options_need_physics(tmp_path, capsys):
+    path = tmp_path / "t.task"
+    path.write_text(f'scene "{LOGO}"\nstart cubes_5_2\n{LIFT}')
+    assert main(["run", str(path), "--no-compensate"]) == 2
+    assert "--no-compensate needs --sim physics" in capsys.readouterr().err
+    assert main(["run", str(path), "--sim", "physics", "--plan-ahead"]) == 2
+    assert "--plan-ahead" in capsys.readouterr().err
+
+
+def test_robot_sag_and_mjcf(tmp_path, capsys):
+    assert main(["robot", "--sag", "cubes_5_2"]) == 0
+    out = capsys.readouterr().out
+    assert "torso_4" in out and re.search(r"left .*\(\s*-1\.0,\s*-0\.2,\s*-9\.5;\s*9\.6\)", out), out
+    xml = tmp_path / "justin.xml"
+    assert main(["robot", "--mjcf", str(xml), "--scene", str(HANDOFF)]) == 0
+    model = mujoco.MjModel.from_xml_path(str(xml))
+    assert model.nu == load_robot("justin").nq and model.nbody > 40
+    assert main(["robot", "--sag", "nowhere"]) == 2
+
+
+def test_bench_compliance_figures(tmp_path):
+    out = tmp_path / "c.json"
+    assert main(["bench", "compliance", "--configurations", "2", "--sweep", "3", "--json", str(out)]) == 0
+    import json
+
+    f = json.loads(out.read_text())
+    assert f["prediction_max_error_mm"] < 1.0
+    assert 20.0 <= f["sag_arms_forward_uncompensated_mm"] <= 40.0 and f["sag_arms_forward_compensated_mm"] <= 2.0
+    assert f["torso4_linearity_deg"] < 0.07
+
+
+@pytest.mark.slow
+def test_dlr_logo_in_physics():
+    task = load_task(ROOT / "tasks" / "dlr_logo.task")
+    _, _, report = _physics_run(task)
+    assert report.success, [s.message for s in report.steps if s.status != "ok"]
+    assert sum("dropped" in s.message for s in report.steps) == 0
+    assert sum(len(s.physics["contacts"]) for s in report.steps) == 0
+    placed = report.physics["placements"]
+    assert len(placed) == 22 and max(e["error_mm"] for e in placed.values()) < 10.0
