@@ -101,10 +101,10 @@ def test_a_cube_held_ten_seconds_slips_less_than_a_millimetre(tmp_path):
 
 
 def _weak_profile(tmp_path: Path) -> Path:
-    """Justin with fingers that squeeze with 0.02 N m (a tenth of a newton at the tip)."""
+    """Justin with fingers that press with 0.1 N m at most (0.6 N at a fingertip: less than a held cube weighs)."""
     raw = yaml.safe_load((ROOT / "robots/justin/profile.yaml").read_text())
     raw["urdf"] = str(ROOT / "robots/justin/justin.urdf")
-    raw["physics"]["force_limit"] = {"left_hand": 0.02, "right_hand": 0.02}
+    raw["physics"]["force_limit"] = {"left_hand": 0.1, "right_hand": 0.1}
     path = tmp_path / "weak.yaml"
     path.write_text(yaml.safe_dump(raw))
     return path
@@ -130,11 +130,15 @@ def test_a_hand_that_squeezes_too_weakly_drops_the_cube_and_the_step_fails_sayin
 
 
 def test_a_table_higher_than_planned_is_an_unintended_contact_naming_the_link_and_the_time(tmp_path):
-    def raise_table(raw):
+    def raise_table(raw):  # the main table 2 cm higher, with what stands on it; no slots
         for o in raw["obstacles"]:
             if o["name"] == "table":
                 o["box"]["size"][2] += 0.02
                 o["pose"]["z"] += 0.01
+        for o in raw["objects"]:
+            if o["name"] in ("cube_9", "cube_13"):  # on the corners the side tables share with it
+                o["pose"]["z"] += 0.02
+        raw["slots"] = []
     raised = load_scene(_scene_with(tmp_path, "raised.yaml", raise_table))
     task = _task(tmp_path, "move left to (0.60, 0.30, 0.836)\n")  # open fingertips 1.5 cm above the planned table top
     _, _, planned = _physics_run(task)
