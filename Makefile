@@ -37,11 +37,13 @@ pyc: $(AOT) $(NUMBA_STAMP)
 	@$(BIN)/python -m compileall -q dsl executor planners robots
 
 # The main job: the DLR logo task of thesis 6.3, validated, planned, executed, reported,
-# with its 3-D replay page and timeline.
+# with its 3-D replay page and timeline -- then once more in physics (MuJoCo: the robot sags,
+# hands hold by friction), with the placement table.
 demo: pyc
 	$(BIN)/bimanual validate tasks/dlr_logo.task --verbose
 	$(BIN)/bimanual run tasks/dlr_logo.task --seed 1 --report dlr_logo_report.json --replay dlr_logo.html --timeline dlr_logo_timeline.png
-	@echo "open $(CURDIR)/dlr_logo.html in a browser to watch the run"
+	$(BIN)/bimanual run tasks/dlr_logo.task --seed 1 --sim physics --report dlr_logo_physics_report.json --replay dlr_logo_physics.html
+	@echo "open $(CURDIR)/dlr_logo.html (and dlr_logo_physics.html) in a browser to watch the runs"
 
 # The replay test drives Debian's chromium headless; install it where it is missing and
 # we may (root with apt-get). Where that fails the test says why and is skipped.
@@ -69,6 +71,8 @@ bench: pyc browser
 	$(BIN)/bimanual bench validate --json bench_validate.json
 	$(BIN)/bimanual bench replay --json bench_replay.json --screenshot docs/dlr_logo_replay.png --timeline docs/dlr_logo_timeline.png
 	$(BIN)/bimanual bench serve --json bench_serve.json --screenshot docs/serve_page.png
+	$(BIN)/bimanual bench compliance --json bench_compliance.json --png docs/sag_map.png
+	$(BIN)/bimanual bench physics --seed 1 --json bench_physics.json
 
 # Mutation testing of the modules that guard users (issue 20.19; [tool.mutmut] in
 # pyproject.toml says which modules and which tests). Slow, so not part of `make test`;

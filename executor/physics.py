@@ -38,10 +38,10 @@ from executor.world import World
 from planners.trajectory import Trajectory
 from robots.collision import CollisionChecker
 from robots.compliance import Compliance, Payload
-from robots.kinematics import Kinematics
 from robots.errors import InputFileError, Problem
-from robots.mjcf import TIMESTEP_S, PhysicsModel, below, build, require_physics
 from robots.grasping import PLACE_YAW_STEP_DEG
+from robots.kinematics import Kinematics
+from robots.mjcf import TIMESTEP_S, PhysicsModel, below, build, require_physics
 from robots.scene import Scene, object_placement
 from robots.world import Pose
 
@@ -191,7 +191,7 @@ class PhysicsSimulator:
             cmd = cmd + self.damping_over_stiffness * v
         if self.compensate:
             cmd = cmd + (compensation if compensation is not None else self._compensation(q_plan, world, v, a))
-        for side, idx in self.hands.items():
+        for idx in self.hands.values():
             cmd[idx] = self.cmd[idx]
         return cmd
 
@@ -564,7 +564,7 @@ class PhysicsSimulator:
         motion = _Motion()
         before = {n: self._object_pose(n) for n in self.pm.objects if not world.state.holders_of(n)}
         grasps = {o: self._grasp_now(s, o).translation for s, o in self._holding.items()}
-        dropped = self._run(int(round(seconds / TIMESTEP_S)), motion, None, t0)
+        dropped = self._run(round(seconds / TIMESTEP_S), motion, None, t0)
         out = Execution(not dropped, motion.physical_s, problems=[dropped] if dropped else [])
         out.physics = self._summary(motion, before)
         out.physics["slip_mm"] = {o: round(1000 * float(np.linalg.norm(self._grasp_now(s, o).translation - grasps[o])), 3)
@@ -690,15 +690,3 @@ def placement_error(scene: Scene, name: str, pose: Pose, target: Pose) -> tuple[
     turns = [pin.utils.rotate("z", math.radians(k * PLACE_YAW_STEP_DEG)) for k in range(round(360 / PLACE_YAW_STEP_DEG))]
     angle = min(float(np.linalg.norm(pin.log3((Z @ B.rotation).T @ A.rotation @ S.rotation))) for S in t.symmetries() for Z in turns)
     return float(np.linalg.norm(A.translation - B.translation)), angle
-    if acc is None:
-        return {k: (v.copy() if isinstance(v, (dict, list)) else v) for k, v in new.items()}
-    for side, e in new["tcp_error"].items():
-        old = acc["tcp_error"].get(side, {"max_mm": 0.0, "rms_mm": 0.0})
-        acc["tcp_error"][side] = {"max_mm": max(old["max_mm"], e["max_mm"]), "rms_mm": max(old["rms_mm"], e["rms_mm"])}
-    for name, mm in new["slip_mm"].items():
-        acc["slip_mm"][name] = max(acc["slip_mm"].get(name, 0.0), mm)
-    seen = {(c["link"], c["other"]) for c in acc["contacts"]}
-    acc["contacts"] += [c for c in new["contacts"] if (c["link"], c["other"]) not in seen]
-    acc["pushed"] += new["pushed"]
-    acc["physical_s"] = round(acc["physical_s"] + new["physical_s"], 3)
-    return acc

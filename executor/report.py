@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import copy
-
 import json
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -197,7 +196,7 @@ def physics_lines(report: RunReport) -> list[str]:
     placed = phys["placements"]
     ok = [n for n, e in placed.items() if e["error_mm"] <= PLACE_TOLERANCE[0] and e["error_deg"] <= PLACE_TOLERANCE[1]]
     if placed:
-        out.append(f"placements (final error against the target: position of the centre, rotation modulo the object's symmetries and the 15 deg turns a place may choose):")
+        out.append("placements (final error against the target: position of the centre, rotation modulo the object's symmetries and the 15 deg turns a place may choose):")
         for n, e in sorted(placed.items(), key=lambda kv: -kv[1]["error_mm"]):
             flag = "" if n in ok else "  <- beyond 5 mm / 3 deg"
             out.append(f"  {n:12s} {e['error_mm']:6.2f} mm {e['error_deg']:6.2f} deg{flag}")

@@ -191,7 +191,7 @@ def test_what_physics_lacks_is_one_message(tmp_path, capsys):
         r["objects"][0]["type"] = "brick"
     brick = _scene_with(tmp_path, "brick.yaml", massless)
     task = _task(tmp_path, LIFT, brick, "b.task")
-    with pytest.raises(InputFileError, match="object type brick .* has no mass or friction"):
+    with pytest.raises(InputFileError, match=r"object type brick .* has no mass or friction"):
         PhysicsSimulator(task.spec, task.scene, 0.02)
 
     raw = yaml.safe_load((ROOT / "robots/justin/profile.yaml").read_text())

@@ -25,10 +25,10 @@ import numpy as np
 
 from executor.argtypes import PROJECT, positive_int
 from executor.progress import Progress
+from robots.collision import CollisionChecker
 from robots.compliance import Compliance
 from robots.ik import IKSolver
 from robots.kinematics import Kinematics
-from robots.collision import CollisionChecker
 from robots.mjcf import empty_scene, settle
 from robots.scene import load_scene
 from robots.spec import DEFAULT_ROBOT, load_robot

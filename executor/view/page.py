@@ -151,6 +151,8 @@ def page_data(spec: RobotSpec, scene: Scene, doc: dict[str, Any], report: dict[s
         "held": held,
         "steps": steps,
         "totals": (report or {}).get("totals"),
+        # a physics run: the planned TCP paths (the frames hold the measured motion), drawn as ghost lines
+        "ghosts": {side: [f["plan_tcp"][side] for f in frames if f.get("plan_tcp")] for side in spec.arms} if any("plan_tcp" in f for f in frames) else {},
         "success": (report or {}).get("success"),
     }
 

@@ -117,10 +117,19 @@ window.BimanualViewer = function (container, R, S) {
   wall.visible = !!S.wall.enabled;
   bands.forEach((b) => { b.visible = false; });
 
+  function ghost(points, color) {  // a planned path, drawn faint (a physics run: where the plan had the TCP)
+    const v = points.map((p) => new THREE.Vector3(p[0], p[1], p[2]));
+    const pairs = v.slice(1).flatMap((p, i) => [v[i], p]);  // the bundle has line segments, not polylines
+    const line = new THREE.LineSegments(new THREE.BufferGeometry().setFromPoints(pairs), new THREE.LineBasicMaterial({ color, transparent: true, opacity: 0.7 }));
+    scene.add(line);
+    return line;
+  }
+
   const view = {
     renders: 0,
     poseRobot,
     poseObject,
+    ghost,
     show(what, on) { if (what === "wall") wall.visible = on; else bands.forEach((b) => { b.visible = on; }); view.render(); },
     render() { renderer.render(scene, camera); view.renders++; },
     resize() {
