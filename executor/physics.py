@@ -43,6 +43,7 @@ from robots.grasping import PLACE_YAW_STEP_DEG
 from robots.kinematics import Kinematics
 from robots.mjcf import TIMESTEP_S, PhysicsModel, below, build, require_physics
 from robots.scene import Scene, object_placement
+from robots.spec import HAND_CLOSED, HAND_OPEN
 from robots.world import Pose
 
 #: a motion planned before the one ahead of it ran starts where the plan said, not exactly where
@@ -206,7 +207,7 @@ class PhysicsSimulator:
 
     def _hand_shapes(self, side: str) -> tuple[np.ndarray, np.ndarray]:
         arm = self.spec.arm(side)
-        return tuple(self.spec.hand_configuration(arm.hand, arm.hand_shape(k)) for k in ("open", "closed"))  # type: ignore[return-value]
+        return tuple(self.spec.hand_configuration(arm.hand, arm.hand_shape(k)) for k in (HAND_OPEN, HAND_CLOSED))  # type: ignore[return-value]
 
     # -- stepping ------------------------------------------------------------------------
     def _run(self, ticks: int, motion: _Motion, plan=None, t0: float = 0.0, frames: list | None = None) -> str | None:

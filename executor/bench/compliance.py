@@ -75,7 +75,7 @@ def run(args):
     print(f"  prediction vs MuJoCo's settled robot, {args.configurations} random configurations: largest TCP difference "
           f"{figures['prediction_max_error_mm']:.3f} mm (median {figures['prediction_median_error_mm']:.3f} mm)  [issue: within 1 mm]")  # fmt: skip
 
-    if spec.name == DEFAULT_ROBOT:
+    if spec.couplings:  # a robot with a compliant, coupled chest: thesis fig. 6.3
         _sweep(spec, model, kin, q0, args.sweep, figures)
         _forward(spec, model, kin, q0, figures)
     if args.png:
@@ -117,17 +117,20 @@ def straight_arm(spec, kin, q: np.ndarray, side: str, azimuth: float, iterations
 
 
 def _both_straight(spec, kin, q0, azimuth_left: float) -> np.ndarray:
+    """Both arms straight and horizontal; the coupled joint's sources at 0 and 15 deg (the
+    facts sheet's sweep: torso (0, 0, 15 deg), the chest then at -15 deg)."""
     q = q0.copy()
-    torso = spec.indices("torso")
-    q[torso[:3]] = [0.0, 0.0, math.radians(15.0)]  # the facts sheet's sweep: torso (0, 0, 15 deg)
+    chest = spec.couplings[0]
+    q[[spec.joint_index(j) for j in chest.sources]] = [0.0, math.radians(15.0)][: len(chest.sources)]
     q = spec.apply_couplings(q)
     q = straight_arm(spec, kin, q, "left", azimuth_left)
     return straight_arm(spec, kin, q, "right", -azimuth_left)
 
 
 def _sweep(spec, model, kin, q0, n: int, figures) -> None:
-    """Fig. 6.3: chest torque against its tilt over the arc, and the line's straightness."""
-    j4 = spec.joint_index("torso_4")
+    """Fig. 6.3: chest torque against its tilt over the arc, and the line's straightness (the
+    chest: the robot's coupled joint, torso 4 on Justin)."""
+    j4 = spec.joint_index(spec.couplings[0].joint)
     rows = []
     for az in np.linspace(math.radians(150.0), 0.0, n):  # 60 deg behind the side (left arm) to straight forward
         q = _both_straight(spec, kin, q0, float(az))
