@@ -8,7 +8,8 @@ can afford: a hand that sweeps through a cube on its way pushes it (issue 21). W
 
 * depart: from a start that touches such an object, the TCP backs off ``approach_m`` along
   its approach axis (TCP -z, orientation kept within 10 deg; where the joint limits do not
-  allow it, straight up, or 70 % or 40 % of the distance), a straight joint-space piece;
+  allow it, straight up, or up at 45 deg to a side; 1.5, 1 or 0.7 times the distance), a
+  straight joint-space piece;
 * approach: to a goal that touches one, the mirror piece from the backed-off pose;
 
 and plans between the backed-off configurations with no such allowance (so smoothing and
@@ -66,13 +67,19 @@ class Ends:
 def backed_off(kin: Kinematics, spec: RobotSpec, q: np.ndarray, side: str, distance: float, ik=None):
     """Candidates for ``q`` with the arm of ``side`` moved so that its TCP stands back from
     where it is, orientation kept: ``distance`` x each of BACK_OFF_SHARES, along the hand's
-    approach axis (TCP -z) or straight up (last, turning by up to 30 deg), by damped least squares from ``q`` (a joint at its
+    approach axis (TCP -z), straight up (also turning by up to 30 deg), or up at 45 deg away
+    from the arm's mount, towards it or to either side, by damped least squares from ``q`` (a joint at its
     limit stays there, the others make up for it) and, with ``ik(side, q, target)`` (arm
     solutions nearest ``q`` first), the nearest IK solution within MAX_JUMP_RAD."""
     idx = spec.indices(spec.arm(side).group)
     T0 = kin.tcp_pose(q, side)
+    out = T0.translation - kin.frame_pose(q, spec.arm(side).mount).translation
+    out[2] = 0.0
+    out = out / max(float(np.linalg.norm(out)), 1e-9)  # away from the arm's mount, horizontally
+    across = np.array([-out[1], out[0], 0.0])
+    diagonals = [np.array([0.0, 0.0, 1.0]) + h for h in (out, -out, across, -across)]  # up and away, towards, aside
     for share in BACK_OFF_SHARES:
-        for axis in ("tcp", "up", "up, turning"):
+        for axis in ("tcp", "up", "up, turning", *diagonals):
             x = _moved(kin, spec, q, side, share * distance, axis)
             if x is not None:
                 yield x
@@ -89,17 +96,20 @@ BACK_OFF_SHARES = (1.5, 1.0, 0.7)
 MAX_JUMP_RAD = 0.5  # an IK solution further from the start is no straight piece
 
 
-def _moved(kin: Kinematics, spec: RobotSpec, q: np.ndarray, side: str, distance: float, axis: str) -> np.ndarray | None:
+def _moved(kin: Kinematics, spec: RobotSpec, q: np.ndarray, side: str, distance: float, axis) -> np.ndarray | None:
     arm = spec.arm(side)
     idx = spec.indices(arm.group)
     lo, hi = spec.lower[idx] + 1e-6, spec.upper[idx] - 1e-6
     T0 = kin.tcp_pose(q, side)
-    if axis == "tcp":
+    if isinstance(axis, np.ndarray):  # a direction: up and to a side, at 45 deg
+        target = pin.SE3(T0.rotation, T0.translation + distance * axis / np.linalg.norm(axis))
+    elif axis == "tcp":
         target = T0 * pin.SE3(np.eye(3), np.array([0.0, 0.0, -distance]))
     else:
         target = pin.SE3(T0.rotation, T0.translation + np.array([0.0, 0.0, distance]))
     x = q.copy()
-    weight, tolerance = (ROTATION_WEIGHT, ROTATION_TOLERANCE_RAD) if axis != "up, turning" else (0.02, TURN_TOLERANCE_RAD)
+    turning = isinstance(axis, str) and axis == "up, turning"
+    weight, tolerance = (0.02, TURN_TOLERANCE_RAD) if turning else (ROTATION_WEIGHT, ROTATION_TOLERANCE_RAD)
     W = np.diag([1.0, 1.0, 1.0, weight, weight, weight])
     for _ in range(DLS_ITERATIONS):
         T = kin.tcp_pose(x, side)
