@@ -78,8 +78,17 @@ class _Motion:
     physical_s: float = 0.0
 
 
+def physics_task(task):
+    """The task as physics plans it: the robot's physics grasps (``RobotSpec.for_physics``)."""
+    import dataclasses
+
+    spec = task.spec.for_physics()
+    return task if spec is task.spec else dataclasses.replace(task, spec=spec)
+
+
 class PhysicsSimulator:
-    """The runner's simulator on MuJoCo (``executor.simulator.Simulator``)."""
+    """The runner's simulator on MuJoCo (``executor.simulator.Simulator``); give it a task's
+    :func:`physics_task` so that the plans use the grasps physics needs."""
 
     name = "physics"
     irreversible = True  # what a motion did stays done: a step that fails after one is not undone (runner)
@@ -346,7 +355,9 @@ class PhysicsSimulator:
             return Execution(False, 0.0, problems=[f"trajectory starts {math.degrees(off):.2f} deg away from where physics measured the robot"])
         trial = world.fork()
         trial.q[idx] = traj.start  # the plan, in our own model, from where it was planned
-        ex = self.check.execute(trial, traj, allowed, t0)
+        # ... with the contacts the measured world starts in (a motion planned ahead of the one
+        # before it knew only the predicted world's)
+        ex = self.check.execute(trial, traj, tuple(dict.fromkeys(allowed + world.contact_allowances())), t0)
         if not ex.ok:
             return ex
         wall = time.perf_counter()

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import math
 from collections.abc import Mapping
@@ -72,6 +73,9 @@ class PhysicsSpec:
     armature: np.ndarray
     force_limit: np.ndarray
     squeeze: np.ndarray
+    #: object type -> TCP height above the object's bottom in a grasp, where physics needs
+    #: another than the kinematic one (a grip that holds by friction): :meth:`RobotSpec.for_physics`
+    grasp_heights: Mapping[str, float] = field(default_factory=lambda: MappingProxyType({}))
 
 
 @dataclass(frozen=True, eq=False)
@@ -150,6 +154,16 @@ class RobotSpec:
             raise UnknownNameError(f"{hand} configuration", name, confs)
         return confs[name].copy()
 
+    def for_physics(self) -> RobotSpec:
+        """This robot as physics plans it: the grasps of its ``physics: grasp_heights_m``
+        (the same object where it has none)."""
+        if self.physics is None or not self.physics.grasp_heights:
+            return self
+        other = _PHYSICS.get(id(self))
+        if other is None or other[0] is not self:
+            other = _PHYSICS[id(self)] = (self, dataclasses.replace(self, grasp_heights=MappingProxyType({**self.grasp_heights, **self.physics.grasp_heights})))
+        return other[1]
+
     def open_hand(self, side: str) -> np.ndarray:
         """The hand's ``open`` configuration (its current shape where it has none)."""
         arm = self.arm(side)
@@ -221,6 +235,7 @@ def load_robot(name_or_path: str | Path = DEFAULT_ROBOT) -> RobotSpec:
 
 
 _LOADED: dict[tuple, RobotSpec] = {}
+_PHYSICS: dict[int, tuple[RobotSpec, RobotSpec]] = {}  # a spec -> (it, its physics twin)
 _URDF_KEYS: dict[tuple, tuple | None] = {}
 
 
@@ -419,7 +434,7 @@ def _physics(c: Checker, raw, joints: tuple[str, ...], groups: dict, prismatic: 
     named: no silent default that makes a robot stiffer than it is)."""
     if raw is None:
         return None
-    p = c.mapping(raw, "physics", required=("stiffness", "damping_ratio"), optional=("armature", "force_limit", "squeeze"))
+    p = c.mapping(raw, "physics", required=("stiffness", "damping_ratio"), optional=("armature", "force_limit", "squeeze", "grasp_heights_m"))
     if p is None or "stiffness" not in p:
         return None
     stiffness = _joint_values(c, p["stiffness"], "physics.stiffness", joints, groups, positive=True)
@@ -429,7 +444,8 @@ def _physics(c: Checker, raw, joints: tuple[str, ...], groups: dict, prismatic: 
     zeta = c.number(p.get("damping_ratio"), "physics.damping_ratio", positive=True)
     if stiffness is None or armature is None or force is None or squeeze is None or zeta is None:
         return None
-    return PhysicsSpec(stiffness, zeta, armature, force, _to_si(squeeze, prismatic))
+    return PhysicsSpec(stiffness, zeta, armature, force, _to_si(squeeze, prismatic),
+                       MappingProxyType(_grasp_heights(c, p.get("grasp_heights_m"))))  # fmt: skip
 
 
 def _joint_values(c: Checker, value, path: str, joints: tuple[str, ...], groups: dict, *, positive: bool = False, fill: float | None = None):

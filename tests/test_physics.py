@@ -16,7 +16,7 @@ import yaml
 
 from executor.cli import main
 from executor.load import load_task
-from executor.physics import PhysicsSimulator, placement_error
+from executor.physics import PhysicsSimulator, physics_task, placement_error
 from executor.runner import Runner, RunSettings
 from planners.approach import APPROACH_M
 from robots.compliance import Compliance
@@ -36,7 +36,7 @@ LIFT = "grab left cube_9\nmove left to (0.40, 0.60, 0.95)\n"
 def _task(tmp_path: Path, body: str, scene: Path = LOGO, name: str = "t.task"):
     path = tmp_path / name
     path.write_text(f'scene "{scene}"\nstart cubes_5_2\n{body}')
-    return load_task(path)
+    return physics_task(load_task(path))
 
 
 def _physics_run(task, **kw):
@@ -235,7 +235,7 @@ def test_bench_compliance_figures(tmp_path):
 
 @pytest.mark.slow
 def test_dlr_logo_in_physics():
-    task = load_task(ROOT / "tasks" / "dlr_logo.task")
+    task = physics_task(load_task(ROOT / "tasks" / "dlr_logo.task"))
     _, _, report = _physics_run(task)
     assert report.success, [s.message for s in report.steps if s.status != "ok"]
     assert sum("dropped" in s.message for s in report.steps) == 0

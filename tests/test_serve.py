@@ -370,3 +370,18 @@ def test_a_planner_worker_killed_during_a_served_run_is_restarted(client):
     done = _wait(client, run_id)
     assert done["state"] == "succeeded", done["report"].get("notes")
     assert done["report"]["totals"]["worker_restarts"] >= 1
+
+
+def test_a_run_in_physics(client):
+    """``"sim": "physics"``: the run goes through MuJoCo; its report says what physics measured,
+    and the robot's world afterwards is the measured one."""
+    client.post("/api/world/reset", json={"scene": "scenes/crossing.yaml"})
+    r = client.post("/api/runs", json={"script": GRAB, "path": "grab.task", "sim": "physics"})
+    assert r.status_code == 202 and r.json()["sim"] == "physics"
+    done = _wait(client, r.json()["id"], timeout_s=240)
+    assert done["state"] == "succeeded", done["report"]["steps"][-1]["message"]
+    physics = done["report"]["physics"]
+    assert physics["compensate"] and physics["physical_s"] > 0
+    assert done["report"]["steps"][0]["physics"]["tcp_error"]["left"]["max_mm"] < 20.0
+    assert client.get("/api/world").json()["held"] == {"left": "cube_left", "right": "cube_right"}  # measured: the hands hold them
+    assert client.post("/api/runs", json={"script": GRAB, "path": "grab.task", "sim": "mujoco"}).status_code == 422

@@ -20,7 +20,7 @@ import statistics
 from executor.argtypes import PROJECT
 from executor.bench.tasks import _task_names
 from executor.load import load_task
-from executor.physics import PhysicsSimulator
+from executor.physics import PhysicsSimulator, physics_task
 from executor.progress import Progress
 from executor.report import PLACE_TOLERANCE
 from executor.runner import Runner, RunSettings
@@ -64,7 +64,7 @@ def run(args):
 
 
 def _run(name: str, compensate: bool, seed: int) -> dict:
-    task = load_task(PROJECT / "tasks" / f"{name}.task")
+    task = physics_task(load_task(PROJECT / "tasks" / f"{name}.task"))
     sim = PhysicsSimulator(task.spec, task.scene, math.radians(1.0), compensate=compensate)
     report = Runner(task, RunSettings(seed=seed, approach_m=APPROACH_M), simulator=sim).run()
     phys = report.physics or {"placements": {}, "realtime_factor": 0.0}

@@ -166,6 +166,10 @@ def _validated(args: argparse.Namespace):
     """The task and validation's predictions, or the exit code of a script that is invalid (or interrupted)."""
     try:
         task = load_task(args.task)
+        if args.sim == "physics":  # planned with the grasps physics needs
+            from executor.physics import physics_task
+
+            task = physics_task(task)
     except DSLError as exc:
         for d in exc.diagnostics:
             print(with_source(d).render(), file=sys.stderr)

@@ -46,6 +46,7 @@ class RunBody(_Body):
     seed: int = 1
     strategy: Literal["auto", "parallel", "joint", "sequential"] = "auto"
     reset: bool = False
+    sim: Literal["kinematic", "physics"] = "kinematic"  # physics: MuJoCo (the robot sags, hands hold by friction)
 
 
 class OperationBody(_Body):
@@ -195,7 +196,7 @@ def _runs(app: FastAPI, service: RobotService) -> None:
 
     @app.post("/api/runs", status_code=202)
     async def submit(body: RunBody):
-        rec = await run_in_threadpool(service.submit, body.script, body.path, body.seed, body.strategy, body.reset)
+        rec = await run_in_threadpool(service.submit, body.script, body.path, body.seed, body.strategy, body.reset, body.sim)
         return {"id": rec.id, "state": rec.state, "steps": rec.steps}
 
     @app.get("/api/runs")

@@ -112,9 +112,17 @@ def _run(conn, spec: dict[str, Any], cancel, workers_for, Runner) -> None:
             frames, sent = runner.frames[sent:], len(runner.frames)
         conn.send(("event", kind, data, frames))
 
-    settings = RunSettings(seed=spec["seed"], strategy=spec["strategy"], record=True)
+    sim, approach = None, 0.0
+    if spec.get("sim") == "physics":  # MuJoCo, imported only for a physics run
+        from executor.physics import PhysicsSimulator, physics_task
+        from planners.approach import APPROACH_M
+
+        task = physics_task(task)
+        sim, approach = PhysicsSimulator(task.spec, task.scene, RunSettings().resolution_rad, record=True), APPROACH_M
+    settings = RunSettings(seed=spec["seed"], strategy=spec["strategy"], record=True, approach_m=approach)
     workers = workers_for(str(task.scene.file), task.spec.name)
-    runner = Runner(task, settings, predictions=v.predictions, initial=initial, cancel=cancel, on_event=on_event, workers=workers)
+    runner = Runner(task, settings, predictions=v.predictions, initial=initial, cancel=cancel, on_event=on_event, workers=workers,
+                    simulator=sim)  # fmt: skip
     origin = "the current world" if initial is not None else "the script's start"
     conn.send(("started", {"steps": len(task.graph.steps), "from": origin, **trajectory.header(task)}))
     report = runner.run()

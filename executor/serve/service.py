@@ -72,6 +72,7 @@ class RunRecord:
     frames: list[dict] = field(default_factory=list)  # recorded so far
     stop: Any = None  # the run process's cancel event
     stored: bool = False  # ended and written: events, frames and report are on disk only
+    sim: str = "kinematic"  # kinematic | physics
 
     def push(self, kind: str, data: dict) -> None:
         if len(self.events) < MAX_EVENTS:
@@ -85,7 +86,7 @@ class RunRecord:
 
     def summary(self) -> dict[str, Any]:
         return {"id": self.id, "state": self.state, "step": self.step, "steps": self.steps, "seed": self.seed,
-                "strategy": self.strategy, "path": str(self.path)}  # fmt: skip
+                "strategy": self.strategy, "path": str(self.path), "sim": self.sim}  # fmt: skip
 
     def record(self) -> dict[str, Any]:
         """What ``record.json`` holds."""
@@ -94,7 +95,7 @@ class RunRecord:
     @staticmethod
     def from_record(r: dict[str, Any]) -> RunRecord:
         rec = RunRecord(r["id"], r["script"], Path(r["path"]), int(r["seed"]), r["strategy"], bool(r["reset"]), r["state"],
-                        int(r["steps"]), int(r["step"]), created=float(r["created"]))  # fmt: skip
+                        int(r["steps"]), int(r["step"]), created=float(r["created"]), sim=str(r.get("sim", "kinematic")))  # fmt: skip
         rec.stored = rec.finished
         return rec
 
@@ -213,13 +214,13 @@ class RobotService:
         full = self.inside(path, ".task")
         return validate(full, script, root=self.root, initial=self._initial_for(full, script, False) if from_world else None)
 
-    def submit(self, script: str, path: str, seed: int = 1, strategy: str = "auto", reset: bool = False) -> RunRecord:
+    def submit(self, script: str, path: str, seed: int = 1, strategy: str = "auto", reset: bool = False, sim: str = "kinematic") -> RunRecord:
         full = self.inside(path, ".task")
         v = validate(full, script, root=self.root, strategy=strategy, initial=self._initial_for(full, script, reset))
         if not v.valid:
             raise InvalidScript(v)
         with self._lock:
-            rec = RunRecord(f"r{next(self._ids)}", script, full, seed, strategy, reset, steps=len(v.task.graph.steps) if v.task else 0)
+            rec = RunRecord(f"r{next(self._ids)}", script, full, seed, strategy, reset, steps=len(v.task.graph.steps) if v.task else 0, sim=sim)
             self.store.save_record(rec.id, rec.record())  # on disk before it is queued: a restart knows of it
             self.runs[rec.id] = rec
             self._queue.append(rec)
@@ -367,7 +368,7 @@ class RobotService:
         if rec.cancel.is_set():
             proc.cancel.set()
         spec = {"path": str(rec.path), "script": rec.script, "root": str(self.root), "seed": rec.seed, "strategy": rec.strategy,
-                "initial": start}  # fmt: skip
+                "initial": start, "sim": rec.sim}  # fmt: skip
         self._running[rec.id] = proc
         usable = False
         try:

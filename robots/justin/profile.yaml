@@ -83,14 +83,6 @@ hands:
     closed: [0, 60, 60, 0, 60, 60, 0, 60, 60, 0, 60, 60]
     cube3: [-12.03, 10.37, 0.00, 0.00, 30.86, 0.00, 0.00, 34.68, 0.00, 0.00, 71.96, 81.02]  # [T] table 5.2
 
-# [EST] A top grasp of a 6 cm cube holds the TCP 0.085 m above its bottom: the straight
-# fingers (0.055 m past the TCP) then close on its upper half, their padded tips 2 cm above
-# the table (a grasp tilted by 25 deg for reach keeps them clear; at 0.08 m the far cubes
-# 6, 8 and 18 have none). A.2/A.3's 0.10 m (the object type's default) leaves them 1.5 cm
-# of the cube's top edge, a grip that physics shows slipping out within a carry (issue 21).
-grasp_heights_m:
-  cube: 0.085
-
 # Named whole-robot configurations [deg]; a hand may name one of its configurations.
 configurations:
   table_4_1:  # [T] table 4.1, one-arm table scenarios
@@ -160,3 +152,11 @@ physics:
   squeeze:
     left_hand: [0, 7.5, 7.5, 0, 2.5, 2.5, 0, 2.5, 2.5, 0, 2.5, 2.5]
     right_hand: [0, 7.5, 7.5, 0, 2.5, 2.5, 0, 2.5, 2.5, 0, 2.5, 2.5]
+  # [EST] In physics a top grasp of a 6 cm cube holds the TCP 0.085 m above its bottom: the
+  # straight fingers (0.055 m past the TCP) then close on its upper half, their padded tips
+  # 2 cm above the table (a grasp tilted by 25 deg for reach keeps them clear; at 0.08 m the
+  # far cubes 6, 8 and 18 have none). A.2/A.3's 0.10 m (the object type's default, which the
+  # kinematic simulator keeps) leaves the fingers 1.5 cm of the cube's top edge: a grip that
+  # physics shows slipping out within a carry.
+  grasp_heights_m:
+    cube: 0.085
