@@ -197,7 +197,7 @@ def _runs(app: FastAPI, service: RobotService) -> None:
     @app.post("/api/runs", status_code=202)
     async def submit(body: RunBody):
         rec = await run_in_threadpool(service.submit, body.script, body.path, body.seed, body.strategy, body.reset, body.sim)
-        return {"id": rec.id, "state": rec.state, "steps": rec.steps}
+        return {"id": rec.id, "state": rec.state, "steps": rec.steps, "sim": rec.sim}
 
     @app.get("/api/runs")
     async def runs():
@@ -265,7 +265,7 @@ def _world(app: FastAPI, service: RobotService) -> None:
     @app.post("/api/operations", status_code=202)
     async def operation(body: OperationBody):
         rec = await run_in_threadpool(service.operation, body.op, body.arm, body.to)
-        return {"id": rec.id, "state": rec.state, "steps": rec.steps}
+        return {"id": rec.id, "state": rec.state, "steps": rec.steps, "sim": rec.sim}
 
     @app.get("/api/world")
     async def world():
