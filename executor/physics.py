@@ -50,7 +50,6 @@ from robots.world import Pose
 #: physics left the robot (a sequential step's second arm): it may differ by this much and
 #: the command blends the difference away
 START_TOLERANCE_RAD = math.radians(1.0)
-SINK_M = 0.005  # an object this far into its support (a soft contact's give) is read as standing on it
 START_OVERLAP_M = 0.001  # a start with a finger deeper in an object is noted (physics pushes the object out)
 SETTLE_MAX_S = 1.0  # a motion's end is held until the robot is still, at most this long
 SETTLE_SPEED = 0.005  # [rad/s]: still
@@ -298,26 +297,6 @@ class PhysicsSimulator:
         x, y, z, w, qx, qy, qz = self.data.qpos[a : a + 7]
         q = np.array([qx, qy, qz, w]) / np.linalg.norm([qx, qy, qz, w])
         return Pose((float(x), float(y), float(z)), tuple(float(v) for v in (q if q[3] >= 0 else -q)))  # type: ignore[arg-type]
-
-    def _surface_pose(self, name: str) -> Pose:
-        """The object's pose for the world the planner sees: a soft contact lets MuJoCo press an
-        object up to a few millimetres into its support -- no real table does -- so an object
-        whose lowest point lies less than SINK_M below the top of the support under it is read
-        as standing on it."""
-        pose = self._object_pose(name)
-        t = self.scene.object(name).type
-        M = pose.to_se3() * t.center_offset()
-        R, c = M.rotation, M.translation
-        if t.shape == "box":
-            bottom = c[2] - float(np.abs(R[2]) @ (np.asarray(t.size) / 2))
-        else:
-            r, h = t.size
-            bottom = c[2] - (abs(R[2, 2]) * h / 2 + r * math.sqrt(max(0.0, 1.0 - R[2, 2] ** 2)))
-        tops = [o.top_z() for o in self.scene.supports if o.contains_xy(c[0], c[1])]
-        sink = (max(tops) - bottom) if tops else 0.0
-        if 0.0 < sink < SINK_M:
-            return Pose((pose.position[0], pose.position[1], pose.position[2] + sink), pose.quaternion)
-        return pose
 
     def _grasp_now(self, side: str, name: str) -> pin.SE3:
         return self.kin.tcp_pose(self._measured_q(), side).inverse() * self._object_pose(name).to_se3()
@@ -662,10 +641,10 @@ class PhysicsSimulator:
         for name in self.pm.objects:
             holders = world.state.holders_of(name)
             if not holders:
-                world.state.objects[name] = self._surface_pose(name)
+                world.state.objects[name] = self._object_pose(name)
         for side, att in list(world.state.attachments.items()):
             if len(world.state.holders_of(att.object)) == 1:
-                grasp = self.kin.tcp_pose(world.q, side).inverse() * self._surface_pose(att.object).to_se3()
+                grasp = self.kin.tcp_pose(world.q, side).inverse() * self._object_pose(att.object).to_se3()
                 world.state.attachments[side] = type(att)(att.object, side, Pose.from_se3(grasp))
         world.touching = self._padded_touches(world)
 

@@ -8,8 +8,9 @@ can afford: a hand that sweeps through a cube on its way pushes it (issue 21). W
 
 * depart: from a start that touches such an object, the TCP backs off ``approach_m`` along
   its approach axis (TCP -z, orientation kept within 10 deg; where the joint limits do not
-  allow it, straight up, or up at 45 deg to a side; 1.5, 1 or 0.7 times the distance), a
-  straight joint-space piece;
+  allow it, straight up, also turning the hand; 1.5, 1 or 0.7 times the distance), a
+  straight joint-space piece (tried and left out: up at 45 deg to a side -- a hand's fingers
+  then drag what they let go of);
 * approach: to a goal that touches one, the mirror piece from the backed-off pose;
 
 and plans between the backed-off configurations with no such allowance (so smoothing and
@@ -67,19 +68,14 @@ class Ends:
 def backed_off(kin: Kinematics, spec: RobotSpec, q: np.ndarray, side: str, distance: float, ik=None):
     """Candidates for ``q`` with the arm of ``side`` moved so that its TCP stands back from
     where it is, orientation kept: ``distance`` x each of BACK_OFF_SHARES, along the hand's
-    approach axis (TCP -z), straight up (also turning by up to 30 deg), or up at 45 deg away
-    from the arm's mount, towards it or to either side, by damped least squares from ``q`` (a joint at its
+    approach axis (TCP -z) or straight up (also turning by up to 30 deg: a wrist at its
+    limit), by damped least squares from ``q`` (a joint at its
     limit stays there, the others make up for it) and, with ``ik(side, q, target)`` (arm
     solutions nearest ``q`` first), the nearest IK solution within MAX_JUMP_RAD."""
     idx = spec.indices(spec.arm(side).group)
     T0 = kin.tcp_pose(q, side)
-    out = T0.translation - kin.frame_pose(q, spec.arm(side).mount).translation
-    out[2] = 0.0
-    out = out / max(float(np.linalg.norm(out)), 1e-9)  # away from the arm's mount, horizontally
-    across = np.array([-out[1], out[0], 0.0])
-    diagonals = [np.array([0.0, 0.0, 1.0]) + h for h in (out, -out, across, -across)]  # up and away, towards, aside
     for share in BACK_OFF_SHARES:
-        for axis in ("tcp", "up", "up, turning", *diagonals):
+        for axis in ("tcp", "up", "up, turning"):
             x = _moved(kin, spec, q, side, share * distance, axis)
             if x is not None:
                 yield x
