@@ -492,23 +492,6 @@ def _to_si(values, prismatic: np.ndarray) -> np.ndarray:
 
 
 def _per_joint(c: Checker, value, path: str, joints: tuple[str, ...], groups: dict) -> np.ndarray | None:
-    """A limit for every joint: one positive number for all, or per group a number or a list."""
-    if not isinstance(value, dict):
-        x = c.number(value, path, positive=True)
-        return None if x is None else np.full(len(joints), x)
-    default = value.get("default")
-    out = np.full(len(joints), np.nan if default is None else float(default))
-    for gname, v in value.items():
-        if gname == "default":
-            continue
-        if gname not in groups:
-            c.error(f"{path}.{gname}", f"unknown group; groups: {', '.join(groups)}")
-            continue
-        idx = [joints.index(j) for j in groups[gname]]
-        vals = c.numbers(v if isinstance(v, list) else [v] * len(idx), f"{path}.{gname}", length=len(idx))
-        if vals is not None:
-            out[idx] = vals
-    if np.any(~np.isfinite(out) | (out <= 0)):
-        c.error(path, "every joint needs a positive limit: give a 'default' or every group")
-        return None
-    return out
+    """A limit for every joint: one positive number for all, or per group a number or a list
+    (a joint left without one is an error that names it)."""
+    return _joint_values(c, value, path, joints, groups, positive=True)
