@@ -5,20 +5,24 @@ The model is generated from the robot and the scene (robots/mjcf.py). Per motion
 
 1. the planned trajectory is checked as the kinematic simulator checks it (limits, our
    collision model): a plan that is wrong in our own model never reaches physics;
-2. it becomes the servos' commands at 500 Hz (one per 2 ms step) -- with ``compensate``
-   the command is q + K^-1 g(q) on the merged two-arm trajectory with what the hands carry
-   (robots/compliance.py), so the robot stands where the plan says -- and is held at its end
-   until the robot settles;
+2. it becomes the servos' commands at 500 Hz (one per 2 ms step): the plan, its velocity
+   feed-forward, and with ``compensate`` K^-1 times the torques of gravity and the inverse
+   dynamics on the merged two-arm trajectory with what the hands carry (robots/compliance.py),
+   so the robot stands where the plan says; held at its end until the robot settles;
 3. the world for the next step is *measured*: joint values, every object's pose, what each
    hand really holds (a held object's grasp as it is now, slip included), so errors
    accumulate as on a robot and the next plan starts from them.
 
-A grab closes the fingers towards the hand's ``closed`` configuration: force-limited, they stop
-on the object and press with their limit (nothing is welded); the grab fails if fewer than two of the hand's
-bodies touch the object. A place relaxes the fingers, an open opens them, and the object
-settles. What physics saw is in ``Execution.physics`` per motion and hand action: the TCP
-error planned vs measured per arm, each held object's slip, drops (they fail the step),
-every contact the plan did not intend, objects pushed or tipped, placements' errors.
+A grab opens the hand, closes each finger until it touches the object and squeezes a little
+further (the profile's ``squeeze``, force-limited; nothing is welded); it fails unless the
+fingers press from opposite sides. A place stops squeezing, backs the fingers off and lets
+the object settle; the empty hand opens in the air, once it is OPEN_AFTER_M on its way out
+(opened beside the objects placed before, its fingers could touch them). An open opens the
+hand. What physics saw is in ``Execution.physics`` per motion and hand action: the TCP error
+planned vs measured per arm, each held object's slip, drops (they fail the step), every
+contact the plan did not intend, objects pushed or tipped, and for a two-arm motion the sag
+split into each arm's own and the other's; ``finish`` gives each placed object's error.
+Without compensation the plans start from the commanded joints (the thesis' robot).
 """
 
 from __future__ import annotations
