@@ -8,7 +8,7 @@ can afford: a hand that sweeps through a cube on its way pushes it (issue 21). W
 
 * depart: from a start that touches such an object, the TCP backs off ``approach_m`` along
   its approach axis (TCP -z, orientation kept within 10 deg; where the joint limits do not
-  allow it, straight up, also turning the hand; 1.5, 1 or 0.7 times the distance), a
+  allow it, straight up, also turning the hand; 1.5, 1, 0.7 or 0.4 times the distance), a
   straight joint-space piece (tried and left out: up at 45 deg to a side -- a hand's fingers
   then drag what they let go of);
 * approach: to a goal that touches one, the mirror piece from the backed-off pose;
@@ -88,7 +88,7 @@ def backed_off(kin: Kinematics, spec: RobotSpec, q: np.ndarray, side: str, dista
                     yield x
 
 
-BACK_OFF_SHARES = (1.5, 1.0, 0.7)
+BACK_OFF_SHARES = (1.5, 1.0, 0.7, 0.4)
 MAX_JUMP_RAD = 0.5  # an IK solution further from the start is no straight piece
 
 
