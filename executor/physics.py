@@ -47,7 +47,7 @@ from robots.grasping import PLACE_YAW_STEP_DEG
 from robots.kinematics import Kinematics
 from robots.mjcf import TIMESTEP_S, PhysicsModel, below, build, require_physics
 from robots.scene import Scene, object_placement
-from robots.spec import HAND_CLOSED, HAND_OPEN
+from robots.spec import HAND_CLOSED
 from robots.world import Pose
 
 #: a motion planned before the one ahead of it ran starts where the plan said, not exactly where
@@ -219,8 +219,9 @@ class PhysicsSimulator:
         return tuple(out)
 
     def _hand_shapes(self, side: str) -> tuple[np.ndarray, np.ndarray]:
+        """The hand's open and closed configurations."""
         arm = self.spec.arm(side)
-        return tuple(self.spec.hand_configuration(arm.hand, arm.hand_shape(k)) for k in (HAND_OPEN, HAND_CLOSED))  # type: ignore[return-value]
+        return self.spec.open_hand(side), self.spec.hand_configuration(arm.hand, arm.hand_shape(HAND_CLOSED))
 
     # -- stepping ------------------------------------------------------------------------
     def _run(self, ticks: int, motion: _Motion, plan=None, t0: float = 0.0, frames: list | None = None) -> str | None:
@@ -358,6 +359,7 @@ class PhysicsSimulator:
 
         opening = self._opening_times(world, traj, idx)
         shut = {s: self.cmd[self.hands[s]].copy() for s in opening}
+        wide = {s: self.spec.open_hand(s) for s in opening}
 
         def plan(i: int):
             q = world.q.copy()
@@ -365,10 +367,11 @@ class PhysicsSimulator:
             q[idx], v[idx], a[idx] = _sample(traj, t)
             for s, t_open in opening.items():  # an empty hand opens in the air
                 share = float(np.clip((t - t_open) / HAND_MOVE_S, 0.0, 1.0))
-                self.cmd[self.hands[s]] = shut[s] + share * (self._hand_shapes(s)[0] - shut[s])
-            if self.compensate and (i % SAMPLE_TICKS == 1 or i == 1):
-                held["dynamics"] = self._compensation(q, world, self.spec.apply_couplings(v), self.spec.apply_couplings(a))
-            return q, self._command(q, world, self.spec.apply_couplings(v), compensation=held["dynamics"]) + (1.0 - i / n) * offset
+                self.cmd[self.hands[s]] = shut[s] + share * (wide[s] - shut[s])
+            vc = self.spec.apply_couplings(v)
+            if self.compensate and i % SAMPLE_TICKS == 1:
+                held["dynamics"] = self._compensation(q, world, vc, self.spec.apply_couplings(a))
+            return q, self._command(q, world, vc, compensation=held["dynamics"]) + (1.0 - i / n) * offset
 
         motion, frames = _Motion(), [] if self.record else None
         before = {name: self._object_pose(name) for name in self.pm.objects if name not in self._holding.values()}

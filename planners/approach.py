@@ -28,6 +28,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import coal
 import numpy as np
 import pinocchio as pin
 
@@ -157,20 +158,28 @@ def ends(spec: RobotSpec, kin: Kinematics, full: np.ndarray, idx: np.ndarray, st
     return out
 
 
+def _carried(kin: Kinematics, scene, state, q: np.ndarray, sides):
+    """Each object the arms of ``sides`` carry: its type and the world pose of its geometry's centre."""
+    for side in sides:
+        att = state.attachments.get(side)
+        if att is not None:
+            t = scene.object(att.object).type
+            yield side, t, kin.tcp_pose(q, side) * att.tcp_T_object.to_se3() * t.center_offset()
+
+
+def _bounding_radius(t) -> float:
+    """The radius of the smallest sphere about an object type's geometry centre that holds it."""
+    return float(np.linalg.norm(t.size)) / 2 if t.shape == "box" else float(np.hypot(t.size[0], t.size[1] / 2))
+
+
 def lowest_clearance(kin: Kinematics, scene, state, q: np.ndarray, sides) -> dict[str, float]:
     """Per arm of ``sides`` that holds an object: the height of the object's lowest point
     above the top of the support under it [m] (inf: none under it)."""
     out = {}
-    for side in sides:
-        att = state.attachments.get(side)
-        if att is None:
-            continue
-        t = scene.object(att.object).type
-        M = kin.tcp_pose(q, side) * att.tcp_T_object.to_se3() * t.center_offset()  # the geometry's centre
+    for side, t, M in _carried(kin, scene, state, q, sides):
         R, c = M.rotation, M.translation
         if t.shape == "box":
-            half = np.asarray(t.size) / 2
-            bottom = c[2] - float(np.abs(R[2]) @ half)
+            bottom = c[2] - float(np.abs(R[2]) @ (np.asarray(t.size) / 2))
         else:
             r, h = t.size
             bottom = c[2] - (abs(R[2, 2]) * h / 2 + r * np.sqrt(max(0.0, 1.0 - R[2, 2] ** 2)))
@@ -181,28 +190,19 @@ def lowest_clearance(kin: Kinematics, scene, state, q: np.ndarray, sides) -> dic
 
 def object_clearance(kin: Kinematics, scene, state, q: np.ndarray, sides) -> float:
     """The smallest distance between an object the arms of ``sides`` carry and any object
-    not carried [m] (inf: none within CLEARANCE_M of a bounding sphere)."""
-    import coal
-
+    not carried [m] (inf: none whose bounding sphere comes within CLEARANCE_M)."""
     best = np.inf
-    carried = {a.object for s, a in state.attachments.items()}
-    for side in sides:
-        att = state.attachments.get(side)
-        if att is None:
-            continue
-        t = scene.object(att.object).type
-        M = kin.tcp_pose(q, side) * att.tcp_T_object.to_se3() * t.center_offset()
-        ra = float(np.linalg.norm(np.asarray(t.size[:3] if t.shape == "box" else (t.size[0], t.size[0], t.size[1] / 2)))) / (2 if t.shape == "box" else 1)
+    carried = {a.object for a in state.attachments.values()}
+    for _, t, M in _carried(kin, scene, state, q, sides):
+        ra = _bounding_radius(t)
         for name, pose in state.objects.items():
             if name in carried:
                 continue
             u = scene.object(name).type
             N = pose.to_se3() * u.center_offset()
-            rb = u.footprint_radius + u.height / 2
-            if np.linalg.norm(M.translation - N.translation) - ra - rb > CLEARANCE_M:
+            if np.linalg.norm(M.translation - N.translation) - ra - _bounding_radius(u) > CLEARANCE_M:
                 continue
-            res = coal.DistanceResult()
             d = coal.distance(t.geometry(), coal.Transform3s(M.rotation, M.translation), u.geometry(), coal.Transform3s(N.rotation, N.translation),
-                              coal.DistanceRequest(), res)  # fmt: skip
+                              coal.DistanceRequest(), coal.DistanceResult())  # fmt: skip
             best = min(best, float(d))
     return best

@@ -185,7 +185,7 @@ class MotionPlanner:
         ends, search = None, None
         holding = [s for s in req.state.attachments if self.spec.arm(s).group in req.groups]
         if req.approach_m > 0 and (req.allowed or holding):  # touch what the hands do not hold only on straight pieces at the ends
-            ends, search = self._approach_ends(req, idx, start_full, start, goals, segment_free, checker)
+            ends, search = self._approach_ends(req, idx, start_full, start, goals, segment_free, checker, holding)
             if ends.notes:  # an end without a free straight piece: a path that may touch all the way is no plan
                 return self._fail(result, PlanStatus.FAILED, "; ".join(ends.notes), checker)
 
@@ -289,13 +289,12 @@ class MotionPlanner:
         timings.timing_s += time.perf_counter() - t0
         return path, traj, problems
 
-    def _approach_ends(self, req: PlanRequest, idx: np.ndarray, start_full: np.ndarray, start: np.ndarray, goals, segment_free, checker):
+    def _approach_ends(self, req: PlanRequest, idx: np.ndarray, start_full: np.ndarray, start: np.ndarray, goals, segment_free, checker, holding):
         """The search's ends and its collision tests without the allowed contacts (planners/approach.py).
         A moving arm's empty hand that is not open opens on its way, after the departure (the
         physics simulator opens it there): the search and the approach see it open."""
         strict = self.checker(req, strict=True)
         q = start_full.copy()
-        holding = [s for s in req.state.attachments if self.spec.arm(s).group in req.groups]
         for side in self.spec.arms:
             if self.spec.arm(side).group in req.groups and side not in req.state.attachments:
                 q[self.spec.indices(self.spec.arm(side).hand)] = self.spec.open_hand(side)
@@ -317,9 +316,12 @@ class MotionPlanner:
             q[idx] = x
             return approach.lowest_clearance(self._kin, self.scene, req.state, q, holding)
 
-        def apart(x) -> bool:  # carried objects keep CLEARANCE_M from the others
-            q[idx] = x
-            return not holding or approach.object_clearance(self._kin, self.scene, req.state, q, holding) >= approach.CLEARANCE_M
+        def carried_clear(x) -> bool:  # carried objects CLEARANCE_M above the supports and from the other objects
+            if not holding:
+                return True
+            if min(clear(x).values(), default=np.inf) < approach.CLEARANCE_M:
+                return False
+            return approach.object_clearance(self._kin, self.scene, req.state, q, holding) >= approach.CLEARANCE_M  # q holds x
 
         if req.collision == "fast":
             fs = _fast(strict)
@@ -328,10 +330,7 @@ class MotionPlanner:
                 return fs.edge_free(q, idx, x, x, 0.0)
 
             def strict_segment(a, b) -> bool:
-                return bool(fs.edge_free(q, idx, a, b, req.resolution_rad)) and all(
-                    min(clear(s).values(), default=np.inf) >= approach.CLEARANCE_M and apart(s)
-                    for s in segment_states(a, b, req.resolution_rad * 4)
-                )
+                return bool(fs.edge_free(q, idx, a, b, req.resolution_rad)) and all(carried_clear(s) for s in segment_states(a, b, req.resolution_rad * 4))
         else:
 
             def free(x):
@@ -342,7 +341,7 @@ class MotionPlanner:
                 return all(strict_valid(s) for s in segment_states(a, b, req.resolution_rad))
 
         def strict_valid(x) -> bool:  # a Python bool: OMPL's binding takes no numpy one
-            return bool(free(x) and min(clear(x).values(), default=np.inf) >= approach.CLEARANCE_M and apart(x))
+            return bool(free(x) and carried_clear(x))
 
         near = {}  # side -> the objects its hand may touch (the allowed contacts), their positions
         for obj, side in req.allowed:
