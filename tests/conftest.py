@@ -21,3 +21,19 @@ def spec():
 @pytest.fixture(scope="session")
 def scenes():
     return {p.stem: load_scene(p) for p in sorted(SCENES.glob("*.yaml"))}
+
+
+@pytest.fixture(scope="session")
+def ray_address():
+    """One local Ray of 2 CPUs for the whole test run (issue 22): campaigns in subprocesses
+    join it with --address; it stops with the session."""
+    import logging
+    import os
+
+    os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
+    import ray  # a dependency (pyproject.toml): missing, the tests fail
+    ray.init(num_cpus=2, include_dashboard=False, object_store_memory=256 * 1024 * 1024, log_to_driver=False, logging_level=logging.ERROR)
+    try:
+        yield ray.get_runtime_context().gcs_address
+    finally:
+        ray.shutdown()

@@ -67,28 +67,32 @@ def _run(name: str, compensate: bool, seed: int) -> dict:
     task = physics_task(load_task(PROJECT / "tasks" / f"{name}.task"))
     sim = PhysicsSimulator(task.spec, task.scene, math.radians(1.0), compensate=compensate)
     report = Runner(task, RunSettings(seed=seed, approach_m=APPROACH_M), simulator=sim).run()
+    return {"task": name, "compensate": compensate, **summary(report, len(task.graph.steps))}
+
+
+def summary(report, steps: int) -> dict:
+    """A physics run's figures: steps and placements within tolerance, the largest placement,
+    TCP and slip errors, drops, unintended contacts, pushes, speed, the first failure."""
     phys = report.physics or {"placements": {}, "realtime_factor": 0.0}
-    steps = [s for s in report.steps if s.physics]
+    measured = [s for s in report.steps if s.physics]
     placed = phys["placements"]
     failed = next((s for s in report.steps if s.status != "ok"), None)
     return {
-        "task": name,
-        "compensate": compensate,
         "success": report.success,
-        "steps": len(task.graph.steps),
+        "steps": steps,
         "steps_ok": sum(s.status == "ok" for s in report.steps),
         "placed": len(placed),
         "placed_ok": sum(e["error_mm"] <= PLACE_TOLERANCE[0] and e["error_deg"] <= PLACE_TOLERANCE[1] for e in placed.values()),
         "place_mm": max((e["error_mm"] for e in placed.values()), default=0.0),
         "place_deg": max((e["error_deg"] for e in placed.values()), default=0.0),
-        "tcp_mm": max((e["max_mm"] for s in steps for e in s.physics["tcp_error"].values()), default=0.0),
-        "slip_mm": max((v for s in steps for v in s.physics["slip_mm"].values()), default=0.0),
+        "tcp_mm": max((e["max_mm"] for s in measured for e in s.physics["tcp_error"].values()), default=0.0),
+        "slip_mm": max((v for s in measured for v in s.physics["slip_mm"].values()), default=0.0),
         "drops": sum("dropped" in s.message for s in report.steps),
-        "contacts": sum(len(s.physics["contacts"]) for s in steps),
-        "pushes": sum(len(s.physics["pushed"]) for s in steps),
+        "contacts": sum(len(s.physics["contacts"]) for s in measured),
+        "pushes": sum(len(s.physics["pushed"]) for s in measured),
         "realtime": float(phys.get("realtime_factor") or 0.0),
         "failure": f"{failed.index} (line {failed.line}): {failed.message[:160]}" if failed else "",
-        "split": [(s.index, s.strategy, s.physics.get("sag_split", {}), s.physics["tcp_error"]) for s in steps],
+        "split": [(s.index, s.strategy, s.physics.get("sag_split", {}), s.physics["tcp_error"]) for s in measured],
     }
 
 

@@ -26,6 +26,7 @@ import numpy as np
 
 from executor.argtypes import PROJECT, positive_float, positive_int
 from executor.bench import ratio
+from executor.bench.ompl_log import write_log
 from executor.bench.two_hands import carry_runs, handover_runs
 from executor.progress import Progress
 from planners.motion import MotionPlanner
@@ -65,6 +66,12 @@ def add_arguments(p) -> None:
     )
     p.add_argument("--resolution", type=positive_float, default=1.0, help="collision-check resolution [deg] [default: 1, as the thesis]")
     p.add_argument("--deadline", type=positive_float, help="override every case's deadline [s]")
+    p.add_argument(
+        "--ompl-log",
+        metavar="DIR",
+        help="also write one log per case in OMPL's benchmark log format (ompl_benchmark_statistics turns them into "
+        "Planner Arena's database)",
+    )
     p.add_argument(
         "--collision",
         default="coal",
@@ -301,70 +308,77 @@ def _pct(values: list[float], p: float) -> float:
     return float(np.percentile(values, p)) if values else float("nan")
 
 
-def _run_case(ctx, case, args, bar) -> dict[str, float]:
+def _run_case(ctx, case, args, bar) -> tuple[dict[str, float], list[dict]]:
+    """A case's figures and its runs' records (none for a coupled step's custom runs)."""
     if case.custom is not None:
+        return case.custom(ctx, case, args, bar, _make_req(args)), []
+    records = []
+    for record in case_runs(ctx, case, args):
+        records.append(record)
+        bar.advance(note=case.name)
+    return _case_stats(records), records
 
-        def make_req(ctx, case, groups, start, goal, state, *, wall, allowed, seed):
-            return _req(ctx, args, case, groups, start, goal, state, wall=wall, allowed=allowed, seed=seed)
 
-        return case.custom(ctx, case, args, bar, make_req)
+def _make_req(args):
+    def make_req(ctx, case, groups, start, goal, state, *, wall, allowed, seed):
+        return _req(ctx, args, case, groups, start, goal, state, wall=wall, allowed=allowed, seed=seed)
+
+    return make_req
+
+
+def case_runs(ctx, case, args) -> Iterator[dict]:
+    """``args.runs`` seeded runs of a (non-custom) case, one record each: solved, the time it
+    took (a failure counted at its deadline), and the solved run's path figures."""
     rng = np.random.default_rng(args.seed)
     planner = ctx.planners.get(case.scene) or (ctx.scene(case.scene) and ctx.planners[case.scene])
-    ok = attempted = 0
-    plan_s, smooth_s, lengths, raw_wp, wp, durations, straight, over = [], [], [], [], [], [], 0, 0
-    checks = 0
-    busy = 0.0
-    statuses: dict[str, int] = {}
-    every: list[float] = []  # every run's time, a failed one at its deadline (issue 20.16)
     for reqs in case.make(ctx, case, args.runs, rng, args):
-        attempted += 1
-        if not reqs:  # the run could not be set up (a transfer whose transit failed): a failed attempt
-            statuses["set-up failed"] = statuses.get("set-up failed", 0) + 1
-            every.append(case.deadline_s)
-            bar.advance(note=case.name)
-            continue
-        results: list[PlanResult] = []
-        for req in reqs:
-            t0 = time.perf_counter()
-            results.append(planner.plan(req))
-            busy += time.perf_counter() - t0
-        for r in results:
-            checks += r.collision_checks
-            statuses[str(r.status)] = statuses.get(str(r.status), 0) + 1
-        if all(r.solved for r in results):
-            ok += 1
-            plan_s.append(max(r.timings.plan_smooth_s for r in results))  # 2 x 7: the slower arm (thesis 5.2.1.3)
-            every.append(plan_s[-1])
-            smooth_s.append(max(r.timings.smoothing_s for r in results))
-            lengths.append(sum(r.path_length_rad for r in results))
-            raw_wp.append(sum(r.raw_waypoints for r in results))
-            wp.append(sum(len(r.path) for r in results))
-            durations.append(max(r.trajectory.duration for r in results))
-            straight += all(r.straight_line for r in results)
-            over += any(r.path_source == "over the top" for r in results)
-        else:
-            every.append(max(r.deadline_s for r in reqs))
-        bar.advance(note=case.name)
-    return _case_stats(
-        attempted,
-        ok,
-        every,
-        plan_s,
-        smooth_s,
-        lengths,
-        raw_wp,
-        wp,
-        durations,
-        straight,
-        over,
-        checks / busy if busy > 0 else float("nan"),
-        statuses,
-    )
+        yield plan_run(planner, reqs, case.deadline_s)
 
 
-def _case_stats(attempted, ok, every, plan_s, smooth_s, lengths, raw_wp, wp, durations, straight, over, checks_per_s, statuses) -> dict:
+def plan_run(planner: MotionPlanner, reqs: list[PlanRequest], deadline_s: float) -> dict:
+    """One run of a case: its requests planned one after another (2 x 7: the slower arm's time,
+    thesis 5.2.1.3). No requests: a run that could not be set up, a failed attempt (20.16)."""
+    if not reqs:
+        return {"solved": False, "status": "set-up failed", "time_s": deadline_s, "checks": 0, "busy_s": 0.0}
+    results: list[PlanResult] = []
+    busy = 0.0
+    for req in reqs:
+        t0 = time.perf_counter()
+        results.append(planner.plan(req))
+        busy += time.perf_counter() - t0
+    solved = all(r.solved for r in results)
+    status = next((str(r.status) for r in results if not r.solved), str(results[0].status))
+    record = {"solved": solved, "status": status, "checks": sum(r.collision_checks for r in results), "busy_s": busy,
+              "statuses": [str(r.status) for r in results], "time_s": max(r.deadline_s for r in reqs)}  # fmt: skip
+    if solved:
+        record.update(
+            time_s=max(r.timings.plan_smooth_s for r in results),
+            smooth_s=max(r.timings.smoothing_s for r in results),
+            path_length_rad=sum(r.path_length_rad for r in results),
+            raw_waypoints=sum(r.raw_waypoints for r in results),
+            waypoints=sum(len(r.path) for r in results),
+            duration_s=max(r.trajectory.duration for r in results),
+            straight_line=all(r.straight_line for r in results),
+            over_the_top=any(r.path_source == "over the top" for r in results),
+        )
+    return record
+
+
+def _case_stats(records: list[dict]) -> dict:
     """A case's figures: success, the solved runs' medians / p95 / max (and every run's median,
     a failure at its deadline), smoothing's share, path quality, how the paths were found."""
+    ok = [r for r in records if r["solved"]]
+    plan_s, smooth_s = [r["time_s"] for r in ok], [r["smooth_s"] for r in ok]
+    lengths, raw_wp, wp, durations = ([r[k] for r in ok] for k in ("path_length_rad", "raw_waypoints", "waypoints", "duration_s"))
+    every = [r["time_s"] for r in records]
+    statuses: dict[str, int] = {}
+    for r in records:
+        for s in r.get("statuses", [r["status"]]):
+            statuses[s] = statuses.get(s, 0) + 1
+    busy, checks = sum(r["busy_s"] for r in records), sum(r["checks"] for r in records)
+    attempted, straight, over = len(records), sum(r["straight_line"] for r in ok), sum(r["over_the_top"] for r in ok)
+    checks_per_s = checks / busy if busy > 0 else float("nan")
+    ok = len(ok)
     total_plan = sum(plan_s)
     return {
         "runs": attempted,
@@ -403,7 +417,7 @@ def run(args):
             chosen += match
     figures: dict[str, float] = {}
     thesis: dict[str, float] = {}
-    rows = []
+    rows, logs = [], []
     backends = ["coal", "fast"] if args.collision == "both" else [args.collision]
     # every compiled kernel loaded before anything is timed (the corners' IK, and the fast core)
     ctx.scene("cubes_22")
@@ -413,7 +427,12 @@ def run(args):
             ctx.scene(case.scene)
             for backend in backends:
                 args.backend = backend
-                stats = _run_case(ctx, case, args, bar)
+                t0 = time.perf_counter()
+                stats, records = _run_case(ctx, case, args, bar)
+                if args.ompl_log and records:
+                    logs.append(write_log(args.ompl_log, f"{case.name}" + ("" if backend == "coal" else f"_{backend}"), records,
+                                          planner=args.planner, seed=args.seed, deadline_s=args.deadline or case.deadline_s,
+                                          total_s=time.perf_counter() - t0, setup=f"{case.name}: {case.note or case.scene}; {backend}"))  # fmt: skip
                 statuses = stats.pop("_statuses")
                 prefix = f"{case.name}." if backend == "coal" else f"{case.name}.fast."
                 for k, v in stats.items():
@@ -422,6 +441,9 @@ def run(args):
             for k, v in case.thesis.items():
                 thesis[f"{case.name}.{k}"] = v
     _print_table(args, backends, rows, figures)
+    if logs:
+        print(f"OMPL benchmark logs: {', '.join(str(p) for p in logs)}\n  (ompl_benchmark_statistics -d bench.db {args.ompl_log}/*.log "
+              f"builds the database Planner Arena reads; coupled cases have no log)")  # fmt: skip
     return figures, thesis
 
 

@@ -25,6 +25,8 @@ examples:
   bimanual robot --scene tasks/scenes/cubes_22.yaml
   bimanual bench ik --json ik.json                 # IK solves per second
   bimanual bench collision                         # collision checks per second
+  bimanual campaign examples/campaign.yaml --db results.sqlite   # a grid of runs on Ray
+  bimanual campaign report results.sqlite -o report/
   bimanual reach --scene tasks/scenes/table_carafe.yaml --arm right --out reach.png
 """
 
@@ -60,6 +62,7 @@ COMMANDS = {
     "export": ("executor.cli.export", "a trajectory file's motions as ROS JointTrajectory YAML and CSV"),
     "serve": ("executor.cli.serve", "serve the robot: HTTP API, live events and the command page"),
     "bench": ("executor.cli.bench", "run a benchmark (ik, collision, planning, tasks, motion, validate, replay, serve)"),
+    "campaign": ("executor.cli.campaign", "a grid of runs on Ray, rows in SQLite; `campaign report` for tables and plots"),
 }
 
 
@@ -107,6 +110,12 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 def _main(argv: Sequence[str] | None) -> int:
+    words = list(sys.argv[1:] if argv is None else argv)
+    if _chosen_command(words) == "campaign":  # `campaign SPEC` is `campaign run SPEC`
+        from executor.cli.campaign import argv as campaign_argv
+
+        words = campaign_argv(words)
+    argv = words
     parser = build_parser(argv)
     args = parser.parse_args(argv)
     logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING, format="%(levelname)s %(name)s: %(message)s")

@@ -1,0 +1,216 @@
+"""Campaigns on Ray (issue 22): the 12-run spec, rerun, equality with `bimanual run`, a
+worker killed, Ctrl-C and a restart, spec errors, the report; all on one shared Ray."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import sqlite3
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+SPEC = ROOT / "examples" / "campaign.yaml"
+
+
+def cli(*args: str, timeout: float = 400) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "executor.cli", *args], capture_output=True, text=True, cwd=ROOT, timeout=timeout)
+
+
+def popen(*args: str) -> subprocess.Popen:
+    return subprocess.Popen([sys.executable, "-m", "executor.cli", *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=ROOT)
+
+
+def rows(db: Path) -> list[dict]:
+    if not db.is_file():
+        return []
+    c = sqlite3.connect(db, timeout=30)
+    c.row_factory = sqlite3.Row
+    try:
+        return [dict(r) for r in c.execute("SELECT * FROM runs")]
+    except sqlite3.OperationalError:  # the table is not made yet
+        return []
+    finally:
+        c.close()
+
+
+def spec_file(tmp_path: Path, body: str, name: str = "spec.yaml") -> Path:
+    p = tmp_path / name
+    p.write_text(body.replace("TASKS", str(ROOT / "tasks")))
+    return p
+
+
+@pytest.fixture(scope="module")
+def finished(tmp_path_factory, ray_address):
+    """The example spec (12 runs) run to its end once: (database, the run's output)."""
+    db = tmp_path_factory.mktemp("campaign") / "results.sqlite"
+    r = cli("campaign", str(SPEC), "--db", str(db), "--address", ray_address)
+    assert r.returncode == 0, r.stderr
+    return db, r
+
+
+def test_the_example_spec_runs_to_12_rows_and_again_to_none(finished, ray_address):
+    db, first = finished
+    got = rows(db)
+    assert len(got) == 12 and len({r["key"] for r in got}) == 12
+    assert "12 runs to do" in first.stdout and "runs/min" in first.stdout
+    by = {(Path(r["target"]).stem, json.loads(r["params"])["strategy"]) for r in got}
+    assert by == {(t, s) for t in ("crossing", "handoff") for s in ("auto", "sequential")}
+    assert all(r["status"] == "ok" for r in got if Path(r["target"]).stem == "crossing")
+    # a forced strategy the validator refuses is a row that says so, not a lost run
+    refused = [r for r in got if Path(r["target"]).stem == "handoff" and json.loads(r["params"])["strategy"] == "sequential"]
+    assert {r["status"] for r in refused} == {"invalid"} and all(r["message"] for r in refused)
+    for r in got:
+        if r["artefact"]:
+            assert (db.parent / r["artefact"]).is_file()
+    again = cli("campaign", str(SPEC), "--db", str(db), "--address", ray_address)
+    assert again.returncode == 0, again.stderr
+    assert "nothing to run" in again.stdout and len(rows(db)) == 12
+
+
+def test_a_row_equals_bimanual_run_of_the_same_task_seed_and_options(finished, tmp_path):
+    db, _ = finished
+    row = next(r for r in rows(db) if Path(r["target"]).stem == "crossing" and r["seed"] == 2 and '"sequential"' in r["params"])
+    report = tmp_path / "r.json"
+    r = cli("run", "tasks/crossing.task", "--seed", "2", "--strategy", "sequential", "--report", str(report))
+    assert r.returncode == 0, r.stderr
+    ran = json.loads(report.read_text())["steps"]
+    campaign = json.loads(row["steps"])
+    assert [(s["index"], s["strategy"], s["status"]) for s in campaign] == [(s["index"], s["strategy"], s["status"]) for s in ran]
+    assert [s["path_length_rad"] for s in campaign] == [s["path_length_rad"] for s in ran]  # the same paths, to the last digit
+    assert [s["motion_s"] for s in campaign] == [s["execution_s"] for s in ran]
+
+
+def test_the_paths_digest_is_that_of_the_same_run_in_process(finished):
+    from executor.campaign.execute import execute
+
+    db, _ = finished
+    row = next(r for r in rows(db) if Path(r["target"]).stem == "crossing" and r["seed"] == 1 and '"auto"' in r["params"])
+    again = execute({"kind": "task", "target": row["target"], "seed": 1, **json.loads(row["params"])}, 600.0)
+    assert again["status"] == "ok" and again["paths_digest"] == row["paths_digest"]
+
+
+def test_campaign_report_prints_the_tables_and_writes_plots(finished, tmp_path):
+    db, _ = finished
+    out, js = tmp_path / "rep", tmp_path / "rep.json"
+    r = cli("campaign", "report", str(db), "-o", str(out), "--json", str(js))
+    assert r.returncode == 0, r.stderr
+    assert "| target | strategy | runs | success | 95 % interval |" in r.stdout
+    assert "| handoff | sequential | 3 | 0% | 0%–56% |" in r.stdout  # Wilson 95 % of 0/3
+    assert "| crossing | auto | 3 | 100% | 44%–100% |" in r.stdout
+    assert (out / "report.md").is_file() and (out / "planning.png").stat().st_size > 5000
+    groups = json.loads(js.read_text())["groups"]
+    assert len(groups) == 4 and sum(g["runs"] for g in groups) == 12
+
+
+def test_wilson_interval():
+    from executor.campaign.summary import wilson
+
+    lo, hi = wilson(82, 100)
+    assert lo == pytest.approx(0.7333, abs=1e-3) and hi == pytest.approx(0.8829, abs=1e-3)
+    assert wilson(0, 10)[0] == 0.0 and wilson(10, 10)[1] == pytest.approx(1.0)
+    assert wilson(0, 10)[1] == pytest.approx(0.2775, abs=1e-3)
+
+
+BAD_SPECS = [
+    ("name: x\ntasks: [TASKS/crossing.task]\nstrategy: [auto, diagonal]\n", "spec.yaml:3:18: strategy: unknown value 'diagonal'"),
+    ("name: x\ntasks: [TASKS/crossing.task, TASKS/nope.task]\n", "spec.yaml:2:"),
+    ("name: x\ntasks: [TASKS/crossing.task]\nplaner: RRT\n", "spec.yaml:3:1: unknown key 'planer'"),
+    ("name: x\ncases: [one_arm_table, shelff]\n", "spec.yaml:2:24: unknown case 'shelff'"),
+    ("name: x\ntasks: [TASKS/crossing.task]\nseeds: {from: 1}\n", "spec.yaml:3:8: seeds is a list"),
+    ("name: x\ntasks: [TASKS/crossing.task]\ndeadline_s: [1, -2]\n", "spec.yaml:3:17: deadline_s: -2 is not a positive number"),
+    ("name: x\ntasks: [TASKS/crossing.task\n", "spec.yaml:3:1: not valid YAML"),
+    ("tasks: [TASKS/crossing.task]\n", "the campaign needs a name"),
+    ("name: x\nseeds: [1]\n", "nothing to run"),
+]
+
+
+@pytest.mark.parametrize(("body", "expected"), BAD_SPECS)
+def test_a_spec_error_is_one_message_exit_2_and_nothing_runs(tmp_path, body, expected):
+    db = tmp_path / "r.sqlite"
+    r = cli("campaign", str(spec_file(tmp_path, body)), "--db", str(db), timeout=120)
+    assert r.returncode == 2, (r.stdout, r.stderr)
+    assert expected in r.stderr, r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1 and "Traceback" not in r.stderr
+    assert not db.exists()
+
+
+def test_an_unreachable_cluster_is_one_message(tmp_path):
+    spec = spec_file(tmp_path, "name: x\ntasks: [TASKS/crossing.task]\n")
+    r = cli("campaign", str(spec), "--db", str(tmp_path / "r.sqlite"), "--address", "127.0.0.1:9", timeout=120)
+    assert r.returncode == 2 and "no Ray cluster answers there" in r.stderr and "ray start --head" in r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1
+
+
+def _ray_runs() -> list[int]:
+    """The pids of Ray workers running a campaign run right now (their title names the task)."""
+    out = []
+    for d in Path("/proc").iterdir():
+        if d.name.isdigit():
+            try:
+                if (d / "cmdline").read_bytes().startswith(b"ray::campaign_run"):
+                    out.append(int(d.name))
+            except OSError:
+                pass
+    return out
+
+
+def _children(pid: int) -> list[int]:
+    out = []
+    for d in Path("/proc").iterdir():
+        try:
+            if d.name.isdigit() and f"PPid:\t{pid}\n" in (d / "status").read_text():
+                out.append(int(d.name))
+        except OSError:
+            pass
+    return out
+
+
+def _wait(predicate, timeout: float, proc: subprocess.Popen):
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < timeout:
+        got = predicate()
+        if got:
+            return got
+        if proc.poll() is not None:
+            pytest.fail(f"the campaign ended early: {proc.communicate()}")
+        time.sleep(0.05)
+    proc.kill()
+    pytest.fail("timed out")
+
+
+def test_a_worker_killed_mid_run_is_retried_and_counted_once(tmp_path, ray_address):
+    spec = spec_file(tmp_path, "name: kill\ntasks: [TASKS/crossing.task]\nseeds: [1, 2, 3, 4]\n")
+    db = tmp_path / "r.sqlite"
+    proc = popen("campaign", str(spec), "--db", str(db), "--address", ray_address)
+    victim = _wait(_ray_runs, 120, proc)[0]
+    _wait(lambda: _children(victim), 60, proc)  # well inside the run: it has started its planner workers
+    os.kill(victim, signal.SIGKILL)
+    out, err = proc.communicate(timeout=300)
+    assert proc.returncode == 0, err
+    got = rows(db)
+    assert len(got) == 4 and len({r["seed"] for r in got}) == 4 and all(r["status"] == "ok" for r in got)
+    assert sum(r["attempts"] for r in got) == 5 and "1 retried after a worker died" in out
+
+
+def test_ctrl_c_then_a_restart_runs_no_run_twice(tmp_path, ray_address):
+    spec = spec_file(tmp_path, "name: interrupted\ntasks: [TASKS/crossing.task]\nseeds: {from: 1, count: 6}\n")
+    db = tmp_path / "r.sqlite"
+    proc = popen("campaign", str(spec), "--db", str(db), "--address", ray_address)
+    _wait(lambda: len(rows(db)) >= 2, 200, proc)
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err
+    assert "interrupted" in err and "The same command continues where it stopped" in err and "Traceback" not in err
+    before = {r["key"]: r["finished_at"] for r in rows(db)}
+    assert 2 <= len(before) < 6
+    r = cli("campaign", str(spec), "--db", str(db), "--address", ray_address)
+    assert r.returncode == 0, r.stderr
+    assert f"{6 - len(before)} runs to do ({len(before)} of 6 already in" in r.stdout
+    after = {x["key"]: x["finished_at"] for x in rows(db)}
+    assert len(after) == 6 and all(after[k] == v for k, v in before.items())
