@@ -23,7 +23,9 @@ def cli(*args: str, timeout: float = 400) -> subprocess.CompletedProcess:
 
 
 def popen(*args: str) -> subprocess.Popen:
-    return subprocess.Popen([sys.executable, "-m", "executor.cli", *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=ROOT)
+    return subprocess.Popen(
+        [sys.executable, "-m", "executor.cli", *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=ROOT
+    )
 
 
 def rows(db: Path) -> list[dict]:
@@ -204,7 +206,7 @@ def test_ctrl_c_then_a_restart_runs_no_run_twice(tmp_path, ray_address):
     proc = popen("campaign", str(spec), "--db", str(db), "--address", ray_address)
     _wait(lambda: len(rows(db)) >= 2, 200, proc)
     proc.send_signal(signal.SIGINT)
-    out, err = proc.communicate(timeout=120)
+    _out, err = proc.communicate(timeout=120)
     assert proc.returncode == 130, err
     assert "interrupted" in err and "The same command continues where it stopped" in err and "Traceback" not in err
     before = {r["key"]: r["finished_at"] for r in rows(db)}

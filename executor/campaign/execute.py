@@ -89,7 +89,9 @@ def _task(run: dict, time_limit_s: float) -> dict:
     status = "ok" if report.success else "time limit" if cancel.is_set() else "failed"
     message = f"step {failed.index} (line {failed.line}): {failed.message}" if failed else ""
     if status == "time limit":
-        message = f"stopped after {time_limit_s:g} s (the campaign's time_limit_s), {len(report.steps)} of {len(task.graph.steps)} steps run"
+        message = (
+            f"stopped after {time_limit_s:g} s (the campaign's time_limit_s), {len(report.steps)} of {len(task.graph.steps)} steps run"
+        )
     steps = [{"index": s.index, "strategy": s.strategy, "status": s.status, "planning_s": s.planning_s, "motion_s": s.execution_s,
               "path_length_rad": s.path_length_rad} for s in report.steps]  # fmt: skip
     return {"status": status, "success": report.success, "message": message, "figures": figures, "steps": steps,
@@ -128,7 +130,10 @@ def _case(run: dict) -> dict:
     if case.custom is not None:  # a coupled step (hand-over, tray carry): its own figures
         stats = case.custom(ctx, case, args, Progress(1, case.name, enabled=False), _make_req(args))
         solved = stats["success_rate"] == 1.0
-        figures = {"planning_s": stats["median_all_runs_s"], **{k: v for k, v in stats.items() if isinstance(v, (int, float)) and math.isfinite(v)}}
+        figures = {
+            "planning_s": stats["median_all_runs_s"],
+            **{k: v for k, v in stats.items() if isinstance(v, (int, float)) and math.isfinite(v)},
+        }
         return {"status": "ok" if solved else "failed", "success": solved, "message": "" if solved else ", ".join(stats.get("_statuses", {})),
                 "figures": figures}  # fmt: skip
     record = next(iter(case_runs(ctx, case, args)), None)

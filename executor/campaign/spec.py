@@ -49,7 +49,9 @@ def _planners() -> tuple[str, ...]:
 OPTIONS: dict[str, Option] = {
     "strategy": Option(("task",), "auto", ("auto", "parallel", "joint", "sequential"), help="as run --strategy"),
     "planner": Option(("task", "case"), "RRTConnect", help="an OMPL planner, as run --planner"),
-    "deadline_s": Option(("task", "case"), None, number=True, help="planning deadline per step or request [s] (default: the run's / the case's)"),
+    "deadline_s": Option(
+        ("task", "case"), None, number=True, help="planning deadline per step or request [s] (default: the run's / the case's)"
+    ),
     "resolution_deg": Option(("task", "case"), 1.0, number=True, help="collision-check resolution [deg]"),
     "timing": Option(("task",), "continuous", ("continuous", "segments")),
     "collision": Option(("task", "case"), "fast", ("fast", "coal")),
@@ -117,7 +119,11 @@ def load_spec(path: str | Path, *, code_version: str | None = None) -> CampaignS
             raise at.error(key, f"unknown key {key!r}; a spec has {', '.join(KEYS)}", on_key=True)
     name = data.get("name")
     if not isinstance(name, str) or not name.strip():
-        raise at.error("name", "the campaign needs a name (name: TEXT)") if "name" in data else SpecError(f"{path}:1:1: the campaign needs a name (name: TEXT)")
+        raise (
+            at.error("name", "the campaign needs a name (name: TEXT)")
+            if "name" in data
+            else SpecError(f"{path}:1:1: the campaign needs a name (name: TEXT)")
+        )
     seeds = _seeds(data.get("seeds", [1]), at)
     tasks = [_task(t, i, path, at) for i, t in enumerate(_list(data, "tasks", at))]
     cases = [_case(c, i, at) for i, c in enumerate(_list(data, "cases", at))]

@@ -45,7 +45,7 @@ def _param(row: dict, name: str):
 
 def varying(rows: list[dict]) -> list[str]:
     """The parameters that take more than one value (the target first)."""
-    names = ["campaign", "target"] + sorted({k for r in rows for k in r["params"]})
+    names = ["campaign", "target", *sorted({k for r in rows for k in r["params"]})]
     return [n for n in names if len({json.dumps(_param(r, n)) for r in rows}) > 1 or n == "target"]
 
 
@@ -58,7 +58,14 @@ def groups(rows: list[dict], by: list[str]) -> list[dict]:
         ok = [r for r in members if r["success"]]
         k, n = len(ok), len(members)
         lo, hi = wilson(k, n)
-        fig = {"group": dict(zip(by, key, strict=True)), "runs": n, "success": k, "success_rate": k / n, "wilson_low": lo, "wilson_high": hi}
+        fig = {
+            "group": dict(zip(by, key, strict=True)),
+            "runs": n,
+            "success": k,
+            "success_rate": k / n,
+            "wilson_low": lo,
+            "wilson_high": hi,
+        }
         for name in ("planning_s", "smoothing_s", "motion_s"):
             values = [r[name] for r in ok if r[name] is not None]
             fig[f"{name}_median"], fig[f"{name}_p95"] = _q(values, 50), _q(values, 95)
@@ -84,7 +91,9 @@ def markdown(rows: list[dict], by: list[str], source: str) -> str:
         f"{len(rows)} runs from `{source}`; code {', '.join(v[:12] for v in versions)}. Success with its Wilson 95 % interval; "
         "times are medians and 95th percentiles over the successful runs [s] (planning also over all runs).",
         "",
-        "| " + " | ".join(by) + " | runs | success | 95 % interval | planning median | p95 | all runs | smoothing median | p95 | motion median | p95 | outcomes |",
+        "| "
+        + " | ".join(by)
+        + " | runs | success | 95 % interval | planning median | p95 | all runs | smoothing median | p95 | motion median | p95 | outcomes |",
         "|" + "---|" * (len(by) + 11),
     ]
     for g in gs:
@@ -110,7 +119,9 @@ def plots(rows: list[dict], by: list[str], out: Path) -> list[Path]:
     gs = groups(rows, by)
     labels = ["\n".join(f"{v}" for v in g["group"].values()) for g in gs]
     for name, title in (("planning_s", "planning [s]"), ("motion_s", "executed motion [s]")):
-        data = [[r[name] for r in rows if r["success"] and r[name] is not None and all(_param(r, n) == g["group"][n] for n in by)] for g in gs]
+        data = [
+            [r[name] for r in rows if r["success"] and r[name] is not None and all(_param(r, n) == g["group"][n] for n in by)] for g in gs
+        ]
         if not any(data):
             continue
         fig, ax = plt.subplots(figsize=(max(5.0, 1.1 * len(gs) + 2), 4.2))

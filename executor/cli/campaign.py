@@ -52,14 +52,20 @@ def add_parser(sub) -> None:
     r.add_argument("spec", help="the campaign spec (YAML)")
     r.add_argument("--db", required=True, metavar="RESULTS.sqlite", help="the results database: created, or continued")
     r.add_argument("--address", metavar="auto|HOST:PORT", help="a Ray cluster to run on [default: a local Ray in this process]")
-    r.add_argument("--workers", type=positive_int, help="CPUs of the local Ray (with --address: at most this many CPUs' worth of runs at once) [default: all]")
+    r.add_argument(
+        "--workers",
+        type=positive_int,
+        help="CPUs of the local Ray (with --address: at most this many CPUs' worth of runs at once) [default: all]",
+    )
     r.add_argument("--dry-run", action="store_true", help="check the spec and list its runs; run nothing")
     r.set_defaults(handler=_run)
     q = csub.add_parser("report", help="tables (Markdown) and plots (PNG) of a results database")
     q.add_argument("db", metavar="RESULTS.sqlite")
     q.add_argument("-o", "--out", metavar="DIR", help="write report.md and the plots here")
     q.add_argument("--json", metavar="FILE", help="write the grouped figures as JSON")
-    q.add_argument("--by", metavar="PARAMS", help="comma-separated parameters to group by [default: the target and every option that varies]")
+    q.add_argument(
+        "--by", metavar="PARAMS", help="comma-separated parameters to group by [default: the target and every option that varies]"
+    )
     q.set_defaults(handler=_report)
 
 
