@@ -32,7 +32,7 @@ def ray_address():
 
     os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
     import ray  # a dependency (pyproject.toml): missing, the tests fail
-    ray.init(num_cpus=2, include_dashboard=False, object_store_memory=256 * 1024 * 1024, log_to_driver=False, logging_level=logging.ERROR)
+    ray.init(address="local", num_cpus=2, include_dashboard=False, object_store_memory=256 * 1024 * 1024, log_to_driver=False, logging_level=logging.ERROR)
     try:
         yield ray.get_runtime_context().gcs_address
     finally:

@@ -4,8 +4,11 @@
   obstacles_case1..4    4.3: tea box among obstacles, the set-up shifted over the table
   shelf                 4.4: tea box between glass and carafe on a shelf board
   cubes_14dof_transit   5.2.1: both arms to the next cube pair (14 DOF, no wall)
+  cubes_14dof_wall_transit        the same with the virtual wall (thesis: "14 DOF mit Wand")
   cubes_14dof_transfer  5.2.1: both cubes carried to their slots (14 DOF, no wall)
-  cubes_2x7_transit     5.2.1: the same transits, 2 x 7 DOF with the wall (max of both arms)
+  cubes_14dof_wall_transfer       the same with the wall
+  cubes_2x7_transit     5.2.1: the transits, 2 x 7 DOF with the wall (max of both arms)
+  cubes_2x7_transfer    5.2.1: the transfers, 2 x 7 DOF with the wall
   handover              issue 12: a cube handed from the left hand to the right (executor/bench/two_hands.py)
   tray_carry            issue 12: the tray grabbed with both hands and carried (a closed chain)
 
@@ -21,6 +24,7 @@ import math
 import time
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
+from functools import partial
 
 import numpy as np
 
@@ -194,7 +198,7 @@ def _cube_pairs(scene: Scene) -> list[tuple[str, str]]:
     return list(zip(left, right, strict=False))
 
 
-def _transit_requests(ctx, case, k, args, *, joint: bool):
+def _transit_requests(ctx, case, k, args, *, joint: bool, wall: bool = False):
     scene = ctx.scene(case.scene)
     q0 = ctx.spec.configuration(scene.start)
     pairs = _cube_pairs(scene)
@@ -203,24 +207,22 @@ def _transit_requests(ctx, case, k, args, *, joint: bool):
     goals = {"left": grasp_poses(scene.object(lc)), "right": grasp_poses(scene.object(rc))}
     allowed = [(lc, "left"), (rc, "right")]
     if joint:
-        return [_req(ctx, args, case, ctx.spec.arm_groups, q0, PoseGoal(goals), state, wall=False, allowed=allowed, seed=args.seed + k)]
+        return [_req(ctx, args, case, ctx.spec.arm_groups, q0, PoseGoal(goals), state, wall=wall, allowed=allowed, seed=args.seed + k)]
     return [
         _req(ctx, args, case, (f"{s}_arm",), q0, PoseGoal({s: goals[s]}), state, wall=True, allowed=allowed, seed=args.seed + k)
         for s in ("left", "right")
     ]
 
 
-def _cubes_transit(ctx, case, runs, rng, args):
+def _cubes_transit(ctx, case, runs, rng, args, *, joint: bool = True, wall: bool = False):
+    """Both arms to the k-th cube pair: 14 DOF (with or without the wall) or 2 x 7 with it."""
     for k in range(runs):
-        yield _transit_requests(ctx, case, k, args, joint=True)
+        yield _transit_requests(ctx, case, k, args, joint=joint, wall=wall)
 
 
-def _cubes_2x7(ctx, case, runs, rng, args):
-    for k in range(runs):
-        yield _transit_requests(ctx, case, k, args, joint=False)
-
-
-def _cubes_transfer(ctx, case, runs, rng, args):
+def _cubes_transfer(ctx, case, runs, rng, args, *, joint: bool = True, wall: bool = False):
+    """Both cubes of the k-th pair, held, carried to their slots: one 14-DOF request (with or
+    without the wall) or one per arm (2 x 7, with the wall), from the grasp the transit reached."""
     scene = ctx.scene(case.scene)
     planner = ctx.planners[case.scene]
     spec, kin = ctx.spec, ctx.kin
@@ -242,7 +244,11 @@ def _cubes_transfer(ctx, case, runs, rng, args):
             X = tcp_T_object(kin.tcp_pose(q, side), scene.object(cube).pose.to_se3())
             state.attachments[side] = Attachment(cube, side, X)
             goals[side] = place_poses(scene.object(cube), X, scene.slot(slot).pose)
-        yield [_req(ctx, args, case, ctx.spec.arm_groups, q, PoseGoal(goals), state, wall=False, allowed=[], seed=args.seed + k)]
+        if joint:
+            yield [_req(ctx, args, case, ctx.spec.arm_groups, q, PoseGoal(goals), state, wall=wall, allowed=[], seed=args.seed + k)]
+        else:
+            yield [_req(ctx, args, case, (f"{s}_arm",), q, PoseGoal({s: goals[s]}), state, wall=True, allowed=[], seed=args.seed + k)
+                   for s in ("left", "right")]  # fmt: skip
 
 
 CASES = [
@@ -259,20 +265,37 @@ CASES = [
         _shelf,
         "a narrow passage between the boards: 10 s deadline",
     ),
+    # thesis tables 5.3/5.4 (60 s deadline): planning and motion means, success per path
     Case(
         "cubes_14dof_transit",
         "cubes_22",
         2.0,
-        {"mean_plan_s": 24.08, "success_rate": 0.821, "mean_motion_s": 1.26},
+        {"mean_plan_s": 23.57, "success_rate": 0.79, "mean_motion_s": 1.16},
         _cubes_transit,
+        "thesis: 14 DOF without wall, 60 s deadline",
+    ),
+    Case(
+        "cubes_14dof_wall_transit",
+        "cubes_22",
+        2.0,
+        {"mean_plan_s": 24.08, "success_rate": 0.821, "mean_motion_s": 1.26},
+        partial(_cubes_transit, wall=True),
         "thesis: 14 DOF with wall, 60 s deadline",
     ),
     Case(
         "cubes_14dof_transfer",
         "cubes_22",
         2.0,
-        {"mean_plan_s": 25.36, "success_rate": 0.975, "mean_motion_s": 1.74},
+        {"mean_plan_s": 26.21, "success_rate": 0.97, "mean_motion_s": 1.91},
         _cubes_transfer,
+        "thesis: 14 DOF without wall, 60 s deadline",
+    ),
+    Case(
+        "cubes_14dof_wall_transfer",
+        "cubes_22",
+        2.0,
+        {"mean_plan_s": 25.36, "success_rate": 0.975, "mean_motion_s": 1.74},
+        partial(_cubes_transfer, wall=True),
         "thesis: 14 DOF with wall, 60 s deadline",
     ),
     Case(
@@ -280,7 +303,15 @@ CASES = [
         "cubes_22",
         2.0,
         {"mean_plan_s": 17.35, "success_rate": 1.0, "mean_motion_s": 0.75},
-        _cubes_2x7,
+        partial(_cubes_transit, joint=False),
+        "thesis: 2 x 7 DOF with wall, 60 s",
+    ),
+    Case(
+        "cubes_2x7_transfer",
+        "cubes_22",
+        2.0,
+        {"mean_plan_s": 16.73, "success_rate": 1.0, "mean_motion_s": 0.74},
+        partial(_cubes_transfer, joint=False),
         "thesis: 2 x 7 DOF with wall, 60 s",
     ),
     Case(
@@ -455,7 +486,7 @@ def _print_table(args, backends: list[str], rows: list, figures: dict[str, float
         f"collision {' and '.join(backends)}"
     )
     print(
-        f"{'case':22s} {'ok':>6s} {'plan+smooth median/p95/max [s]':>32s} {'smooth med':>10s} {'share':>6s} {'len':>6s} {'wp':>9s} {'motion':>7s} {'checks/s':>9s}  thesis"
+        f"{'case':26s} {'ok':>6s} {'plan+smooth median/p95/max [s]':>32s} {'smooth med':>10s} {'share':>6s} {'len':>6s} {'wp':>9s} {'motion':>7s} {'checks/s':>9s}  thesis"
     )
     by_case: dict[str, dict[str, dict]] = {}
     for case, s, statuses, backend in rows:
@@ -467,29 +498,29 @@ def _print_table(args, backends: list[str], rows: list, figures: dict[str, float
         wp = f"{s['median_raw_waypoints']:3.0f}->{s['median_waypoints']:<3.0f}" if math.isfinite(s["median_waypoints"]) else "-".rjust(9)
         label = case.name if len(backends) == 1 else f"{case.name} [{backend}]"
         print(
-            f"{label:22s} {s['success_rate']:6.0%} {f('median_plan_smooth_s', '10.4f', 10)} /{f('p95_plan_smooth_s', '8.4f', 8)} /"
+            f"{label:26s} {s['success_rate']:6.0%} {f('median_plan_smooth_s', '10.4f', 10)} /{f('p95_plan_smooth_s', '8.4f', 8)} /"
             f"{f('max_plan_smooth_s', '8.4f', 8)} {f('median_smooth_s', '10.4f', 10)} {f('smoothing_share', '6.0%', 6)} "
             f"{f('median_path_length_rad', '6.2f', 6)} {wp} {f('median_duration_s', '6.2f', 6)}s {f('checks_per_s', '9,.0f', 9)}  {thesis_col}"
         )
         if any(k != "solved" for k in statuses):
-            print(f"{'':22s} outcomes: {', '.join(f'{k} {v}' for k, v in sorted(statuses.items()))}")
-            print(f"{'':22s} median over all {s['runs']} runs, a failure at its {case.deadline_s:g} s deadline: "
+            print(f"{'':26s} outcomes: {', '.join(f'{k} {v}' for k, v in sorted(statuses.items()))}")
+            print(f"{'':26s} median over all {s['runs']} runs, a failure at its {case.deadline_s:g} s deadline: "
                   f"{f('median_all_runs_s', '.4f')} s (the median above: the solved runs only)")  # fmt: skip
         if math.isfinite(s.get("max_chain_error_mm", float("nan"))):
-            print(f"{'':22s} executed in the simulator: the closed chain off by at most {s['max_chain_error_mm']:.2g} mm and "
+            print(f"{'':26s} executed in the simulator: the closed chain off by at most {s['max_chain_error_mm']:.2g} mm and "
                   f"{s['max_chain_error_deg']:.2g} deg (limit 1 mm, 0.5 deg)")  # fmt: skip
         if case.note and case.custom is not None:
-            print(f"{'':22s} {case.note}")
+            print(f"{'':26s} {case.note}")
         elif case.note:
-            print(f"{'':22s} {case.note}; straight line solved {s['straight_line_share']:.0%} of the runs")
+            print(f"{'':26s} {case.note}; straight line solved {s['straight_line_share']:.0%} of the runs")
         if s["over_the_top_share"] > 0:
             print(
-                f"{'':22s} over the top (one or two corners above the middle, no search): {s['over_the_top_share']:.0%} of the solved runs"
+                f"{'':26s} over the top (one or two corners above the middle, no search): {s['over_the_top_share']:.0%} of the solved runs"
             )
         if backend == "fast" and "coal" in by_case.get(case.name, {}):
             c = by_case[case.name]["coal"]
             r = c["median_plan_smooth_s"] / s["median_plan_smooth_s"] if s["median_plan_smooth_s"] > 0 else float("nan")
             figures[f"{case.name}.fast_vs_coal"] = r
             print(
-                f"{'':22s} fast vs coal: plan + smooth median {r:.2f}x as fast; success {s['success_rate']:.0%} vs {c['success_rate']:.0%}"
+                f"{'':26s} fast vs coal: plan + smooth median {r:.2f}x as fast; success {s['success_rate']:.0%} vs {c['success_rate']:.0%}"
             )

@@ -56,10 +56,16 @@ def connect(address: str | None, workers: int | None):
     quiet = {"log_to_driver": False, "logging_level": logging.ERROR}
     if address is None:
         try:
-            ray.init(num_cpus=workers or os.cpu_count() or 1, include_dashboard=False, object_store_memory=OBJECT_STORE_BYTES, **quiet)
+            ray.init(
+                address="local",
+                num_cpus=workers or os.cpu_count() or 1,
+                include_dashboard=False,
+                object_store_memory=OBJECT_STORE_BYTES,
+                **quiet,
+            )
         except Exception as exc:
             shm = _free_shm()
-            raise UsageError(f"cannot start a local Ray: {str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__}. "
+            raise UsageError(f"cannot start a local Ray: {_first_line(exc)}. "
                              f"Ray needs shared memory ({shm}), free ports and a writable /tmp; `ray start --head` prints its own "
                              f"diagnosis, and --address then uses that cluster") from None  # fmt: skip
         return ray
@@ -75,10 +81,14 @@ def connect(address: str | None, workers: int | None):
     try:
         ray.init(address=address, **quiet)
     except Exception as exc:
-        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        raise UsageError(f"--address {address}: cannot join the Ray cluster: {first}. With auto, start one on this machine with "
+        raise UsageError(f"--address {address}: cannot join the Ray cluster: {_first_line(exc)}. With auto, start one on this machine with "
                          f"`ray start --head`; the cluster must run the same Python and Ray versions as this one") from None  # fmt: skip
     return ray
+
+
+def _first_line(exc: BaseException) -> str:
+    text = str(exc).strip()
+    return text.splitlines()[0].rstrip(".") if text else type(exc).__name__
 
 
 def _free_shm() -> str:
@@ -89,8 +99,10 @@ def _free_shm() -> str:
         return "/dev/shm is missing"
 
 
-def run_campaign(spec: CampaignSpec, store: Store, *, address: str | None = None, workers: int | None = None, stream=None) -> int:
-    """Run every run of ``spec`` the database lacks; the exit code (0: every run has its row)."""
+def run_campaign(spec: CampaignSpec, store: Store, *, address: str | None = None, workers: int | None = None, stream=None,
+                 stats: dict | None = None) -> int:  # fmt: skip
+    """Run every run of ``spec`` the database lacks; the exit code (0: every run has its row).
+    ``stats``: filled with the throughput figures."""
     stream = stream or sys.stderr
     version = code_identity()
     have = store.keys()
@@ -109,19 +121,20 @@ def run_campaign(spec: CampaignSpec, store: Store, *, address: str | None = None
         where = f"a local Ray, {cpus} CPUs" if started_here else f"the Ray cluster at {address} ({cpus} CPUs, {len(ray.nodes())} nodes)"
         print(f"campaign {spec.name}: {len(todo)} runs to do" + (f" ({done_before} of {len(spec.runs)} already in {store.path})" if done_before else "")
               + f" on {where}, {spec.cpus_per_run:g} CPU per run, at most {spec.time_limit_s:g} s each", flush=True)  # fmt: skip
-        return _drive(ray, spec, store, todo, version, slots, stream)
+        return _drive(ray, spec, store, todo, version, slots, stream, {} if stats is None else stats)
     finally:
         if started_here:
             ray.shutdown()
 
 
-def _drive(ray, spec: CampaignSpec, store: Store, todo: list, version: str, slots: int, stream) -> int:
+def _drive(ray, spec: CampaignSpec, store: Store, todo: list, version: str, slots: int, stream, stats: dict) -> int:
     remote = ray.remote(num_cpus=spec.cpus_per_run, max_retries=spec.retries, retry_exceptions=False)(campaign_run)
     ledger = ray.remote(num_cpus=0)(Ledger).remote()
     queue = list(todo)
     pending: dict = {}  # ObjectRef -> RunParams
     counts: Counter = Counter()
     retried = 0
+    finished: list[float] = []  # when each row came in
     t0 = time.perf_counter()
     bar = Progress(len(todo), f"campaign {spec.name}", stream=stream)
     try:
@@ -142,6 +155,7 @@ def _drive(ray, spec: CampaignSpec, store: Store, todo: list, version: str, slot
                     continue
                 retried += attempts > 1
                 store.add(run, version, spec.name, result, attempts)
+                finished.append(time.perf_counter())
                 counts["ok" if result["status"] == "ok" else "failed"] += 1
                 counts[f"status {result['status']}"] += 1
                 bar.advance(note=f"{counts['ok']} ok, {counts['failed']} failed, {min(len(pending), slots)} running")
@@ -156,7 +170,10 @@ def _drive(ray, spec: CampaignSpec, store: Store, todo: list, version: str, slot
     wall = time.perf_counter() - t0
     n = counts["ok"] + counts["failed"]
     statuses = ", ".join(f"{k[7:]} {v}" for k, v in sorted(counts.items()) if k.startswith("status "))
+    # steady state: from the first row of every slot on (a worker's first run pays its imports and planner workers' start)
+    steady = 60 * (len(finished) - slots) / (finished[-1] - finished[slots - 1]) if len(finished) > 2 * slots else float("nan")
+    stats.update(runs=n, wall_s=wall, runs_per_min=60 * n / wall, steady_runs_per_min=steady, slots=slots, retried=retried)
     print(f"campaign {spec.name}: {n} runs in {wall:.1f} s ({statuses}" + (f"; {counts['lost']} lost" if counts["lost"] else "")
-          + f"), {60 * n / wall:.1f} runs/min with {slots} at a time" + (f"; {retried} retried after a worker died" if retried else "")
-          + f"; rows in {store.path}")  # fmt: skip
+          + f"), {60 * n / wall:.1f} runs/min with {slots} at a time" + (f" ({steady:.1f} once every worker has started)" if steady == steady else "")
+          + (f"; {retried} retried after a worker died" if retried else "") + f"; rows in {store.path}")  # fmt: skip
     return 1 if counts["lost"] else 0

@@ -18,6 +18,7 @@ import threading
 import time
 import traceback
 from argparse import Namespace
+from pathlib import Path
 
 import numpy as np
 
@@ -69,9 +70,13 @@ def _task(run: dict, time_limit_s: float) -> dict:
     timer = threading.Timer(time_limit_s, cancel.set)
     timer.daemon = True
     timer.start()
+    workers = _workers(task.scene.file, task.spec.name, run["collision"])
     try:
-        runner = Runner(task, settings, predictions=predictions, cancel=cancel, simulator=sim)
+        runner = Runner(task, settings, predictions=predictions, cancel=cancel, simulator=sim, workers=workers)
         report = runner.run()
+    except BaseException:  # the workers may be mid-answer: the next run gets new ones
+        _stop_workers()
+        raise
     finally:
         timer.cancel()
     totals = report.totals()
@@ -96,6 +101,31 @@ def _task(run: dict, time_limit_s: float) -> dict:
               "path_length_rad": s.path_length_rad} for s in report.steps]  # fmt: skip
     return {"status": status, "success": report.success, "message": message, "figures": figures, "steps": steps,
             "paths_digest": paths_digest(runner.motions), "report": report.to_json()}  # fmt: skip
+
+
+_POOL: dict = {}  # (scene file, robot, collision back-end) -> this process's planner workers
+
+
+def _workers(scene_file: str, robot: str, collision: str) -> dict:
+    """The planner workers of this Ray worker process, kept from run to run (as a served
+    robot keeps them: synchronised before every planning phase, drained after a run), so a
+    run pays no process start-up; one scene's at a time."""
+    from executor.worker import WorkerHandle
+
+    key = (str(Path(scene_file).resolve()), robot, collision)
+    if key not in _POOL:
+        _stop_workers()
+        handles = {side: WorkerHandle(side, key[0], robot, start=False, collision=collision) for side in ("left", "right")}
+        WorkerHandle.start_all(list(handles.values()))
+        _POOL[key] = handles
+    return _POOL[key]
+
+
+def _stop_workers() -> None:
+    for handles in _POOL.values():
+        for w in handles.values():
+            w.stop()
+    _POOL.clear()
 
 
 def paths_digest(motions) -> str:

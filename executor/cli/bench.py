@@ -23,13 +23,14 @@ BENCHES = {
     "motion": "executor.bench.motion",
     "compliance": "executor.bench.compliance",
     "physics": "executor.bench.physics",
+    "campaign": "executor.bench.campaign",
 }
 
 
 def add_parser(sub) -> None:
     p = sub.add_parser(
         "bench",
-        help="run a benchmark (ik, collision, planning, tasks, motion, validate, replay, serve, compliance, physics)",
+        help="run a benchmark (ik, collision, planning, tasks, motion, validate, replay, serve, compliance, physics, campaign)",
         description=__doc__,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
