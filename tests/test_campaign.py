@@ -216,3 +216,37 @@ def test_ctrl_c_then_a_restart_runs_no_run_twice(tmp_path, ray_address):
     assert f"{6 - len(before)} runs to do ({len(before)} of 6 already in" in r.stdout
     after = {x["key"]: x["finished_at"] for x in rows(db)}
     assert len(after) == 6 and all(after[k] == v for k, v in before.items())
+
+
+def test_bench_thesis_runs_every_table_and_states_its_findings(tmp_path, ray_address):
+    md = tmp_path / "THESIS.md"
+    r = cli(
+        "bench", "thesis", "--runs", "1", "--address", ray_address, "--markdown", str(md), "--json", str(tmp_path / "t.json"), timeout=600
+    )
+    assert r.returncode == 0, r.stderr
+    for table in ("Tables 4.2, 4.4, 4.7", "Tables 5.3 and 5.4", "Table 5.6", "Table 6.1"):
+        assert table in r.stdout
+    verdicts = [line for line in r.stdout.splitlines() if line.startswith("- **")]
+    assert len(verdicts) >= 15 and all(v.split("**")[1] in ("confirmed", "refuted", "not reproduced") for v in verdicts)
+    assert "Conditions that differ" in r.stdout
+    assert md.is_file() and (tmp_path / "thesis_planning.png").stat().st_size > 10_000
+    figures = json.loads((tmp_path / "t.json").read_text())
+    assert figures["thesis"]["dlr_logo.auto.total_s"] == 483.5 and figures["dlr_logo.auto.success"] == 1.0
+
+
+def test_ompl_benchmark_logs_parse_into_one_row_per_run(tmp_path):
+    logs = tmp_path / "logs"
+    r = cli(
+        "bench", "planning", "--cases", "one_arm_table,cubes_2x7_transit", "--runs", "3", "--collision", "fast", "--ompl-log", str(logs)
+    )
+    assert r.returncode == 0, r.stderr
+    assert sorted(p.name for p in logs.iterdir()) == ["cubes_2x7_transit_fast.log", "one_arm_table_fast.log"]
+    db = tmp_path / "arena.db"
+    tool = Path(sys.executable).parent / "ompl_benchmark_statistics"
+    p = subprocess.run([str(tool), "-d", str(db), *sorted(str(x) for x in logs.iterdir())], capture_output=True, text=True, timeout=120)
+    assert p.returncode == 0, p.stderr
+    c = sqlite3.connect(db)
+    assert c.execute("SELECT COUNT(*) FROM experiments").fetchone()[0] == 2
+    per = dict(c.execute("SELECT e.name, COUNT(*) FROM runs r JOIN experiments e ON r.experimentid = e.id GROUP BY e.name").fetchall())
+    assert per == {"one_arm_table_fast": 3, "cubes_2x7_transit_fast": 3}
+    assert c.execute("SELECT COUNT(*) FROM runs WHERE solved = 1 AND time > 0 AND solution_length > 0").fetchone()[0] == 6

@@ -202,7 +202,7 @@ def _transit_requests(ctx, case, k, args, *, joint: bool, wall: bool = False):
     scene = ctx.scene(case.scene)
     q0 = ctx.spec.configuration(scene.start)
     pairs = _cube_pairs(scene)
-    lc, rc = pairs[k % len(pairs)]
+    lc, rc = pairs[(args.seed + k) % len(pairs)]  # seed s starts at pair s: a campaign's one-run seeds cover the pairs
     state = scene.initial_state({})
     goals = {"left": grasp_poses(scene.object(lc)), "right": grasp_poses(scene.object(rc))}
     allowed = [(lc, "left"), (rc, "right")]
@@ -237,10 +237,10 @@ def _cubes_transfer(ctx, case, runs, rng, args, *, joint: bool = True, wall: boo
             continue
         q = transit.start.copy()
         q[np.concatenate([spec.indices(g) for g in spec.arm_groups])] = res.trajectory.end
-        lc, rc = pairs[k % len(pairs)]
+        lc, rc = pairs[(args.seed + k) % len(pairs)]
         state = scene.initial_state({})
         goals = {}
-        for side, cube, slot in (("left", lc, slots_l[k % len(slots_l)]), ("right", rc, slots_r[k % len(slots_r)])):
+        for side, cube, slot in (("left", lc, slots_l[(args.seed + k) % len(slots_l)]), ("right", rc, slots_r[(args.seed + k) % len(slots_r)])):
             X = tcp_T_object(kin.tcp_pose(q, side), scene.object(cube).pose.to_se3())
             state.attachments[side] = Attachment(cube, side, X)
             goals[side] = place_poses(scene.object(cube), X, scene.slot(slot).pose)

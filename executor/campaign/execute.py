@@ -97,7 +97,7 @@ def _task(run: dict, time_limit_s: float) -> dict:
         message = (
             f"stopped after {time_limit_s:g} s (the campaign's time_limit_s), {len(report.steps)} of {len(task.graph.steps)} steps run"
         )
-    steps = [{"index": s.index, "strategy": s.strategy, "status": s.status, "planning_s": s.planning_s, "motion_s": s.execution_s,
+    steps = [{"index": s.index, "op": s.op, "strategy": s.strategy, "status": s.status, "planning_s": s.planning_s, "motion_s": s.execution_s,
               "path_length_rad": s.path_length_rad} for s in report.steps]  # fmt: skip
     return {"status": status, "success": report.success, "message": message, "figures": figures, "steps": steps,
             "paths_digest": paths_digest(runner.motions), "report": report.to_json()}  # fmt: skip

@@ -134,14 +134,21 @@ def load_spec(path: str | Path, *, code_version: str | None = None) -> CampaignS
     spec.time_limit_s = _positive(data.get("time_limit_s", DEFAULT_TIME_LIMIT_S), "time_limit_s", at)
     spec.cpus_per_run = _positive(data.get("cpus_per_run", 1.0), "cpus_per_run", at)
     spec.retries = int(_positive(data.get("retries", 3), "retries", at, whole=True, zero=True))
-    version = code_version if code_version is not None else code_identity()
-    for kind, targets in (("task", tasks), ("case", cases)):
-        names = [k for k in OPTIONS if kind in OPTIONS[k].kinds]
-        grid = [values.get(k, [OPTIONS[k].default]) for k in names]
-        for target, seed, combo in itertools.product(targets, seeds, itertools.product(*grid)):
-            run = RunParams(kind, target, seed, tuple(zip(names, combo, strict=True)))
-            spec.runs.append(RunParams(run.kind, run.target, run.seed, run.options, run_key(run, version)))
+    spec.runs = grid({"task": tasks, "case": cases}, seeds, values, code_version)
     return spec
+
+
+def grid(targets: dict[str, list[str]], seeds: list[int], values: dict[str, list], code_version: str | None = None) -> list[RunParams]:
+    """Every combination of target x seed x option values, keyed; ``targets``: kind -> targets.
+    Options that do not apply to a kind are left out of its grid (a case has no strategy)."""
+    version = code_version if code_version is not None else code_identity()
+    runs = []
+    for kind, names in targets.items():
+        options = [k for k in OPTIONS if kind in OPTIONS[k].kinds]
+        for target, seed, combo in itertools.product(names, seeds, itertools.product(*(values.get(k, [OPTIONS[k].default]) for k in options))):
+            run = RunParams(kind, target, seed, tuple(zip(options, combo, strict=True)))
+            runs.append(RunParams(run.kind, run.target, run.seed, run.options, run_key(run, version)))
+    return runs
 
 
 class _Locator:

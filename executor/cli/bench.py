@@ -24,13 +24,14 @@ BENCHES = {
     "compliance": "executor.bench.compliance",
     "physics": "executor.bench.physics",
     "campaign": "executor.bench.campaign",
+    "thesis": "executor.bench.thesis",
 }
 
 
 def add_parser(sub) -> None:
     p = sub.add_parser(
         "bench",
-        help="run a benchmark (ik, collision, planning, tasks, motion, validate, replay, serve, compliance, physics, campaign)",
+        help="run a benchmark (ik, collision, planning, tasks, motion, validate, replay, serve, compliance, physics, campaign, thesis)",
         description=__doc__,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
