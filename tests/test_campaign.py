@@ -250,3 +250,27 @@ def test_ompl_benchmark_logs_parse_into_one_row_per_run(tmp_path):
     per = dict(c.execute("SELECT e.name, COUNT(*) FROM runs r JOIN experiments e ON r.experimentid = e.id GROUP BY e.name").fetchall())
     assert per == {"one_arm_table_fast": 3, "cubes_2x7_transit_fast": 3}
     assert c.execute("SELECT COUNT(*) FROM runs WHERE solved = 1 AND time > 0 AND solution_length > 0").fetchone()[0] == 6
+
+
+def one_row(tmp_path: Path, body: str, ray_address: str) -> tuple[dict, Path]:
+    """A one-run campaign run to its end: its row and the database."""
+    db = tmp_path / "r.sqlite"
+    r = cli("campaign", str(spec_file(tmp_path, body)), "--db", str(db), "--address", ray_address)
+    assert r.returncode == 0, r.stderr
+    (row,) = rows(db)
+    return row, db
+
+
+def test_a_run_past_its_time_limit_is_a_row_that_says_so(tmp_path, ray_address):
+    row, _ = one_row(tmp_path, "name: limit\ntasks: [TASKS/dlr_logo.task]\ntime_limit_s: 0.5\n", ray_address)
+    assert row["status"] == "time limit" and not row["success"] and "time_limit_s" in row["message"]
+    figures = json.loads(row["figures"])
+    assert 0 < figures["steps_ok"] < figures["steps"] == 23
+
+
+def test_a_physics_campaign_row_holds_the_physics_figures(tmp_path, ray_address):
+    row, db = one_row(tmp_path, "name: physics\ntasks: [TASKS/crossing.task]\nsim: physics\n", ray_address)
+    figures = json.loads(row["figures"])
+    assert row["status"] == "ok" and figures["placed"] == figures["placed_ok"] > 0 and figures["drops"] == 0
+    report = json.loads((db.parent / row["artefact"]).read_text())
+    assert report["physics"]["placements"]
