@@ -20,10 +20,14 @@ from collections import Counter
 from executor.campaign.execute import execute
 from executor.campaign.spec import CampaignSpec, code_identity
 from executor.campaign.store import Store
-from executor.errors import UsageError
+from executor.errors import InputError, UsageError
 from executor.progress import Progress
 
 OBJECT_STORE_BYTES = 256 * 1024 * 1024  # rows and reports are small; Ray's default takes 30 % of memory
+
+
+class ClusterLost(InputError):
+    """The Ray cluster stopped answering mid-campaign (exit 1; the rows so far are kept)."""
 
 
 def campaign_run(run: dict, time_limit_s: float, ledger) -> dict:
@@ -133,10 +137,10 @@ def _drive(ray, spec: CampaignSpec, store: Store, todo: list, version: str, slot
     queue = list(todo)
     pending: dict = {}  # ObjectRef -> RunParams
     counts: Counter = Counter()
-    retried = 0
     finished: list[float] = []  # when each row came in
     t0 = time.perf_counter()
     bar = Progress(len(todo), f"campaign {spec.name}", stream=stream)
+    saved = lambda: counts["ok"] + counts["failed"]  # noqa: E731
     try:
         while queue or pending:
             while queue and len(pending) < 2 * slots:  # one waiting behind each running run: no idle CPU between two
@@ -144,31 +148,24 @@ def _drive(ray, spec: CampaignSpec, store: Store, todo: list, version: str, slot
                 pending[remote.remote({**run.as_dict(), "key": run.key}, spec.time_limit_s, ledger)] = run
             ready, _ = ray.wait(list(pending), num_returns=1, timeout=0.5)
             for ref in ready:
-                run = pending.pop(ref)
-                attempts = ray.get(ledger.attempts.remote(run.key))
-                try:
-                    result = ray.get(ref)
-                except (ray.exceptions.RayError, OSError) as exc:  # the worker died more often than retries allow
-                    counts["lost"] += 1
-                    print(f"\n{run.label}: lost after {attempts} attempts ({type(exc).__name__}); run the campaign again to retry it",
-                          file=stream)  # fmt: skip
-                    continue
-                retried += attempts > 1
-                store.add(run, version, spec.name, result, attempts)
+                _collect(ray, pending.pop(ref), ref, ledger, store, version, spec.name, counts, stream)
                 finished.append(time.perf_counter())
-                counts["ok" if result["status"] == "ok" else "failed"] += 1
-                counts[f"status {result['status']}"] += 1
                 bar.advance(note=f"{counts['ok']} ok, {counts['failed']} failed, {min(len(pending), slots)} running")
     except KeyboardInterrupt:
-        for ref in pending:
-            ray.cancel(ref, force=True)
+        # no ray.cancel(force=True) of the runs in flight: Ray 2.61 can abort the driver with a failed
+        # internal check when a force-cancelled task's reply arrives; runs whose owner (this
+        # process) has gone are ended by Ray itself
         bar.close()
-        print(f"\ncampaign {spec.name}: interrupted; {counts['ok'] + counts['failed']} rows saved in {store.path}, {len(pending)} runs in flight "
+        print(f"\ncampaign {spec.name}: interrupted; {saved()} rows saved in {store.path}, {len(pending)} runs in flight "
               f"dropped, {len(queue)} not started. The same command continues where it stopped.", file=stream)  # fmt: skip
         raise
+    except ray.exceptions.RayError as exc:  # the cluster went away under us (its head stopped, a node crashed)
+        bar.close()
+        raise ClusterLost(f"campaign {spec.name}: the Ray cluster stopped answering ({type(exc).__name__}); {saved()} rows are "
+                          f"saved in {store.path}: run the same command again") from None  # fmt: skip
     bar.close()
     wall = time.perf_counter() - t0
-    n = counts["ok"] + counts["failed"]
+    n, retried = saved(), counts["retried"]
     statuses = ", ".join(f"{k[7:]} {v}" for k, v in sorted(counts.items()) if k.startswith("status "))
     # steady state: from the first row of every slot on (a worker's first run pays its imports and planner workers' start)
     steady = 60 * (len(finished) - slots) / (finished[-1] - finished[slots - 1]) if len(finished) > 2 * slots else float("nan")
@@ -177,3 +174,18 @@ def _drive(ray, spec: CampaignSpec, store: Store, todo: list, version: str, slot
           + f"), {60 * n / wall:.1f} runs/min with {slots} at a time" + (f" ({steady:.1f} once every worker has started)" if steady == steady else "")
           + (f"; {retried} retried after a worker died" if retried else "") + f"; rows in {store.path}")  # fmt: skip
     return 1 if counts["lost"] else 0
+
+
+def _collect(ray, run, ref, ledger, store: Store, version: str, campaign: str, counts: Counter, stream) -> None:
+    """A finished run's row (a run whose worker died more often than its retries allow: lost, said)."""
+    attempts = ray.get(ledger.attempts.remote(run.key))
+    try:
+        result = ray.get(ref)
+    except (ray.exceptions.WorkerCrashedError, ray.exceptions.TaskCancelledError, ray.exceptions.RayTaskError, OSError) as exc:
+        counts["lost"] += 1
+        print(f"\n{run.label}: lost after {attempts} attempts ({type(exc).__name__}); run the campaign again to retry it", file=stream)
+        return
+    counts["retried"] += attempts > 1
+    store.add(run, version, campaign, result, attempts)
+    counts["ok" if result["status"] == "ok" else "failed"] += 1
+    counts[f"status {result['status']}"] += 1

@@ -145,7 +145,9 @@ def grid(targets: dict[str, list[str]], seeds: list[int], values: dict[str, list
     runs = []
     for kind, names in targets.items():
         options = [k for k in OPTIONS if kind in OPTIONS[k].kinds]
-        for target, seed, combo in itertools.product(names, seeds, itertools.product(*(values.get(k, [OPTIONS[k].default]) for k in options))):
+        for target, seed, combo in itertools.product(
+            names, seeds, itertools.product(*(values.get(k, [OPTIONS[k].default]) for k in options))
+        ):
             run = RunParams(kind, target, seed, tuple(zip(options, combo, strict=True)))
             runs.append(RunParams(run.kind, run.target, run.seed, run.options, run_key(run, version)))
     return runs
