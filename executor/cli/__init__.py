@@ -25,6 +25,7 @@ examples:
   bimanual robot --scene tasks/scenes/cubes_22.yaml
   bimanual bench ik --json ik.json                 # IK solves per second
   bimanual bench collision                         # collision checks per second
+  bimanual plan-task examples/dlr_logo_goal.yaml -o logo.task --explain   # the script writes itself
   bimanual campaign examples/campaign.yaml --db results.sqlite   # a grid of runs on Ray
   bimanual campaign report results.sqlite -o report/
   bimanual reach --scene tasks/scenes/table_carafe.yaml --arm right --out reach.png
@@ -62,6 +63,7 @@ COMMANDS = {
     "export": ("executor.cli.export", "a trajectory file's motions as ROS JointTrajectory YAML and CSV"),
     "serve": ("executor.cli.serve", "serve the robot: HTTP API, live events and the command page"),
     "bench": ("executor.cli.bench", "run a benchmark (ik, collision, planning, tasks, motion, validate, replay, serve)"),
+    "plan-task": ("executor.cli.plan_task", "write a task script from a goal: which hand takes what, in what pairs and order"),
     "campaign": ("executor.cli.campaign", "a grid of runs on Ray, rows in SQLite; `campaign report` for tables and plots"),
 }
 

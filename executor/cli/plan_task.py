@@ -1,0 +1,82 @@
+"""``bimanual plan-task GOAL.yaml -o OUT.task``: the script writes itself.
+
+A goal says what should end where -- objects to targets (`place`), slots to fill with
+objects the planner chooses (`fill`) -- and plan-task decides which hand takes which
+object, which two jobs share a synchronous step, and in what order: a cost model from our
+own parts (IK reach with the grasp set, the timing's rest-to-rest bound, the classifier's
+shared band and the combined goal check) and OR-Tools CP-SAT (deterministic: one worker, a
+fixed seed, a deterministic time limit). The script it writes is validated; a step
+validation refuses becomes a constraint and the model is solved again. The CP-SAT plan and
+the nearest-pairs-first baseline are both validated, and the one whose validated prediction
+moves less is written.
+
+goal file:
+  scene: scenes/dlr_logo.yaml          # relative to the goal file
+  start: cubes_5_2                     # optional
+  place:                               # objects to given targets
+    carafe: {at: [0.70, 0.30, 0.766, 0]}   # x, y, z [m], yaw [deg]
+    glass_1: tray_spot                     # a slot
+  fill:                                # slots filled by objects the planner chooses
+    - {slots: "D*", objects: "cube_*"}     # globs, as in the language
+    - {slots: [L1, L2, R1], type: cube}
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("plan-task", help="write a task script from a goal: which hand takes what, in what pairs and order",
+                       description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)  # fmt: skip
+    p.add_argument("goal", help="the goal file (YAML)")
+    p.add_argument("-o", "--out", required=True, metavar="OUT.task", help="the task script to write")
+    p.add_argument("--seed", type=int, default=1, help="the solver's seed [default: 1]")
+    p.add_argument(
+        "--explain", action="store_true", help="print the assignment, every step's predicted duration, the lower bound and the gap"
+    )
+    p.add_argument("--baseline", action="store_true", help="write the nearest-pairs-first baseline instead (to compare)")
+    p.set_defaults(handler=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from executor.errors import check_output_paths
+    from executor.taskplan.script import plan_task
+    from robots.textio import write_atomic
+
+    check_output_paths(out=args.out)
+    r = plan_task(args.goal, args.out, seed=args.seed, baseline=args.baseline)
+    write_atomic(args.out, r.text)
+    if args.explain:
+        explain(r)
+    strategies = ", ".join(f"{k} {v}" for k, v in sorted(r.strategies().items()))
+    print(f"{args.out}: {len(r.predictions)} steps ({strategies}), predicted motion {r.predicted_s:.1f} s; the "
+          f"{r.chosen} plan of " + ", ".join(f"{k} {v:.1f} s" for k, v in r.alternatives.items()) + f"; lower bound "
+          f"{r.plan.lower_bound_s:.1f} s; planned in {r.timings['total_s']:.2f} s; validated"
+          + (f" after {r.rounds} rounds ({len(r.refused)} refusals became constraints)" if r.rounds > 1 else ""))  # fmt: skip
+    return 0
+
+
+def explain(r) -> None:
+    out = sys.stdout
+    plan, model = r.plan, r.model
+    print(f"goal {r.goal.path}: {len(r.goal.objects)} objects may move; {len(model.jobs)} feasible jobs (object, arm, target)", file=out)
+    print(f"{'pair':>4s}  {'left':24s} {'right':24s} {'grab model':>16s} {'place model':>17s}", file=out)
+    for k, st in enumerate(plan.steps, start=1):
+        side = lambda j: f"{j.obj} -> {j.target.label}" if j else "-"  # noqa: E731
+        print(f"{k:4d}  {side(st.left):24s} {side(st.right):24s} {st.grab_s:5.1f} s {st.grab_strategy:9s} {st.place_s:5.1f} s {st.place_strategy:10s}",
+              file=out)  # fmt: skip
+    print("validated, step by step (strategy as validate predicts it, motion from its goal configurations):", file=out)
+    for p, t in zip(r.predictions, r.per_step_s, strict=True):
+        print(
+            f"  step {p.step.index:3d} line {p.step.span.line:3d}: {p.step.describe():44s} {p.decision.strategy!s:10s} {t:5.2f} s", file=out
+        )
+    lb = plan.lower_bound_s
+    print(f"lower bound (CP-SAT's bound on max(sum left, sum right) over every assignment): {lb:.1f} s; sum left "
+          f"{sum(j.duration_s for st in plan.steps for j in st.jobs if j.arm == 'left'):.1f} s, sum right "
+          f"{sum(j.duration_s for st in plan.steps for j in st.jobs if j.arm == 'right'):.1f} s", file=out)  # fmt: skip
+    print(f"predicted motion {r.predicted_s:.1f} s: {r.predicted_s / lb - 1:+.0%} over the bound; the model's own sum "
+          f"{plan.makespan_s:.1f} s ({plan.status})", file=out)  # fmt: skip
+    for line in r.refused:
+        print(f"  refused in an earlier round, then constrained: {line[:150]}", file=out)

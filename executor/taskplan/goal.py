@@ -1,0 +1,194 @@
+"""A plan-task goal file (YAML), checked whole; every mistake one ``file:line:col`` message.
+
+scene: scenes/dlr_logo.yaml           # relative to the goal file
+start: cubes_5_2                      # optional: the scene's start otherwise
+place:                                # objects to given targets
+  carafe: {at: [0.70, 0.30, 0.766, 0]}   # x, y, z [m], yaw [deg]: the object's bottom centre
+  glass_1: tray_spot                     # a slot
+fill:                                 # slots filled by objects the planner chooses
+  - {slots: "D*", objects: "cube_*"}     # globs, as in the language
+  - {slots: [L1, L2, R1], type: cube}
+"""
+
+from __future__ import annotations
+
+import fnmatch
+import math
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import yaml
+
+from executor.errors import InputError
+from robots.scene import Scene, load_scene
+from robots.world import Pose
+
+
+class GoalError(InputError):
+    """A goal file that cannot be planned: one message with file:line:col."""
+
+
+@dataclass(frozen=True)
+class Target:
+    """Where an object goes: a slot (name) or a pose; ``label`` as the script writes it."""
+
+    pose: Pose
+    label: str
+    slot: str | None = None
+
+
+@dataclass
+class Goal:
+    path: Path
+    scene: Scene
+    scene_text: str  # the scene's path as the goal wrote it
+    start: str | None
+    place: dict[str, Target] = field(default_factory=dict)  # object -> target
+    fill: list[tuple[list[Target], list[str]]] = field(default_factory=list)  # (slots, the objects that may fill them)
+
+    @property
+    def objects(self) -> list[str]:
+        out = list(self.place)
+        for _, objs in self.fill:
+            out += [o for o in objs if o not in out]
+        return out
+
+
+KEYS = ("scene", "start", "place", "fill")
+
+
+class _At:
+    """file:line:col of a key's value (or of the n-th item of a list value)."""
+
+    def __init__(self, path: Path, node) -> None:
+        self.path, self.node = path, node
+
+    def error(self, message: str, node=None) -> GoalError:
+        node = node if node is not None else self.node
+        mark = getattr(node, "start_mark", None)
+        return GoalError(f"{self.path}:{mark.line + 1}:{mark.column + 1}: {message}" if mark else f"{self.path}: {message}")
+
+
+def _child(node, key: str):
+    if isinstance(node, yaml.MappingNode):
+        for k, v in node.value:
+            if k.value == key:
+                return k, v
+    return None, None
+
+
+def load_goal(path: str | Path) -> Goal:
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise GoalError(f"{path}: no such goal file") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise GoalError(f"{path}: cannot read it: {getattr(exc, 'strerror', None) or exc}") from None
+    try:
+        root = yaml.compose(text)
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        raise GoalError(f"{path}:{mark.line + 1}:{mark.column + 1}: not valid YAML: {getattr(exc, 'problem', None) or exc}" if mark
+                        else f"{path}: not valid YAML") from None  # fmt: skip
+    at = _At(path, root)
+    if not isinstance(data, dict):
+        raise at.error("a goal is a mapping: scene, start, place, fill")
+    for key in data:
+        if key not in KEYS:
+            raise at.error(f"unknown key {key!r}; a goal has {', '.join(KEYS)}", _child(root, key)[0])
+    if not isinstance(data.get("scene"), str):
+        raise at.error("the goal needs its scene (scene: FILE, relative to the goal file)", _child(root, "scene")[1])
+    scene_path = (path.parent / data["scene"]).resolve()
+    if not scene_path.is_file():
+        raise at.error(f"no scene {data['scene']} (relative to the goal: {scene_path})", _child(root, "scene")[1])
+    scene = load_scene(scene_path)
+    goal = Goal(path, scene, data["scene"], data.get("start"))
+    if goal.start is not None and not isinstance(goal.start, str):
+        raise at.error("start names one of the scene's configurations", _child(root, "start")[1])
+    taken: dict[str, str] = {}  # slot -> the entry that takes it
+    _, place_node = _child(root, "place")
+    for name, value in (data.get("place") or {}).items():
+        knode, vnode = _child(place_node, name)
+        if name not in scene.objects:
+            raise at.error(f"unknown object {name!r}" + _near(name, scene.objects), knode)
+        goal.place[name] = _target(value, scene, at, vnode, taken, f"place {name}")
+    _, fill_node = _child(root, "fill")
+    fills = data.get("fill") or []
+    if not isinstance(fills, list):
+        raise at.error("fill is a list of {slots: ..., objects: ... | type: ...}", fill_node)
+    placed = set(goal.place)
+    for i, entry in enumerate(fills):
+        node = fill_node.value[i]
+        if not isinstance(entry, dict) or "slots" not in entry or set(entry) - {"slots", "objects", "type"}:
+            raise at.error("a fill entry is {slots: GLOB or [names], objects: GLOB or [names] and/or type: TYPE}", node)
+        slots = _names(entry["slots"], sorted(scene.slots, key=_natural), "slot", at, _child(node, "slots")[1])
+        for s in slots:
+            if s in taken:
+                raise at.error(f"slot {s} is filled twice ({taken[s]} and this entry)", _child(node, "slots")[1])
+            taken[s] = f"fill entry {i + 1}"
+        objs = _names(entry.get("objects", "*"), sorted(scene.objects, key=_natural), "object", at, _child(node, "objects")[1] or node)
+        if "type" in entry:
+            objs = [o for o in objs if scene.objects[o].type.name == entry["type"]]
+            if not objs:
+                raise at.error(f"no object of type {entry['type']!r} among them", _child(node, "type")[1])
+        objs = [o for o in objs if o not in placed]
+        goal.fill.append(([Target(scene.slot(s).pose, s, s) for s in slots], objs))
+    if not goal.place and not goal.fill:
+        raise at.error("nothing to do: give place (objects to targets) or fill (slots to fill)")
+    pool = {o for _, objs in goal.fill for o in objs}
+    need = sum(len(slots) for slots, _ in goal.fill)
+    if need > len(pool):
+        raise at.error(f"{need} slots to fill but only {len(pool)} objects may fill them", fill_node)
+    for slots, objs in goal.fill:
+        if len(slots) > len(objs):
+            raise at.error(f"{len(slots)} slots ({_short([s.label for s in slots])}) but {len(objs)} objects that may fill them", fill_node)
+    return goal
+
+
+def _natural(name: str):
+    return [int(t) if t.isdigit() else t for t in re.split(r"(\d+)", name)]
+
+
+def _short(names: list[str]) -> str:
+    return ", ".join(names[:4]) + (f", … ({len(names)})" if len(names) > 4 else "")
+
+
+def _near(name: str, names) -> str:
+    import difflib
+
+    close = difflib.get_close_matches(name, list(names), n=1)
+    return f"; did you mean {close[0]!r}?" if close else ""
+
+
+def _names(value, known: list[str], kind: str, at: _At, node) -> list[str]:
+    patterns = value if isinstance(value, list) else [value]
+    out: list[str] = []
+    for p in patterns:
+        if not isinstance(p, str):
+            raise at.error(f"a {kind} name or glob, not {p!r}", node)
+        hits = [n for n in known if fnmatch.fnmatchcase(n, p)] if any(c in p for c in "*?[") else ([p] if p in known else [])
+        if not hits:
+            raise at.error(f"no {kind} matches {p!r}" + ("" if any(c in p for c in "*?[") else _near(p, known)), node)
+        out += [h for h in hits if h not in out]
+    return out
+
+
+def _target(value, scene: Scene, at: _At, node, taken: dict, who: str) -> Target:
+    if isinstance(value, str):
+        if value not in scene.slots:
+            raise at.error(f"unknown slot {value!r}" + _near(value, scene.slots), node)
+        if value in taken:
+            raise at.error(f"slot {value} is filled twice ({taken[value]} and {who})", node)
+        taken[value] = who
+        return Target(scene.slot(value).pose, value, value)
+    at_value = value.get("at") if isinstance(value, dict) else None
+    if not (
+        isinstance(at_value, list) and len(at_value) in (3, 4) and all(isinstance(v, (int, float)) and math.isfinite(v) for v in at_value)
+    ):
+        raise at.error("a target is a slot name or {at: [x, y, z, yaw]} (metres, degrees)", node)
+    x, y, z, *yaw = (float(v) for v in at_value)
+    yaw_deg = yaw[0] if yaw else 0.0
+    return Target(Pose.from_xyz_yaw(x, y, z, math.radians(yaw_deg)), f"({x:g}, {y:g}, {z:g}, {yaw_deg:g})")

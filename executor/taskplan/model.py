@@ -1,0 +1,190 @@
+"""The cost model of a goal, from our own parts (issue 23.2).
+
+Per arm and object: the grasp -- collision-free IK with the robot's grasp set in the world
+at the start; per arm, object and target: the place -- IK with that grasp, carrying the
+object. A job is one object taken by one arm to one target: its transit (the arm's start
+configuration to the grasp) and transfer (grasp to place) durations are the timing's
+rest-to-rest bound over the straight joint-space segments (executor.bench.motion's
+``rest_to_rest_s``) times MOTION_OVER_BOUND, what our timing spends above that bound on
+whole tasks (`bench motion`: 1.43x on the DLR logo). Two jobs, one per arm, may share a
+synchronous step when both targets lie outside the shared band (the classifier's parallel)
+or when the two goal configurations together are collision-free (joint); otherwise their
+step is sequential and takes the sum.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from executor.bench.motion import rest_to_rest_s
+from executor.goals import ArmGoal
+from executor.predict import CheckerCache, solve_goal
+from executor.regions import regions_for
+from executor.taskplan.goal import Goal, Target
+from executor.world import World
+from robots.grasping import grasp_poses, place_poses, tcp_T_object
+from robots.ik import IKSolver
+from robots.kinematics import Kinematics
+from robots.spec import RobotSpec, load_robot
+from robots.world import Attachment
+
+MOTION_OVER_BOUND = 1.43  # executed motion / rest-to-rest bound of the DLR logo (README, bench motion)
+
+
+@dataclass
+class Job:
+    """One object taken by one arm to one target."""
+
+    obj: str
+    arm: str
+    target: Target
+    q_grasp: np.ndarray  # the arm's joints at the grasp
+    q_place: np.ndarray  # ... and at the place
+    transit_s: float  # from the arm's start configuration (the model's sequence-free estimate)
+    transfer_s: float
+    grasp_y: float  # TCP y at the grasp and at the place [m] (the classifier's test)
+    place_y: float
+
+    @property
+    def duration_s(self) -> float:
+        return self.transit_s + self.transfer_s
+
+    @property
+    def key(self) -> tuple[str, str, str]:
+        return (self.obj, self.arm, self.target.label)
+
+
+@dataclass
+class Model:
+    goal: Goal
+    spec: RobotSpec
+    jobs: list[Job]
+    unreachable: dict[str, str]  # object -> why no arm takes it anywhere
+    q0: np.ndarray
+    regions: object
+    checks: CheckerCache
+    kin: Kinematics
+
+    def step_s(self, left: Job | None, right: Job | None, phase: str) -> tuple[float, str]:
+        """The predicted duration of one synchronous step (``phase`` grab or place) of two jobs,
+        and its strategy."""
+        d = {j.arm: (j.transit_s if phase == "grab" else j.transfer_s) for j in (left, right) if j is not None}
+        if len(d) < 2:
+            return sum(d.values()), "single"
+        strategy = self.strategy(left, right, phase)
+        return (max(d.values()) if strategy != "sequential" else sum(d.values())), strategy
+
+    def strategy(self, left: Job, right: Job, phase: str, start_y: dict[str, float] | None = None) -> str:
+        """The classifier's choice (fig. 5.9) for the pair's step: parallel where both arms'
+        starts and goals lie outside the shared band, else joint where the two goal
+        configurations are free together, else sequential. ``start_y``: where each TCP stands
+        before the step (default: the pair's own poses: the grasp before the place)."""
+        r = self.regions
+        ys = {}
+        for j in (left, right):
+            goal = j.grasp_y if phase == "grab" else j.place_y
+            start = start_y[j.arm] if start_y else (j.grasp_y if phase == "place" else goal)
+            ys[j.arm] = (start, goal)
+        radius = {j.arm: (0.0 if phase == "grab" else self.goal.scene.object(j.obj).type.footprint_radius) for j in (left, right)}
+        if all(r.disjoint(side, y, radius[side]) for side, pair in ys.items() for y in pair):
+            return "parallel"
+        return "joint" if self.combined_free(left, right, phase) else "sequential"
+
+    def in_band(self, job: Job) -> bool:
+        """The job's grasp or place lies in the shared band: its steps cannot be parallel."""
+        radius = self.goal.scene.object(job.obj).type.footprint_radius
+        return not (self.regions.disjoint(job.arm, job.grasp_y, 0.0) and self.regions.disjoint(job.arm, job.place_y, radius))
+
+    def combined_free(self, left: Job, right: Job, phase: str) -> bool:
+        """Both arms at their goal configurations of that phase, together collision-free."""
+        spec, scene = self.spec, self.goal.scene
+        if left.obj == right.obj:
+            return False
+        w = World(spec, scene, self.q0)
+        q = w.q.copy()
+        for j in (left, right):
+            q[spec.indices(spec.arm(j.arm).group)] = j.q_grasp if phase == "grab" else j.q_place
+        if phase == "place":
+            for j in (left, right):
+                w.state.objects.pop(j.obj, None)
+            chk = self.checks.get(w.state, wall=False, moving=list(spec.arm_groups), allowed=(), absent=frozenset({left.obj, right.obj}))
+        else:
+            chk = self.checks.get(w.state, wall=False, moving=list(spec.arm_groups), allowed=((left.obj, "left"), (right.obj, "right")))
+        return bool(chk.is_free(q))
+
+
+def build(goal: Goal) -> Model:
+    """Every feasible job of the goal's objects and targets."""
+    scene = goal.scene
+    spec = load_robot(scene.robot)
+    q0 = spec.configuration(goal.start or scene.start)
+    kin = Kinematics.shared(spec)
+    ik = {s: IKSolver(spec, s) for s in spec.arms}
+    checks = CheckerCache(spec, scene)
+    regions = regions_for(spec, scene)
+    targets: dict[str, list[Target]] = {o: [t] for o, t in goal.place.items()}
+    for slots, objs in goal.fill:
+        for o in objs:
+            targets.setdefault(o, []).extend(slots)
+    jobs: list[Job] = []
+    unreachable: dict[str, str] = {}
+    # a target an arm cannot put one object of a type at, it cannot put another of that type at
+    # either (the place poses turn the object about z in steps): one failed IK per (arm, type, target)
+    out_of_reach: set[tuple[str, str, str]] = set()
+    for obj in goal.objects:
+        found = False
+        for side in spec.arms:
+            grasp = _grasp(spec, scene, kin, ik, checks, q0, obj, side)
+            if grasp is None:
+                continue
+            q_full, X = grasp
+            idx = spec.indices(spec.arm(side).group)
+            for target in targets[obj]:
+                miss = (side, scene.object(obj).type.name, target.label)
+                if miss in out_of_reach:
+                    continue
+                q_place = _place(spec, scene, ik, checks, q_full, obj, side, X, target)
+                if q_place is None:
+                    out_of_reach.add(miss)
+                    continue
+                found = True
+                qp_full = q_full.copy()
+                qp_full[idx] = q_place
+                jobs.append(Job(obj, side, target, q_full[idx].copy(), q_place,
+                                MOTION_OVER_BOUND * rest_to_rest_s(q_full[idx] - q0[idx], spec.velocity[idx], spec.acceleration[idx]),
+                                MOTION_OVER_BOUND * rest_to_rest_s(q_place - q_full[idx], spec.velocity[idx], spec.acceleration[idx]),
+                                float(kin.tcp_pose(q_full, side).translation[1]), float(kin.tcp_pose(qp_full, side).translation[1])))  # fmt: skip
+        if not found:
+            unreachable[obj] = "no arm can both grasp it where it stands and put it at any of its targets"
+    return Model(goal, spec, jobs, unreachable, q0, regions, checks, kin)
+
+
+def _grasp(spec, scene, kin, ik, checks, q0, obj: str, side: str):
+    """The arm's grasp of ``obj`` at the start (the whole joint vector) and the object in the TCP frame."""
+    w = World(spec, scene, q0)
+    o = scene.object(obj)
+    goal = ArmGoal(side, grasp_poses(o, w.state.objects[obj], height=spec.grasp_heights.get(o.type.name)), allowed=((obj, side),))
+    chk = checks.get(w.state, wall=False, moving=[spec.arm(side).group], allowed=goal.allowed)
+    sols, _ = solve_goal(ik, w, goal, chk)
+    if not sols:
+        return None
+    q = w.q.copy()
+    q[spec.indices(spec.arm(side).group)] = sols[0]
+    return q, tcp_T_object(kin.tcp_pose(q, side), w.state.objects[obj].to_se3())
+
+
+def _place(spec, scene, ik, checks, q_full, obj: str, side: str, X, target: Target):
+    """The arm's configuration putting ``obj`` (held with ``X``) at ``target``, or None."""
+    w = World(spec, scene, q_full)
+    w.state.attachments[side] = Attachment(obj, side, X)
+    goal = ArmGoal(side, place_poses(scene.object(obj), X, target.pose), carried=obj)
+    chk = checks.get(w.state, wall=False, moving=[spec.arm(side).group], allowed=())
+    sols, _ = solve_goal(ik, w, goal, chk)
+    return sols[0] if sols else None
+
+
+def lower_bound(jobs: list[Job]) -> float:
+    """max(sum over the left jobs, sum over the right jobs): no schedule of these jobs is shorter."""
+    return max(sum(j.duration_s for j in jobs if j.arm == s) for s in ("left", "right")) if jobs else 0.0

@@ -1,0 +1,290 @@
+"""CP-SAT (OR-Tools) over the cost model (issue 23.3), deterministic: one search worker, a
+fixed seed and a deterministic time limit.
+
+1. The lower bound: over every assignment of objects to arms and targets (every slot of a
+   fill entry one of its objects, every `place` object its target, no object twice), the
+   least max(sum left, sum right) -- the makespan were every step parallel. The solver's
+   bound on it is what ``--explain`` prints: no schedule of the model's jobs is shorter.
+2. Assignment and pairing in one model: which arm takes which object where, and which left
+   and right targets share a synchronous step (a grab step and a place step each); a pair
+   costs its two steps -- the longer arm's time where they can be parallel or joint, the sum
+   where they must be sequential, more where an arm ends in the shared band (the next step
+   cannot be parallel) -- a job without a partner runs alone; minimise the sum.
+3. Order: the pairs in the order that makes each next transit shortest from where the arms
+   stand (nearest first); the predicted durations follow the arms from step to step.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from executor.bench.motion import rest_to_rest_s
+from executor.taskplan.model import MOTION_OVER_BOUND, Job, Model
+
+#: a pair whose steps cannot run in parallel costs this much more in the pairing: its joint
+#: steps ran 1.1x their prediction where parallel ones ran 1.0x (DLR logo, measured)
+NOT_PARALLEL_FACTOR = 1.1
+#: ... and the step after it, which starts with an arm in the shared band, runs joint instead of
+#: parallel: 1.8 s longer than predicted on the DLR logo (step 10 of an early plan: 4.07 s vs 2.3 s)
+BAND_EXIT_S = 1.8
+MAX_DETERMINISTIC_S = 1.0  # CP-SAT's deterministic time limit per solve (one worker: the same answer every time)
+
+
+@dataclass
+class Step:
+    left: Job | None
+    right: Job | None
+    grab_s: float = 0.0
+    place_s: float = 0.0
+    grab_strategy: str = ""
+    place_strategy: str = ""
+
+    @property
+    def jobs(self) -> list[Job]:
+        return [j for j in (self.left, self.right) if j is not None]
+
+
+@dataclass
+class Plan:
+    steps: list[Step]
+    home_s: float
+    lower_bound_s: float  # the solver's bound on max(sum left, sum right)
+    assignment_s: float  # that objective at the solution found
+    status: str  # the solvers' statuses
+    forbidden: list[str] = field(default_factory=list)
+
+    @property
+    def makespan_s(self) -> float:
+        return sum(s.grab_s + s.place_s for s in self.steps) + self.home_s
+
+    @property
+    def gap(self) -> float:
+        return self.makespan_s / self.lower_bound_s - 1.0 if self.lower_bound_s > 0 else float("nan")
+
+
+def _ms(t: float) -> int:
+    return round(1000 * t)
+
+
+def _solver(seed: int):
+    from ortools.sat.python import cp_model
+
+    s = cp_model.CpSolver()
+    s.parameters.num_workers = 1
+    s.parameters.random_seed = seed
+    s.parameters.max_deterministic_time = MAX_DETERMINISTIC_S
+    return s
+
+
+def lower_bound(model: Model, seed: int, banned_jobs: set) -> tuple[float, str] | None:
+    """Stage 1: min max(sum left, sum right) over every assignment of the model's jobs -- the
+    solver's bound on it; None where no assignment reaches every target."""
+    from ortools.sat.python import cp_model
+
+    m, jobs, x = _assignment(model, banned_jobs)
+    total = {s: sum(_ms(jobs[i].duration_s) * x[i] for i in range(len(jobs)) if jobs[i].arm == s) for s in ("left", "right")}
+    M = m.NewIntVar(0, sum(_ms(j.duration_s) for j in jobs) + 1, "makespan")
+    m.Add(total["left"] <= M)
+    m.Add(total["right"] <= M)
+    m.Minimize(M)
+    solver = _solver(seed)
+    status = solver.Solve(m)
+    if status not in (cp_model.OPTIMAL, cp_model.FEASIBLE):
+        return None
+    return solver.BestObjectiveBound() / 1000, solver.StatusName(status)
+
+
+def _assignment(model: Model, banned_jobs: set):
+    """The model with one bool per job: every fill slot gets one of its objects, every `place`
+    object its target, no object twice."""
+    from ortools.sat.python import cp_model
+
+    jobs = [j for j in model.jobs if j.key not in banned_jobs]
+    m = cp_model.CpModel()
+    x = [m.NewBoolVar(f"x{i}") for i in range(len(jobs))]
+    by_target: dict[str, list[int]] = {}
+    by_obj: dict[str, list[int]] = {}
+    for i, j in enumerate(jobs):
+        by_target.setdefault(j.target.label, []).append(i)
+        by_obj.setdefault(j.obj, []).append(i)
+    for slots, _ in model.goal.fill:
+        for s in slots:
+            m.Add(sum(x[i] for i in by_target.get(s.label, [])) == 1)
+    for o, t in model.goal.place.items():
+        m.Add(sum(x[i] for i in by_obj.get(o, []) if jobs[i].target.label == t.label) == 1)
+    for idxs in by_obj.values():
+        m.Add(sum(x[i] for i in idxs) <= 1)
+    return m, jobs, x
+
+
+def assign_and_pair(model: Model, seed: int, banned_jobs: set, banned_pairs: set) -> tuple[list[Step], str] | None:
+    """Stage 2: which arm takes which object where, and which left and right targets share a
+    step, in one model. A pair's cost is its two steps (the longer arm, or the sum where they
+    must run in turn) for the typical job of each arm and target; the objects chosen add what
+    their own jobs take beyond that typical one."""
+    from ortools.sat.python import cp_model
+
+    m, jobs, x = _assignment(model, banned_jobs)
+    typical: dict[tuple[str, str], Job] = {}  # (arm, target) -> its shortest job
+    for j in jobs:
+        k = (j.arm, j.target.label)
+        if k not in typical or j.duration_s < typical[k].duration_s:
+            typical[k] = j
+    z = {}  # (arm, target) -> the arm puts something there
+    for arm, t in typical:
+        z[arm, t] = m.NewBoolVar(f"z{arm}{t}")
+        m.Add(z[arm, t] == sum(x[i] for i, j in enumerate(jobs) if j.arm == arm and j.target.label == t))
+    y, cost = {}, {}
+    for (al, tl), jl in typical.items():
+        if al != "left":
+            continue
+        for (ar, tr), jr in typical.items():
+            if ar != "right" or tl == tr or (tl, tr) in banned_pairs:
+                continue
+            g, gs = model.step_s(jl, jr, "grab")
+            p, ps = model.step_s(jl, jr, "place")
+            shared = gs != "parallel" or ps != "parallel"  # it leaves an arm in the band: the next step is not parallel either
+            y[tl, tr] = m.NewBoolVar(f"y{tl}_{tr}")
+            cost[tl, tr] = _ms((g + p) * (NOT_PARALLEL_FACTOR if shared else 1.0) + (BAND_EXIT_S if shared else 0.0))
+            m.AddImplication(y[tl, tr], z["left", tl])
+            m.AddImplication(y[tl, tr], z["right", tr])
+    single = {}
+    for (arm, t), j in typical.items():
+        partners = [v for (tl, tr), v in y.items() if (tl if arm == "left" else tr) == t]
+        m.Add(sum(partners) <= z[arm, t])
+        single[arm, t] = _ms(j.duration_s + (BAND_EXIT_S if model.in_band(j) else 0.0)) * (z[arm, t] - sum(partners))
+    extra = sum(_ms(j.duration_s - typical[j.arm, j.target.label].duration_s) * x[i] for i, j in enumerate(jobs))
+    m.Minimize(sum(cost[k] * v for k, v in y.items()) + sum(single.values()) + extra)
+    solver = _solver(seed)
+    status = solver.Solve(m)
+    if status not in (cp_model.OPTIMAL, cp_model.FEASIBLE):
+        return None
+    chosen = {(j.arm, j.target.label): j for i, j in enumerate(jobs) if solver.Value(x[i])}
+    steps, used = [], set()
+    for (tl, tr), v in y.items():
+        if solver.Value(v):
+            steps.append(Step(chosen["left", tl], chosen["right", tr]))
+            used |= {("left", tl), ("right", tr)}
+    steps += [Step(j, None) if j.arm == "left" else Step(None, j) for k, j in sorted(chosen.items()) if k not in used]
+    return steps, solver.StatusName(status)
+
+
+def _mover(model: Model):
+    """move_s(side, from, to): the model's duration of one straight arm motion."""
+    spec = model.spec
+    idx = {s: spec.indices(spec.arm(s).group) for s in spec.arms}
+
+    def move_s(side: str, frm: np.ndarray, to: np.ndarray) -> float:
+        return MOTION_OVER_BOUND * rest_to_rest_s(to - frm, spec.velocity[idx[side]], spec.acceleration[idx[side]])
+
+    return move_s, {s: model.q0[idx[s]].copy() for s in spec.arms}
+
+
+def order(model: Model, steps: list[Step]) -> tuple[list[Step], float]:
+    """Stage 3: the pairs that can run in parallel first (an arm that ends a step inside the
+    shared band makes the next step non-parallel too), the others after them; within each,
+    the next pair is the one whose transit from where the arms stand is shortest."""
+    move_s, at = _mover(model)
+    out = []
+    for group in (
+        [s for s in steps if not any(model.in_band(j) for j in s.jobs)],
+        [s for s in steps if any(model.in_band(j) for j in s.jobs)],
+    ):
+        rest = list(group)
+        while rest:
+            best = min(rest, key=lambda st: max(move_s(j.arm, at[j.arm], j.q_grasp) for j in st.jobs))
+            rest.remove(best)
+            out.append(best)
+            for j in best.jobs:
+                at[j.arm] = j.q_place
+    return evaluate(model, out)
+
+
+def evaluate(model: Model, steps: list[Step]) -> tuple[list[Step], float]:
+    """The steps' predicted durations and strategies in this order (each judged from where the
+    arms stand before it, as the classifier will), and the final `home`'s."""
+    move_s, at = _mover(model)
+    home_at = dict(at)
+    kin, spec = model.kin, model.spec
+    q = model.q0.copy()
+    y = {s: float(kin.tcp_pose(q, s).translation[1]) for s in spec.arms}
+    for st in steps:
+        grab = {j.arm: move_s(j.arm, at[j.arm], j.q_grasp) for j in st.jobs}
+        place = {j.arm: j.transfer_s for j in st.jobs}
+        st.grab_strategy = st.place_strategy = "single"
+        if st.left and st.right:
+            st.grab_strategy = model.strategy(st.left, st.right, "grab", y)
+            st.place_strategy = model.strategy(st.left, st.right, "place")
+        st.grab_s = sum(grab.values()) if st.grab_strategy == "sequential" else max(grab.values())
+        st.place_s = sum(place.values()) if st.place_strategy == "sequential" else max(place.values())
+        for j in st.jobs:
+            at[j.arm] = j.q_place
+            y[j.arm] = j.place_y
+    return steps, max(move_s(s, at[s], home_at[s]) for s in at)
+
+
+def solve(model: Model, seed: int = 1, banned_jobs: set | None = None, banned_pairs: set | None = None) -> Plan | None:
+    bound = lower_bound(model, seed, banned_jobs or set())
+    got = assign_and_pair(model, seed, banned_jobs or set(), banned_pairs or set()) if bound else None
+    if got is None:
+        return None
+    steps, status = got
+    steps, home = order(model, steps)
+    jobs = [j for st in steps for j in st.jobs]
+    found = max(sum(j.duration_s for j in jobs if j.arm == s) for s in model.spec.arms)
+    return Plan(steps, home, bound[0], found, f"lower bound {bound[1]}, assignment and pairing {status}")
+
+
+def greedy(model: Model, banned_jobs: set | None = None, banned_pairs: set | None = None) -> Plan | None:
+    """The baseline, nearest pairs first (the hand-written scripts' rule, thesis 5.2.1 fn. 5):
+    each arm takes its objects nearest the main table's centre first, to the targets only it
+    reaches (in natural order), then to the shared ones; the two arms take turns, and the k-th
+    left job goes with the k-th right job, in that order (a pair validation refused: two
+    one-arm steps)."""
+    banned_jobs, banned_pairs = banned_jobs or set(), banned_pairs or set()
+    goal = model.goal
+    reach: dict[str, set[str]] = {}
+    for j in model.jobs:
+        reach.setdefault(j.target.label, set()).add(j.arm)
+    centre = np.array(goal.scene.supports[0].pose.position[:2]) if goal.scene.supports else np.zeros(2)
+
+    def dist(o: str) -> float:
+        return float(np.linalg.norm(np.array(goal.scene.object(o).pose.position[:2]) - centre))
+
+    free = {t for t in reach if any(t == s.label for slots, _ in goal.fill for s in slots) or t in {x.label for x in goal.place.values()}}
+    taken: set[str] = set()
+    lists: dict[str, list[Job]] = {"left": [], "right": []}
+    progress = True
+    while free and progress:
+        progress = False
+        for side in ("left", "right"):
+            options = [j for j in model.jobs if j.arm == side and j.obj not in taken and j.target.label in free and j.key not in banned_jobs
+                       and (j.obj not in goal.place or goal.place[j.obj].label == j.target.label)]  # fmt: skip
+            if options:
+                j = min(options, key=lambda j: (len(reach[j.target.label]) > 1, dist(j.obj), _natural(j.target.label)))
+                lists[side].append(j)
+                taken.add(j.obj)
+                free.discard(j.target.label)
+                progress = True
+    if free:
+        return None
+    n = max(len(lists["left"]), len(lists["right"]))
+    steps = []
+    for k in range(n):
+        jl, jr = (lists[s][k] if k < len(lists[s]) else None for s in ("left", "right"))
+        if jl and jr and (jl.target.label, jr.target.label) in banned_pairs:
+            steps += [Step(jl, None), Step(None, jr)]
+        else:
+            steps.append(Step(jl, jr))
+    steps, home = evaluate(model, steps)
+    jobs = [j for st in steps for j in st.jobs]
+    bound = max(sum(j.duration_s for j in jobs if j.arm == s) for s in model.spec.arms)
+    return Plan(steps, home, bound, bound, "greedy: nearest pairs first")
+
+
+def _natural(name: str):
+    from executor.taskplan.goal import _natural as nat
+
+    return nat(name)

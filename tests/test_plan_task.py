@@ -1,0 +1,77 @@
+"""plan-task (issue 23): a goal becomes a validated script that runs; goal errors are one message."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+LOGO_GOAL = ROOT / "examples" / "dlr_logo_goal.yaml"
+
+
+def cli(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "executor.cli", *args], capture_output=True, text=True, cwd=ROOT, timeout=400)
+
+
+@pytest.fixture(scope="module")
+def logo(tmp_path_factory):
+    out = tmp_path_factory.mktemp("plan") / "logo.task"
+    r = cli("plan-task", str(LOGO_GOAL), "-o", str(out), "--explain")
+    assert r.returncode == 0, r.stderr
+    return out, r
+
+
+def test_the_dlr_logo_goal_becomes_a_script_that_validates_and_runs(logo, tmp_path):
+    out, r = logo
+    assert "lower bound" in r.stdout and "validated" in r.stdout
+    text = out.read_text()
+    assert text.startswith("# Written by `bimanual plan-task") and text.count("move_both:") >= 20
+    v = cli("validate", str(out), "--json")
+    assert v.returncode == 0, v.stderr
+    report = tmp_path / "r.json"
+    run = cli("run", str(out), "--report", str(report))
+    assert run.returncode == 0, run.stderr[-2000:]
+    rep = json.loads(report.read_text())
+    assert rep["success"] and rep["totals"]["collisions"] == 0
+    parallel = rep["totals"]["by_strategy"]["parallel"]["steps"]
+    assert parallel >= 18  # as many parallel steps as tasks/dlr_logo.task's (its pairs were chosen by hand)
+    predicted = float(text.splitlines()[0].split("predicted motion ")[1].split(" s")[0])
+    executed = rep["totals"]["execution_s"]
+    assert abs(executed - predicted) / executed <= 0.15, (predicted, executed)
+
+
+def test_the_same_goal_and_seed_give_the_same_script(logo, tmp_path):
+    out, _ = logo
+    again = tmp_path / "again.task"
+    r = cli("plan-task", str(LOGO_GOAL), "-o", str(again))
+    assert r.returncode == 0, r.stderr
+    strip = lambda t: [line for line in t.splitlines() if not line.startswith("# Written")]  # noqa: E731  (the goal's path is in it)
+    assert strip(again.read_text()) == strip(out.read_text())
+
+
+BAD_GOALS = [
+    ("scene: ../../tasks/scenes/dlr_logo.yaml\nfill:\n  - {slots: 'D*', objects: 'cube_*'}\nfil: []\n", "goal.yaml:4:1: unknown key 'fil'"),
+    ("scene: ../../tasks/scenes/dlr_logo.yaml\nplace:\n  cube_99: D1\n", "goal.yaml:3:3: unknown object 'cube_99'"),
+    ("scene: ../../tasks/scenes/dlr_logo.yaml\nplace:\n  cube_1: D99\n", "goal.yaml:3:11: unknown slot 'D99'"),
+    ("scene: ../../tasks/scenes/dlr_logo.yaml\nfill:\n  - {slots: '*', objects: 'cube_1*'}\n", "22 slots to fill but only"),
+    ("scene: ../../tasks/scenes/nope.yaml\nfill: []\n", "goal.yaml:1:8: no scene"),
+    ("scene: ../../tasks/scenes/dlr_logo.yaml\nplace:\n  cube_1: {at: [3.0, 0.0, 0.766]}\n", "cube_1: no arm can both grasp it"),
+    ("scene: ../../tasks/scenes/dlr_logo.yaml\nplace:\n  cube_1: D1\n  cube_2: D1\n", "slot D1 is filled twice"),
+]
+
+
+@pytest.mark.parametrize(("body", "expected"), BAD_GOALS)
+def test_a_goal_that_cannot_be_planned_is_one_message(tmp_path, body, expected):
+    folder = tmp_path / "a" / "b"
+    folder.mkdir(parents=True)
+    goal = folder / "goal.yaml"
+    goal.write_text(body.replace("../../tasks", str(ROOT / "tasks")) if "nope" not in body else body)
+    r = cli("plan-task", str(goal), "-o", str(tmp_path / "out.task"))
+    assert r.returncode == 1, (r.stdout, r.stderr)
+    assert expected in r.stderr and "Traceback" not in r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1
+    assert not (tmp_path / "out.task").exists()
