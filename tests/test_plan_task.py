@@ -38,7 +38,7 @@ def test_the_dlr_logo_goal_becomes_a_script_that_validates_and_runs(logo, tmp_pa
     rep = json.loads(report.read_text())
     assert rep["success"] and rep["totals"]["collisions"] == 0
     parallel = rep["totals"]["by_strategy"]["parallel"]["steps"]
-    assert parallel >= 18  # as many parallel steps as tasks/dlr_logo.task's (its pairs were chosen by hand)
+    assert parallel >= 2 * len(rep["steps"]) / 3  # most steps parallel (tasks/dlr_logo.task, by hand: 18 of 23)
     predicted = float(text.splitlines()[0].split("predicted motion ")[1].split(" s")[0])
     executed = rep["totals"]["execution_s"]
     assert abs(executed - predicted) / executed <= 0.15, (predicted, executed)

@@ -6,9 +6,9 @@ object, which two jobs share a synchronous step, and in what order: a cost model
 own parts (IK reach with the grasp set, the timing's rest-to-rest bound, the classifier's
 shared band and the combined goal check) and OR-Tools CP-SAT (deterministic: one worker, a
 fixed seed, a deterministic time limit). The script it writes is validated; a step
-validation refuses becomes a constraint and the model is solved again. The CP-SAT plan and
-the nearest-pairs-first baseline are both validated, and the one whose validated prediction
-moves less is written.
+validation refuses becomes a constraint and the model is solved again. With --compare the
+CP-SAT plan and the nearest-pairs-first baseline are both validated, and the one whose
+validated prediction moves less is written.
 
 goal file:
   scene: scenes/dlr_logo.yaml          # relative to the goal file
@@ -37,6 +37,7 @@ def add_parser(sub) -> None:
         "--explain", action="store_true", help="print the assignment, every step's predicted duration, the lower bound and the gap"
     )
     p.add_argument("--baseline", action="store_true", help="write the nearest-pairs-first baseline instead (to compare)")
+    p.add_argument("--compare", action="store_true", help="validate both the CP-SAT plan and the baseline, write the one predicted to move less")
     p.set_defaults(handler=run)
 
 
@@ -46,7 +47,7 @@ def run(args: argparse.Namespace) -> int:
     from robots.textio import write_atomic
 
     check_output_paths(out=args.out)
-    r = plan_task(args.goal, args.out, seed=args.seed, baseline=args.baseline)
+    r = plan_task(args.goal, args.out, seed=args.seed, baseline=args.baseline, compare=args.compare)
     write_atomic(args.out, r.text)
     if args.explain:
         explain(r)

@@ -133,10 +133,14 @@ def build(goal: Goal) -> Model:
     # a target an arm cannot put one object of a type at, it cannot put another of that type at
     # either (the place poses turn the object about z in steps): one failed IK per (arm, type, target)
     out_of_reach: set[tuple[str, str, str]] = set()
+    # Where an arm comes from when it grasps: the place of a job before (validation chooses the
+    # IK solution nearest the arm's current configuration); the first place each arm found
+    # stands for them all, the start until then
+    ref = {side: q0.copy() for side in spec.arms}
     for obj in goal.objects:
         found = False
         for side in spec.arms:
-            grasp = _grasp(spec, scene, kin, ik, checks, q0, obj, side)
+            grasp = _grasp(spec, scene, kin, ik, checks, q0, ref[side], obj, side)
             if grasp is None:
                 continue
             q_full, X = grasp
@@ -149,11 +153,13 @@ def build(goal: Goal) -> Model:
                 if q_place is None:
                     out_of_reach.add(miss)
                     continue
-                found = True
                 qp_full = q_full.copy()
                 qp_full[idx] = q_place
+                if not any(j.arm == side for j in jobs):
+                    ref[side] = qp_full
+                found = True
                 jobs.append(Job(obj, side, target, q_full[idx].copy(), q_place,
-                                MOTION_OVER_BOUND * rest_to_rest_s(q_full[idx] - q0[idx], spec.velocity[idx], spec.acceleration[idx]),
+                                MOTION_OVER_BOUND * rest_to_rest_s(q_full[idx] - ref[side][idx], spec.velocity[idx], spec.acceleration[idx]),
                                 MOTION_OVER_BOUND * rest_to_rest_s(q_place - q_full[idx], spec.velocity[idx], spec.acceleration[idx]),
                                 float(kin.tcp_pose(q_full, side).translation[1]), float(kin.tcp_pose(qp_full, side).translation[1])))  # fmt: skip
         if not found:
@@ -161,9 +167,12 @@ def build(goal: Goal) -> Model:
     return Model(goal, spec, jobs, unreachable, q0, regions, checks, kin)
 
 
-def _grasp(spec, scene, kin, ik, checks, q0, obj: str, side: str):
-    """The arm's grasp of ``obj`` at the start (the whole joint vector) and the object in the TCP frame."""
+def _grasp(spec, scene, kin, ik, checks, q0, near, obj: str, side: str):
+    """The arm's grasp of ``obj`` in the world at the start, the IK solution nearest ``near``
+    (the whole joint vector), and the object in the TCP frame."""
     w = World(spec, scene, q0)
+    idx = spec.indices(spec.arm(side).group)
+    w.q[idx] = near[idx]
     o = scene.object(obj)
     goal = ArmGoal(side, grasp_poses(o, w.state.objects[obj], height=spec.grasp_heights.get(o.type.name)), allowed=((obj, side),))
     chk = checks.get(w.state, wall=False, moving=[spec.arm(side).group], allowed=goal.allowed)

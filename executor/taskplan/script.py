@@ -87,12 +87,12 @@ def _why(st: Step) -> str:
     return f"{both}: a target lies in the shared band, but the two goal configurations are free together (joint)"
 
 
-def plan_task(goal_path: str | Path, out: str | Path, *, seed: int = 1, baseline: bool = False) -> Result:
+def plan_task(goal_path: str | Path, out: str | Path, *, seed: int = 1, baseline: bool = False, compare: bool = False) -> Result:
     """Plan ``goal_path`` into a script for ``out``; GoalError if the goal cannot be reached.
 
-    Two candidates go through validation: the CP-SAT plan and the nearest-pairs-first
-    baseline; the one whose validated prediction moves less wins (``baseline``: only the
-    baseline). ``Result.alternatives`` has both predictions."""
+    The CP-SAT plan (``baseline``: the nearest-pairs-first baseline instead); ``compare``:
+    both go through validation and the one whose validated prediction moves less is written
+    (``Result.alternatives`` has both predictions)."""
     t0 = time.perf_counter()
     goal = load_goal(goal_path)
     model = build(goal)
@@ -102,9 +102,9 @@ def plan_task(goal_path: str | Path, out: str | Path, *, seed: int = 1, baseline
         if obj in goal.place or sum(len(s) for s, _ in goal.fill) > len(goal.objects) - len(model.unreachable):
             raise GoalError(f"{goal.path}: {obj}: {why}")
     out = Path(out)
-    makers = {"baseline": lambda bj, bp: greedy(model, bj, bp)}
-    if not baseline:
-        makers = {"CP-SAT": lambda bj, bp: solve(model, seed, bj, bp), **makers}
+    makers = {"CP-SAT": lambda bj, bp: solve(model, seed, bj, bp), "baseline": lambda bj, bp: greedy(model, bj, bp)}
+    if not compare:
+        makers = {k: v for k, v in makers.items() if (k == "baseline") == baseline}
     results, problems = {}, {}
     for name, make in makers.items():
         try:

@@ -29,7 +29,8 @@ NOT_PARALLEL_FACTOR = 1.1
 #: ... and the step after it, which starts with an arm in the shared band, runs joint instead of
 #: parallel: 1.8 s longer than predicted on the DLR logo (step 10 of an early plan: 4.07 s vs 2.3 s)
 BAND_EXIT_S = 1.8
-MAX_DETERMINISTIC_S = 1.0  # CP-SAT's deterministic time limit per solve (one worker: the same answer every time)
+MAX_DETERMINISTIC_S = 0.5  # CP-SAT's deterministic time limit of the assignment and pairing (one worker: the same answer every time)
+BOUND_DETERMINISTIC_S = 0.2  # ... and of the lower bound
 
 
 @dataclass
@@ -68,13 +69,13 @@ def _ms(t: float) -> int:
     return round(1000 * t)
 
 
-def _solver(seed: int):
+def _solver(seed: int, limit_s: float | None = None):
     from ortools.sat.python import cp_model
 
     s = cp_model.CpSolver()
     s.parameters.num_workers = 1
     s.parameters.random_seed = seed
-    s.parameters.max_deterministic_time = MAX_DETERMINISTIC_S
+    s.parameters.max_deterministic_time = limit_s or MAX_DETERMINISTIC_S
     return s
 
 
@@ -89,7 +90,7 @@ def lower_bound(model: Model, seed: int, banned_jobs: set) -> tuple[float, str] 
     m.Add(total["left"] <= M)
     m.Add(total["right"] <= M)
     m.Minimize(M)
-    solver = _solver(seed)
+    solver = _solver(seed, BOUND_DETERMINISTIC_S)
     status = solver.Solve(m)
     if status not in (cp_model.OPTIMAL, cp_model.FEASIBLE):
         return None
@@ -185,20 +186,17 @@ def _mover(model: Model):
 def order(model: Model, steps: list[Step]) -> tuple[list[Step], float]:
     """Stage 3: the pairs that can run in parallel first (an arm that ends a step inside the
     shared band makes the next step non-parallel too), the others after them; within each,
-    the next pair is the one whose transit from where the arms stand is shortest."""
-    move_s, at = _mover(model)
+    the farthest targets first -- an object put down near the robot first would stand in the
+    way of the hand carrying the next one past it (the precedence of 23.2)."""
+    spec, kin = model.spec, model.kin
+    mount = {s: kin.frame_pose(model.q0, spec.arm(s).mount).translation[:2] for s in spec.arms}
+
+    def far(st: Step) -> float:
+        return -max(float(np.hypot(*(np.asarray(j.target.pose.position[:2]) - mount[j.arm]))) for j in st.jobs)
+
     out = []
-    for group in (
-        [s for s in steps if not any(model.in_band(j) for j in s.jobs)],
-        [s for s in steps if any(model.in_band(j) for j in s.jobs)],
-    ):
-        rest = list(group)
-        while rest:
-            best = min(rest, key=lambda st: max(move_s(j.arm, at[j.arm], j.q_grasp) for j in st.jobs))
-            rest.remove(best)
-            out.append(best)
-            for j in best.jobs:
-                at[j.arm] = j.q_place
+    for band in (False, True):
+        out += sorted((s for s in steps if any(model.in_band(j) for j in s.jobs) == band), key=far)
     return evaluate(model, out)
 
 
