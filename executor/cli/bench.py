@@ -25,13 +25,14 @@ BENCHES = {
     "physics": "executor.bench.physics",
     "campaign": "executor.bench.campaign",
     "thesis": "executor.bench.thesis",
+    "plan-task": "executor.bench.plan_task",
 }
 
 
 def add_parser(sub) -> None:
     p = sub.add_parser(
         "bench",
-        help="run a benchmark (ik, collision, planning, tasks, motion, validate, replay, serve, compliance, physics, campaign, thesis)",
+        help="run a benchmark (ik, collision, planning, tasks, motion, validate, replay, serve, compliance, physics, campaign, thesis, plan-task)",
         description=__doc__,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )

@@ -30,6 +30,7 @@ from robots.kinematics import Kinematics
 from robots.spec import RobotSpec, load_robot
 from robots.world import Attachment
 
+MISSES_BEFORE_SKIP = 1
 MOTION_OVER_BOUND = 1.43  # executed motion / rest-to-rest bound of the DLR logo (README, bench motion)
 
 
@@ -130,9 +131,9 @@ def build(goal: Goal) -> Model:
             targets.setdefault(o, []).extend(slots)
     jobs: list[Job] = []
     unreachable: dict[str, str] = {}
-    # a target an arm cannot put one object of a type at, it cannot put another of that type at
-    # either (the place poses turn the object about z in steps): one failed IK per (arm, type, target)
-    out_of_reach: set[tuple[str, str, str]] = set()
+    # a target an arm could not put an object of a type at, it will not put another of that
+    # type at either (the place poses turn the object about z in steps; the grasp differs per object)
+    misses: dict[tuple[str, str, str], int] = {}
     # Where an arm comes from when it grasps: the place of a job before (validation chooses the
     # IK solution nearest the arm's current configuration); the first place each arm found
     # stands for them all, the start until then
@@ -147,11 +148,11 @@ def build(goal: Goal) -> Model:
             idx = spec.indices(spec.arm(side).group)
             for target in targets[obj]:
                 miss = (side, scene.object(obj).type.name, target.label)
-                if miss in out_of_reach:
+                if misses.get(miss, 0) >= MISSES_BEFORE_SKIP:
                     continue
                 q_place = _place(spec, scene, ik, checks, q_full, obj, side, X, target)
                 if q_place is None:
-                    out_of_reach.add(miss)
+                    misses[miss] = misses.get(miss, 0) + 1
                     continue
                 qp_full = q_full.copy()
                 qp_full[idx] = q_place
