@@ -296,6 +296,12 @@ def test_command_page_in_headless_chromium():
             other = browser.new_page()  # /?follow=ID: another page follows the same run (here: replays its events)
             other.goto(f"{base}?follow={run_id}")
             other.wait_for_function("document.querySelectorAll('#steps tr').length >= 2", timeout=60000)
+            page.click("#goal-box summary")  # issue 23: a goal planned into the editor, then validated there
+            page.fill("#goal", "scene: scenes/crossing.yaml\nfill:\n  - {slots: [near_left, near_right], objects: '*'}\n")
+            page.click("#plan-goal")
+            page.wait_for_function("document.getElementById('script').value.startsWith('# Written by')", timeout=60000)
+            page.wait_for_function("document.getElementById('status').textContent.startsWith('valid')", timeout=30000)
+            assert "predicted motion" in page.inner_text("#goal-status")
             browser.close()
         assert before != after  # the 3-D view changed: the arms moved the cubes
         assert errors == [], errors
@@ -385,3 +391,22 @@ def test_a_run_in_physics(client):
     assert done["report"]["steps"][0]["physics"]["tcp_error"]["left"]["max_mm"] < 20.0
     assert client.get("/api/world").json()["held"] == {"left": "cube_left", "right": "cube_right"}  # measured: the hands hold them
     assert client.post("/api/runs", json={"script": GRAB, "path": "grab.task", "sim": "mujoco"}).status_code == 422
+
+
+def test_plan_task_returns_a_script_that_validates(client):
+    goal = "scene: scenes/crossing.yaml\nfill:\n  - {slots: [near_left, near_right], objects: '*'}\n"
+    r = client.post("/api/plan-task", json={"goal": goal, "path": "goal.yaml", "out": "planned.task"})
+    assert r.status_code == 200, r.text
+    body = r.json()
+    assert body["script"].startswith("# Written by `bimanual plan-task") and body["steps"] >= 2
+    v = client.post("/api/validate", json={"script": body["script"], "path": "planned.task"})
+    assert v.status_code == 200, v.text
+
+
+def test_plan_task_refuses_a_goal_it_cannot_reach_and_a_scene_outside_the_root(client):
+    r = client.post("/api/plan-task", json={"goal": "scene: scenes/crossing.yaml\nplace:\n  cube_99: x\n"})
+    assert r.status_code == 422 and "unknown object 'cube_99'" in r.json()["error"]
+    r = client.post("/api/plan-task", json={"goal": "scene: ../../etc/x.yaml\nfill: []\n"})
+    assert r.status_code == 422 and "outside the server's root" in r.json()["error"]
+    r = client.post("/api/plan-task", json={"goal": "x: 1\n", "path": "../goal.yaml"})
+    assert r.status_code == 400 and "leaves the server's root" in r.json()["error"]

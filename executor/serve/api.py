@@ -49,6 +49,12 @@ class RunBody(_Body):
     sim: Literal["kinematic", "physics"] = "kinematic"  # physics: MuJoCo (the robot sags, hands hold by friction)
 
 
+class PlanTaskBody(_Body):
+    goal: str = Field(max_length=MAX_BODY_BYTES)  # the goal file's text (YAML)
+    path: str = "goal.yaml"  # where it stands, relative to the root (its scene is relative to it)
+    out: str = "planned.task"  # where the script would stand (its scene line is relative to it)
+
+
 class OperationBody(_Body):
     op: Literal["move", "home", "open", "close"]
     arm: Literal["left", "right"] | None = None
@@ -193,6 +199,15 @@ def _runs(app: FastAPI, service: RobotService) -> None:
             return body
         n = len(body["errors"]) + len(body.get("problems", []))
         return JSONResponse({"error": f"the script is invalid ({n} error{'s' if n != 1 else ''})", **body}, status_code=422)
+
+    @app.post("/api/plan-task")
+    async def plan(body: PlanTaskBody):
+        from executor.taskplan.goal import GoalError
+
+        try:
+            return await run_in_threadpool(service.plan_task, body.goal, body.path, body.out)
+        except GoalError as exc:
+            return _error(422, str(exc))
 
     @app.post("/api/runs", status_code=202)
     async def submit(body: RunBody):

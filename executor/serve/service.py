@@ -208,6 +208,22 @@ class RobotService:
             str(p.relative_to(self.root)) for p in self.root.rglob(f"*{suffix}") if p.is_file() and p.resolve().is_relative_to(self.root)
         )
 
+    # -- plan-task -------------------------------------------------------------------------------
+    def plan_task(self, goal: str, path: str, out: str) -> dict:
+        """A goal (YAML text, as if it were the file at ``path``) planned into a script for ``out``
+        (both relative to the root); GoalError (422) when it cannot be reached."""
+        from executor.load import robot_outside
+        from executor.taskplan.goal import load_goal
+        from executor.taskplan.script import plan_task
+
+        full, script = self.inside(path, ".yaml"), self.inside(out, ".task")
+        why = robot_outside(load_goal(full, goal, self.root).scene.robot, self.root)
+        if why:
+            raise Conflict(why)
+        r = plan_task(full, script, text=goal, root=self.root)
+        return {"script": r.text, "path": out, "steps": len(r.predictions), "strategies": r.strategies(), "predicted_motion_s": r.predicted_s,
+                "lower_bound_s": r.plan.lower_bound_s, "planning_s": r.timings["total_s"], "rounds": r.rounds}  # fmt: skip
+
     # -- validation and submission ------------------------------------------------------------
     def validate(self, script: str, path: str, from_world: bool = False) -> Validation:
         """As `bimanual validate --json` (from the script's start), or from the current world as a run would."""

@@ -78,44 +78,48 @@ def _child(node, key: str):
     return None, None
 
 
-def load_goal(path: str | Path) -> Goal:
+def load_goal(path: str | Path, text: str | None = None, root: Path | None = None) -> Goal:
+    """The goal at ``path`` (``text``: its text, as if it were that file -- a server's
+    submission); ``root``: the scene must lie inside this folder."""
     path = Path(path)
     try:
-        text = path.read_text(encoding="utf-8")
+        text = path.read_text(encoding="utf-8") if text is None else text
     except FileNotFoundError:
         raise GoalError(f"{path}: no such goal file") from None
     except (OSError, UnicodeDecodeError) as exc:
         raise GoalError(f"{path}: cannot read it: {getattr(exc, 'strerror', None) or exc}") from None
     try:
-        root = yaml.compose(text)
+        top = yaml.compose(text)
         data = yaml.safe_load(text)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         raise GoalError(f"{path}:{mark.line + 1}:{mark.column + 1}: not valid YAML: {getattr(exc, 'problem', None) or exc}" if mark
                         else f"{path}: not valid YAML") from None  # fmt: skip
-    at = _At(path, root)
+    at = _At(path, top)
     if not isinstance(data, dict):
         raise at.error("a goal is a mapping: scene, start, place, fill")
     for key in data:
         if key not in KEYS:
-            raise at.error(f"unknown key {key!r}; a goal has {', '.join(KEYS)}", _child(root, key)[0])
+            raise at.error(f"unknown key {key!r}; a goal has {', '.join(KEYS)}", _child(top, key)[0])
     if not isinstance(data.get("scene"), str):
-        raise at.error("the goal needs its scene (scene: FILE, relative to the goal file)", _child(root, "scene")[1])
+        raise at.error("the goal needs its scene (scene: FILE, relative to the goal file)", _child(top, "scene")[1])
     scene_path = (path.parent / data["scene"]).resolve()
+    if root is not None and not scene_path.is_relative_to(Path(root).resolve()):
+        raise at.error(f"the scene {data['scene']} lies outside the server's root", _child(top, "scene")[1])
     if not scene_path.is_file():
-        raise at.error(f"no scene {data['scene']} (relative to the goal: {scene_path})", _child(root, "scene")[1])
+        raise at.error(f"no scene {data['scene']} (relative to the goal: {scene_path})", _child(top, "scene")[1])
     scene = load_scene(scene_path)
     goal = Goal(path, scene, data["scene"], data.get("start"))
     if goal.start is not None and not isinstance(goal.start, str):
-        raise at.error("start names one of the scene's configurations", _child(root, "start")[1])
+        raise at.error("start names one of the scene's configurations", _child(top, "start")[1])
     taken: dict[str, str] = {}  # slot -> the entry that takes it
-    _, place_node = _child(root, "place")
+    _, place_node = _child(top, "place")
     for name, value in (data.get("place") or {}).items():
         knode, vnode = _child(place_node, name)
         if name not in scene.objects:
             raise at.error(f"unknown object {name!r}" + _near(name, scene.objects), knode)
         goal.place[name] = _target(value, scene, at, vnode, taken, f"place {name}")
-    _, fill_node = _child(root, "fill")
+    _, fill_node = _child(top, "fill")
     fills = data.get("fill") or []
     if not isinstance(fills, list):
         raise at.error("fill is a list of {slots: ..., objects: ... | type: ...}", fill_node)

@@ -87,14 +87,16 @@ def _why(st: Step) -> str:
     return f"{both}: a target lies in the shared band, but the two goal configurations are free together (joint)"
 
 
-def plan_task(goal_path: str | Path, out: str | Path, *, seed: int = 1, baseline: bool = False, compare: bool = False) -> Result:
+def plan_task(goal_path: str | Path, out: str | Path, *, seed: int = 1, baseline: bool = False, compare: bool = False,
+              text: str | None = None, root: Path | None = None) -> Result:  # fmt: skip
     """Plan ``goal_path`` into a script for ``out``; GoalError if the goal cannot be reached.
 
     The CP-SAT plan (``baseline``: the nearest-pairs-first baseline instead); ``compare``:
     both go through validation and the one whose validated prediction moves less is written
-    (``Result.alternatives`` has both predictions)."""
+    (``Result.alternatives`` has both predictions). ``text``, ``root``: a server's submission
+    (the goal's text as if it were the file at ``goal_path``; its scene inside ``root``)."""
     t0 = time.perf_counter()
-    goal = load_goal(goal_path)
+    goal = load_goal(goal_path, text, root)
     model = build(goal)
     timings = {"model_s": time.perf_counter() - t0}
     if model.unreachable:
