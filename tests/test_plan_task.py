@@ -75,3 +75,12 @@ def test_a_goal_that_cannot_be_planned_is_one_message(tmp_path, body, expected):
     assert expected in r.stderr and "Traceback" not in r.stderr
     assert len(r.stderr.strip().splitlines()) == 1
     assert not (tmp_path / "out.task").exists()
+
+
+def test_bench_plan_task_runs_random_goals_against_the_baseline(tmp_path):
+    js = tmp_path / "b.json"
+    r = cli("bench", "plan-task", "--goals", "2", "--max-cubes", "10", "--json", str(js))
+    assert r.returncode == 0, r.stderr
+    assert "CP-SAT vs baseline" in r.stdout and "validated and ran to success" in r.stdout
+    figures = json.loads(js.read_text())
+    assert figures["goals"] == 2 and figures["success"] == 2

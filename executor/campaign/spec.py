@@ -20,10 +20,9 @@ import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import yaml
-
 from executor.argtypes import PROJECT
 from executor.errors import UsageError
+from executor.yamlfile import read_yaml
 
 
 class SpecError(UsageError):
@@ -97,19 +96,7 @@ class CampaignSpec:
 def load_spec(path: str | Path, *, code_version: str | None = None) -> CampaignSpec:
     """The spec at ``path`` with every run expanded and keyed; SpecError for any mistake."""
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise SpecError(f"{path}: no such campaign spec") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise SpecError(f"{path}: cannot read it: {getattr(exc, 'strerror', None) or exc}") from None
-    try:
-        node = yaml.compose(text)
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f"{path}:{mark.line + 1}:{mark.column + 1}" if mark else str(path)
-        raise SpecError(f"{where}: not valid YAML: {getattr(exc, 'problem', None) or exc}") from None
+    data, node = read_yaml(path, SpecError, "campaign spec")
     if not isinstance(data, dict) or node is None:
         raise SpecError(f"{path}:1:1: a campaign spec is a mapping (name, tasks or cases, seeds, run options)")
     marks = {k.value: (k, v) for k, v in node.value}

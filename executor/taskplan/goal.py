@@ -21,6 +21,7 @@ from pathlib import Path
 import yaml
 
 from executor.errors import InputError
+from executor.yamlfile import read_yaml
 from robots.scene import Scene, load_scene
 from robots.world import Pose
 
@@ -82,19 +83,7 @@ def load_goal(path: str | Path, text: str | None = None, root: Path | None = Non
     """The goal at ``path`` (``text``: its text, as if it were that file -- a server's
     submission); ``root``: the scene must lie inside this folder."""
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8") if text is None else text
-    except FileNotFoundError:
-        raise GoalError(f"{path}: no such goal file") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise GoalError(f"{path}: cannot read it: {getattr(exc, 'strerror', None) or exc}") from None
-    try:
-        top = yaml.compose(text)
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        raise GoalError(f"{path}:{mark.line + 1}:{mark.column + 1}: not valid YAML: {getattr(exc, 'problem', None) or exc}" if mark
-                        else f"{path}: not valid YAML") from None  # fmt: skip
+    data, top = read_yaml(path, GoalError, "goal file", text)
     at = _At(path, top)
     if not isinstance(data, dict):
         raise at.error("a goal is a mapping: scene, start, place, fill")
