@@ -59,7 +59,7 @@ test: pyc browser
 	$(BIN)/ruff check .
 	$(BIN)/python -m pytest; rc=$$?; if [ $$rc -eq 5 ]; then echo "pytest collected no tests" >&2; exit 1; fi; exit $$rc
 
-# The figures quoted in the README (about 25 minutes on 2 cores: bench thesis --runs 100 takes ~12), its pictures and docs/THESIS.md.
+# The figures quoted in the README (about 35 minutes on 2 cores: bench thesis --runs 100 takes ~10, bench plan-task ~8), its pictures and docs/THESIS.md.
 bench: pyc browser
 	$(BIN)/bimanual bench ik --json bench_ik.json
 	$(BIN)/bimanual bench ik --robot panda_dual --json bench_ik_panda.json
@@ -75,6 +75,7 @@ bench: pyc browser
 	$(BIN)/bimanual bench physics --seed 1 --json bench_physics.json
 	$(BIN)/bimanual bench campaign --json bench_campaign.json
 	$(BIN)/bimanual bench thesis --runs 100 --markdown docs/THESIS.md --json bench_thesis.json
+	$(BIN)/bimanual bench plan-task --json bench_plan_task.json
 
 # Mutation testing of the modules that guard users (issue 20.19; [tool.mutmut] in
 # pyproject.toml says which modules and which tests). Slow, so not part of `make test`;
