@@ -274,3 +274,14 @@ def test_a_physics_campaign_row_holds_the_physics_figures(tmp_path, ray_address)
     assert row["status"] == "ok" and figures["placed"] == figures["placed_ok"] > 0 and figures["drops"] == 0
     report = json.loads((db.parent / row["artefact"]).read_text())
     assert report["physics"]["placements"]
+
+
+def test_campaign_report_groups_by_what_is_asked_and_refuses_an_unknown_parameter(finished):
+    db, _ = finished
+    r = cli("campaign", "report", str(db), "--by", "seed")
+    assert r.returncode == 0, r.stderr
+    assert "| seed | runs |" in r.stdout and "| 1 | 4 |" in r.stdout  # 2 tasks x 2 strategies per seed
+    bad = cli("campaign", "report", str(db), "--by", "colour")
+    assert bad.returncode == 2 and "--by colour: not a parameter of these runs" in bad.stderr
+    missing = cli("campaign", "report", str(db.parent / "nope.sqlite"))
+    assert missing.returncode == 2 and "no such results database" in missing.stderr
