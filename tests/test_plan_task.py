@@ -84,3 +84,13 @@ def test_bench_plan_task_runs_random_goals_against_the_baseline(tmp_path):
     assert "CP-SAT vs baseline" in r.stdout and "validated and ran to success" in r.stdout
     figures = json.loads(js.read_text())
     assert figures["goals"] == 2 and figures["success"] == 2
+
+
+def test_a_dual_panda_goal_becomes_a_script_that_runs(tmp_path):
+    out, report = tmp_path / "panda.task", tmp_path / "r.json"
+    r = cli("plan-task", str(ROOT / "examples" / "panda_logo_goal.yaml"), "-o", str(out))
+    assert r.returncode == 0, r.stderr
+    run = cli("run", str(out), "--report", str(report))
+    assert run.returncode == 0, run.stderr[-2000:]
+    rep = json.loads(report.read_text())
+    assert rep["success"] and rep["totals"]["collisions"] == 0
