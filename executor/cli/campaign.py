@@ -22,7 +22,8 @@ example spec:
   seeds: [1, 2, 3]                # or {from: 1, count: 100}
   strategy: [auto, sequential]
   collision: [fast]
-  time_limit_s: 600               # per run, inside the run [default: 600]
+  time_limit_s: 600               # per task run, inside it: stopped before its next step or motion [default: 600]
+                                  # (a planning case run ends at its planning deadline)
   cpus_per_run: 1                 # what each Ray task declares [default: 1]
   retries: 3                      # a run whose worker died is tried again [default: 3]
 """
