@@ -110,6 +110,9 @@ class RobotSpec:
     grasp_heights: Mapping[str, float] = field(default_factory=lambda: MappingProxyType({}))
     #: the profile's ``physics:`` (None: the robot cannot run in physics; robots/mjcf.py says so)
     physics: PhysicsSpec | None = None
+    #: ``limits.motion_over_bound``: what our continuous timing spends over the rest-to-rest bound
+    #: on this robot's tasks (bench motion) -- plan-task's time model multiplies the bound by it
+    motion_over_bound: float = 1.0
 
     @property
     def nq(self) -> int:
@@ -320,7 +323,7 @@ def _from_profile(path: Path) -> RobotSpec:
         gain = c.number(cp["gain"], f"couplings[{k}].gain")
         couplings.append(Coupling(cp["joint"], tuple(cp["sources"] or ()), gain or 0.0))
 
-    lim = c.mapping(top["limits"], "limits", required=("acceleration_rad_s2", "jerk_rad_s3"))
+    lim = c.mapping(top["limits"], "limits", required=("acceleration_rad_s2", "jerk_rad_s3"), optional=("motion_over_bound",))
     acc = _per_joint(c, c.get(lim, "acceleration_rad_s2"), "limits.acceleration_rad_s2", joints, groups) if lim else None
     jerk = _per_joint(c, c.get(lim, "jerk_rad_s3"), "limits.jerk_rad_s3", joints, groups) if lim else None
 
@@ -383,6 +386,7 @@ def _from_profile(path: Path) -> RobotSpec:
         disabled_pairs=frozenset(disabled),
         grasp_heights=MappingProxyType(_grasp_heights(c, top.get("grasp_heights_m"))),
         physics=_physics(c, top.get("physics"), joints, groups, prismatic),
+        motion_over_bound=float(c.number(lim.get("motion_over_bound", 1.0), "limits.motion_over_bound") or 1.0) if lim else 1.0,
     )
     # Coupled joints are derived, so a configuration only has to give its sources;
     # a given value that disagrees with the coupling is an error (checked below).

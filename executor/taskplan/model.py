@@ -5,8 +5,8 @@ at the start; per arm, object and target: the place -- IK with that grasp, carry
 object. A job is one object taken by one arm to one target: its transit (the arm's start
 configuration to the grasp) and transfer (grasp to place) durations are the timing's
 rest-to-rest bound over the straight joint-space segments (executor.bench.motion's
-``rest_to_rest_s``) times MOTION_OVER_BOUND, what our timing spends above that bound on
-whole tasks (`bench motion`: 1.43x on the DLR logo). Two jobs, one per arm, may share a
+``rest_to_rest_s``) times the robot's ``motion_over_bound`` (its profile: what our timing
+spends above that bound on its tasks, `bench motion` -- Justin 1.43, the dual Panda 1.15). Two jobs, one per arm, may share a
 synchronous step when both targets lie outside the shared band (the classifier's parallel)
 or when the two goal configurations together are collision-free (joint); otherwise their
 step is sequential and takes the sum.
@@ -31,7 +31,6 @@ from robots.spec import RobotSpec, load_robot
 from robots.world import Attachment
 
 MISSES_BEFORE_SKIP = 1
-MOTION_OVER_BOUND = 1.43  # executed motion / rest-to-rest bound of the DLR logo (README, bench motion)
 
 
 @dataclass
@@ -160,8 +159,8 @@ def build(goal: Goal) -> Model:
                     ref[side] = qp_full
                 found = True
                 jobs.append(Job(obj, side, target, q_full[idx].copy(), q_place,
-                                MOTION_OVER_BOUND * rest_to_rest_s(q_full[idx] - ref[side][idx], spec.velocity[idx], spec.acceleration[idx]),
-                                MOTION_OVER_BOUND * rest_to_rest_s(q_place - q_full[idx], spec.velocity[idx], spec.acceleration[idx]),
+                                spec.motion_over_bound * rest_to_rest_s(q_full[idx] - ref[side][idx], spec.velocity[idx], spec.acceleration[idx]),
+                                spec.motion_over_bound * rest_to_rest_s(q_place - q_full[idx], spec.velocity[idx], spec.acceleration[idx]),
                                 float(kin.tcp_pose(q_full, side).translation[1]), float(kin.tcp_pose(qp_full, side).translation[1])))  # fmt: skip
         if not found:
             unreachable[obj] = "no arm can both grasp it where it stands and put it at any of its targets"

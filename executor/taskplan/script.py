@@ -174,10 +174,9 @@ def _ban(st: Step, before: set, banned_jobs: set, banned_pairs: set) -> None:
 
 def predicted_motion(task, predictions) -> list[float]:
     """Per step of a validated script, its predicted motion: the timing's rest-to-rest bound
-    from where each arm stands to the goal validation chose for it (times MOTION_OVER_BOUND),
+    from where each arm stands to the goal validation chose for it (times the robot's motion_over_bound),
     the longer arm's for a parallel or joint step, both in turn for a sequential one."""
     from executor.bench.motion import rest_to_rest_s
-    from executor.taskplan.model import MOTION_OVER_BOUND
 
     spec = task.spec
     idx = {s: spec.indices(spec.arm(s).group) for s in spec.arms}
@@ -189,7 +188,7 @@ def predicted_motion(task, predictions) -> list[float]:
         for side, goal in (p.goals or {}).items():
             if goal is None or side not in at or len(goal) != len(at[side]):
                 continue
-            times[side] = MOTION_OVER_BOUND * rest_to_rest_s(
+            times[side] = spec.motion_over_bound * rest_to_rest_s(
                 np.asarray(goal) - at[side], spec.velocity[idx[side]], spec.acceleration[idx[side]]
             )
             at[side] = np.asarray(goal, dtype=float).copy()

@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from executor.bench.motion import rest_to_rest_s
-from executor.taskplan.model import MOTION_OVER_BOUND, Job, Model
+from executor.taskplan.model import Job, Model
 
 #: a pair whose steps cannot run in parallel costs this much more in the pairing: its joint
 #: steps ran 1.1x their prediction where parallel ones ran 1.0x (DLR logo, measured)
@@ -178,7 +178,7 @@ def _mover(model: Model):
     idx = {s: spec.indices(spec.arm(s).group) for s in spec.arms}
 
     def move_s(side: str, frm: np.ndarray, to: np.ndarray) -> float:
-        return MOTION_OVER_BOUND * rest_to_rest_s(to - frm, spec.velocity[idx[side]], spec.acceleration[idx[side]])
+        return spec.motion_over_bound * rest_to_rest_s(to - frm, spec.velocity[idx[side]], spec.acceleration[idx[side]])
 
     return move_s, {s: model.q0[idx[s]].copy() for s in spec.arms}
 

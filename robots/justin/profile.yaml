@@ -51,6 +51,9 @@ limits:
   # (thesis 6.2 asks for no large accelerations); jerk: that acceleration in 0.1 s.
   acceleration_rad_s2: 3.1416
   jerk_rad_s3: 31.416
+  # [OURS] executed motion of tasks/dlr_logo.task over its rest-to-rest bound with the continuous timing
+  # (bimanual bench motion, 2026-12-18): plan-task's time model multiplies the bound by it
+  motion_over_bound: 1.43
 
 collision:
   # Our counterpart of the thesis' hulls scaled by 1.2 (A.1): a 0.065 m LWR link

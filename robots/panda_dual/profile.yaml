@@ -41,6 +41,9 @@ limits:
     left_arm: [7500.0, 3750.0, 5000.0, 6250.0, 7500.0, 10000.0, 10000.0]
     right_arm: [7500.0, 3750.0, 5000.0, 6250.0, 7500.0, 10000.0, 10000.0]
     default: 10.0
+  # [OURS] executed motion of tasks/panda/logo.task over its rest-to-rest bound with the continuous timing
+  # (bimanual bench motion, 2026-12-18): plan-task's time model multiplies the bound by it
+  motion_over_bound: 1.15
 
 collision:
   padding_m: 0.01
