@@ -9,6 +9,12 @@ from pathlib import Path
 import yaml
 
 
+def where(path: Path, node) -> str:
+    """``path:line:col`` of a YAML node (just the path where there is no node)."""
+    mark = getattr(node, "start_mark", None)
+    return f"{path}:{mark.line + 1}:{mark.column + 1}" if mark else str(path)
+
+
 def read_yaml(path: Path, error: type[Exception], what: str, text: str | None = None):
     """(data, node tree) of the YAML at ``path`` (``text``: its text, as if it were that file)."""
     try:
@@ -21,5 +27,5 @@ def read_yaml(path: Path, error: type[Exception], what: str, text: str | None = 
         return yaml.safe_load(text), yaml.compose(text)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
-        where = f"{path}:{mark.line + 1}:{mark.column + 1}" if mark else str(path)
-        raise error(f"{where}: not valid YAML: {getattr(exc, 'problem', None) or exc}") from None
+        at = f"{path}:{mark.line + 1}:{mark.column + 1}" if mark else str(path)
+        raise error(f"{at}: not valid YAML: {getattr(exc, 'problem', None) or exc}") from None

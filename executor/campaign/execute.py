@@ -22,8 +22,6 @@ from pathlib import Path
 
 import numpy as np
 
-TASK_FIGURES = ("planning_s", "motion_s", "steps_ok", "steps", "collisions", "worker_restarts", "plan_ahead_saving_s")
-
 
 def execute(run: dict, time_limit_s: float) -> dict:
     """``run``: RunParams.as_dict(). The row's figures, status, steps, the digest of every

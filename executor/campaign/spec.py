@@ -22,7 +22,7 @@ from pathlib import Path
 
 from executor.argtypes import PROJECT
 from executor.errors import UsageError
-from executor.yamlfile import read_yaml
+from executor.yamlfile import read_yaml, where
 
 
 class SpecError(UsageError):
@@ -149,8 +149,7 @@ class _Locator:
         node = k if on_key else v
         if item is not None and v is not None and isinstance(v.value, list) and item < len(v.value):
             node = v.value[item]
-        mark = node.start_mark if node is not None else None
-        return SpecError(f"{self.path}:{mark.line + 1}:{mark.column + 1}: {message}" if mark else f"{self.path}: {message}")
+        return SpecError(f"{where(self.path, node)}: {message}")
 
 
 def _list(data: dict, key: str, at: _Locator) -> list:

@@ -21,7 +21,7 @@ from pathlib import Path
 import yaml
 
 from executor.errors import InputError
-from executor.yamlfile import read_yaml
+from executor.yamlfile import read_yaml, where
 from robots.scene import Scene, load_scene
 from robots.world import Pose
 
@@ -66,9 +66,7 @@ class _At:
         self.path, self.node = path, node
 
     def error(self, message: str, node=None) -> GoalError:
-        node = node if node is not None else self.node
-        mark = getattr(node, "start_mark", None)
-        return GoalError(f"{self.path}:{mark.line + 1}:{mark.column + 1}: {message}" if mark else f"{self.path}: {message}")
+        return GoalError(f"{where(self.path, node if node is not None else self.node)}: {message}")
 
 
 def _child(node, key: str):

@@ -194,6 +194,6 @@ def _place(spec, scene, ik, checks, q_full, obj: str, side: str, X, target: Targ
     return sols[0] if sols else None
 
 
-def lower_bound(jobs: list[Job]) -> float:
+def longer_arm_s(jobs: list[Job]) -> float:
     """max(sum over the left jobs, sum over the right jobs): no schedule of these jobs is shorter."""
     return max(sum(j.duration_s for j in jobs if j.arm == s) for s in ("left", "right")) if jobs else 0.0

@@ -16,12 +16,13 @@ fixed seed and a deterministic time limit.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
 from executor.bench.motion import rest_to_rest_s
-from executor.taskplan.model import Job, Model
+from executor.taskplan.goal import _natural
+from executor.taskplan.model import Job, Model, longer_arm_s
 
 #: a pair whose steps cannot run in parallel costs this much more in the pairing: its joint
 #: steps ran 1.1x their prediction where parallel ones ran 1.0x (DLR logo, measured)
@@ -51,18 +52,12 @@ class Step:
 class Plan:
     steps: list[Step]
     home_s: float
-    lower_bound_s: float  # the solver's bound on max(sum left, sum right)
-    assignment_s: float  # that objective at the solution found
+    lower_bound_s: float  # the solver's bound on max(sum left, sum right) (the baseline: its own)
     status: str  # the solvers' statuses
-    forbidden: list[str] = field(default_factory=list)
 
     @property
     def makespan_s(self) -> float:
         return sum(s.grab_s + s.place_s for s in self.steps) + self.home_s
-
-    @property
-    def gap(self) -> float:
-        return self.makespan_s / self.lower_bound_s - 1.0 if self.lower_bound_s > 0 else float("nan")
 
 
 def _ms(t: float) -> int:
@@ -230,9 +225,7 @@ def solve(model: Model, seed: int = 1, banned_jobs: set | None = None, banned_pa
         return None
     steps, status = got
     steps, home = order(model, steps)
-    jobs = [j for st in steps for j in st.jobs]
-    found = max(sum(j.duration_s for j in jobs if j.arm == s) for s in model.spec.arms)
-    return Plan(steps, home, bound[0], found, f"lower bound {bound[1]}, assignment and pairing {status}")
+    return Plan(steps, home, bound[0], f"lower bound {bound[1]}, assignment and pairing {status}")
 
 
 def greedy(model: Model, banned_jobs: set | None = None, banned_pairs: set | None = None) -> Plan | None:
@@ -277,12 +270,4 @@ def greedy(model: Model, banned_jobs: set | None = None, banned_pairs: set | Non
         else:
             steps.append(Step(jl, jr))
     steps, home = evaluate(model, steps)
-    jobs = [j for st in steps for j in st.jobs]
-    bound = max(sum(j.duration_s for j in jobs if j.arm == s) for s in model.spec.arms)
-    return Plan(steps, home, bound, bound, "greedy: nearest pairs first")
-
-
-def _natural(name: str):
-    from executor.taskplan.goal import _natural as nat
-
-    return nat(name)
+    return Plan(steps, home, longer_arm_s([j for st in steps for j in st.jobs]), "greedy: nearest pairs first")
