@@ -29,7 +29,7 @@ from functools import partial
 import numpy as np
 
 from executor.argtypes import PROJECT, positive_float, positive_int
-from executor.bench import ratio
+from executor.bench import percentile, ratio
 from executor.bench.ompl_log import write_log
 from executor.bench.two_hands import carry_runs, handover_runs
 from executor.progress import Progress
@@ -335,10 +335,6 @@ CASES = [
 ]
 
 
-def _pct(values: list[float], p: float) -> float:
-    return float(np.percentile(values, p)) if values else float("nan")
-
-
 def _run_case(ctx, case, args, bar) -> tuple[dict[str, float], list[dict]]:
     """A case's figures and its runs' records (none for a coupled step's custom runs)."""
     if case.custom is not None:
@@ -414,18 +410,18 @@ def _case_stats(records: list[dict]) -> dict:
     return {
         "runs": attempted,
         "success_rate": ok / attempted if attempted else float("nan"),
-        "median_plan_smooth_s": _pct(plan_s, 50),
-        "median_all_runs_s": _pct(every, 50),
-        "p95_plan_smooth_s": _pct(plan_s, 95),
+        "median_plan_smooth_s": percentile(plan_s, 50),
+        "median_all_runs_s": percentile(every, 50),
+        "p95_plan_smooth_s": percentile(plan_s, 95),
         "max_plan_smooth_s": max(plan_s) if plan_s else float("nan"),
-        "median_smooth_s": _pct(smooth_s, 50),
-        "p95_smooth_s": _pct(smooth_s, 95),
+        "median_smooth_s": percentile(smooth_s, 50),
+        "p95_smooth_s": percentile(smooth_s, 95),
         "max_smooth_s": max(smooth_s) if smooth_s else float("nan"),
         "smoothing_share": (sum(smooth_s) / total_plan) if total_plan > 0 else float("nan"),
-        "median_path_length_rad": _pct(lengths, 50),
-        "median_raw_waypoints": _pct(raw_wp, 50),
-        "median_waypoints": _pct(wp, 50),
-        "median_duration_s": _pct(durations, 50),
+        "median_path_length_rad": percentile(lengths, 50),
+        "median_raw_waypoints": percentile(raw_wp, 50),
+        "median_waypoints": percentile(wp, 50),
+        "median_duration_s": percentile(durations, 50),
         "straight_line_share": straight / ok if ok else float("nan"),
         "over_the_top_share": over / ok if ok else float("nan"),
         "checks_per_s": checks_per_s,

@@ -22,6 +22,7 @@ import numpy as np
 
 from dsl.ast import NO_SPAN
 from dsl.graph import Op, OpKind
+from executor.bench import percentile
 from executor.coupled import CoupledError, CoupledPlanner, grasp_both, meet, transfer
 from executor.goals import arm_goal
 from executor.predict import CheckerCache, solve_goal
@@ -32,10 +33,6 @@ from planners.request import JointGoal
 from robots.world import Pose
 
 
-def _pct(values: list[float], p: float) -> float:
-    return float(np.percentile(values, p)) if values else float("nan")
-
-
 def _stats(
     runs: int, ok: int, plan_s: list[float], durations: list[float], lengths: list[float], statuses: dict, deadline_s: float
 ) -> dict:
@@ -44,18 +41,18 @@ def _stats(
     return {
         "runs": runs,
         "success_rate": ok / runs if runs else nan,
-        "median_plan_smooth_s": _pct(plan_s, 50),
-        "median_all_runs_s": _pct(every, 50),
-        "p95_plan_smooth_s": _pct(plan_s, 95),
+        "median_plan_smooth_s": percentile(plan_s, 50),
+        "median_all_runs_s": percentile(every, 50),
+        "p95_plan_smooth_s": percentile(plan_s, 95),
         "max_plan_smooth_s": max(plan_s) if plan_s else nan,
         "median_smooth_s": nan,
         "p95_smooth_s": nan,
         "max_smooth_s": nan,
         "smoothing_share": nan,
-        "median_path_length_rad": _pct(lengths, 50),
+        "median_path_length_rad": percentile(lengths, 50),
         "median_raw_waypoints": nan,
         "median_waypoints": nan,
-        "median_duration_s": _pct(durations, 50),
+        "median_duration_s": percentile(durations, 50),
         "straight_line_share": nan,
         "over_the_top_share": 0.0,
         "checks_per_s": nan,

@@ -13,8 +13,7 @@ import math
 from collections import Counter, defaultdict
 from pathlib import Path
 
-import numpy as np
-
+from executor.bench import percentile
 from executor.errors import UsageError
 from robots.textio import write_atomic
 
@@ -30,10 +29,6 @@ def wilson(k: int, n: int, z: float = Z95) -> tuple[float, float]:
     centre = (p + z * z / (2 * n)) / d
     half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / d
     return (max(0.0, centre - half), min(1.0, centre + half))
-
-
-def _q(values: list[float], p: float) -> float:
-    return float(np.percentile(values, p)) if values else float("nan")
 
 
 def _param(row: dict, name: str):
@@ -68,9 +63,9 @@ def groups(rows: list[dict], by: list[str]) -> list[dict]:
         }
         for name in ("planning_s", "smoothing_s", "motion_s"):
             values = [r[name] for r in ok if r[name] is not None]
-            fig[f"{name}_median"], fig[f"{name}_p95"] = _q(values, 50), _q(values, 95)
+            fig[f"{name}_median"], fig[f"{name}_p95"] = percentile(values, 50), percentile(values, 95)
         every = [r["planning_s"] for r in members if r["planning_s"] is not None]  # a run refused before planning has none
-        fig["planning_s_median_all"] = _q(every, 50)
+        fig["planning_s_median_all"] = percentile(every, 50)
         fig["statuses"] = dict(Counter(r["status"] for r in members))
         fig["retried"] = sum(r["attempts"] > 1 for r in members)
         out.append(fig)
