@@ -198,8 +198,8 @@ class CoupledPlanner:
             raise CoupledError(f"the meeting point {where} lies inside {inside}: {obj} would overlap it there",
                                f"choose a point in free space, {obj} clear of {inside}, or leave `at` out")  # fmt: skip
         X_giver = world.state.attachments[giver].tcp_T_object.to_se3()  # giver TCP -> object
-        height = spec.grasp_heights.get(otype.name)
-        grasps = [g for grasp in otype.grasps for g in grasp.poses(RECEIVER_GRASP_STEP_DEG, height)]
+        height, step = spec.grasp_heights.get(otype.name), spec.grasp_yaw_steps.get(otype.name, 0.0)
+        grasps = [g for grasp in otype.grasps for g in grasp.poses(max(RECEIVER_GRASP_STEP_DEG, step), height)]
         receiver_hand = world.fork()
         close_on(spec, receiver_hand, receiver, otype.shape)
         counts = {"giver": 0, "receiver_ik": 0, "receiver_free": 0, "backs_off": 0}

@@ -9,7 +9,7 @@ import pinocchio as pin
 
 from dsl.graph import Op, OpKind
 from executor.regions import Regions
-from robots.grasping import grasp_poses, place_poses
+from robots.grasping import hand_grasp_poses, place_poses
 from robots.kinematics import Kinematics
 from robots.scene import Scene
 from robots.spec import RobotSpec
@@ -66,8 +66,7 @@ def arm_goal(
     idx = spec.indices(spec.arm(side).group)
     if op.kind is OpKind.GRAB:
         obj = scene.object(op.object)  # type: ignore[arg-type]
-        height = spec.grasp_heights.get(obj.type.name)  # the robot's own hand, where its profile says
-        return ArmGoal(side, grasp_poses(obj, state.objects[obj.name], height=height), allowed=((obj.name, side),))
+        return ArmGoal(side, hand_grasp_poses(spec, obj, state.objects[obj.name]), allowed=((obj.name, side),))
     if op.kind is OpKind.PLACE:
         att = state.attachments[side]
         obj = scene.object(att.object)

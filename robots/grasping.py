@@ -19,6 +19,14 @@ def grasp_poses(obj: MovableObject, at: Pose | None = None, step_deg: float | No
     return tuple(Pose.from_se3(base * g) for grasp in obj.type.grasps for g in grasp.poses(step_deg, height))
 
 
+def hand_grasp_poses(spec, obj: MovableObject, at: Pose | None = None, step_deg: float | None = None) -> tuple[Pose, ...]:
+    """:func:`grasp_poses` for ``spec``'s hand: its grasp height and yaw step for the
+    object's type, where its profile gives them (a coarser ``step_deg`` wins)."""
+    name = obj.type.name
+    steps = [x for x in (step_deg, spec.grasp_yaw_steps.get(name)) if x is not None]
+    return grasp_poses(obj, at, max(steps) if steps else None, spec.grasp_heights.get(name))
+
+
 def tcp_T_object(tcp_world: pin.SE3, object_world: pin.SE3) -> Pose:
     """The held object's pose in the TCP frame (kept while carrying it)."""
     return Pose.from_se3(tcp_world.actInv(object_world))

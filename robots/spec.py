@@ -108,6 +108,10 @@ class RobotSpec:
     #: object type -> TCP height above the object's bottom in a grasp with this robot's hand
     #: (profile ``grasp_heights_m``; absent: the object type's own, sized for Justin's hand)
     grasp_heights: Mapping[str, float] = field(default_factory=lambda: MappingProxyType({}))
+    #: object type -> the step [deg] about the vertical between this hand's grasps of it
+    #: (profile ``grasp_yaw_step_deg``; absent: the type's own): a parallel gripper takes a
+    #: box square to a pair of its faces only (90), never across a diagonal
+    grasp_yaw_steps: Mapping[str, float] = field(default_factory=lambda: MappingProxyType({}))
     #: the profile's ``physics:`` (None: the robot cannot run in physics; robots/mjcf.py says so)
     physics: PhysicsSpec | None = None
     #: ``limits.motion_over_bound``: what our continuous timing spends over the rest-to-rest bound
@@ -257,7 +261,7 @@ def _from_profile(path: Path) -> RobotSpec:
         raw,
         "",
         required=("name", "urdf", "groups", "arms", "limits", "collision", "configurations"),
-        optional=("description", "couplings", "hands", "grasp_heights_m", "physics"),
+        optional=("description", "couplings", "hands", "grasp_heights_m", "grasp_yaw_step_deg", "physics"),
     )
     c.raise_if_any()
     assert top is not None
@@ -385,6 +389,7 @@ def _from_profile(path: Path) -> RobotSpec:
         cylinders_as_capsules=capsules,
         disabled_pairs=frozenset(disabled),
         grasp_heights=MappingProxyType(_grasp_heights(c, top.get("grasp_heights_m"))),
+        grasp_yaw_steps=MappingProxyType(_per_type(c, top.get("grasp_yaw_step_deg"), "grasp_yaw_step_deg", 1.0, 360.0)),
         physics=_physics(c, top.get("physics"), joints, groups, prismatic),
         motion_over_bound=float(c.number(lim.get("motion_over_bound", 1.0), "limits.motion_over_bound") or 1.0) if lim else 1.0,
     )
@@ -481,9 +486,14 @@ def _joint_values(c: Checker, value, path: str, joints: tuple[str, ...], groups:
 
 
 def _grasp_heights(c: Checker, raw) -> dict[str, float]:
+    return _per_type(c, raw, "grasp_heights_m", 0.0, 1.0)
+
+
+def _per_type(c: Checker, raw, path: str, low: float, high: float) -> dict[str, float]:
+    """A mapping object type -> number within [low, high]."""
     out = {}
-    for name, h in (c.mapping(raw, "grasp_heights_m") or {} if raw is not None else {}).items():
-        v = c.number(h, f"grasp_heights_m.{name}", low=0.0, high=1.0)
+    for name, h in (c.mapping(raw, path) or {} if raw is not None else {}).items():
+        v = c.number(h, f"{path}.{name}", low=low, high=high)
         if v is not None:
             out[str(name)] = v
     return out

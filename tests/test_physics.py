@@ -242,3 +242,22 @@ def test_dlr_logo_in_physics():
     assert sum(len(s.physics["contacts"]) for s in report.steps) == 0
     placed = report.physics["placements"]
     assert len(placed) == 22 and max(e["error_mm"] for e in placed.values()) < 10.0
+
+
+def test_a_parallel_gripper_takes_a_cube_square_to_its_faces_and_holds_it_in_physics():
+    """The Panda's fingers open 8 cm; a 6 cm cube is 8.5 cm across its diagonal: a grasp at
+    45 deg to its faces lands the fingers on its top (it did, in physics, before the profile's
+    ``grasp_yaw_step_deg``). Its grasps are square to the faces, and its cube task runs."""
+    task = physics_task(load_task(ROOT / "tasks" / "panda" / "cubes.task"))
+    from robots.grasping import hand_grasp_poses
+
+    cube = task.scene.object("cube_l2")
+    yaws = []
+    for p in hand_grasp_poses(task.spec, cube):
+        R = cube.pose.to_se3().rotation.T @ p.to_se3().rotation  # the grasp in the cube's frame
+        yaws.append(math.degrees(math.atan2(R[1, 0], R[0, 0])) % 90.0)
+    assert yaws and all(min(y, 90.0 - y) < 1e-6 for y in yaws)
+    _, _, report = _physics_run(task)
+    assert report.success, [s.message for s in report.steps if s.status != "ok"]
+    placed = report.physics["placements"]
+    assert len(placed) == 4 and max(e["error_mm"] for e in placed.values()) < 5.0

@@ -24,7 +24,7 @@ from executor.predict import CheckerCache, solve_goal
 from executor.regions import regions_for
 from executor.taskplan.goal import Goal, Target
 from executor.world import World
-from robots.grasping import grasp_poses, place_poses, tcp_T_object
+from robots.grasping import hand_grasp_poses, place_poses, tcp_T_object
 from robots.ik import IKSolver
 from robots.kinematics import Kinematics
 from robots.spec import RobotSpec, load_robot
@@ -174,7 +174,7 @@ def _grasp(spec, scene, kin, ik, checks, q0, near, obj: str, side: str):
     idx = spec.indices(spec.arm(side).group)
     w.q[idx] = near[idx]
     o = scene.object(obj)
-    goal = ArmGoal(side, grasp_poses(o, w.state.objects[obj], height=spec.grasp_heights.get(o.type.name)), allowed=((obj, side),))
+    goal = ArmGoal(side, hand_grasp_poses(spec, o, w.state.objects[obj]), allowed=((obj, side),))
     chk = checks.get(w.state, wall=False, moving=[spec.arm(side).group], allowed=goal.allowed)
     sols, _ = solve_goal(ik, w, goal, chk)
     if not sols:

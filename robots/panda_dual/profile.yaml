@@ -92,6 +92,10 @@ configurations:
 # grasp of a 6 cm cube holds it 0.035 m above its bottom, the fingertips 5 mm lower.
 grasp_heights_m:
   cube: 0.035
+# The parallel gripper takes a box square to a pair of its faces: every 90 deg about the
+# vertical, never across a diagonal (a 6 cm cube is 8.5 cm across, the fingers open 8 cm).
+grasp_yaw_step_deg:
+  cube: 90
 
 # What physics (bimanual run --sim physics, robots/mjcf.py) needs beyond the URDF's inertials.
 # [MJ] MuJoCo Menagerie's Panda (position servos tuned to Franka's joint controller),
