@@ -413,6 +413,9 @@ class CoupledPlanner:
             raise CoupledError(f"{obj} is not held by both hands")
         X = {s: state.attachments[s].tcp_T_object.to_se3().inverse() for s in spec.arms}  # object -> TCP
         P0 = self.kin.tcp_pose(world.q, "left") * X["left"].inverse()  # where the hands hold it now
+        # the chain as the hands stand now (exact in our model; a measured world's two grasps
+        # place the object a few mm apart, and following one of them would jerk the other arm)
+        X = {s: P0.inverse() * self.kin.tcp_pose(world.q, s) for s in spec.arms}
         PT = target.to_se3()
         chk = self._checker(world.snapshot(), ())
         whys = []

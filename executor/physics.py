@@ -115,7 +115,7 @@ class PhysicsSimulator:
         self.data: mujoco.MjData | None = None
         self.cmd = np.zeros(spec.nq)  # the servos' commands now (plan coordinates + compensation)
         self.targets: dict[str, Pose] = {}  # placed object -> where it was meant to go
-        self.grasped: dict[str, Pose] = {}  # held object -> its grasp when the hand closed on it
+        self.grasped: dict[tuple[str, str], Pose] = {}  # (side, held object) -> its grasp when that hand closed on it
         self.wall_s = 0.0
         self.physical_s = 0.0
         self.hands = {s: spec.indices(a.hand) for s, a in spec.arms.items()}
@@ -166,7 +166,7 @@ class PhysicsSimulator:
                 link, obj = (a[1], b[1]) if a[0] == "robot" else (b[1], a[1])
                 self._start_overlaps[(link, obj)] = max(self._start_overlaps.get((link, obj), 0.0), -1000 * c.dist)
         for side, att in world.state.attachments.items():
-            self.grasped.setdefault(att.object, att.tcp_T_object)
+            self.grasped.setdefault((side, att.object), att.tcp_T_object)
             self.held[side] = att.object
             open_, closed = self._hand_shapes(side)  # a hand holding at the start squeezes as a grab would
             self.cmd[self.hands[side]] = world.q[self.hands[side]] + np.sign(closed - open_) * self.spec.physics.squeeze[self.hands[side]]
@@ -308,7 +308,7 @@ class PhysicsSimulator:
 
     def _dropped(self, t: float) -> str | None:
         for side, name in self._holding.items():
-            ref = self.grasped.get(name)
+            ref = self.grasped.get((side, name))
             if ref is None:
                 continue
             off = float(np.linalg.norm(self._grasp_now(side, name).translation - ref.to_se3().translation))
@@ -403,7 +403,7 @@ class PhysicsSimulator:
         reshaped = [s for s, ix in self.hands.items() if s not in taken and s not in let_go and np.max(np.abs(world.q[ix] - before_q[ix])) > 1e-9]
         self._begin(world, tuple((o, s) for s, o in {**world.released, **taken}.items()))
         self._holding = {s: o for s, o in now.items() if s not in taken}  # a new grasp is not held yet
-        placing = op is not None and op.kind is OpKind.PLACE
+        placing = op is not None and op.kind in (OpKind.PLACE, OpKind.PLACE_BOTH)
         goal = {s: self._hand_shapes(s)[0] for s in taken} | {s: world.q[self.hands[s]] for s in reshaped}
         # an open opens the hand; a place stops squeezing and backs its fingers off the object a little
         # (opened beside the objects placed before, they could touch them): the hand opens in the air,
@@ -424,10 +424,10 @@ class PhysicsSimulator:
         if dropped:
             problems.append(dropped)
         for s, name in taken.items():
-            self.grasped[name] = Pose.from_se3(self._grasp_now(s, name))
+            self.grasped[(s, name)] = Pose.from_se3(self._grasp_now(s, name))
         self.held = now
         self._holding = dict(now)
-        if op is not None and op.kind is OpKind.PLACE and op.object:
+        if placing and op.object:
             self.targets[op.object] = target_pose(op, self.scene, world.state)
         out = Execution(not problems, motion.physical_s, problems=problems, frames=frames or [])
         out.physics = self._summary(motion, before)
@@ -618,9 +618,9 @@ class PhysicsSimulator:
         for side, obj in self._holding.items():
             touch.setdefault(side, set()).add(obj)
         self._touchable = touch
-        for obj in list(self.grasped):
-            if obj not in self._holding.values():
-                del self.grasped[obj]
+        for side, obj in list(self.grasped):
+            if self._holding.get(side) != obj:
+                del self.grasped[(side, obj)]
 
     def _touching(self, side: str, name: str) -> set[str]:
         pm, d = self.pm, self.data
@@ -674,10 +674,11 @@ class PhysicsSimulator:
         tcp = {s: {"max_mm": round(max(v) * 1000, 2), "rms_mm": round(math.sqrt(float(np.mean(np.square(v)))) * 1000, 2)}
                for s, v in motion.tcp.items() if v}  # fmt: skip
         slip = {}
-        for side, name in self._holding.items():
-            ref = self.grasped.get(name)
+        for side, name in self._holding.items():  # a two-handed object: its larger slip
+            ref = self.grasped.get((side, name))
             if ref is not None:
-                slip[name] = round(float(np.linalg.norm(self._grasp_now(side, name).translation - ref.to_se3().translation)) * 1000, 2)
+                off = round(float(np.linalg.norm(self._grasp_now(side, name).translation - ref.to_se3().translation)) * 1000, 2)
+                slip[name] = max(off, slip.get(name, 0.0))
         pushed = []
         for name, pose in before.items():
             now = self._object_pose(name)

@@ -163,10 +163,15 @@ def build(spec: RobotSpec, scene: Scene, objects: dict[str, Pose], q: np.ndarray
         M = object_placement(t, pose)
         b = ms.worldbody.add_body(name=f"object:{name}", pos=pose.position, quat=_wxyz(pose.to_se3().rotation))
         b.add_freejoint(name=f"object:{name}")
-        g = b.add_geom(name=f"object:{name}", pos=(pose.to_se3().inverse() * M).translation, **_geom(t.geometry(), False))
-        g.mass, g.friction, g.condim, g.rgba = float(t.mass_kg), [float(t.friction), 0.005, 0.0001], 4, [0.9, 0.6, 0.2, 1.0]
-        g.solref = list(GRIP_SOLREF)
-        owner[g.name] = ("object", name)
+        centre = (pose.to_se3().inverse() * M).translation
+        parts = _walled(t) if t.wall_m else [("", centre, _geom(t.geometry(), False))]
+        volume = sum(float(np.prod(kw["size"])) for _, _, kw in parts)
+        for suffix, pos, kw in parts:
+            g = b.add_geom(name=f"object:{name}{suffix}", pos=pos, **kw)
+            g.mass = float(t.mass_kg) * (float(np.prod(kw["size"])) / volume if t.wall_m else 1.0)
+            g.friction, g.condim, g.rgba = [float(t.friction), 0.005, 0.0001], 4, [0.9, 0.6, 0.2, 1.0]
+            g.solref = list(GRIP_SOLREF)
+            owner[g.name] = ("object", name)
     _exclude(ms, spec, links, fingers)
     for k, jn in enumerate(spec.joint_names):
         a = ms.add_actuator(name=jn, target=jn, trntype=mujoco.mjtTrn.mjTRN_JOINT)
@@ -186,6 +191,18 @@ def build(spec: RobotSpec, scene: Scene, objects: dict[str, Pose], q: np.ndarray
     )
     _damp(out, q, phys.damping_ratio)
     return out
+
+
+def _walled(t) -> list[tuple[str, np.ndarray, dict]]:
+    """An open box (a tray, ``ObjectType.wall_m``) as a base and four walls, in the object
+    frame (its origin at the bottom centre): (name suffix, centre, geom)."""
+    x, y, z = (s / 2 for s in t.size)
+    w = t.wall_m / 2
+    box = mujoco.mjtGeom.mjGEOM_BOX
+    parts = [(":base", np.array([0.0, 0.0, w]), [x, y, w])]
+    parts += [(f":wall{sign:+.0f}x", np.array([sign * (x - w), 0.0, z]), [w, y, z]) for sign in (1.0, -1.0)]
+    parts += [(f":wall{sign:+.0f}y", np.array([0.0, sign * (y - w), z]), [x - 2 * w, w, z]) for sign in (1.0, -1.0)]
+    return [(n, c, {"type": box, "size": size}) for n, c, size in parts]
 
 
 def _damp(pm: PhysicsModel, q: np.ndarray, zeta: float) -> None:

@@ -81,6 +81,10 @@ class ObjectType:
     #: a finger pad or a table (None: not given -- physics refuses the object, naming it)
     mass_kg: float | None = None
     friction: float | None = None
+    #: a box that is open at the top (a tray): a base and four walls this thick [m]. Physics
+    #: builds it so (a hand's fingers straddle a wall); planning keeps the solid box around
+    #: it, which holds everything the tray does (a conservative bound).
+    wall_m: float | None = None
 
     def symmetries(self) -> tuple[pin.SE3, ...]:
         """Rotations about the geometry's centre that map the object onto itself (object frame).
@@ -166,11 +170,14 @@ OBJECT_TYPES: dict[str, ObjectType] = {
     "carafe": ObjectType("carafe", "cylinder", (0.045, 0.21), (_side_grasp(0.12, 5.0),), mass_kg=0.6, friction=0.6),  # h 0.21, d 0.09 [T 4.2]
     "glass": ObjectType("glass", "cylinder", (0.0435, 0.16), (_side_grasp(0.09, 5.0),), mass_kg=0.25, friction=0.6),  # h 0.16, d 0.087 [T 4.3]
     "teabox": ObjectType("teabox", "cylinder", (0.045, 0.18), (_side_grasp(0.10, 5.0),), mass_kg=0.1, friction=0.6),  # h 0.18, d 0.09 [T 4.3]
-    # Thesis 2.2's tray (issue 12: 0.40 x 0.30 x 0.03 m), carried with both hands: each hand
-    # closes on the middle of a short rim, thumb inside, from above; the TCP 0.095 m above the
-    # bottom keeps the padded fingertips 2 cm above the support it stands on.
+    # Thesis 2.2's tray (issue 12 asked 0.40 x 0.30 x 0.03 m), carried with both hands: each
+    # hand closes on the middle of a short wall, thumb inside, from above; the TCP 0.095 m above
+    # the bottom keeps the padded fingertips 2 cm above the support it stands on. Its walls
+    # are 5 cm high, 6 mm thick (physics builds them; issue 21): the straight fingers end 2.5 cm
+    # above the table at the lowest grasp our padded model lets over it, and rise ~1 cm as they
+    # curl -- they passed over a 3 cm wall.
     "tray": ObjectType(
-        "tray", "box", (0.40, 0.30, 0.03), _end_grasps(0.20, 0.095, (0.0, 20.0, -20.0)), hands=2, mass_kg=0.8, friction=0.6
+        "tray", "box", (0.40, 0.30, 0.05), _end_grasps(0.20, 0.095, (0.0, 20.0, -20.0)), hands=2, mass_kg=0.8, friction=0.6, wall_m=0.006
     ),
 }
 
@@ -437,7 +444,7 @@ def _pose(c: Checker, p: Any, where: str) -> Pose | None:
 
 
 def _object_type(c: Checker, where: str, name: str, t: Any) -> ObjectType | None:
-    t = c.mapping(t, where, required=("grasps",), optional=("box", "cylinder", "hands", "mass", "friction"))
+    t = c.mapping(t, where, required=("grasps",), optional=("box", "cylinder", "hands", "mass", "friction", "wall"))
     if t is None:
         return None
     phys = {
@@ -445,6 +452,11 @@ def _object_type(c: Checker, where: str, name: str, t: Any) -> ObjectType | None
         "friction": c.number(t["friction"], f"{where}.friction", positive=True) if "friction" in t else None,
     }
     shape, size = _shape(c, t, where)
+    if "wall" in t:  # an open box (a tray): physics builds its base and walls
+        wall = c.number(t["wall"], f"{where}.wall", positive=True)
+        if shape != "box" or (wall and size and (2 * wall >= min(size[0], size[1]) or wall >= size[2])):
+            c.error(f"{where}.wall", "a wall belongs to a box, thinner than half its width and than its height")
+        phys["wall_m"] = wall
     grasps = []
     for k, g in enumerate(_as_list(c, t.get("grasps"), f"{where}.grasps")):
         gw = f"{where}.grasps[{k}]"

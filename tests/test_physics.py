@@ -261,3 +261,19 @@ def test_a_parallel_gripper_takes_a_cube_square_to_its_faces_and_holds_it_in_phy
     assert report.success, [s.message for s in report.steps if s.status != "ok"]
     placed = report.physics["placements"]
     assert len(placed) == 4 and max(e["error_mm"] for e in placed.values()) < 5.0
+
+
+def test_the_tray_is_an_open_box_in_physics_and_two_hands_carry_it_by_its_walls():
+    """The tray's physics model is a base and four walls (its mass spread over them) inside the
+    box planning sees; both hands pinch a wall each and carry it (a closed chain through
+    contacts); each hand's grasp is its own (one object, two grasps: a drop check that
+    compared one hand's grasp with the other's failed every carry at its first sample)."""
+    task = physics_task(load_task(ROOT / "tasks" / "tray.task"))
+    pm = build(task.spec, task.scene, {n: o.pose for n, o in task.scene.objects.items()}, task.spec.configuration("crossing_5_5"))
+    parts = [g for g in range(pm.model.ngeom) if pm.owner[g] == ("object", "tray_1")]
+    assert len(parts) == 5
+    assert math.isclose(float(pm.model.body_mass[pm.model.body("object:tray_1").id]), task.scene.object("tray_1").type.mass_kg, rel_tol=1e-9)
+    _, _, report = _physics_run(task)
+    assert report.success, [s.message for s in report.steps if s.status != "ok"]
+    assert report.physics["placements"]["tray_1"]["error_mm"] < 5.0
+    assert sum("dropped" in s.message for s in report.steps) == 0

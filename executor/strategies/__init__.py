@@ -47,10 +47,12 @@ class Apply:
 
 @dataclass(frozen=True)
 class Effect:
-    """A coupled step's effect on the world (executor/coupled.py); ``label`` "transfer" marks a hand-over's."""
+    """A coupled step's effect on the world (executor/coupled.py); ``label`` "transfer" marks a
+    hand-over's; ``op``: the operation it ends (a physical simulator records a place's target)."""
 
     apply: Callable
     label: str | None = None
+    op: Op | None = None
 
 
 Action = Move | Apply | Effect

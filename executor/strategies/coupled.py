@@ -37,7 +37,7 @@ def plan(ctx: StepContext, step: Step, rep: StepReport) -> list:
         rep.planning_s, rep.planning_s_by_arm = search_s, {"both": search_s}
         rep.path_length_rad = float(np.sum(np.linalg.norm(np.diff(c.carry.positions, axis=0), axis=1)))
         allowed = tuple((c.obj, s) for s in ctx.spec.arms) + world.contact_allowances()
-        return [Move(c.carry, allowed), Effect(lambda w: release_both(ctx.spec, planner.kin, w, c))]
+        return [Move(c.carry, allowed), Effect(lambda w: release_both(ctx.spec, planner.kin, w, c), op=step.ops[0])]
     actions = _meet(ctx, step, c, rep, search_s)
     if c.kind == "handover" and c.back_off is not None:
         actions.append(_back_off(ctx, step, c, rep))
@@ -57,7 +57,7 @@ def _meet(ctx: StepContext, step: Step, c: Coupled, rep: StepReport, search_s: f
     rep.path_length_rad, rep.collision_checks = res.path_length_rad, res.collision_checks
     rep.add_paths(res)
     if c.kind == "grab_both":
-        return [Move(res.trajectory, req.allowed), Effect(lambda w: grasp_both(spec, scene, planner.kin, w, c))]
+        return [Move(res.trajectory, req.allowed), Effect(lambda w: grasp_both(spec, scene, planner.kin, w, c), op=step.ops[0])]
     return [Move(res.trajectory, req.allowed), Effect(lambda w: (meet(spec, w, c), transfer(spec, scene, planner.kin, w, c)), "transfer")]
 
 

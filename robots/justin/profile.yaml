@@ -163,3 +163,4 @@ physics:
   # physics shows slipping out within a carry.
   grasp_heights_m:
     cube: 0.085
+    tray: 0.08

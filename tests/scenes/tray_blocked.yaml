@@ -1,6 +1,6 @@
 # Issue 12 / thesis 2.2: a tray carried with both hands across the table.
 name: tray_blocked
-description: "A 0.40 x 0.30 x 0.03 m tray on the main table, carried with both hands across it"
+description: "A 0.40 x 0.30 x 0.05 m tray on the main table, carried with both hands across it"
 robot: justin
 start: crossing_5_5
 obstacles:
