@@ -134,7 +134,7 @@ def plan_ahead(ctx, step, actions) -> None:
     ctx.world, ctx.ahead.recording = future, True
     try:
         for nxt in ctx.steps[step.index + 1 :]:
-            _, goals = ctx.goals(nxt, future)
+            goals = ctx.goals(nxt, future)[0][1]
             for act in plan_step(ctx, nxt, goals, StepReport(nxt.index, nxt.span.line, "", [], "", "")):
                 apply_action(ctx, future, act)
     except Recorded:

@@ -173,15 +173,18 @@ class Runner:
 
     def run_step(self, step: Step) -> StepReport:
         """Plan and execute one step: to the goal configurations validation chose first; if those
-        cannot be planned, to any goal (the report says so). A failure is reported, not raised."""
+        cannot be planned, to the next goal set (``StepContext.goals``), last to any goal (the
+        report says so). A failure is reported, not raised."""
         saved = self.ahead.saved_s
         before = (self.world.q.copy(), self.world.state.copy(), dict(self.world.released))
-        goals, validated = self.ctx.goals(step, self.world)
-        rep = self._dispatch(step, validated, before, reraise=validated is not goals)
-        if rep.status == "retry":
-            note = rep.message
-            rep = self._dispatch(step, goals, before)
-            rep.message = "; ".join(m for m in (note, rep.message) if m)
+        tries = self.ctx.goals(step, self.world)
+        notes: list[str] = []
+        for k, (what, goals) in enumerate(tries):
+            rep = self._dispatch(step, goals, before, reraise=k < len(tries) - 1)
+            if rep.status != "retry":
+                break
+            notes.append(f"the goal configurations {what} could not be reached ({rep.message}); planned to {tries[k + 1][0]} instead")
+        rep.message = "; ".join(m for m in (*notes, rep.message) if m)
         rep.worker_restarts = sum(w.restarts - self._restarts0.get(s, 0) for s, w in self.workers.items())
         rep.plan_ahead_saved_s = self.ahead.saved_s - saved
         return rep
@@ -204,7 +207,7 @@ class Runner:
                 self.world.q, self.world.state, self.world.released = before[0].copy(), before[1].copy(), dict(before[2])
             if reraise and isinstance(exc, StepFailed) and not physical:
                 rep.status = "retry"
-                rep.message = f"the validated goal configuration could not be reached ({exc}); planned to any goal instead"
+                rep.message = str(exc)
             else:
                 rep.status, rep.collisions = "failed", getattr(exc, "collisions", [])
                 rep.message = f"{rep.message}; {exc}" if rep.message else str(exc)

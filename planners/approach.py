@@ -129,6 +129,8 @@ def ends(spec: RobotSpec, kin: Kinematics, full: np.ndarray, idx: np.ndarray, st
     ``depart_free(a, b)``, ``approach_free(a, b)``: the straight pieces free with the
     allowance (the hands as they start, and as they arrive); ``ik``: see :func:`backed_off`."""
 
+    stuck: dict[str, int] = {}  # joint -> ends it held back (no straight piece at all, the joint at its limit)
+
     def off(x: np.ndarray, segment_free) -> np.ndarray | None:
         sides = touching_sides(x)
         if not sides and strict_valid(x):
@@ -138,14 +140,24 @@ def ends(spec: RobotSpec, kin: Kinematics, full: np.ndarray, idx: np.ndarray, st
         options = [q]
         for side in sides:  # each touching arm backs off (both, in a 14-DOF motion)
             options = [y for o in options[:3] for y in backed_off(kin, spec, o, side, distance, ik)]
+            if not options:
+                for j in _at_limits(spec, q, side):
+                    stuck[j] = stuck.get(j, 0) + 1
         return next((o[idx] for o in options if strict_valid(o[idx]) and segment_free(x, o[idx])), None)
+
+    def why() -> str:
+        if not stuck:
+            return ""
+        joints = ", ".join(f"{j} at {n}" for j, n in sorted(stuck.items(), key=lambda kv: -kv[1])[:3])
+        return f": the hand cannot move straight back at all where a joint stands within {LIMIT_NEAR_DEG:.0f} deg of its limit ({joints})"
 
     out = Ends(start, start, False, [], [], [])
     s = off(start, depart_free)
     if s is None:
-        out.notes.append(f"the start touches an object and no straight departure of up to {BACK_OFF_SHARES[0] * distance * 100:.1f} cm is free")
+        out.notes.append(f"the start touches an object and no straight departure of up to {BACK_OFF_SHARES[0] * distance * 100:.1f} cm is free{why()}")
     elif s is not start:
         out.start, out.departed = s, True
+    stuck.clear()
     for k, g in enumerate(goals):
         a = off(g, approach_free)
         if a is None:
@@ -154,8 +166,18 @@ def ends(spec: RobotSpec, kin: Kinematics, full: np.ndarray, idx: np.ndarray, st
         out.goal_of.append(k)
         out.approached.append(a is not g)
     if not out.goals:
-        out.notes.append(f"no goal has a free straight approach of up to {BACK_OFF_SHARES[0] * distance * 100:.1f} cm (the hand open)")
+        out.notes.append(f"no goal of {len(goals)} has a free straight approach of up to {BACK_OFF_SHARES[0] * distance * 100:.1f} cm{why()}")
     return out
+
+
+LIMIT_NEAR_DEG = 3.0
+
+
+def _at_limits(spec: RobotSpec, q: np.ndarray, side: str) -> list[str]:
+    """The arm's joints within LIMIT_NEAR_DEG of a limit at ``q``."""
+    idx = spec.indices(spec.arm(side).group)
+    near = np.minimum(q[idx] - spec.lower[idx], spec.upper[idx] - q[idx]) < np.radians(LIMIT_NEAR_DEG)
+    return [spec.joint_names[i] for i, n in zip(idx, near, strict=True) if n]
 
 
 def _carried(kin: Kinematics, scene, state, q: np.ndarray, sides):

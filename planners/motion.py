@@ -47,6 +47,7 @@ LIFTS_M = tuple(
 )  # hand lifts tried for the one-corner path over the midpoint [m]
 _LIFTS = np.array(LIFTS_M, dtype=float)  # the same, as an array for the compiled search
 IK_PER_POSE = 6  # IK solutions kept per TCP pose (nearest to the start first)
+WIDER_GOALS = 8  # with straight approaches (physics): where none of the nearest goals has one, 8x as many
 SMOOTH_SHARE = 0.5  # at most this share of the time left after planning goes to smoothing
 #: a safety net only: smoothing is bounded by its attempts (planners.smoothing), which
 #: keeps same seed => same path; the deadline share still caps it
@@ -186,6 +187,13 @@ class MotionPlanner:
         holding = [s for s in req.state.attachments if self.spec.arm(s).group in req.groups]
         if req.approach_m > 0 and (req.allowed or holding):  # touch what the hands do not hold only on straight pieces at the ends
             ends, search = self._approach_ends(req, idx, start_full, start, goals, segment_free, checker, holding)
+            if not ends.goals and isinstance(req.goal, PoseGoal):  # the nearest goals all lack a straight piece: look wider
+                t0 = time.perf_counter()
+                wide, status, _ = self._goal_set(req, idx, start_full, checker, widen=WIDER_GOALS)
+                timings.ik_s += time.perf_counter() - t0
+                if status is None:
+                    goals = wide
+                    ends, search = self._approach_ends(req, idx, start_full, start, goals, segment_free, checker, holding)
             if ends.notes:  # an end without a free straight piece: a path that may touch all the way is no plan
                 return self._fail(result, PlanStatus.FAILED, "; ".join(ends.notes), checker)
 
@@ -510,8 +518,9 @@ class MotionPlanner:
         other = np.delete(req.start, self._indices(req.groups))
         return (req.groups, h, req.wall, req.allowed, req.ignore, req.resolution_rad, np.round(other, 9).tobytes())
 
-    def _goal_set(self, req: PlanRequest, idx: np.ndarray, start_full: np.ndarray, checker: CollisionChecker):
-        """(goal configurations nearest first, failure status or None, message)."""
+    def _goal_set(self, req: PlanRequest, idx: np.ndarray, start_full: np.ndarray, checker: CollisionChecker, widen: int = 1):
+        """(goal configurations nearest first, failure status or None, message); a pose goal's
+        set ``widen`` times as large (more IK branches, further from the start)."""
         start = start_full[idx]
         if isinstance(req.goal, JointGoal):
             goals = [np.asarray(g, float) for g in req.goal.configurations]
@@ -536,9 +545,9 @@ class MotionPlanner:
             return free[:MAX_GOALS], None, ""
         if not isinstance(req.goal, PoseGoal):
             raise InvalidRequestError("goal must be a JointGoal or a PoseGoal")
-        return self._pose_goals(req, idx, start_full, checker)
+        return self._pose_goals(req, idx, start_full, checker, widen)
 
-    def _pose_goals(self, req: PlanRequest, idx, start_full, checker):
+    def _pose_goals(self, req: PlanRequest, idx, start_full, checker, widen: int = 1):
         per_group: list[list[np.ndarray]] = []
         any_ik = False
         for g in req.groups:
@@ -552,9 +561,9 @@ class MotionPlanner:
             # grids (up to 80x the cost) only for the poses that had none, and only if too few
             poses = req.goal.poses[side]
             sols, missed = self._ik[side].nearest(
-                start_full, [p.to_se3() for p in poses], collision_free=arm_checker.is_free, per_target=IK_PER_POSE, total=2 * IK_PER_POSE
+                start_full, [p.to_se3() for p in poses], collision_free=arm_checker.is_free, per_target=IK_PER_POSE, total=2 * IK_PER_POSE * widen
             )
-            if len(sols) < 2 * IK_PER_POSE:
+            if len(sols) < 2 * IK_PER_POSE * widen:
                 for pose in (poses[k] for k in missed):
                     res = self._ik[side].solve(start_full, pose.to_se3(), collision_free=arm_checker.is_free, max_solutions=IK_PER_POSE)
                     if res.found:
@@ -567,7 +576,7 @@ class MotionPlanner:
                     return [], PlanStatus.NO_IK, f"no IK solution for the {side} arm's target"
                 return [], PlanStatus.GOAL_IN_COLLISION, f"every IK solution of the {side} arm's target collides"
             sols.sort(key=lambda s: float(np.linalg.norm(s - start_full[self.spec.indices(g)])))
-            per_group.append(sols[: 2 * IK_PER_POSE])
+            per_group.append(sols[: 2 * IK_PER_POSE * widen])
         start = start_full[idx]
         q = start_full.copy()
         # the combinations nearest the start first, checked until MAX_GOALS are free
@@ -577,7 +586,7 @@ class MotionPlanner:
             q[idx] = combos[k]
             if len(per_group) == 1 or checker.is_free(q):
                 goals.append(combos[k])
-                if len(goals) == MAX_GOALS:
+                if len(goals) == MAX_GOALS * widen:
                     break
         if not goals:
             return [], PlanStatus.GOAL_IN_COLLISION, "the two arms' goal configurations collide with each other in every combination"

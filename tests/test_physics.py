@@ -277,3 +277,31 @@ def test_the_tray_is_an_open_box_in_physics_and_two_hands_carry_it_by_its_walls(
     assert report.success, [s.message for s in report.steps if s.status != "ok"]
     assert report.physics["placements"]["tray_1"]["error_mm"] < 5.0
     assert sum("dropped" in s.message for s in report.steps) == 0
+
+
+def test_the_crossed_swap_runs_in_physics_its_validated_pair_moved_onto_the_measured_cubes():
+    """Each hand takes the cube the other just put down: physics moved both cubes by a few mm
+    since validation, so the validated pair no longer reaches them, and the planner's own goal
+    set judges each arm where the other stands now -- on the other's cube. The validated pair,
+    moved onto the cubes as measured, is the step's last try (StepContext.goals)."""
+    task = physics_task(load_task(ROOT / "tasks" / "swap_cross.task"))
+    _, _, report = _physics_run(task)
+    assert report.success, [s.message for s in report.steps if s.status != "ok"]
+    assert report.steps[2].strategy == "joint" and "moved onto the object as measured" in report.steps[2].message
+    assert all(e["error_mm"] < 5.0 for e in report.physics["placements"].values())
+
+
+def test_an_end_whose_hand_cannot_back_off_names_the_joint_at_its_limit():
+    """A place 0.28 m beside Justin's body with the hand straight down: the elbow stands 2.4 deg
+    from its limit, so the hand cannot rise straight up at all; the failure says which joint."""
+    from planners import approach
+
+    spec = load_robot("justin")
+    kin = Kinematics(spec)
+    q = spec.configuration("crossing_5_5")
+    idx = spec.indices(spec.arm("left").group)
+    q[idx] = np.radians([-21.6, -83.8, -31.0, 117.6, -79.7, -44.8, 75.7])
+    ends = approach.ends(spec, kin, q.copy(), idx, q[idx].copy(), [q[idx].copy()], lambda x: True, lambda x: ["left"],
+                         lambda a, b: True, lambda a, b: True, APPROACH_M)  # fmt: skip
+    assert not ends.goals
+    assert any("cannot move straight back at all" in n and "left_arm_4" in n for n in ends.notes), ends.notes

@@ -29,7 +29,7 @@ def test_predicted_strategy_is_executed(path):
     assert [str(p.decision.strategy) for p in predictions] == [s.strategy for s in report.steps]
     assert not any(s.escalated_from for s in report.steps)
     # the run went where validation said: the validated goal configurations were reached
-    assert not any("validated goal configuration could not be reached" in s.message for s in report.steps)
+    assert not any("could not be reached" in s.message for s in report.steps)
 
 
 def test_forced_parallel_onto_the_wall_is_a_validation_error(tmp_path, capsys):

@@ -28,7 +28,8 @@ from robots.ik import IKSolver
 from robots.kinematics import Kinematics, pose_error
 from robots.world import Pose
 
-STALE_GOAL = (0.002, np.radians(1.0))  # a validated goal further than this from every goal pose is not used
+STALE_GOAL = (0.002, np.radians(1.0))  # a validated goal further than this from every goal pose is stale ...
+FOLLOW_GOAL = (0.03, np.radians(10.0))  # ... and moved onto the nearest within this by a local IK solve (else not used)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -70,27 +71,47 @@ class StepContext:
     def forced(self) -> Strategy | None:
         return None if self.settings.strategy == "auto" else Strategy(self.settings.strategy)
 
-    def goals(self, step: Step, world: World) -> tuple[dict[str, ArmGoal], dict[str, ArmGoal]]:
-        """Each arm's goal in ``world``, and the same with the configurations validation predicted
-        (the run goes there first, so that the world runs as it was validated)."""
+    def goals(self, step: Step, world: World) -> list[tuple[str, dict[str, ArmGoal]]]:
+        """The goal sets a step tries in turn, (what they are, the set): first with the
+        configurations validation predicted, where they still reach (the world runs as it was
+        validated); then the planner's own (each arm's goal in ``world``); last, for a joint
+        step, its validated pair moved onto an object physics moved since (the pair was chosen
+        together, where the planner's own set judges each arm where the other stands now: a
+        crossed swap has no goal there)."""
         goals = {o.arm: arm_goal(o, self.spec, self.scene, world.state, world.q, self.start_q, self.kin, self.regions) for o in step.ops}
         pred = self.predictions.get(step.index)
         if pred is None or not pred.ok or (pred.decision.strategy is Strategy.JOINT and not pred.decision.goal_pair):
-            return goals, goals  # nothing predicted, or a forced joint step without a free pair: the planner's goal set
-        out = dict(goals)
-        for side, g in goals.items():
-            q = pred.goals.get(side)
-            if g.moves and q is not None and g.configuration is None and self._still_reaches(world, side, np.asarray(q, float), g):
-                out[side] = dataclasses.replace(g, poses=(), configuration=np.asarray(q, float))
-        return goals, (out if any(out[s] is not goals[s] for s in goals) else goals)
+            return [("any goal", goals)]  # nothing predicted, or a forced joint step without a free pair: the planner's goal set
+        tries = []
+        for follow in (False, pred.decision.strategy is Strategy.JOINT):
+            out = dict(goals)
+            for side, g in goals.items():
+                q = pred.goals.get(side)
+                q = self._reaching(world, side, np.asarray(q, float), g, follow) if g.moves and q is not None and g.configuration is None else None
+                if q is not None:
+                    out[side] = dataclasses.replace(g, poses=(), configuration=q)
+            if any(out[s] is not goals[s] for s in goals) and all(_differs(out, t) for _, t in tries):
+                tries.append(("validation chose, moved onto the object as measured" if follow else "validation chose", out))
+            if not follow:
+                tries.append(("any goal", goals))
+        return tries
 
-    def _still_reaches(self, world: World, side: str, q: np.ndarray, goal: ArmGoal) -> bool:
-        """Whether the validated configuration still puts the TCP on one of the goal's poses in
-        ``world`` (physics may have moved the object since validation: then it is stale)."""
+    def _reaching(self, world: World, side: str, q: np.ndarray, goal: ArmGoal, follow: bool) -> np.ndarray | None:
+        """The validated configuration, where it still puts the TCP on one of the goal's poses in
+        ``world``; with ``follow``, where physics moved the object since validation (by up to
+        FOLLOW_GOAL), the same posture moved onto its nearest pose by a local IK solve -- the
+        pair validation chose together kept (the planner's own goal set judges each arm where
+        the other stands now: a crossed swap has none), its few millimetres corrected; else None."""
         x = world.q.copy()
         x[self.spec.indices(self.spec.arm(side).group)] = q
         T = self.kin.tcp_pose(x, side)
-        return any(e[0] < STALE_GOAL[0] and e[1] < STALE_GOAL[1] for e in (pose_error(T, p.to_se3()) for p in goal.poses))
+        errors = [pose_error(T, p.to_se3()) for p in goal.poses]
+        if any(e[0] < STALE_GOAL[0] and e[1] < STALE_GOAL[1] for e in errors):
+            return q
+        k = min(range(len(errors)), key=lambda i: errors[i][0] + 0.1 * errors[i][1], default=None)
+        if not follow or k is None or errors[k][0] > FOLLOW_GOAL[0] or errors[k][1] > FOLLOW_GOAL[1]:
+            return None
+        return self.ik[side].local(x, goal.poses[k].to_se3())
 
     # -- requests ----------------------------------------------------------------------------------
     def request(self, groups: tuple[str, ...], goals: list[ArmGoal], *, wall: bool, seed: int, deadline: float, allowed=(),
@@ -161,3 +182,9 @@ class StepContext:
         q = self.world.q.copy()
         q[self.spec.indices(self.spec.arm(side).group)] = arm_q
         return float(self.kin.tcp_pose(q, side).translation[1])
+
+
+def _differs(a: dict[str, ArmGoal], b: dict[str, ArmGoal]) -> bool:
+    """Whether two goal sets ask for other configurations."""
+    return any((a[s].configuration is None) != (b[s].configuration is None)
+               or (a[s].configuration is not None and not np.array_equal(a[s].configuration, b[s].configuration)) for s in a)  # fmt: skip

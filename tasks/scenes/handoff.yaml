@@ -35,5 +35,10 @@ slots:
   - {name: right_1, pose: {x: 0.50, y: -0.28, z: 0.766}}
   - {name: right_2, pose: {x: 0.65, y: -0.32, z: 0.766}}
   - {name: drop_right, pose: {x: 0.75, y: -0.30, z: 0.766}}
+  # where the crossed swap (swap_cross.task) ends: from left_1 / right_1, 0.28 m beside the
+  # body, a hand cannot rise straight up (the elbow stands 2.4 deg from its limit), which a
+  # robot needs to leave a cube it put down (physics plans that straight piece; issue 21)
+  - {name: swap_left, pose: {x: 0.62, y: 0.30, z: 0.766}}
+  - {name: swap_right, pose: {x: 0.62, y: -0.30, z: 0.766}}
 wall:
   enabled: false
