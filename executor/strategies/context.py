@@ -83,7 +83,7 @@ class StepContext:
         if pred is None or not pred.ok or (pred.decision.strategy is Strategy.JOINT and not pred.decision.goal_pair):
             return [("any goal", goals)]  # nothing predicted, or a forced joint step without a free pair: the planner's goal set
         tries = []
-        for follow in (False, pred.decision.strategy is Strategy.JOINT):
+        for follow in (False, True) if pred.decision.strategy is Strategy.JOINT else (False,):
             out = dict(goals)
             for side, g in goals.items():
                 q = pred.goals.get(side)
