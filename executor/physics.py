@@ -67,6 +67,7 @@ OPPOSED_COS = -0.5  # two grip contacts whose normals are more than 120 deg apar
 CLOSE_MAX_S = 1.5  # a closing hand stops after this long, touching or not
 DROP_M = 0.02  # a held object 2 cm off its grasp has left the hand
 PUSH_M, PUSH_RAD = 0.003, math.radians(3.0)  # an object not held that moved more was pushed
+SLIP_MARK_M = 0.002  # a held object that slipped more in its hand gets a marker on the replay page
 SAMPLE_TICKS = 5  # TCP errors, contacts and drops are looked at every 10 ms
 FRAME_TICKS = 25  # a replay frame every 50 ms
 
@@ -79,6 +80,8 @@ class _Motion:
     contacts: dict[tuple[str, str], float] = field(default_factory=dict)  # unintended: (robot link, other) -> first time
     touches: dict[tuple[str, str], float] = field(default_factory=dict)  # every (robot link, object) contact -> first time
     physical_s: float = 0.0
+    #: where and when something went wrong, for the replay's markers: {kind, t_s, at [x, y, z], text}
+    marks: list[dict] = field(default_factory=list)
 
 
 def physics_task(task):
@@ -121,6 +124,7 @@ class PhysicsSimulator:
         self.hands = {s: spec.indices(a.hand) for s, a in spec.arms.items()}
         self.springs = self.compliance.springs
         self._holding: dict[str, str] = {}  # side -> what it holds in the motion under way
+        self._slip_marked: set[tuple[str, str]] = set()  # (side, object) grasps whose slip has its marker
         self._touchable: dict[str | None, set[str]] = {}  # side -> objects its hand may touch in it
         self.held: dict[str, str] = {}  # side -> what physics has the hand hold
         self._start_overlaps: dict[tuple[str, str], float] = {}
@@ -243,7 +247,9 @@ class PhysicsSimulator:
                     self._tcp_errors(motion, q_plan)
                 dropped = self._dropped(t)
                 if dropped:
-                    return dropped
+                    message, at = dropped
+                    motion.marks.append(_mark("drop", t, at, message))
+                    return message
             if frames is not None and i % FRAME_TICKS == 0:
                 frames.append(self._frame(t0 + motion.physical_s, q_plan))
         return None
@@ -278,7 +284,7 @@ class PhysicsSimulator:
         geoms, dist = d.contact.geom[: d.ncon], d.contact.dist[: d.ncon]
         robot = self._is_robot[geoms]  # a robot body in the contact, or an object against an object
         keep = (dist <= 0) & (robot[:, 0] | robot[:, 1] | (self._is_object[geoms[:, 0]] & self._is_object[geoms[:, 1]]))
-        for g1, g2 in geoms[keep]:
+        for (g1, g2), at in zip(geoms[keep], d.contact.pos[: d.ncon][keep], strict=True):
             a, b = pm.owner[g1], pm.owner[g2]
             if a[0] == "object" and b[0] == "object" and (a[1] in held) != (b[1] in held):  # what a hand carries hits an object
                 carried, other = (a[1], b[1]) if a[1] in held else (b[1], a[1])
@@ -292,7 +298,10 @@ class PhysicsSimulator:
                 motion.touches.setdefault((a[1], b[1]), round(t, 3))
                 if b[1] in self._touchable.get(self._side_of(a[1]), ()):
                     continue
-            motion.contacts.setdefault((a[1], f"{b[0]}:{b[1]}" if b[0] != "robot" else b[1]), round(t, 3))
+            key = (a[1], f"{b[0]}:{b[1]}" if b[0] != "robot" else b[1])
+            if key not in motion.contacts:
+                motion.contacts[key] = round(t, 3)
+                motion.marks.append(_mark("contact", t, at, f"{key[0]} touches {key[1]} at t = {t:.2f} s"))
 
     def _side_of(self, link: str) -> str | None:
         return next((s for s, a in self.spec.arms.items() if link in a.hand_links), None)
@@ -306,7 +315,8 @@ class PhysicsSimulator:
     def _grasp_now(self, side: str, name: str) -> pin.SE3:
         return self.kin.tcp_pose(self._measured_q(), side).inverse() * self._object_pose(name).to_se3()
 
-    def _dropped(self, t: float) -> str | None:
+    def _dropped(self, t: float) -> tuple[str, tuple] | None:
+        """A held object that left its hand: (the message, where it is)."""
         for side, name in self._holding.items():
             ref = self.grasped.get((side, name))
             if ref is None:
@@ -315,7 +325,7 @@ class PhysicsSimulator:
             if off > DROP_M:
                 p = self._object_pose(name).position
                 return (f"{name} dropped from the {side} hand at t = {t:.2f} s: {off * 1000:.0f} mm off its grasp, "
-                        f"at ({p[0]:.3f}, {p[1]:.3f}, {p[2]:.3f} m)")  # fmt: skip
+                        f"at ({p[0]:.3f}, {p[1]:.3f}, {p[2]:.3f} m)"), p  # fmt: skip
         return None
 
     def _frame(self, t: float, q_plan) -> dict:
@@ -379,7 +389,7 @@ class PhysicsSimulator:
         out = Execution(not dropped, motion.physical_s, frames=frames or [], chain_error=ex.chain_error)
         if dropped:
             out.problems.append(dropped)
-        out.physics = self._summary(motion, before)
+        out.physics = self._summary(motion, before, t0)
         out.physics["sag_split"] = self._sag_split(world, traj, idx)
         if not self.compensate:
             self.believed = world.q.copy()
@@ -425,12 +435,13 @@ class PhysicsSimulator:
             problems.append(dropped)
         for s, name in taken.items():
             self.grasped[(s, name)] = Pose.from_se3(self._grasp_now(s, name))
+            self._slip_marked.discard((s, name))
         self.held = now
         self._holding = dict(now)
         if placing and op.object:
             self.targets[op.object] = target_pose(op, self.scene, world.state)
         out = Execution(not problems, motion.physical_s, problems=problems, frames=frames or [])
-        out.physics = self._summary(motion, before)
+        out.physics = self._summary(motion, before, t0)
         self._measure(world)
         self.wall_s += time.perf_counter() - wall
         self.physical_s += motion.physical_s
@@ -585,7 +596,7 @@ class PhysicsSimulator:
         grasps = {o: self._grasp_now(s, o).translation for s, o in self._holding.items()}
         dropped = self._run(round(seconds / TIMESTEP_S), motion, None, t0)
         out = Execution(not dropped, motion.physical_s, problems=[dropped] if dropped else [])
-        out.physics = self._summary(motion, before)
+        out.physics = self._summary(motion, before, t0)
         out.physics["slip_mm"] = {o: round(1000 * float(np.linalg.norm(self._grasp_now(s, o).translation - grasps[o])), 3)
                                   for s, o in self._holding.items()}  # fmt: skip  # while held, not since the grasp
         self._measure(world)
@@ -670,15 +681,20 @@ class PhysicsSimulator:
                 out.setdefault(side, set()).add(b.removeprefix("object:"))
         return {s: tuple(sorted(v)) for s, v in out.items()}
 
-    def _summary(self, motion: _Motion, before: dict[str, Pose]) -> dict:
+    def _summary(self, motion: _Motion, before: dict[str, Pose], t0: float) -> dict:
+        """A motion's or hand action's physics (started at ``t0``), its marks with it."""
+        t_end = t0 + motion.physical_s
         tcp = {s: {"max_mm": round(max(v) * 1000, 2), "rms_mm": round(math.sqrt(float(np.mean(np.square(v)))) * 1000, 2)}
                for s, v in motion.tcp.items() if v}  # fmt: skip
         slip = {}
         for side, name in self._holding.items():  # a two-handed object: its larger slip
             ref = self.grasped.get((side, name))
             if ref is not None:
-                off = round(float(np.linalg.norm(self._grasp_now(side, name).translation - ref.to_se3().translation)) * 1000, 2)
-                slip[name] = max(off, slip.get(name, 0.0))
+                off = float(np.linalg.norm(self._grasp_now(side, name).translation - ref.to_se3().translation))
+                slip[name] = max(round(off * 1000, 2), slip.get(name, 0.0))
+                if off > SLIP_MARK_M and (side, name) not in self._slip_marked:  # once per grasp, when it first goes past
+                    self._slip_marked.add((side, name))
+                    motion.marks.append(_mark("slip", t_end, self._object_pose(name).position, f"{name} slipped {off * 1000:.1f} mm in the {side} hand by t = {t_end:.2f} s"))
         pushed = []
         for name, pose in before.items():
             now = self._object_pose(name)
@@ -687,8 +703,15 @@ class PhysicsSimulator:
             if moved > PUSH_M or turned > PUSH_RAD:
                 by = sorted({link for (link, obj), _ in motion.touches.items() if obj == name})
                 pushed.append({"object": name, "moved_mm": round(moved * 1000, 1), "turned_deg": round(math.degrees(turned), 1), "by": by})
+                motion.marks.append(_mark("push", t_end, now.position, f"{name} pushed {moved * 1000:.0f} mm, turned {math.degrees(turned):.0f} deg"
+                                          + (f" by {', '.join(by)}" if by else "")))  # fmt: skip
         contacts = [{"t_s": t, "link": link, "other": other} for (link, other), t in sorted(motion.contacts.items(), key=lambda kv: kv[1])]
-        return {"tcp_error": tcp, "slip_mm": slip, "contacts": contacts, "pushed": pushed, "physical_s": round(motion.physical_s, 3)}
+        return {"tcp_error": tcp, "slip_mm": slip, "contacts": contacts, "pushed": pushed, "physical_s": round(motion.physical_s, 3),
+                "marks": sorted(motion.marks, key=lambda m: m["t_s"])}  # fmt: skip
+
+
+def _mark(kind: str, t: float, at, text: str) -> dict:
+    return {"kind": kind, "t_s": round(float(t), 3), "at": [round(float(v), 4) for v in at], "text": text}
 
 
 def _sample(traj: Trajectory, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

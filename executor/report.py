@@ -228,6 +228,7 @@ def merge_physics(acc: dict | None, new: dict | None) -> dict | None:
     seen = {(c["link"], c["other"]) for c in acc["contacts"]}
     acc["contacts"] += [c for c in new["contacts"] if (c["link"], c["other"]) not in seen]
     acc["pushed"] += new["pushed"]
+    acc["marks"] = acc.get("marks", []) + new.get("marks", [])
     acc["physical_s"] = round(acc["physical_s"] + new["physical_s"], 3)
     for side, e in new.get("sag_split", {}).items():
         old = acc.setdefault("sag_split", {}).get(side, {})

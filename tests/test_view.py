@@ -238,3 +238,35 @@ def test_replay_shows_two_hands_on_one_object(tmp_path_factory, tmp_path):
     assert "holding cube_r1" in before["arms"]["left"] and "hand-over at" in before["arms"]["left"]
     assert "holding cube_r1" in after["arms"]["right"] and "holding" not in after["arms"]["left"]
     assert errors == [] and js_errors == []
+
+
+@pytest.mark.browser
+def test_a_physics_replay_marks_where_something_went_wrong(tmp_path):
+    """crossing_5_5 puts the right thumb into cube_right: physics pushes it as the hand leaves.
+    The replay lists that push and draws a marker at the cube from the push's time on."""
+    exe = chromium_path()
+    if exe is None:
+        pytest.skip("no chromium on this machine (make test installs Debian's package where it can)")
+    sync_api = pytest.importorskip("playwright.sync_api", reason="playwright is not installed")
+    page_path = tmp_path / "run.html"
+    r = subprocess.run([sys.executable, "-m", "executor.cli", "run", "tasks/crossing.task", "--seed", "1", "--sim", "physics",
+                        "--replay", str(page_path)], cwd=ROOT, capture_output=True, text=True, timeout=600)  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    with sync_api.sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=exe, args=["--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader"])
+        page = browser.new_page(viewport={"width": 1200, "height": 860})
+        page.goto(page_path.as_uri())
+        page.wait_for_function("window.bimanual && window.bimanual.ready", timeout=30000)
+        page.evaluate("window.bimanual.setTime(0)")
+        before = page.evaluate("window.bimanual.marks()")
+        listed = page.locator("#mark-list li").all_inner_texts()
+        page.locator("#mark-list li").first.click()
+        clicked = page.evaluate("window.bimanual.marks()")
+        page.evaluate("window.bimanual.setTime(window.bimanual.duration)")
+        after = page.evaluate("window.bimanual.marks()")
+        js_errors = page.evaluate("window.__errors")
+        browser.close()
+    pushes = [m for m in after if m["kind"] == "push" and "cube_right" in m["text"]]
+    assert pushes and all(m["visible"] for m in after) and not any(m["visible"] for m in before)
+    assert clicked[0]["visible"] and any("cube_right pushed" in t for t in listed)
+    assert js_errors == []

@@ -154,6 +154,8 @@ def page_data(spec: RobotSpec, scene: Scene, doc: dict[str, Any], report: dict[s
         # a physics run: the planned TCP paths (the frames hold the measured motion), drawn as ghost lines
         "ghosts": {side: [f["plan_tcp"][side] for f in frames if f.get("plan_tcp")] for side in spec.arms} if any("plan_tcp" in f for f in frames) else {},
         "success": (report or {}).get("success"),
+        # a physics run: where a grasp slipped, an object fell or was pushed, a link touched something
+        "marks": [m for st in steps for m in (st.get("physics") or {}).get("marks", [])],
     }
 
 

@@ -125,11 +125,22 @@ window.BimanualViewer = function (container, R, S) {
     return line;
   }
 
+  const MARK_COLOR = { drop: 0xc62828, slip: 0xf9a825, push: 0x8e24aa, contact: 0xd81b60 };
+  function marker(at, kind) {  // a physics run: where something went wrong (a ring-less sphere, drawn over everything)
+    const m = new THREE.Mesh(new THREE.SphereGeometry(0.018, 16, 10),
+      new THREE.MeshBasicMaterial({ color: MARK_COLOR[kind] || 0x333333, transparent: true, opacity: 0.85, depthTest: false }));
+    m.position.set(at[0], at[1], at[2]);
+    m.renderOrder = 10;
+    scene.add(m);
+    return m;
+  }
+
   const view = {
     renders: 0,
     poseRobot,
     poseObject,
     ghost,
+    marker,
     show(what, on) { if (what === "wall") wall.visible = on; else bands.forEach((b) => { b.visible = on; }); view.render(); },
     render() { renderer.render(scene, camera); view.renders++; },
     resize() {
