@@ -52,8 +52,9 @@ def run(args: argparse.Namespace) -> int:
     if args.explain:
         explain(r)
     strategies = ", ".join(f"{k} {v}" for k, v in sorted(r.strategies().items()))
-    print(f"{args.out}: {len(r.predictions)} steps ({strategies}), predicted motion {r.predicted_s:.1f} s; the "
-          f"{r.chosen} plan of " + ", ".join(f"{k} {v:.1f} s" for k, v in r.alternatives.items()) + f"; lower bound "
+    chosen = (f"the {r.chosen} plan of " + ", ".join(f"{k} {v:.1f} s" for k, v in r.alternatives.items())
+              if len(r.alternatives) > 1 else f"the {r.chosen} plan")  # fmt: skip
+    print(f"{args.out}: {len(r.predictions)} steps ({strategies}), predicted motion {r.predicted_s:.1f} s; {chosen}; lower bound "
           f"{r.plan.lower_bound_s:.1f} s; planned in {r.timings['total_s']:.2f} s; validated"
           + (f" after {r.rounds} rounds ({len(r.refused)} refusals became constraints)" if r.rounds > 1 else ""))  # fmt: skip
     return 0
