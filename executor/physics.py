@@ -67,6 +67,7 @@ OPPOSED_COS = -0.5  # two grip contacts whose normals are more than 120 deg apar
 CLOSE_MAX_S = 1.5  # a closing hand stops after this long, touching or not
 DROP_M = 0.02  # a held object 2 cm off its grasp has left the hand
 PUSH_M, PUSH_RAD = 0.003, math.radians(3.0)  # an object not held that moved more was pushed
+GRASPS = ("friction", "weld")  # how physics holds a grabbed object: the default, and the ideal-grasp ablation
 SLIP_MARK_M = 0.002  # a held object that slipped more in its hand gets a marker on the replay page
 SAMPLE_TICKS = 5  # TCP errors, contacts and drops are looked at every 10 ms
 FRAME_TICKS = 25  # a replay frame every 50 ms
@@ -100,10 +101,14 @@ class PhysicsSimulator:
     irreversible = True  # what a motion did stays done: a step that fails after one is not undone (runner)
 
     def __init__(self, spec, scene: Scene, resolution_rad: float, *, compensate: bool = True, physics_scene: Scene | None = None,
-                 record: bool = False) -> None:  # fmt: skip
+                 record: bool = False, grasp: str = "friction") -> None:  # fmt: skip
         """``physics_scene``: the world physics runs in, if it is not the one planned in (a
-        table that stands higher than the planner believes)."""
-        self.spec, self.scene, self.compensate, self.record = spec, scene, compensate, record
+        table that stands higher than the planner believes). ``grasp``: "friction" (the
+        default: the fingers hold what they squeeze) or "weld", the ideal-grasp ablation -- a
+        grabbed object is welded to the hand (the fingers still close on it) until it is let go."""
+        if grasp not in GRASPS:
+            raise ValueError(f"grasp must be one of {', '.join(GRASPS)}, got {grasp!r}")
+        self.spec, self.scene, self.compensate, self.record, self.grasp = spec, scene, compensate, record, grasp
         self.physical_scene = physics_scene or scene
         problems = require_physics(spec, self.physical_scene, self.physical_scene.objects)
         missing = sorted(set(scene.objects) - set(self.physical_scene.objects))
@@ -146,7 +151,7 @@ class PhysicsSimulator:
             objects.update({n: o.pose for n, o in self.physical_scene.objects.items() if not world.state.holders_of(n)})
         for side, att in world.state.attachments.items():
             objects[att.object] = Pose.from_se3(self.kin.tcp_pose(world.q, side) * att.tcp_T_object.to_se3())
-        self.pm = build(self.spec, self.physical_scene, objects, world.q)
+        self.pm = build(self.spec, self.physical_scene, objects, world.q, welds=self.grasp == "weld")
         if not self.compensate:
             self.believed = world.q.copy()  # the robot as its controller is commanded: where the plans start
         self.data = mujoco.MjData(self.pm.model)
@@ -172,6 +177,7 @@ class PhysicsSimulator:
         for side, att in world.state.attachments.items():
             self.grasped.setdefault((side, att.object), att.tcp_T_object)
             self.held[side] = att.object
+            self._weld(side, att.object, True)
             open_, closed = self._hand_shapes(side)  # a hand holding at the start squeezes as a grab would
             self.cmd[self.hands[side]] = world.q[self.hands[side]] + np.sign(closed - open_) * self.spec.physics.squeeze[self.hands[side]]
         d.ctrl[pm.actuator] = self.cmd
@@ -423,13 +429,20 @@ class PhysicsSimulator:
         before = {n: self._object_pose(n) for n in self.pm.objects if not world.state.holders_of(n) and n not in involved}
         motion, frames = _Motion(), [] if self.record else None
         problems = []
+        for s in let_go:
+            self._weld(s, self.held[s], False)
         if let_go:  # first the squeeze goes (the fingers stay where they are), then they open: no drag on the object
             self._move_hands({s: self.data.qpos[self.pm.qpos[self.hands[s]]].copy() for s in let_go}, motion, t0, frames, RELAX_S)
         dropped = self._move_hands(goal, motion, t0, frames)
         if dropped:
             problems.append(dropped)
         if taken:
-            problems += self._close_on(taken, motion, t0, frames)
+            missed = self._close_on(taken, motion, t0, frames)
+            if self.grasp == "weld":  # the ablation: held whatever the fingers do
+                for s, name in taken.items():
+                    self._weld(s, name, True)
+            else:
+                problems += missed
         dropped = self._hold(motion, t0, frames)
         if dropped:
             problems.append(dropped)
@@ -446,6 +459,25 @@ class PhysicsSimulator:
         self.wall_s += time.perf_counter() - wall
         self.physical_s += motion.physical_s
         return out
+
+    def _weld(self, side: str, name: str, on: bool) -> None:
+        """The ideal-grasp ablation: weld ``name`` to the hand of ``side`` where it is now (on)
+        or let the weld go (off); nothing with friction grasps."""
+        k = self.pm.welds.get((side, name)) if self.pm is not None else None
+        if k is None:
+            return
+        m, d = self.pm.model, self.data
+        if on:
+            b1, b2 = m.eq_obj1id[k], m.eq_obj2id[k]
+            R1 = d.xmat[b1].reshape(3, 3)
+            inv, rel = np.zeros(4), np.zeros(4)
+            mujoco.mju_negQuat(inv, d.xquat[b1])
+            mujoco.mju_mulQuat(rel, inv, d.xquat[b2])
+            m.eq_data[k, 0:3] = 0.0
+            m.eq_data[k, 3:6] = R1.T @ (d.xpos[b2] - d.xpos[b1])  # the object in the hand body's frame, as it is
+            m.eq_data[k, 6:10] = rel
+            m.eq_data[k, 10] = 1.0  # torquescale
+        d.eq_active[k] = 1 if on else 0
 
     def _loosened(self, side: str) -> np.ndarray:
         """The hand's fingers backed off from where they hold by twice their squeeze, at least
@@ -613,6 +645,7 @@ class PhysicsSimulator:
             placements[name] = {"error_mm": round(e_m * 1000, 2), "error_deg": round(math.degrees(e_rad), 2)}
         return {
             "compensate": self.compensate,
+            "grasp": self.grasp,
             "placements": placements,
             "physical_s": round(self.physical_s, 3),
             "wall_s": round(self.wall_s, 3),

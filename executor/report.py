@@ -177,7 +177,8 @@ def physics_lines(report: RunReport) -> list[str]:
     phys = report.physics
     if phys is None:
         return []
-    out = [f"physics ({'compensated' if phys['compensate'] else 'not compensated'}): per step the largest TCP error planned vs measured, slip, unintended contacts, pushes",
+    out = [f"physics ({'compensated' if phys['compensate'] else 'not compensated'}"
+           f"{', ideal grasps: objects welded to the hand (an ablation)' if phys.get('grasp') == 'weld' else ''}): per step the largest TCP error planned vs measured, slip, unintended contacts, pushes",
            f"{'step':>4s}  {'TCP L [mm]':>10s} {'TCP R [mm]':>10s} {'slip [mm]':>9s} {'contacts':>8s} {'pushed':>6s}"]  # fmt: skip
     contacts = drops = 0
     for st in report.steps:

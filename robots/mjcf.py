@@ -31,7 +31,7 @@ it; nothing is filled in silently.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import coal
 import mujoco
@@ -69,6 +69,9 @@ class PhysicsModel:
     objects: dict[str, int]  # object -> free body id
     object_qpos: dict[str, int]  # object -> qpos address of its free joint (x y z qw qx qy qz)
     owner: list[tuple[str, str]]  # per geom: ("robot", link) | ("object", name) | ("obstacle", name)
+    #: with ``welds``: (side, object) -> an inactive weld of the object to that hand's TCP body
+    #: (the "ideal grasp" ablation: executor/physics.py activates it at a grab)
+    welds: dict[tuple[str, str], int] = field(default_factory=dict)
 
     def to_xml(self) -> str:
         return self.spec.to_xml()
@@ -106,9 +109,10 @@ def below(m: pin.Model, k: int, j: int) -> bool:
     return False
 
 
-def build(spec: RobotSpec, scene: Scene, objects: dict[str, Pose], q: np.ndarray) -> PhysicsModel:
+def build(spec: RobotSpec, scene: Scene, objects: dict[str, Pose], q: np.ndarray, welds: bool = False) -> PhysicsModel:
     """The model with the robot at ``q`` and the movable ``objects`` at their poses (a held
-    object is among them, where the hand holds it)."""
+    object is among them, where the hand holds it); ``welds``: an inactive weld per hand and
+    object, for the ideal-grasp ablation."""
     problems = require_physics(spec, scene, objects)
     if problems:
         raise InputFileError(problems)
@@ -173,6 +177,15 @@ def build(spec: RobotSpec, scene: Scene, objects: dict[str, Pose], q: np.ndarray
             g.solref = list(GRIP_SOLREF)
             owner[g.name] = ("object", name)
     _exclude(ms, spec, links, fingers)
+    weld_names = {}
+    if welds:
+        for side, arm in spec.arms.items():
+            hand_body = links[m.frames[m.getFrameId(arm.tcp)].parentJoint]
+            for name in objects:
+                e = ms.add_equality(name=f"weld:{side}:{name}", type=mujoco.mjtEq.mjEQ_WELD, objtype=mujoco.mjtObj.mjOBJ_BODY,
+                                    name1=hand_body, name2=f"object:{name}", active=False)  # fmt: skip
+                e.solref = list(GRIP_SOLREF)
+                weld_names[(side, name)] = e.name
     for k, jn in enumerate(spec.joint_names):
         a = ms.add_actuator(name=jn, target=jn, trntype=mujoco.mjtTrn.mjTRN_JOINT)
         a.set_to_position(kp=float(phys.stiffness[k]), kv=0.0)
@@ -188,6 +201,7 @@ def build(spec: RobotSpec, scene: Scene, objects: dict[str, Pose], q: np.ndarray
         {n: model.body(f"object:{n}").id for n in objects},
         {n: model.jnt_qposadr[model.joint(f"object:{n}").id] for n in objects},
         [owner[model.geom(g).name] for g in range(model.ngeom)],
+        {k: model.equality(n).id for k, n in weld_names.items()},
     )
     _damp(out, q, phys.damping_ratio)
     return out

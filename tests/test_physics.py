@@ -129,6 +129,24 @@ def test_a_hand_that_squeezes_too_weakly_drops_the_cube_and_the_step_fails_sayin
     assert re.search(r"cube_9 dropped from the left hand at t = [\d.]+ s: \d+ mm off its grasp", failed.message), failed.message
 
 
+def test_the_weld_ablation_holds_what_the_weak_hand_drops_and_says_so(tmp_path, capsys):
+    """The ideal grasp (``--grasp weld``) is an ablation: the object is welded to the hand at the
+    grab, whatever the fingers do -- the same too-weak hand carries the cube; the report and
+    the end-of-run table say the grasps were welded."""
+    weak = _weak_profile(tmp_path)
+    scene = _scene_with(tmp_path, "weak_scene.yaml", lambda raw: raw.update(robot=str(weak)))
+    task = _task(tmp_path, LIFT, scene)
+    _, _, report = _physics_run(task, grasp="weld")
+    assert report.success, [s.message for s in report.steps]
+    assert report.physics["grasp"] == "weld" and max(report.steps[-1].physics["slip_mm"].values()) < 1.0
+    path = tmp_path / "t.task"
+    assert main(["run", str(path), "--sim", "physics", "--grasp", "weld", "--seed", "1"]) == 0
+    out = capsys.readouterr().out
+    assert "ideal grasps: objects welded to the hand (an ablation)" in out
+    assert main(["run", str(path), "--grasp", "weld"]) == 2  # an option of physics only
+    assert "--grasp weld needs --sim physics" in capsys.readouterr().err
+
+
 def test_a_table_higher_than_planned_is_an_unintended_contact_naming_the_link_and_the_time(tmp_path):
     def raise_table(raw):  # the main table 2 cm higher, with what stands on it; no slots
         for o in raw["obstacles"]:

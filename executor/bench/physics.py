@@ -37,37 +37,38 @@ def add_arguments(p) -> None:
 def run(args):
     tasks = [t.strip() for t in args.tasks.split(",") if t.strip()] or _task_names()
     seed = args.seed or 1
-    runs = [(t, True) for t in tasks] + ([("dlr_logo", False)] if "dlr_logo" in tasks else [])
+    # the DLR logo again without compensation, and with the ideal-grasp ablation (welded)
+    runs = [(t, True, "friction") for t in tasks] + ([("dlr_logo", False, "friction"), ("dlr_logo", True, "weld")] if "dlr_logo" in tasks else [])
     rows = []
     with Progress(len(runs), "physics benchmark") as bar:
-        for name, compensate in runs:
-            rows.append(_run(name, compensate, seed))
-            bar.advance(note=f"{name}{'' if compensate else ' uncompensated'}")
+        for name, compensate, grasp in runs:
+            rows.append(_run(name, compensate, seed, grasp))
+            bar.advance(note=f"{name}{'' if compensate else ' uncompensated'}{' welded' if grasp == 'weld' else ''}")
     figures: dict[str, float] = {}
-    print(f"physics benchmark (MuJoCo), seed {seed}: one run per task, compensated unless marked")
+    print(f"physics benchmark (MuJoCo), seed {seed}: one run per task, compensated and held by friction unless marked")
     head = f"  {'task':22s} {'ok':>3s} {'steps':>7s} {'placed':>8s} {'place mm':>8s} {'place deg':>9s} {'TCP mm':>7s} {'slip mm':>7s} {'drops':>5s} {'contacts':>8s} {'pushes':>6s} {'x real':>6s}"
     print(head)
     for r in rows:
-        label = r["task"] + ("" if r["compensate"] else " (no comp.)")
+        label = r["task"] + ("" if r["compensate"] else " (no comp.)") + (" (welded)" if r["grasp"] == "weld" else "")
         print(f"  {label:22s} {'yes' if r['success'] else 'NO':>3s} {r['steps_ok']:>3d}/{r['steps']:<3d} {r['placed_ok']:>3d}/{r['placed']:<4d} "
               f"{r['place_mm']:8.1f} {r['place_deg']:9.1f} {r['tcp_mm']:7.1f} {r['slip_mm']:7.1f} {r['drops']:5d} {r['contacts']:8d} "
               f"{r['pushes']:6d} {r['realtime']:6.1f}")  # fmt: skip
-        key = r["task"].replace("/", "_") + ("" if r["compensate"] else "_uncompensated")
+        key = r["task"].replace("/", "_") + ("" if r["compensate"] else "_uncompensated") + ("_welded" if r["grasp"] == "weld" else "")
         figures.update({f"{key}.{k}": v for k, v in r.items() if isinstance(v, (int, float)) and not isinstance(v, bool)})
         figures[f"{key}.success"] = int(r["success"])
         if not r["success"] and r["failure"]:
             print(f"      failed at step {r['failure']}")
-    split = [r for r in rows if r["task"] == "dlr_logo"]
+    split = [r for r in rows if r["task"] == "dlr_logo" and r["grasp"] == "friction"]
     if len(split) == 2:
         _split_table(split[0], split[1], figures)
     return figures, THESIS
 
 
-def _run(name: str, compensate: bool, seed: int) -> dict:
+def _run(name: str, compensate: bool, seed: int, grasp: str = "friction") -> dict:
     task = physics_task(load_task(PROJECT / "tasks" / f"{name}.task"))
-    sim = PhysicsSimulator(task.spec, task.scene, math.radians(1.0), compensate=compensate)
+    sim = PhysicsSimulator(task.spec, task.scene, math.radians(1.0), compensate=compensate, grasp=grasp)
     report = Runner(task, RunSettings(seed=seed, approach_m=APPROACH_M), simulator=sim).run()
-    return {"task": name, "compensate": compensate, **summary(report, len(task.graph.steps))}
+    return {"task": name, "compensate": compensate, "grasp": grasp, **summary(report, len(task.graph.steps))}
 
 
 def summary(report, steps: int) -> dict:

@@ -89,6 +89,14 @@ def add_parser(sub) -> None:
         "model's gravity deflection K^-1 g(q), so the robot stands where the plan says, thesis 6.1.2)",
     )
     p.add_argument(
+        "--grasp",
+        choices=["friction", "weld"],
+        default="friction",
+        help="with --sim physics: friction (the fingers hold what they squeeze; it can slip or fall) or weld, an "
+        "ablation: a grabbed object is welded to the hand until it is let go -- what holding by friction costs, "
+        "measured [default: friction]",
+    )
+    p.add_argument(
         "--physics-scene",
         metavar="YAML",
         help="with --sim physics: the world physics runs in, if not the one planned in (same objects; e.g. a table "
@@ -203,7 +211,8 @@ def _simulator(args: argparse.Namespace, task):
     """The physics simulator of ``--sim physics`` (None: the runner's kinematic one)."""
     from executor.errors import UsageError
 
-    physics_only = [f for f, v in (("--no-compensate", not args.compensate), ("--physics-scene", args.physics_scene)) if v]
+    physics_only = [f for f, v in (("--no-compensate", not args.compensate), ("--physics-scene", args.physics_scene),
+                                   ("--grasp weld", args.grasp == "weld")) if v]  # fmt: skip
     if args.sim != "physics":
         if physics_only:
             raise UsageError(f"{', '.join(physics_only)} needs --sim physics")
@@ -216,7 +225,7 @@ def _simulator(args: argparse.Namespace, task):
 
     scene = load_scene(args.physics_scene) if args.physics_scene else None
     return PhysicsSimulator(task.spec, task.scene, math.radians(args.resolution), compensate=args.compensate, physics_scene=scene,
-                            record=bool(args.trajectory or args.replay or args.timeline))  # fmt: skip
+                            record=bool(args.trajectory or args.replay or args.timeline), grasp=args.grasp)  # fmt: skip
 
 
 def _settings(args: argparse.Namespace) -> RunSettings:
