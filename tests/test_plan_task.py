@@ -94,3 +94,20 @@ def test_a_dual_panda_goal_becomes_a_script_that_runs(tmp_path):
     assert run.returncode == 0, run.stderr[-2000:]
     rep = json.loads(report.read_text())
     assert rep["success"] and rep["totals"]["collisions"] == 0
+
+
+def test_no_pair_of_the_logo_places_crosses_over(logo):
+    """The solver's pairs are uncrossed where both arms reach the targets the other way round
+    (solve.uncrossed): a joint place whose left target lies right of the right one detours
+    (1.5-2x the model's estimate). An earlier plan put cube_4 at L5 and cube_19 at L1."""
+    import re
+
+    from robots.scene import load_scene
+
+    out, _ = logo
+    scene = load_scene(ROOT / "tasks" / "scenes" / "dlr_logo.yaml")
+    text = out.read_text()
+    pairs = re.findall(r"left: place \S+ at (\w+)\n\s+right: place \S+ at (\w+)", text)
+    assert len(pairs) >= 10
+    crossed = [(a, b) for a, b in pairs if scene.slot(a).pose.position[1] < scene.slot(b).pose.position[1] - 1e-9]
+    assert crossed == []

@@ -218,12 +218,41 @@ def evaluate(model: Model, steps: list[Step]) -> tuple[list[Step], float]:
     return steps, max(move_s(s, at[s], home_at[s]) for s in at)
 
 
+def uncrossed(model: Model, steps: list[Step], banned_jobs: set, banned_pairs: set) -> list[Step]:
+    """A pair whose places cross over (the left hand's target to the right of the right
+    hand's) takes its targets the other way round where both arms reach them so and that costs
+    no more than the crossed place at CROSSED_PLACE_FACTOR its estimate: the arms then need not
+    pass each other in a joint motion, which the model's longer-arm estimate undercounts
+    (crossed joint places ran 1.5-2x their estimate in the DLR logo's executed runs). Done after
+    the solver, not in its model: costed there, they made the solver pick other crossed pairs
+    (it never proves this model optimal). (A local search over target and partner swaps with
+    the model's sequence-aware cost was tried too: its cost is no guide -- the DLR logo ran
+    54.9 s instead of 51.4 s, and it took 10 s.)"""
+    index = {j.key: j for j in model.jobs if j.key not in banned_jobs}
+    out = []
+    for st in steps:
+        left, right = st.left, st.right
+        if left and right and left.place_y < right.place_y:
+            l2, r2 = index.get((left.obj, "left", right.target.label)), index.get((right.obj, "right", left.target.label))
+            if l2 and r2 and (l2.target.label, r2.target.label) not in banned_pairs:
+                now = model.step_s(left, right, "grab")[0] + CROSSED_PLACE_FACTOR * model.step_s(left, right, "place")[0]
+                then = sum(model.step_s(l2, r2, ph)[0] for ph in ("grab", "place"))
+                if then <= now:
+                    st = Step(l2, r2)
+        out.append(st)
+    return out
+
+
+CROSSED_PLACE_FACTOR = 1.5  # a crossed pair's place against its estimate, when ``uncrossed`` weighs the other way round
+
+
 def solve(model: Model, seed: int = 1, banned_jobs: set | None = None, banned_pairs: set | None = None) -> Plan | None:
     bound = lower_bound(model, seed, banned_jobs or set())
     got = assign_and_pair(model, seed, banned_jobs or set(), banned_pairs or set()) if bound else None
     if got is None:
         return None
     steps, status = got
+    steps = uncrossed(model, steps, banned_jobs or set(), banned_pairs or set())
     steps, home = order(model, steps)
     return Plan(steps, home, bound[0], f"lower bound {bound[1]}, assignment and pairing {status}")
 
