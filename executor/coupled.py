@@ -49,7 +49,7 @@ from planners.timing import DEFAULT_DT
 from planners.trajectory import Trajectory
 from planners.verify import limit_violations
 from robots.collision import CollisionChecker
-from robots.grasping import tcp_T_object, two_hand_grasp_pairs
+from robots.grasping import hand_grasps, tcp_T_object, two_hand_grasp_pairs
 from robots.ik import IKSolver
 from robots.kinematics import Kinematics
 from robots.world import Attachment, Pose
@@ -198,8 +198,7 @@ class CoupledPlanner:
             raise CoupledError(f"the meeting point {where} lies inside {inside}: {obj} would overlap it there",
                                f"choose a point in free space, {obj} clear of {inside}, or leave `at` out")  # fmt: skip
         X_giver = world.state.attachments[giver].tcp_T_object.to_se3()  # giver TCP -> object
-        height, step = spec.grasp_heights.get(otype.name), spec.grasp_yaw_steps.get(otype.name, 0.0)
-        grasps = [g for grasp in otype.grasps for g in grasp.poses(max(RECEIVER_GRASP_STEP_DEG, step), height)]
+        grasps = hand_grasps(spec, otype, RECEIVER_GRASP_STEP_DEG)
         receiver_hand = world.fork()
         close_on(spec, receiver_hand, receiver, otype.shape)
         counts = {"giver": 0, "receiver_ik": 0, "receiver_free": 0, "backs_off": 0}

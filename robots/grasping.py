@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pinocchio as pin
 
-from robots.scene import MovableObject
+from robots.scene import MovableObject, ObjectType
 from robots.world import Pose
 
 
@@ -19,12 +19,19 @@ def grasp_poses(obj: MovableObject, at: Pose | None = None, step_deg: float | No
     return tuple(Pose.from_se3(base * g) for grasp in obj.type.grasps for g in grasp.poses(step_deg, height))
 
 
-def hand_grasp_poses(spec, obj: MovableObject, at: Pose | None = None, step_deg: float | None = None) -> tuple[Pose, ...]:
-    """:func:`grasp_poses` for ``spec``'s hand: its grasp height and yaw step for the
-    object's type, where its profile gives them (a coarser ``step_deg`` wins)."""
-    name = obj.type.name
-    steps = [x for x in (step_deg, spec.grasp_yaw_steps.get(name)) if x is not None]
-    return grasp_poses(obj, at, max(steps) if steps else None, spec.grasp_heights.get(name))
+def hand_grasps(spec, otype: ObjectType, step_deg: float | None = None) -> list[pin.SE3]:
+    """The TCP poses in the object frame that ``spec``'s hand grasps ``otype`` with: its grasp
+    height and yaw step for the type, where its profile gives them (a coarser ``step_deg`` wins)."""
+    steps = [x for x in (step_deg, spec.grasp_yaw_steps.get(otype.name)) if x is not None]
+    height = spec.grasp_heights.get(otype.name)
+    return [g for grasp in otype.grasps for g in grasp.poses(max(steps) if steps else None, height)]
+
+
+def hand_grasp_poses(spec, obj: MovableObject, at: Pose | None = None) -> tuple[Pose, ...]:
+    """World TCP poses that ``spec``'s hand grasps ``obj`` with, standing at ``at`` (default:
+    its own pose): :func:`hand_grasps` placed there."""
+    base = (at or obj.pose).to_se3()
+    return tuple(Pose.from_se3(base * g) for g in hand_grasps(spec, obj.type))
 
 
 def tcp_T_object(tcp_world: pin.SE3, object_world: pin.SE3) -> Pose:

@@ -82,19 +82,25 @@ class StepContext:
         pred = self.predictions.get(step.index)
         if pred is None or not pred.ok or (pred.decision.strategy is Strategy.JOINT and not pred.decision.goal_pair):
             return [("any goal", goals)]  # nothing predicted, or a forced joint step without a free pair: the planner's goal set
-        tries = []
-        for follow in (False, True) if pred.decision.strategy is Strategy.JOINT else (False,):
-            out = dict(goals)
-            for side, g in goals.items():
-                q = pred.goals.get(side)
-                q = self._reaching(world, side, np.asarray(q, float), g, follow) if g.moves and q is not None and g.configuration is None else None
-                if q is not None:
-                    out[side] = dataclasses.replace(g, poses=(), configuration=q)
-            if any(out[s] is not goals[s] for s in goals) and all(_differs(out, t) for _, t in tries):
-                tries.append(("validation chose, moved onto the object as measured" if follow else "validation chose", out))
-            if not follow:
-                tries.append(("any goal", goals))
+        validated = self._validated(world, pred, goals, follow=False)
+        tries = [("validation chose", validated)] if validated is not goals else []
+        tries.append(("any goal", goals))
+        if pred.decision.strategy is Strategy.JOINT:
+            moved = self._validated(world, pred, goals, follow=True)
+            if moved is not goals and _differs(moved, validated):
+                tries.append(("validation chose, moved onto the object as measured", moved))
         return tries
+
+    def _validated(self, world: World, pred, goals: dict[str, ArmGoal], follow: bool) -> dict[str, ArmGoal]:
+        """``goals`` with each arm's validated configuration where it still reaches (``_reaching``);
+        ``goals`` itself where none does."""
+        out = dict(goals)
+        for side, g in goals.items():
+            q = pred.goals.get(side)
+            q = self._reaching(world, side, np.asarray(q, float), g, follow) if g.moves and q is not None and g.configuration is None else None
+            if q is not None:
+                out[side] = dataclasses.replace(g, poses=(), configuration=q)
+        return out if any(out[s] is not goals[s] for s in goals) else goals
 
     def _reaching(self, world: World, side: str, q: np.ndarray, goal: ArmGoal, follow: bool) -> np.ndarray | None:
         """The validated configuration, where it still puts the TCP on one of the goal's poses in
