@@ -195,7 +195,7 @@ def _blend_time_of(D: float, E: float) -> tuple[float, float]:
 def _speed_change_distance(u: float, w: float, acc: float, jerk: float) -> float:
     """Shortest distance over which a 1-D jerk-limited profile changes speed from u to w."""
     dv = abs(w - u)
-    T = dv / acc + acc / jerk if dv >= acc * acc / jerk else 2.0 * np.sqrt(dv / jerk)
+    T = dv / acc + acc / jerk if dv >= acc * acc / jerk else 2.0 * math.sqrt(dv / jerk)
     return 0.5 * T * (u + w)
 
 
@@ -220,34 +220,40 @@ class _Geometry:
         self.v_full = np.array([lim[0] for lim in self.limits])  # full speed along each segment [rad/s]
         # a corner's velocity change at s x full speed is s times the one at full speed: its
         # blend's D and E (``blend_time``) are s times these, so a corner costs no array work
-        self._D1, self._E1 = np.zeros(len(path)), np.zeros(len(path))
+        D1, E1 = [0.0] * len(path), [0.0] * len(path)
         for i in range(1, len(path) - 1):
             w = np.abs(self.v_full[i] * self.e[i] - self.v_full[i - 1] * self.e[i - 1])
-            self._D1[i], self._E1[i] = float(np.max(w / amax)), float(np.max(w / jmax))
+            D1[i], E1[i] = float(np.max(w / amax)), float(np.max(w / jmax))
+        # the scalars the corner search reads thousands of times, as Python floats (the same values)
+        self._D1, self._E1, self._v, self._len = D1, E1, self.v_full.tolist(), self.lengths.tolist()
+        self._acc, self._jerk = [float(lim[1]) for lim in self.limits], [float(lim[2]) for lim in self.limits]
 
     def corner(self, i: int, s: float) -> _Corner | None:
         """Corner i passed at ``s`` x the full speed of its segments (None: a stop)."""
         if s <= 1e-6:
             return None
-        tau, rho = _blend_time_of(s * float(self._D1[i]), s * float(self._E1[i]))
-        return _Corner(s, tau, rho, 0.5 * tau * s * float(self.v_full[i - 1]), 0.5 * tau * s * float(self.v_full[i]))
+        tau, rho = _blend_time_of(s * self._D1[i], s * self._E1[i])
+        return _Corner(s, tau, rho, 0.5 * tau * s * self._v[i - 1], 0.5 * tau * s * self._v[i])
 
     def fastest_fitting(self, i: int) -> float:
         """The largest speed factor whose blend fits near corner i (the blend grows with the speed)."""
-        room_in = min(BLEND_RADIUS_RAD, SEGMENT_SHARE * self.lengths[i - 1])
-        room_out = min(BLEND_RADIUS_RAD, SEGMENT_SHARE * self.lengths[i])
+        room_in = min(BLEND_RADIUS_RAD, SEGMENT_SHARE * self._len[i - 1])
+        room_out = min(BLEND_RADIUS_RAD, SEGMENT_SHARE * self._len[i])
+        D1, E1, v_in, v_out = self._D1[i], self._E1[i], self._v[i - 1], self._v[i]
 
-        def fits(s):
-            c = self.corner(i, s)
-            return c is None or (c.r_in <= room_in and c.r_out <= room_out)
+        def fits(s):  # corner(i, s) fits, without building it
+            if s <= 1e-6:
+                return True
+            tau = _blend_time_of(s * D1, s * E1)[0]
+            return 0.5 * tau * s * v_in <= room_in and 0.5 * tau * s * v_out <= room_out
 
         return _largest(fits, 1.0)
 
     def piece_fits(self, k: int, a: _Corner | None, b: _Corner | None) -> bool:
         """Can the straight piece on segment k change speed from corner a's to corner b's in its room?"""
-        room = self.lengths[k] - (a.r_out if a else 0.0) - (b.r_in if b else 0.0)
-        u, w = (a.speed if a else 0.0) * self.v_full[k], (b.speed if b else 0.0) * self.v_full[k]
-        return room >= 0 and _speed_change_distance(u, w, self.limits[k][1], self.limits[k][2]) <= room * (1 - 1e-6)
+        room = self._len[k] - (a.r_out if a else 0.0) - (b.r_in if b else 0.0)
+        u, w = (a.speed if a else 0.0) * self._v[k], (b.speed if b else 0.0) * self._v[k]
+        return room >= 0 and _speed_change_distance(u, w, self._acc[k], self._jerk[k]) <= room * (1 - 1e-6)
 
 
 def _largest(ok: Callable[[float], bool], hi: float) -> float:
@@ -310,17 +316,40 @@ def time_continuous(
     is_valid: Callable[[np.ndarray], bool] | None = None,
     resolution_rad: float = float(np.radians(1.0)),
     max_deviation_rad: float = MAX_DEVIATION_RAD,
+    polyline_free: Callable[[np.ndarray], bool] | None = None,
 ) -> tuple[Trajectory, BlendStats]:
     """Time a piecewise-linear path (k x n) [rad] with blended corners.
 
-    ``is_valid``: the planner's state check for the blends (None: only the deviation bound).
+    ``is_valid``: the planner's state check for the blends (None: only the deviation bound);
+    ``polyline_free``: the same check for a blend's samples and the states between them at
+    the resolution in one call (the fast core's), used instead of ``is_valid`` when given.
     """
+    path, pieces, stats = _blended(
+        path, max_velocity, max_acceleration, max_jerk, dt, is_valid, resolution_rad, max_deviation_rad, polyline_free
+    )
+    if pieces is None:
+        return Trajectory.hold(joint_names, path[0], dt), stats
+    return Trajectory.from_pieces(pieces, joint_names, path[-1], dt), stats
+
+
+def continuous_duration(path: np.ndarray, max_velocity, max_acceleration, max_jerk, dt: float) -> float:
+    """The duration ``time_continuous`` (without a state check) gives the path, without
+    sampling its trajectory: to compare candidate paths by how quickly they run."""
+    _, pieces, _ = _blended(path, max_velocity, max_acceleration, max_jerk, dt, None, 0.0, MAX_DEVIATION_RAD, None)
+    return float(np.cumsum([p.duration for p in pieces if p.duration > 0])[-1]) if pieces else 0.0
+
+
+def _blended(path, max_velocity, max_acceleration, max_jerk, dt, is_valid, resolution_rad, max_deviation_rad, polyline_free):
+    """``time_continuous``'s pieces: (the path without repeated points, the pieces or None
+    for a single point, the stats)."""
     path = np.asarray(path, float)
     keep = [0] + [k for k in range(1, len(path)) if np.max(np.abs(path[k] - path[k - 1])) >= 1e-12]
     path = path[keep]
     m = len(path)
     if m == 1:
-        return Trajectory.hold(joint_names, path[0], dt), BlendStats(0, 0, 0, 0.0)
+        return path, None, BlendStats(0, 0, 0, 0.0)
+    if polyline_free is None and is_valid is not None:
+        polyline_free = lambda P: _states_free(P, is_valid, resolution_rad)  # noqa: E731
     vmax, amax, jmax = (np.asarray(x, float) for x in (max_velocity, max_acceleration, max_jerk))
     g = _Geometry(path, vmax, amax, jmax)
     e, v_full, limits = g.e, g.v_full, g.limits
@@ -355,7 +384,7 @@ def time_continuous(
                 step = 0.5 * max(float(np.linalg.norm(blend.v_in)), float(np.linalg.norm(blend.v_in + blend.dv))) * dt / 4
                 dist = np.minimum(distances_to_segment(fine, path[k], path[i]), distances_to_segment(fine, path[i], path[i + 1]))
                 dev = float(np.max(dist)) + step
-                ok = dev <= max_deviation_rad and (is_valid is None or _states_free(_samples(blend, dt), is_valid, resolution_rad))
+                ok = dev <= max_deviation_rad and (polyline_free is None or polyline_free(_samples(blend, dt)))
                 checked[key] = (ok, dev)
             ok, dev = checked[key]
             devs.append(dev)
@@ -371,8 +400,7 @@ def time_continuous(
                 changed = True
         if not changed:
             raise PlannersError("Ruckig could not time a rest-to-rest piece of the path")
-    trajectory = Trajectory.from_pieces(pieces, joint_names, path[-1], dt)
     interior = range(1, m - 1)
-    return trajectory, BlendStats(
+    return path, pieces, BlendStats(
         m - 2, sum(1 for i in interior if corners[i] is None), sum(1 for i in interior if level[i] > 0), max(devs)
     )

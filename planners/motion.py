@@ -18,7 +18,7 @@ import numpy as np
 import pinocchio as pin
 
 from planners import approach
-from planners.blend import MAX_DEVIATION_RAD, distances_to_segment, time_continuous
+from planners.blend import MAX_DEVIATION_RAD, continuous_duration, distances_to_segment, time_continuous
 from planners.errors import InvalidRequestError
 from planners.ompl_backend import PLANNERS, plan_geometric
 from planners.request import COLLISION_BACKENDS, JointGoal, PlanRequest, PlanResult, PlanStatus, PoseGoal, Timings
@@ -285,7 +285,11 @@ class MotionPlanner:
             (self.spec.velocity[idx], self.spec.acceleration[idx], self.spec.jerk[idx]),
         )
         if req.timing == "continuous":
-            traj, blend = time_continuous(path, names, *limits, self.dt, is_valid, req.resolution_rad)
+            polyline = None
+            if req.collision == "fast":  # a blend's samples and the states between them in one call
+                q = np.asarray(req.start, float).copy()
+                polyline = lambda P: checker.polyline_free(q, idx, P, req.resolution_rad) < 0  # noqa: E731
+            traj, blend = time_continuous(path, names, *limits, self.dt, is_valid, req.resolution_rad, polyline_free=polyline)
             result.corners, result.corner_stops, result.max_deviation_rad = blend.corners, blend.stops, blend.max_deviation_rad
             tolerance = MAX_DEVIATION_RAD
         else:
@@ -431,7 +435,7 @@ class MotionPlanner:
                         used, free = _lifts(lifted, segment_free, start, g, fractions, OVER_THE_TOP_TRIES - tries, deadline)
                     tries += used
                 if free:  # the quickest to run of the first few
-                    return min(free, key=lambda p: time_continuous(p, names, *limits, self.dt)[0].duration), k
+                    return min(free, key=lambda p: continuous_duration(p, *limits, self.dt)), k
         return None, -1
 
     def _lifts_compiled(

@@ -34,37 +34,44 @@ def _rotation(axis, angle, out):
 
 
 @njit(cache=True)
-def _mm(A, B):
-    """3 x 3 product without BLAS (numba's ``@`` would need scipy)."""
-    C = np.empty((3, 3))
+def _mm_to(A, B, C):
+    """C = A B for 3 x 3, without BLAS (numba's ``@`` would need scipy); C apart from A and B."""
     for i in range(3):
         for j in range(3):
             C[i, j] = A[i, 0] * B[0, j] + A[i, 1] * B[1, j] + A[i, 2] * B[2, j]
-    return C
 
 
 @njit(cache=True)
-def _mv(A, v):
-    out = np.empty(3)
-    for i in range(3):
-        out[i] = A[i, 0] * v[0] + A[i, 1] * v[1] + A[i, 2] * v[2]
-    return out
-
-
-@njit(cache=True)
-def _fk(q, base_R, base_p, joint_R, joint_p, axes, tcp_R, tcp_p, origins, zs):
-    """TCP rotation and position; fills every joint's origin and axis in the base frame."""
-    R = base_R.copy()
-    p = base_p.copy()
-    Rj = np.empty((3, 3))
+def _fk(q, base_R, base_p, joint_R, joint_p, axes, tcp_R, tcp_p, origins, zs, R, p, T, Rj, R_out, p_out):
+    """TCP rotation ``R_out`` and position ``p_out``; fills every joint's origin and axis in the
+    base frame. ``R``, ``p``, ``T``, ``Rj``: scratch (no allocation per iteration: the solve's
+    loop allocated ~40 small arrays an iteration, most of its time; the same sums in the same order)."""
+    for r in range(3):
+        p[r] = base_p[r]
+        for c in range(3):
+            R[r, c] = base_R[r, c]
     for i in range(q.shape[0]):
-        p = p + _mv(R, joint_p[i])
-        R = _mm(R, joint_R[i])
-        origins[i] = p
-        zs[i] = _mv(R, axes[i])
-        _rotation(axes[i], q[i], Rj)
-        R = _mm(R, Rj)
-    return _mm(R, tcp_R), p + _mv(R, tcp_p)
+        jp = joint_p[i]
+        for r in range(3):
+            T[0, r] = R[r, 0] * jp[0] + R[r, 1] * jp[1] + R[r, 2] * jp[2]
+        for r in range(3):
+            p[r] = p[r] + T[0, r]
+        _mm_to(R, joint_R[i], T)
+        ax = axes[i]
+        for r in range(3):
+            origins[i, r] = p[r]
+            for c in range(3):
+                R[r, c] = T[r, c]
+        for r in range(3):
+            zs[i, r] = R[r, 0] * ax[0] + R[r, 1] * ax[1] + R[r, 2] * ax[2]
+        _rotation(ax, q[i], Rj)
+        _mm_to(R, Rj, T)
+        for r in range(3):
+            for c in range(3):
+                R[r, c] = T[r, c]
+    _mm_to(R, tcp_R, R_out)
+    for r in range(3):
+        p_out[r] = p[r] + (R[r, 0] * tcp_p[0] + R[r, 1] * tcp_p[1] + R[r, 2] * tcp_p[2])
 
 
 @njit(cache=True)
@@ -82,10 +89,9 @@ def _error(R, p, Rt, pt, e):
 
 
 @njit(cache=True)
-def _solve6(A, b):
-    """A x = b for a symmetric positive definite 6 x 6 A (Cholesky); b is overwritten."""
+def _solve6(A, b, L):
+    """A x = b for a symmetric positive definite 6 x 6 A (Cholesky); b is overwritten; L: scratch."""
     n = 6
-    L = np.zeros((n, n))
     for i in range(n):
         for j in range(i + 1):
             s = A[i, j]
@@ -117,6 +123,10 @@ def dls_solve(base_R, base_p, joint_R, joint_p, axes, tcp_R, tcp_p, lower, upper
     e = np.empty(6)
     J = np.empty((6, n))
     A = np.empty((6, 6))
+    L = np.empty((6, 6))
+    y = np.empty(6)
+    Rw, pw, T, Rj = np.empty((3, 3)), np.empty(3), np.empty((3, 3)), np.empty((3, 3))  # scratch of _fk
+    R, p = np.empty((3, 3)), np.empty(3)  # the TCP's pose
     count = 0
     tried = 0
     for s in range(seeds.shape[0]):
@@ -125,7 +135,7 @@ def dls_solve(base_R, base_p, joint_R, joint_p, axes, tcp_R, tcp_p, lower, upper
         tried += 1
         q = seeds[s].copy()
         for _ in range(max_iter):
-            R, p = _fk(q, base_R, base_p, joint_R, joint_p, axes, tcp_R, tcp_p, origins, zs)
+            _fk(q, base_R, base_p, joint_R, joint_p, axes, tcp_R, tcp_p, origins, zs, Rw, pw, T, Rj, R, p)
             _error(R, p, Rt, pt, e)
             ep = math.sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2])
             er = math.sqrt(e[3] * e[3] + e[4] * e[4] + e[5] * e[5])
@@ -155,7 +165,9 @@ def dls_solve(base_R, base_p, joint_R, joint_p, axes, tcp_R, tcp_p, lower, upper
                     for i in range(n):
                         acc += J[a, i] * J[b, i]
                     A[a, b] = acc + (damping * damping if a == b else 0.0)
-            y = _solve6(A, e.copy())
+            for a in range(6):
+                y[a] = e[a]
+            _solve6(A, y, L)
             for i in range(n):
                 dq = 0.0
                 for a in range(6):

@@ -107,3 +107,26 @@ def test_pieces_sampled_at_once_equal_sampled_one_by_one():
             many = piece.sample(ts)
             for k in range(3):
                 np.testing.assert_allclose(many[k], np.array([o[k] for o in one]), rtol=0, atol=1e-12)
+
+
+def test_duration_alone_and_one_call_check_give_the_same_timing():
+    """``continuous_duration`` is the duration ``time_continuous`` gives, to the last bit; a
+    ``polyline_free`` check (the fast core's one call) times exactly as the state check does."""
+    from planners.blend import continuous_duration
+    from planners.smoothing import segment_states
+
+    rng = np.random.default_rng(7)
+    for _ in range(10):
+        path = np.cumsum(rng.normal(0.0, 0.4, (5, 7)), axis=0)
+        assert continuous_duration(path, V, A, J, 0.01) == time_continuous(path, NAMES, V, A, J, 0.01)[0].duration
+    names, v, a, j = ("x", "y"), np.full(2, 1.0), np.full(2, 2.0), np.full(2, 20.0)
+    path = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]])
+    disc = lambda q: np.linalg.norm(q - [0.9, 0.08]) > 0.05  # noqa: E731  (where the fast blend cuts the corner)
+
+    def polyline(P):
+        return disc(P[0]) and all(disc(s) for k in range(1, len(P)) for s in segment_states(P[k - 1], P[k], 0.002))
+
+    one, s1 = time_continuous(path, names, v, a, j, 0.01, is_valid=disc, resolution_rad=0.002)
+    two, s2 = time_continuous(path, names, v, a, j, 0.01, polyline_free=polyline, resolution_rad=0.002)
+    np.testing.assert_array_equal(one.positions, two.positions)
+    assert s1 == s2 and s1.shrunk == 1

@@ -37,6 +37,14 @@ def add_arguments(p) -> None:
     )
     p.add_argument("--robot", default="", help="the tasks under tasks/ whose scene names this robot (e.g. panda_dual)")
     p.add_argument("--strategies", default=",".join(STRATEGIES), help=f"comma-separated [default: {','.join(STRATEGIES)}]")
+    p.add_argument(
+        "--repeat",
+        type=int,
+        default=1,
+        metavar="N",
+        help="run each task and strategy N times: planning is then the median (wall-clock time on a shared "
+        "machine is noisy), its range printed beside it; the same seed must give the same motion [default: 1]",
+    )
 
 
 def run(args):
@@ -52,16 +60,18 @@ def run(args):
     for t in tasks:
         if not (PROJECT / "tasks" / f"{t}.task").is_file():
             raise UsageError(f"no task tasks/{t}.task; available: {', '.join(_task_names())}")
+    if args.repeat < 1:
+        raise UsageError(f"--repeat must be at least 1, got {args.repeat}")
     figures: dict[str, float] = {}
     rows = []
     seed = args.seed or 1
-    with Progress(len(tasks) * len(strategies), "task benchmark") as bar:
+    with Progress(len(tasks) * len(strategies) * args.repeat, "task benchmark") as bar:
         for t in tasks:
             task = load_task(PROJECT / "tasks" / f"{t}.task")
             for s in strategies:
-                report = Runner(task, RunSettings(seed=seed, strategy=s)).run()
-                tot = report.totals()
                 key = f"{t}.{s}"
+                report, tot, spread = _repeated(task, RunSettings(seed=seed, strategy=s), args.repeat, key, bar)
+                figures[f"{key}.planning_min_s"], figures[f"{key}.planning_max_s"] = spread
                 figures[f"{key}.success"] = float(report.success)
                 figures[f"{key}.steps_done"] = float(len(report.steps))
                 figures[f"{key}.planning_s"] = tot["planning_s"]
@@ -70,22 +80,40 @@ def run(args):
                 figures[f"{key}.collisions"] = float(tot["collisions"])
                 used = ", ".join(f"{k} {v['steps']}" for k, v in tot["by_strategy"].items() if v["steps"])
                 fail = next((st for st in report.steps if st.status != "ok"), None)
-                rows.append((t, s, report.success, len(report.steps), len(task.graph.steps), tot, used, fail))
-                bar.advance(note=key)
+                rows.append((t, s, report.success, len(report.steps), len(task.graph.steps), tot, used, fail, spread))
     robot = f", robot {args.robot}" if args.robot else ""
-    print(f"task benchmark, seed {seed}{robot}: planning and motion totals per strategy (thesis 5.3/5.4, 5.6, 6.1)")
+    runs = f", planning the median of {args.repeat} runs (range in brackets)" if args.repeat > 1 else ""
+    print(f"task benchmark, seed {seed}{robot}: planning and motion totals per strategy (thesis 5.3/5.4, 5.6, 6.1){runs}")
     print(
         f"{'task':14s} {'strategy':10s} {'result':8s} {'steps':>7s} {'plan [s]':>9s} {'motion [s]':>10s} {'total [s]':>9s}  thesis total  strategies used"
     )
-    for t, s, ok, done, n, tot, used, fail in rows:
+    for t, s, ok, done, n, tot, used, fail, (lo, hi) in rows:
         th = THESIS.get(f"{t}.{s}.total_s")
         thesis = f"{th:8.1f} s" if th else " " * 10
+        span = f"  [{lo:.2f}-{hi:.2f}]" if args.repeat > 1 else ""
         print(
-            f"{t:14s} {s:10s} {'success' if ok else 'FAILED':8s} {done:3d}/{n:<3d} {tot['planning_s']:9.2f} {tot['execution_s']:10.2f} {tot['planning_s'] + tot['execution_s']:9.1f}  {thesis}  {used}"
+            f"{t:14s} {s:10s} {'success' if ok else 'FAILED':8s} {done:3d}/{n:<3d} {tot['planning_s']:9.2f} {tot['execution_s']:10.2f} {tot['planning_s'] + tot['execution_s']:9.1f}  {thesis}  {used}{span}"
         )
         if fail is not None:
             print(f"{'':21s}step {fail.index} (line {fail.line}): {fail.message[:110]}")
     return figures, THESIS
+
+
+def _repeated(task, settings: RunSettings, repeat: int, key: str, bar):
+    """``repeat`` runs of one task and strategy: (the last report, its totals with the median
+    planning time, (least, most) planning). The same seed must give the same motion."""
+    import statistics
+
+    planning, motions = [], set()
+    for _ in range(repeat):
+        report = Runner(task, settings).run()
+        tot = report.totals()
+        planning.append(tot["planning_s"])
+        motions.add(round(tot["execution_s"], 9))
+        bar.advance(note=key)
+    if len(motions) > 1:
+        print(f"warning: {key}: the same seed gave different motion totals: {sorted(motions)}")
+    return report, {**tot, "planning_s": statistics.median(planning)}, (min(planning), max(planning))
 
 
 def _task_names() -> list[str]:
