@@ -18,6 +18,7 @@ from typing import Protocol
 import numpy as np
 import pinocchio as pin
 
+from executor.frames import motion_frames
 from executor.world import World
 from planners.motion import EXECUTION_PADDING_SHARE
 from planners.smoothing import segment_states
@@ -89,7 +90,7 @@ def execute(
         out.ok, out.duration_s, out.collisions = False, hit[0], hit[1]
         return out
     if record:
-        out.frames = _frames(world, traj, idx, t0)
+        out.frames = motion_frames(world, traj, idx, t0)
     world.q[idx] = traj.end
     return out
 
@@ -136,31 +137,6 @@ def _first_collision(world: World, traj: Trajectory, idx: np.ndarray, resolution
     return None
 
 
-def _frames(world: World, traj: Trajectory, idx: np.ndarray, t0: float) -> list[dict]:
-    """20 frames per second of the motion (and its end): joints, every object's pose (held ones
-    follow their hand) [x, y, z, qx, qy, qz, qw], what each hand holds."""
-    kin = Kinematics(world.spec)
-    qq = world.q.copy()
-    step = max(1, round(0.05 / traj.dt))
-    out = []
-    for k in [*list(range(0, len(traj.times), step)), len(traj.times) - 1]:
-        qq[idx] = traj.positions[k]
-        objects = {n: [*p.position, *p.quaternion] for n, p in world.state.objects.items()}
-        for side, att in world.state.attachments.items():
-            T = kin.tcp_pose(qq, side) * att.tcp_T_object.to_se3()
-            objects[att.object] = [*map(float, T.translation), *map(float, _quat(T.rotation))]
-        out.append(
-            {
-                "t_s": round(t0 + float(traj.times[k]), 4),
-                "q": [round(float(v), 6) for v in qq],
-                "objects": {n: [round(float(v), 6) for v in pose] for n, pose in objects.items()},
-                "held": sorted(a.object for a in world.state.attachments.values()),
-                "held_by": {side: a.object for side, a in sorted(world.state.attachments.items())},
-            }
-        )
-    return out
-
-
 class Simulator(Protocol):
     """What the runner asks of a simulator: run a timed motion on a world (changed only where it
     ran clean), say what happened -- the kinematic one below, MuJoCo in executor/physics.py.
@@ -199,7 +175,3 @@ class KinematicSimulator:
 
     def finish(self, world: World) -> dict | None:
         return None
-
-
-def _quat(R: np.ndarray):
-    return pin.Quaternion(R).coeffs()

@@ -399,7 +399,6 @@ class MotionPlanner:
         """
         full = np.asarray(req.start, float).copy()
         sides = [self._side_of(g) for g in req.groups]
-        names = tuple(self.spec.joint_names[i] for i in idx)
         limits = (self.spec.velocity[idx], self.spec.acceleration[idx], self.spec.jerk[idx])
 
         arm_idx = {side: self.spec.indices(self.spec.arm(side).group) for side in sides}

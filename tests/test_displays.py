@@ -7,7 +7,8 @@ import json
 from pathlib import Path
 
 from executor.cli import main
-from executor.report import RunReport, StepReport, clip
+from executor.report import RunReport, StepReport
+from executor.report_text import clip, step_table
 
 ROOT = Path(__file__).resolve().parent.parent
 SCENE = (ROOT / "tasks" / "scenes" / "cubes_22.yaml").as_posix()
@@ -42,7 +43,7 @@ def test_long_operations_are_never_cut_into_another_name():
     assert clip("grab left cube_13", 40) == "grab left cube_13"
     rep = RunReport("main.task", 1, "auto", "RRTConnect")
     rep.steps.append(StepReport(0, 3, op, ["left", "right"], "joint", "r", status="ok", file="other.task"))
-    table = rep.table()
+    table = step_table(rep)
     assert "other.task:3" in table and "…" in table and "cube_1 " not in table
 
 

@@ -166,7 +166,7 @@ def test_a_table_higher_than_planned_is_an_unintended_contact_naming_the_link_an
     assert contacts, report.steps[0].physics
     assert all(c["other"] == "obstacle:table" and c["link"].startswith("left_f") for c in contacts)
     assert 0.0 < contacts[0]["t_s"] <= report.steps[0].t_end_s + 1.0
-    assert "contact at t = " in "\n".join(__import__("executor.report", fromlist=["physics_lines"]).physics_lines(report))
+    assert "contact at t = " in "\n".join(__import__("executor.report_text", fromlist=["physics_lines"]).physics_lines(report))
 
 
 def test_same_seed_same_physical_result(tmp_path):

@@ -27,7 +27,8 @@ from executor.load import load_task, with_source
 from executor.predict import predict
 from executor.progress import Progress
 from executor.regions import regions_for
-from executor.report import RunReport, physics_lines
+from executor.report import RunReport
+from executor.report_text import physics_lines, step_table, two_hands_lines
 from executor.runner import DEFAULT_DEADLINE_S, Runner, RunSettings
 from executor.view import trajectory
 from planners.approach import APPROACH_M
@@ -267,7 +268,7 @@ def _write_outputs(args: argparse.Namespace, task, runner: Runner) -> tuple[int,
 
 def _summary(args: argparse.Namespace, task, report: RunReport, interrupted: str, replay, exported: int, moved: bool) -> None:
     """The end-of-run table, the strategies and timing in a line each, the verdict, what was written."""
-    print(report.table())
+    print(step_table(report))
     t = report.totals()
     by = t["by_strategy"]
     used = ", ".join(f"{k} {v['steps']}" for k, v in by.items())
@@ -278,7 +279,7 @@ def _summary(args: argparse.Namespace, task, report: RunReport, interrupted: str
     corners, stops = sum(s.corners for s in report.steps), sum(s.corner_stops for s in report.steps)
     dev = max((s.max_deviation_rad for s in report.steps), default=0.0)
     print(f"timing {report.timing}: {corners} path corners, the arm stops at {stops}; largest blend deviation {dev:.3f} rad")
-    for line in report.two_hands():
+    for line in two_hands_lines(report):
         print(line)
     for line in physics_lines(report):
         print(line)

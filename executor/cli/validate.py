@@ -15,7 +15,7 @@ import time
 from collections import Counter
 
 from executor.classify import Strategy
-from executor.report import clip, where
+from executor.report_text import clip, where
 from executor.validation import validate
 
 
