@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from dsl import ast
+from dsl.confine import outside
 from dsl.errors import Diagnostic, DSLError
 from dsl.graph import Edge, Op, OpGraph, OpKind, Step, Target
 from dsl.keywords import closest
@@ -673,8 +674,9 @@ def _same_object_or_slot(ctx: _Ctx, stmt: ast.MoveBoth, env) -> tuple[str, str] 
 def _include(ctx: _Ctx, stmt: ast.Include, env, base: Path) -> None:
     path = (base / stmt.path).resolve()
     key = str(path)
-    if ctx.root is not None and not path.is_relative_to(ctx.root):
-        ctx.error(stmt.span, f"include {stmt.path!r} leaves the server's root", f"scripts may include only files under {ctx.root}")
+    problem = outside(base / stmt.path, ctx.root, "include", stmt.path)
+    if problem:
+        ctx.error(stmt.span, problem, f"scripts may include only files under {ctx.root}")
         return
     if len(ctx.include_stack) > MAX_INCLUDE_DEPTH:
         ctx.error(stmt.span, f"includes nested deeper than {MAX_INCLUDE_DEPTH}", "include fewer levels deep")

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from dsl import ast
+from dsl.confine import outside
 from dsl.errors import Diagnostic, DSLError
 from dsl.graph import OpGraph
 from dsl.lower import lower
@@ -67,8 +68,9 @@ def _scene(path: Path, text: str | None, h, root: Path | None) -> tuple[Scene, P
         )
     span = h.scene_span or h.span
     scene_path = (path.parent / h.scene).resolve()
-    if root is not None and not scene_path.is_relative_to(root.resolve()):
-        raise _fail(path, text, span, f"scene {h.scene!r} leaves the server's root", f"scenes must lie under {root.resolve()}")
+    problem = outside(path.parent / h.scene, root, "scene", h.scene)
+    if problem:
+        raise _fail(path, text, span, problem, f"scenes must lie under {root.resolve()}")
     try:
         return load_scene(scene_path), scene_path
     except InputFileError:
@@ -100,13 +102,9 @@ def robot_outside(robot: str, root: Path | None) -> str | None:
     A robot is named (a folder under ``robots/``) or given as a profile path; with a root
     (a server's) the path must lie inside it, as scenes and includes must.
     """
-    if root is None or Path(robot).suffix not in (".yaml", ".yml"):
+    if Path(robot).suffix not in (".yaml", ".yml"):
         return None
-    if any(ord(ch) < 32 for ch in robot):
-        return f"robot {robot!r} holds a control character"
-    if not Path(robot).resolve().is_relative_to(root.resolve()):
-        return f"robot profile {robot!r} leaves the server's root"
-    return None
+    return outside(robot, root, "robot profile")
 
 
 def _src(path: Path, text: str | None, n: int) -> str:

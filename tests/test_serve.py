@@ -407,6 +407,6 @@ def test_plan_task_refuses_a_goal_it_cannot_reach_and_a_scene_outside_the_root(c
     r = client.post("/api/plan-task", json={"goal": "scene: scenes/crossing.yaml\nplace:\n  cube_99: x\n"})
     assert r.status_code == 422 and "unknown object 'cube_99'" in r.json()["error"]
     r = client.post("/api/plan-task", json={"goal": "scene: ../../etc/x.yaml\nfill: []\n"})
-    assert r.status_code == 422 and "outside the server's root" in r.json()["error"]
+    assert r.status_code == 422 and "leaves the server's root" in r.json()["error"]
     r = client.post("/api/plan-task", json={"goal": "x: 1\n", "path": "../goal.yaml"})
     assert r.status_code == 400 and "leaves the server's root" in r.json()["error"]

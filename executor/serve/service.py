@@ -22,6 +22,7 @@ from typing import Any
 
 import numpy as np
 
+from dsl.confine import outside
 from executor.serve.pool import RunPool
 from executor.serve.store import RunStore
 from executor.validation import Validation, validate
@@ -197,8 +198,9 @@ class RobotService:
         if p.is_absolute() or not rel:
             raise Conflict(f"path {rel!r} must be relative to the server's root")
         full = (self.root / p).resolve()
-        if not full.is_relative_to(self.root):
-            raise Conflict(f"path {rel!r} leaves the server's root")
+        problem = outside(self.root / p, self.root, "path", rel)
+        if problem:
+            raise Conflict(problem)
         if full.suffix != suffix:
             raise Conflict(f"path {rel!r} must end in {suffix}")
         return full

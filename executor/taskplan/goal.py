@@ -20,6 +20,7 @@ from pathlib import Path
 
 import yaml
 
+from dsl.confine import outside
 from executor.errors import InputError
 from executor.yamlfile import read_yaml, where
 from robots.scene import Scene, load_scene
@@ -91,8 +92,9 @@ def load_goal(path: str | Path, text: str | None = None, root: Path | None = Non
     if not isinstance(data.get("scene"), str):
         raise at.error("the goal needs its scene (scene: FILE, relative to the goal file)", _child(top, "scene")[1])
     scene_path = (path.parent / data["scene"]).resolve()
-    if root is not None and not scene_path.is_relative_to(Path(root).resolve()):
-        raise at.error(f"the scene {data['scene']} lies outside the server's root", _child(top, "scene")[1])
+    problem = outside(path.parent / data["scene"], root, "scene", data["scene"])
+    if problem:
+        raise at.error(problem, _child(top, "scene")[1])
     if not scene_path.is_file():
         raise at.error(f"no scene {data['scene']} (relative to the goal: {scene_path})", _child(top, "scene")[1])
     scene = load_scene(scene_path)
