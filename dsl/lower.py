@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from dsl import ast
+from dsl import ast, hands
 from dsl.confine import outside
 from dsl.errors import Diagnostic, DSLError
 from dsl.graph import Edge, Op, OpGraph, OpKind, Step, Target
@@ -318,23 +318,12 @@ def _lower_op(ctx: _Ctx, op: ast.Op, env, label: str | None, step_deadline: floa
         obj = _as_name(ctx, op.object, env, "object", info.objects)
         if obj is None:
             return []
-        other = "right" if arm == "left" else "left"
-        if info.object_hands.get(obj, 1) == 2:
-            ctx.fail(obj, op.span, f"{obj} ({_a(info.object_types.get(obj, 'object'))}) is carried with both hands", f"grab_both {obj}")
-            return []
-        # after an error, go on as if the grab had succeeded: what follows is judged on its own
-        if ctx.held[arm] is not None:
-            held, at = ctx.held[arm]  # type: ignore[misc]
-            ctx.fail(obj, op.span, f"the {arm} hand already holds {held} ({_grabbed(at)})", f"place {held} first", held)
-            ctx.held[arm] = (obj, line)
-            return []
-        if ctx.held[other] is not None and ctx.held[other][0] == obj:  # type: ignore[index]
-            ctx.fail(
-                obj,
-                op.span,
-                f"{obj} is held by the {other} hand ({_grabbed(ctx.held[other][1])})",  # type: ignore[index]
-                "a hand-over needs the other hand to place it first",
-            )
+        n_hands = info.object_hands.get(obj, 1)
+        refusal = hands.grab(ctx.held, arm, obj, n_hands, info.object_types.get(obj, "object"))
+        if refusal is not None:
+            _refuse(ctx, obj, op.span, refusal)
+            if n_hands == 1 and ctx.held[arm] is not None:  # a full hand: go on as if it had grabbed (what follows is judged on its own)
+                ctx.held[arm] = (obj, line)
             return []
         # an object placed earlier may be grabbed again (issue 12.1): it is taken from where it
         # was put, and the slot it filled is free again
@@ -350,13 +339,9 @@ def _lower_op(ctx: _Ctx, op: ast.Op, env, label: str | None, step_deadline: floa
                 _unknown(ctx, op.object.span, "object", str(v), info.objects)
             return []
         obj = v
-        held = ctx.held[arm]
-        if held is None or held[0] != obj:
-            _not_held(ctx, obj, op.span, f"the {arm} hand does not hold {obj} ({_holds(ctx, arm)})", f"grab {arm} {obj} first")
-            return []
-        other = "right" if arm == "left" else "left"
-        if ctx.held[other] is not None and ctx.held[other][0] == obj:  # type: ignore[index]
-            ctx.fail(obj, op.span, f"{obj} is held by both hands: one hand cannot put it down", f"place_both {obj} at SLOT")
+        refusal = hands.place(ctx.held, arm, obj)
+        if refusal is not None:
+            _refuse(ctx, obj, op.span, refusal)
             return []
         n0 = len(ctx.diagnostics)
         target: Target | None = None
@@ -398,11 +383,9 @@ def _lower_op(ctx: _Ctx, op: ast.Op, env, label: str | None, step_deadline: floa
         if op.action == "open" and held is not None:
             # 20.4: opening a hand that holds an object lets go of it where it stands; validation
             # then checks that it rests on a support ("would drop" otherwise)
-            other = "right" if arm == "left" else "left"
-            if ctx.held[other] is not None and ctx.held[other][0] == held[0]:  # type: ignore[index]
-                ctx.fail(
-                    held[0], op.span, f"{held[0]} is held by both hands: one hand cannot let go of it", f"place_both {held[0]} at SLOT"
-                )
+            refusal = hands.let_go(ctx.held, arm)
+            if refusal is not None:
+                _refuse(ctx, held[0], op.span, refusal)
                 return []
             ctx.held[arm] = None
             ctx.placed[held[0]] = ("where the hand let go of it", line)
@@ -429,10 +412,6 @@ def _target(ctx: _Ctx, e: ast.Expr | ast.PoseLiteral, env, obj: str, line: int) 
     return Target(slot=slot)
 
 
-def _a(word: str) -> str:
-    return f"an {word}" if word[:1] in "aeiou" else f"a {word}"
-
-
 def _take_from_slot(ctx: _Ctx, obj: str) -> None:
     """Grabbing an object frees the slot it was placed in."""
     slot = ctx.slot_of.pop(obj, None)
@@ -440,15 +419,11 @@ def _take_from_slot(ctx: _Ctx, obj: str) -> None:
         ctx.filled.pop(slot, None)
 
 
-def _not_held(ctx: _Ctx, obj: str, span: ast.Span, message: str, hint: str) -> None:
-    """A hand does not hold what it should: an error, or a note of the error that caused it."""
-    if not ctx.consequence(obj, span, message):
-        ctx.fail(obj, span, message, hint)
-
-
-def _holds(ctx: _Ctx, arm: str) -> str:
-    held = ctx.held[arm]
-    return f"it holds {held[0]}" if held else "it is empty"
+def _refuse(ctx: _Ctx, obj: str, span: ast.Span, refusal: hands.Refusal) -> None:
+    """A rule of holding refused an operation on ``obj``: an error -- or, where a hand does not
+    hold what it should because of an earlier error about obj, a note of that error."""
+    if not (refusal.follows and ctx.consequence(obj, span, refusal.message)):
+        ctx.fail(obj, span, refusal.message, refusal.hint, *refusal.also)
 
 
 def _lower_two_hand(ctx: _Ctx, stmt: ast.TwoHand, env) -> None:
@@ -459,33 +434,16 @@ def _lower_two_hand(ctx: _Ctx, stmt: ast.TwoHand, env) -> None:
     obj = _as_name(ctx, stmt.object, env, "object", info.objects)
     if obj is None:
         return
-    hands = info.object_hands.get(obj, 1)
+    n_hands = info.object_hands.get(obj, 1)
     kind = info.object_types.get(obj, "object")
     if isinstance(stmt, ast.Handover):
         a, b = stmt.giver, stmt.receiver
         if a == b:
-            ctx.error(
-                span, f"handover of {obj} from the {a} hand to itself", f"handover {obj} from {a} to {'right' if a == 'left' else 'left'}"
-            )
+            ctx.error(span, f"handover of {obj} from the {a} hand to itself", f"handover {obj} from {a} to {hands.other(a)}")
             return
-        if hands == 2:
-            ctx.fail(obj, span, f"{obj} ({_a(kind)}) is carried with both hands: it is not handed over", f"place_both {obj} at SLOT")
-            return
-        held = ctx.held[a]
-        if held is None or held[0] != obj:
-            _not_held(
-                ctx, obj, span, f"the {a} hand does not hold {obj} ({_holds(ctx, a)}): it has nothing to hand over", f"grab {a} {obj} first"
-            )
-            return
-        if ctx.held[b] is not None:
-            full = ctx.held[b]
-            ctx.fail(
-                obj,
-                span,
-                f"the {b} hand cannot take {obj}: it holds {full[0]} ({_grabbed(full[1])})",
-                f"place {b} {full[0]} first",
-                full[0],
-            )  # type: ignore[index]
+        refusal = hands.handover(ctx.held, a, b, obj, n_hands, kind)
+        if refusal is not None:
+            _refuse(ctx, obj, span, refusal)
             return
         pose = None
         if stmt.at is not None:
@@ -496,28 +454,18 @@ def _lower_two_hand(ctx: _Ctx, stmt: ast.TwoHand, env) -> None:
         ops = [Op(0, OpKind.GIVE, a, span, object=obj, pose=pose, deadline_s=deadline),
                Op(0, OpKind.TAKE, b, span, object=obj, pose=pose, deadline_s=deadline)]  # fmt: skip
     elif isinstance(stmt, ast.GrabBoth):
-        if hands != 2:
-            ctx.fail(
-                obj, span, f"{obj} ({_a(kind)}) is held with one hand: grab_both takes a two-handed object", f"grab left {obj} (or right)"
-            )
+        refusal = hands.grab_both(ctx.held, obj, n_hands, kind)
+        if refusal is not None:
+            _refuse(ctx, obj, span, refusal)
             return
-        for arm in ARMS:
-            full = ctx.held[arm]
-            if full is not None:
-                what = f"the {arm} hand already holds {full[0]} ({_grabbed(full[1])})"
-                ctx.fail(obj, span, f"grab_both needs both hands free: {what}", f"place {arm} {full[0]} first", full[0])
-                return
         _take_from_slot(ctx, obj)
         ctx.held["left"] = ctx.held["right"] = (obj, line)
         ops = [Op(0, OpKind.GRAB_BOTH, arm, span, object=obj, deadline_s=deadline) for arm in ARMS]
     else:
-        for arm in ARMS:
-            held = ctx.held[arm]
-            if held is None or held[0] != obj:
-                holder = next((x for x in ARMS if ctx.held[x] is not None and ctx.held[x][0] == obj), arm)  # type: ignore[index]
-                hint = f"grab_both {obj} first" if hands == 2 else f"{obj} is {_a(kind)}, held with one hand: place {holder} {obj} at SLOT"
-                _not_held(ctx, obj, span, f"place_both {obj}: the {arm} hand does not hold it ({_holds(ctx, arm)})", hint)
-                return
+        refusal = hands.place_both(ctx.held, obj, n_hands, kind)
+        if refusal is not None:
+            _refuse(ctx, obj, span, refusal)
+            return
         target = _target(ctx, stmt.target, env, obj, line)
         ctx.held["left"] = ctx.held["right"] = None
         if target is None:
@@ -527,10 +475,6 @@ def _lower_two_hand(ctx: _Ctx, stmt: ast.TwoHand, env) -> None:
         ops = [Op(0, OpKind.PLACE_BOTH, arm, span, object=obj, target=target, deadline_s=deadline) for arm in ARMS]
     ops.sort(key=lambda o: ARMS.index(o.arm))
     _add_step(ctx, ops, span, None, deadline)
-
-
-def _grabbed(line: int) -> str:
-    return f"grabbed on line {line}" if line else "held before this script"
 
 
 def _place_failed(ctx: _Ctx, arm: str, obj: str, n0: int) -> list[Op]:
@@ -734,10 +678,12 @@ def lower(
             continue  # both hands hold it: one warning
         if held is not None and ctx.held["left" if arm == "right" else "right"] == held:
             warned.add(held[0])
-            ctx.warn(end, f"the script ends with {held[0]} held by both hands ({_grabbed(held[1])})", f"place_both {held[0]} at SLOT")
+            ctx.warn(end, f"the script ends with {held[0]} held by both hands ({hands.grabbed(held[1])})", f"place_both {held[0]} at SLOT")
             continue
         if held is not None and held[0] not in ctx.cause:
-            ctx.warn(end, f"the script ends with {held[0]} still in the {arm} hand ({_grabbed(held[1])})", f"place {arm} {held[0]} at SLOT")
+            ctx.warn(
+                end, f"the script ends with {held[0]} still in the {arm} hand ({hands.grabbed(held[1])})", f"place {arm} {held[0]} at SLOT"
+            )
     edges = []
     last: dict[str, int] = {}
     grabbed_from: dict[str, int] = {}
