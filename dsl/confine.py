@@ -19,3 +19,20 @@ def outside(path: str | Path, root: str | Path | None, what: str, shown: str | N
     if not Path(path).resolve().is_relative_to(Path(root).resolve()):
         return f"{what} {shown!r} leaves the server's root"
     return None
+
+
+def under(rel: str, root: Path, suffix: str) -> tuple[Path | None, str]:
+    """A request's path ``rel`` -- relative, under ``root`` once resolved, ending in ``suffix``:
+    (the resolved path, "") or (None, why not)."""
+    if any(ord(ch) < 32 for ch in rel):
+        return None, f"path {rel!r} holds a control character"
+    p = Path(rel)
+    if p.is_absolute() or not rel:
+        return None, f"path {rel!r} must be relative to the server's root"
+    problem = outside(root / p, root, "path", rel)
+    if problem:
+        return None, problem
+    full = (root / p).resolve()
+    if full.suffix != suffix:
+        return None, f"path {rel!r} must end in {suffix}"
+    return full, ""

@@ -22,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from dsl.confine import outside
+from dsl.confine import under
 from executor.serve.pool import RunPool
 from executor.serve.store import RunStore
 from executor.validation import Validation, validate
@@ -192,17 +192,9 @@ class RobotService:
     # -- paths -------------------------------------------------------------------------------
     def inside(self, rel: str, suffix: str) -> Path:
         """``rel`` under the root (symbolic links resolved), with that suffix; Conflict otherwise."""
-        if any(ord(ch) < 32 for ch in rel):
-            raise Conflict(f"path {rel!r} holds a control character")
-        p = Path(rel)
-        if p.is_absolute() or not rel:
-            raise Conflict(f"path {rel!r} must be relative to the server's root")
-        full = (self.root / p).resolve()
-        problem = outside(self.root / p, self.root, "path", rel)
-        if problem:
+        full, problem = under(rel, self.root, suffix)
+        if full is None:
             raise Conflict(problem)
-        if full.suffix != suffix:
-            raise Conflict(f"path {rel!r} must end in {suffix}")
         return full
 
     def listing(self, suffix: str) -> list[str]:
