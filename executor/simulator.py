@@ -104,19 +104,25 @@ def _limit_problems(world: World, traj: Trajectory, idx: np.ndarray, out: Execut
     q = world.q.copy()
     for k in range(len(traj.times)):
         q[idx] = traj.positions[k]
-        bad = spec.limit_violations(q, tol=1e-9)
+        bad = spec.limit_violations(q)
         if bad:
             problems.append(f"t = {traj.times[k]:.3f} s: " + "; ".join(bad))
             break
     chain = chain_errors(world, traj, Kinematics.shared(spec))
     if chain is not None:  # both hands hold one object: they must keep their relative pose
         out.chain_error = chain[:2]
-        if chain[0] > CHAIN_TOLERANCE[0] or chain[1] > CHAIN_TOLERANCE[1]:
-            problems.append(
-                f"t = {chain[2]:.3f} s: the closed chain breaks: the hands' relative pose is off by "
-                f"{chain[0] * 1000:.2f} mm and {math.degrees(chain[1]):.2f} deg (at most 1 mm and 0.5 deg)"
-            )
+        problems += [broken] if (broken := chain_broken(*chain)) else []
     return problems
+
+
+def chain_broken(position_m: float, rotation_rad: float, t_s: float) -> str | None:
+    """Why a closed chain with this largest error (at ``t_s``) breaks, beyond 1 mm or 0.5 deg; None: it holds."""
+    if position_m <= CHAIN_TOLERANCE[0] and rotation_rad <= CHAIN_TOLERANCE[1]:
+        return None
+    return (
+        f"t = {t_s:.3f} s: the closed chain breaks: the hands' relative pose is off by "
+        f"{position_m * 1000:.2f} mm and {math.degrees(rotation_rad):.2f} deg (at most 1 mm and 0.5 deg)"
+    )
 
 
 def _first_collision(world: World, traj: Trajectory, idx: np.ndarray, resolution_rad: float, allowed) -> tuple[float, list[dict]] | None:
@@ -127,8 +133,8 @@ def _first_collision(world: World, traj: Trajectory, idx: np.ndarray, resolution
     )
     q = world.q.copy()
     prev = traj.positions[0]
-    for k in range(len(traj.times)):
-        for s in segment_states(prev, traj.positions[k], resolution_rad) if k else [prev]:
+    for k in range(len(traj.times)):  # the first sample alone, then each segment to the next
+        for s in segment_states(prev, traj.positions[k], resolution_rad):
             q[idx] = s
             if not checker.is_free(q):
                 t = float(traj.times[k])

@@ -38,6 +38,11 @@ WORLD = (12, 24)  # a world pack: float slots, all slots
 PLAN = (11, 26)  # a plan pack: float slots, all slots
 # Q_STATE: [the plan's id, 1 when its set-up is current, 1 when what it checks once is free]
 
+# The edge kernel (_set_up, edge_free, polyline_free) is compiled by a call after each
+# definition rather than by a decorator: mutmut leaves decorated functions alone, and `make
+# mutation` mutates these three with numba's JIT off (tests/mutation/kernel.py). The same
+# compiled code either way.
+
 
 def pack(floats: list[np.ndarray], ints: list[np.ndarray], layout: tuple[int, int]) -> tuple[np.ndarray, np.ndarray]:
     """Flat float and integer arrays holding ``floats`` then ``ints`` (slot s's offset at
@@ -117,7 +122,6 @@ def _world(F, N):
     return _fg(F, N, F_G), _f1(F, N, F_GRID), _i1(N, I_CELLS), _i1(N, I_ITEMS), _i1(N, I_STAMP), _i1(N, I_TOKEN)
 
 
-@njit(cache=True)
 def _set_up(qa, q_full, F, N, B, PF, PN):
     """Forward kinematics at qa; each anchor's pose relative to its parent anchor and each
     geometry's relative to its anchor; the still bodies' box; then what stays the same along
@@ -194,7 +198,9 @@ def _set_up(qa, q_full, F, N, B, PF, PN):
     return True
 
 
-@njit(cache=True)
+_set_up = njit(cache=True)(_set_up)  # pragma: no mutate
+
+
 def edge_free(qa, qb, q_full, resolution, F, N, B, PF, PN):
     """Every state of the edge qa -> qb free: n + 1 states, n = ceil(|qb - qa| / resolution), the
     Euclidean length as OMPL's motion validator and planners.smoothing.segment_states measure it,
@@ -327,7 +333,9 @@ def edge_free(qa, qb, q_full, resolution, F, N, B, PF, PN):
     return True
 
 
-@njit(cache=True)
+edge_free = njit(cache=True)(edge_free)  # pragma: no mutate
+
+
 def polyline_free(P, q_full, resolution, F, N, B, PF, PN):
     """The first k with the edge P[k - 1] -> P[k] colliding at the resolution (0: P[0] itself
     collides), or -1 when the whole polyline is free."""
@@ -337,3 +345,6 @@ def polyline_free(P, q_full, resolution, F, N, B, PF, PN):
         if not edge_free(P[k - 1], P[k], q_full, resolution, F, N, B, PF, PN):
             return k
     return -1
+
+
+polyline_free = njit(cache=True)(polyline_free)  # pragma: no mutate

@@ -1,0 +1,176 @@
+"""The fast core's edge kernel (robots/fast_edge.py: edge_free, its set-up, polyline_free)
+against coal state by state, on edges built to collide exactly where a bug would look away:
+only at the last state, only at the first, only inside, in a still arm, inside one rigid
+body. Small enough to run with numba's JIT off, as `make mutation` runs it."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from planners.smoothing import segment_states
+from robots.collision import CollisionChecker
+from robots.fastcollide import FastChecker
+from robots.world import Attachment, Pose
+
+RES = math.radians(2.0)
+
+
+@pytest.fixture(scope="module")
+def world(spec, scenes):
+    scene = scenes["crossing"]
+    coal = CollisionChecker(spec, scene, scene.initial_state({}), wall=False, moving=list(spec.arm_groups))
+    q0 = spec.configuration("cubes_5_2")
+    assert coal.is_free(q0)
+    return spec, coal, FastChecker(coal), q0, spec.indices("left_arm")
+
+
+def _coal_free(coal, q0, idx, a, b, res=RES) -> bool:
+    q = q0.copy()
+    for s in segment_states(a, b, res) if res > 0 else [a]:
+        q[idx] = s
+        if not coal.is_free(q):
+            return False
+    return True
+
+
+def _into_collision(spec, coal, q0, idx, seed):
+    """A free start a, a direction d and the first t (to 1e-4) at which a + t d collides, found by coal."""
+    rng = np.random.default_rng(seed)
+    a = q0[idx].copy()
+    for _ in range(200):
+        d = rng.normal(0.0, 1.0, len(idx))
+        d /= np.linalg.norm(d)
+        ts = np.arange(1, 200) * RES / 4  # up to ~1.7 rad, finer than the kernel's spacing
+        q = q0.copy()
+        for k, t in enumerate(ts):
+            q[idx] = np.clip(a + t * d, spec.lower[idx], spec.upper[idx])
+            if not coal.is_free(q):
+                lo, hi = (ts[k - 1] if k else 0.0), t
+                while hi - lo > 1e-4:
+                    mid = 0.5 * (lo + hi)
+                    q[idx] = a + mid * d
+                    lo, hi = (mid, hi) if coal.is_free(q) else (lo, mid)
+                if np.all(a + hi * d >= spec.lower[idx]) and np.all(a + hi * d <= spec.upper[idx]):
+                    return a, d, hi
+                break
+    raise AssertionError("no collision found along 200 directions")
+
+
+def test_a_collision_at_the_last_state_only_or_the_first_only_is_found(world):
+    spec, coal, fast, q0, idx = world
+    a, d, t = _into_collision(spec, coal, q0, idx, seed=3)
+    hit, before = a + t * d, a + (t - 2e-4) * d
+    assert _coal_free(coal, q0, idx, a, before) and not _coal_free(coal, q0, idx, a, hit)
+    assert fast.edge_free(q0, idx, a, before, RES)  # every state free
+    assert not fast.edge_free(q0, idx, a, hit, RES)  # only the end collides
+    assert not fast.edge_free(q0, idx, hit, a, RES)  # only the start collides
+    assert not fast.edge_free(q0, idx, hit, hit, RES) and not fast.edge_free(q0, idx, hit, hit, 0.0)
+    assert fast.edge_free(q0, idx, a, hit, 0.0)  # resolution 0: the start alone
+    assert fast.edge_free(q0, idx, a, a, 0.0) and fast.edge_free(q0, idx, before, before, RES)
+
+
+def test_a_collision_inside_an_edge_with_free_ends_is_found(world):
+    spec, coal, fast, q0, idx = world
+    for seed in range(3, 40):
+        a, d, t = _into_collision(spec, coal, q0, idx, seed)
+        q = q0.copy()
+        for s in np.arange(t, t + 1.0, RES / 4):  # out the other side
+            b = a + s * d
+            q[idx] = b
+            if np.any(b < spec.lower[idx]) or np.any(b > spec.upper[idx]):
+                break
+            if coal.is_free(q):
+                assert not _coal_free(coal, q0, idx, a, b)
+                assert not fast.edge_free(q0, idx, a, b, RES) and not fast.edge_free(q0, idx, b, a, RES)
+                return
+    pytest.skip("no direction passes through an obstacle and out within the limits")
+
+
+def test_an_edge_checks_ceil_of_length_over_resolution_plus_one_states(world):
+    _, coal, fast, q0, idx = world
+    a = q0[idx]
+    for length, res in ((0.1, RES), (0.35, RES), (1.5 * RES, RES), (0.5 * RES, RES), (0.21, 0.05)):  # none on a boundary
+        d = np.zeros(len(idx))
+        d[1] = -1.0  # lowers the shoulder: stays free near the start
+        d = d / np.linalg.norm(d)
+        b = a + length * d
+        assert _coal_free(coal, q0, idx, a, b, res)
+        n0 = fast.n_checks
+        assert fast.edge_free(q0, idx, a, b, res)
+        assert fast.n_checks - n0 == max(1, math.ceil(length / res)) + 1
+    n0 = fast.n_checks
+    assert fast.edge_free(q0, idx, a, a + 0.1, 0.0) and fast.n_checks - n0 == 1
+    n0 = fast.n_checks
+    assert fast.edge_free(q0, idx, a, a, RES) and fast.n_checks - n0 == 2  # a zero-length edge: both ends
+
+
+def test_a_still_arm_in_collision_makes_every_edge_collide_and_its_leaving_frees_them(world, scenes):
+    """The still bodies are checked once per set-up; a set-up is done again when a joint the
+    edge does not move has changed (or another plan used the kernel's scratch since)."""
+    spec, coal, fast, q0, idx = world
+    right = spec.indices("right_arm")
+    a, b = q0[idx], q0[idx] + np.r_[0.0, -0.1, 0.0, 0.0, 0.0, 0.0, 0.0]
+    assert fast.edge_free(q0, idx, a, b, RES)
+    _, d, t = _into_collision(spec, coal, q0, right, seed=5)
+    bad = q0.copy()
+    bad[right] = q0[right] + t * d  # the right arm, which this edge does not move, in collision
+    assert not coal.is_free(bad)
+    assert not fast.edge_free(bad, idx, a, b, RES)
+    assert fast.edge_free(q0, idx, a, b, RES)  # the right arm back: free again
+    assert not fast.edge_free(bad, idx, a, b, RES)
+    # another plan (the right arm's edges) between two of the left arm's: each answers for its own world
+    ra = q0[right]
+    assert fast.edge_free(q0, right, ra, ra + np.r_[0.0, -0.1, 0, 0, 0, 0, 0], RES)
+    assert not fast.edge_free(bad, idx, a, b, RES)
+    assert fast.edge_free(q0, right, ra, ra + np.r_[0.0, -0.1, 0, 0, 0, 0, 0], RES)
+    assert fast.edge_free(q0, idx, a, b, RES)
+
+
+def test_a_collision_inside_one_rigid_body_is_found_when_only_the_shoulder_turns(spec, scenes):
+    """The left hand holds a cube pushed back into its own forearm: only the first joint moves,
+    so hand, cube and forearm are one body, whose inner pairs are checked once, at the set-up."""
+    scene = scenes["crossing"]
+    state = scene.initial_state({})
+    cube = next(iter(scene.objects))
+    q0 = spec.configuration("cubes_5_2")
+    idx = spec.indices("left_arm")[:1]
+    for back in (0.0, 0.12, 0.18, 0.24, 0.30):
+        state.attachments["left"] = Attachment(cube, "left", Pose.from_xyz_yaw(0.0, 0.0, -back, 0.0))
+        coal = CollisionChecker(spec, scene, state, wall=False, moving=["left_arm"])
+        fast = FastChecker(coal)
+        a, b = q0[idx], q0[idx] + 0.05
+        assert fast.edge_free(q0, idx, a, b, RES) == _coal_free(coal, q0, idx, a, b) or _coal_free(coal, q0, idx, a, b)
+        if not coal.is_free(q0):
+            assert not fast.edge_free(q0, idx, a, b, RES)
+            return
+    pytest.fail("no offset put the held cube into the forearm")
+
+
+def test_a_polyline_names_its_first_colliding_edge(world):
+    spec, coal, fast, q0, idx = world
+    a, d, t = _into_collision(spec, coal, q0, idx, seed=3)
+    hit = a + t * d
+    steps = [a + s * d for s in np.linspace(0.0, t - 0.01, 4)]
+    assert fast.polyline_free(q0, idx, np.array(steps), RES) == -1
+    assert fast.polyline_free(q0, idx, np.array([*steps, hit]), RES) == 4
+    assert fast.polyline_free(q0, idx, np.array([*steps, hit, a]), RES) == 4
+    assert fast.polyline_free(q0, idx, np.array([hit, *steps]), RES) == 0
+    assert fast.polyline_free(q0, idx, np.array([a]), RES) == -1
+    assert fast.polyline_free(q0, idx, np.array([hit]), RES) == 0
+
+
+def test_random_edges_agree_with_coal(world):
+    spec, coal, fast, q0, idx = world
+    rng = np.random.default_rng(17)
+    outcomes = set()
+    for _ in range(24):
+        a = np.clip(q0[idx] + rng.normal(0.0, 0.25, len(idx)), spec.lower[idx], spec.upper[idx])
+        b = np.clip(a + rng.normal(0.0, 0.15, len(idx)), spec.lower[idx], spec.upper[idx])
+        c = _coal_free(coal, q0, idx, a, b)
+        f = fast.edge_free(q0, idx, a, b, RES)
+        assert not (f and not c)
+        outcomes.add((f, c))
+    assert (True, True) in outcomes and (False, False) in outcomes
