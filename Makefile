@@ -80,11 +80,14 @@ bench: pyc browser
 # Mutation testing of the modules that guard users (issue 20.19; [tool.mutmut] in
 # pyproject.toml says which modules and which tests). Slow, so not part of `make test`;
 # mutmut comes from the package registry here, not as a dependency of the project.
+# Issue 20.19: mutmut over the modules that guard users ([tool.mutmut] in pyproject.toml), then
+# over the fast core's edge kernel with numba's JIT off (tests/mutation/kernel.py); each prints
+# its score per module and its survivors; the target fails when a module is below 90 %.
 mutation: pyc
 	$(BIN)/python -m pip install --quiet 'mutmut>=3.3'
 	rm -rf mutants
 	$(BIN)/mutmut run --max-children 2 || true
-	$(BIN)/mutmut results
+	$(BIN)/python tests/mutation/score.py .; a=$$?; $(BIN)/python tests/mutation/kernel.py; b=$$?; test $$a -eq 0 -a $$b -eq 0
 
 lint: $(STAMP)
 	$(BIN)/ruff check . && $(BIN)/ruff format --check .

@@ -31,6 +31,8 @@ class Regions:
     def threshold(self, side: str, carried_radius: float = 0.0) -> float:
         """Th_l (> 0) or Th_r (< 0) [m] for a hand carrying an object of that footprint radius."""
         d = self.hand_extent_m + self.margin_m + carried_radius
+        if side not in ("left", "right"):
+            raise ValueError(f"no side {side!r}: left or right")
         return self.wall_y + d if side == "left" else self.wall_y - d
 
     def disjoint(self, side: str, y: float, carried_radius: float = 0.0) -> bool:

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import math
+
+import numpy as np
 import pytest
 
 from executor.classify import ArmSituation, Strategy, classify
@@ -78,3 +81,41 @@ def test_a_target_on_the_threshold_is_outside_the_band():
         assert th == pytest.approx(sign * 0.12)
         assert R.disjoint(side, th) and not R.disjoint(side, th - sign * 1e-9)
         assert R.threshold(side, carried_radius=0.05) == pytest.approx(sign * 0.17)
+
+
+def test_a_hand_of_capsules_reaches_as_far_as_its_farthest_capsule_end(spec):
+    """hand_extent for capsules and cylinders (neither robot's hand has one today): the farthest
+    end of the axis from the TCP's approach axis, plus the radius, plus the padding."""
+    import coal
+    import pinocchio as pin
+
+    from robots.kinematics import Kinematics
+
+    kin = Kinematics.shared(spec)
+    arm = spec.arm("left")
+    q = spec.neutral()
+    tcp = kin.tcp_pose(q, "left")
+    go = next(g for g in spec.geometry.geometryObjects if spec.model.frames[g.parentFrame].name in arm.hand_links)
+    link = spec.model.frames[go.parentFrame].name
+    saved_geometry, saved_placement = go.geometry, pin.SE3(go.placement)  # a copy: go.placement is a view
+    try:
+        for make in (lambda: coal.Capsule(0.012, 0.1), lambda: coal.Cylinder(0.012, 0.1)):  # radius, length: half 0.05
+            for flip in (False, True):
+                # the axis along the TCP's x, 0.25 m out along it, so that this body is the farthest
+                R = tcp.rotation @ (pin.utils.rotate("y", math.pi / 2) if not flip else pin.utils.rotate("y", -math.pi / 2))
+                world = pin.SE3(R, tcp.translation + tcp.rotation @ np.array([0.25, 0.0, 0.0]))
+                go.geometry, go.placement = make(), kin.frame_pose(q, link).actInv(world)
+                h = go.geometry.halfLength
+                assert h == pytest.approx(0.05)
+                ends = [tcp.actInv(world.act(np.array([0.0, 0.0, z]))) for z in (-h, h)]
+                far = [float(np.hypot(e[0], e[1])) for e in ends]
+                assert abs(far[0] - far[1]) > 0.09  # one end out at 0.30 m, the other in at 0.20 m
+                assert hand_extent(spec, "left") == pytest.approx(max(far) + 0.012 + spec.padding_m, abs=1e-9)
+    finally:
+        go.geometry, go.placement = saved_geometry, saved_placement
+    assert hand_extent(spec, "left") == pytest.approx(0.09732, abs=1e-5)
+
+
+def test_a_threshold_is_for_the_left_or_the_right_hand():
+    with pytest.raises(ValueError, match="no side 'both'"):
+        R.threshold("both")
