@@ -618,8 +618,7 @@ def _same_object_or_slot(ctx: _Ctx, stmt: ast.MoveBoth, env) -> tuple[str, str] 
 def _include(ctx: _Ctx, stmt: ast.Include, env, base: Path) -> None:
     path = (base / stmt.path).resolve()
     key = str(path)
-    problem = outside(base / stmt.path, ctx.root, "include", stmt.path)
-    if problem:
+    if problem := outside(base / stmt.path, ctx.root, "include", stmt.path):
         ctx.error(stmt.span, problem, f"scripts may include only files under {ctx.root}")
         return
     if len(ctx.include_stack) > MAX_INCLUDE_DEPTH:

@@ -68,8 +68,7 @@ def _scene(path: Path, text: str | None, h, root: Path | None) -> tuple[Scene, P
         )
     span = h.scene_span or h.span
     scene_path = (path.parent / h.scene).resolve()
-    problem = outside(path.parent / h.scene, root, "scene", h.scene)
-    if problem:
+    if problem := outside(path.parent / h.scene, root, "scene", h.scene):
         raise _fail(path, text, span, problem, f"scenes must lie under {root.resolve()}")
     try:
         return load_scene(scene_path), scene_path

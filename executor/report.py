@@ -68,9 +68,18 @@ class RunReport:
     cancelled: bool = False
     notes: list[str] = field(default_factory=list)
     timing: str = "continuous"  # continuous | segments (RunSettings.timing)
-    plan_ahead_saving_s: float = 0.0  # projected for a real robot: sum min(plan k+1, motion k)
-    plan_ahead_saved_s: float = 0.0  # measured here: planning overlapped with simulation
     physics: dict | None = None  # --sim physics: placements' final errors, physical and wall time
+
+    @property
+    def plan_ahead_saving_s(self) -> float:
+        """Projected for a real robot (thesis 7.1): planning step k+1 while step k executes saves min(plan k+1, motion k)."""
+        s = self.steps
+        return float(sum(min(s[k + 1].planning_s, s[k].execution_s) for k in range(len(s) - 1)))
+
+    @property
+    def plan_ahead_saved_s(self) -> float:
+        """Measured here: planning that ran while the simulator executed the step before."""
+        return float(sum(st.plan_ahead_saved_s for st in self.steps))
 
     def totals(self) -> dict:
         by = {s: {"steps": 0, "planning_s": 0.0, "execution_s": 0.0} for s in STRATEGIES}

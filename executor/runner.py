@@ -29,40 +29,15 @@ from executor.goals import ArmGoal
 from executor.load import LoadedTask
 from executor.predict import StepPrediction, predict
 from executor.report import RunReport, StepReport, merge_physics
+from executor.settings import RunSettings
 from executor.simulator import KinematicSimulator, Simulator
 from executor.strategies import Action, Effect, Move, apply_action, plan_step
-from executor.strategies.context import PlanSettings, StepContext
+from executor.strategies.context import StepContext
 from executor.worker import WorkerError, WorkerHandle
 from executor.world import World, hand_motions, touch_at_start
 from planners.trajectory import Trajectory
 
 log = logging.getLogger(__name__)
-
-DEFAULT_DEADLINE_S = 5.0
-
-
-@dataclasses.dataclass(frozen=True)
-class RunSettings:
-    seed: int = 1
-    strategy: str = "auto"  # auto | parallel | joint | sequential
-    planner: str = "RRTConnect"
-    deadline_s: float = DEFAULT_DEADLINE_S
-    resolution_rad: float = math.radians(1.0)
-    record: bool = False
-    verbose: bool = False
-    plan_ahead: bool = False  # thesis 7.1: plan the next step while this one executes
-    realtime: bool = False  # execute at the robot's speed (wall-clock paced), as the real robot would
-    keep_motions: bool = False  # keep every executed trajectory (Runner.motions), e.g. to export them
-    timing: str = "continuous"  # continuous (corners blended) | segments (rest to rest on every piece)
-    collision: str = "fast"  # fast | coal: the planners' collision back-end (the simulator re-checks with coal)
-    #: > 0: a hand touches what it does not hold (a grab's object, a released one) only on straight
-    #: pieces this long at a motion's ends (planners/approach.py); physics runs use APPROACH_M
-    approach_m: float = 0.0
-
-    def planning(self) -> PlanSettings:
-        return PlanSettings(self.seed, self.strategy, self.planner, self.deadline_s, self.resolution_rad, self.timing, self.collision,
-                            self.approach_m)  # fmt: skip
-
 
 class Runner:
     def __init__(
@@ -160,9 +135,6 @@ class Runner:
             raise
         finally:
             self.report.wall_s = time.perf_counter() - t0
-            s = self.report.steps  # thesis 7.1: planning step k+1 while step k executes would save min(plan, motion)
-            self.report.plan_ahead_saving_s = float(sum(min(s[k + 1].planning_s, s[k].execution_s) for k in range(len(s) - 1)))
-            self.report.plan_ahead_saved_s = sum(st.plan_ahead_saved_s for st in s)
             self.report.physics = self.sim.finish(self.world)
             self.stop_workers()
         return self.report

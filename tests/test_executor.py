@@ -13,7 +13,8 @@ import pytest
 
 from executor.cli import main
 from executor.load import load_task
-from executor.runner import Runner, RunSettings
+from executor.runner import Runner
+from executor.settings import RunSettings
 from executor.worker import WorkerHandle, plan_with_retry
 from planners.request import PlanRequest, PoseGoal
 from robots.grasping import grasp_poses

@@ -18,7 +18,8 @@ from pathlib import Path
 import pytest
 
 from executor.load import load_task
-from executor.runner import Runner, RunSettings
+from executor.runner import Runner
+from executor.settings import RunSettings
 from executor.worker import WorkerError, WorkerHandle
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -164,7 +164,8 @@ def test_the_reports_totals_count_collisions():
 
 def test_the_seed_reaches_the_run_and_its_planners(tmp_path):
     """Bug: --seed is ignored (the report, and every request's seed, follow it)."""
-    from executor.runner import Runner, RunSettings
+    from executor.runner import Runner
+    from executor.settings import RunSettings
 
     out = tmp_path / "r.json"
     r = subprocess.run([sys.executable, "-m", "executor.cli", "run", "tasks/crossing.task", "--seed", "7", "--report", str(out)],

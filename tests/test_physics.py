@@ -17,7 +17,8 @@ import yaml
 from executor.cli import main
 from executor.load import load_task
 from executor.physics import PhysicsSimulator, physics_task, placement_error
-from executor.runner import Runner, RunSettings
+from executor.runner import Runner
+from executor.settings import RunSettings
 from planners.approach import APPROACH_M
 from robots.compliance import Compliance
 from robots.errors import InputFileError

@@ -11,7 +11,8 @@ import pytest
 from executor.cli import main
 from executor.load import load_task
 from executor.predict import predict
-from executor.runner import Runner, RunSettings
+from executor.runner import Runner
+from executor.settings import RunSettings
 
 ROOT = Path(__file__).resolve().parent.parent
 SCRIPTS = sorted((ROOT / "tasks").rglob("*.task")) + sorted((ROOT / "examples").glob("*.task"))  # both robots

@@ -17,7 +17,7 @@ def _step(i, strategy, planning, execution, status="ok", collisions=0, restarts=
 
 
 def _report():
-    r = RunReport("t.task", 3, "auto", "RRTConnect", wall_s=9.5, plan_ahead_saving_s=0.25, plan_ahead_saved_s=0.125)
+    r = RunReport("t.task", 3, "auto", "RRTConnect", wall_s=9.5)
     r.steps = [
         _step(0, "parallel", 1.0, 10.0),
         _step(1, "parallel", 2.0, 20.0, restarts=2),
@@ -25,6 +25,7 @@ def _report():
         _step(3, "sequential", 8.0, 80.0, status="cancelled", restarts=1),
         _step(4, "single", 16.0, 160.0, collisions=1),  # a one-arm step: in the totals, under no strategy
     ]
+    r.steps[1].plan_ahead_saved_s, r.steps[3].plan_ahead_saved_s = 0.5, 0.25
     return r
 
 
@@ -39,9 +40,14 @@ def test_totals_sum_the_steps_and_split_them_by_strategy():
         "joint": {"steps": 1, "planning_s": 4.0, "execution_s": 40.0},
         "sequential": {"steps": 1, "planning_s": 8.0, "execution_s": 80.0},
     }
-    assert t["plan_ahead_saving_s"] == 0.25 and t["plan_ahead_saved_s"] == 0.125
+    # thesis 7.1: planning step k+1 during step k's motion saves min(plan k+1, motion k): 2 + 4 + 8 + 16
+    assert t["plan_ahead_saving_s"] == 30.0 and t["plan_ahead_saved_s"] == 0.75
+    slow = _report()
+    slow.steps[2].execution_s = 1.0  # a short motion: only that much of step 3's planning hides behind it
+    assert slow.totals()["plan_ahead_saving_s"] == 2 + 4 + 1 + 16
     empty = RunReport("t.task", 1, "auto", "RRTConnect").totals()
     assert empty["worker_restarts"] == 0 and empty["steps"] == 0 and empty["failed"] == 0 and empty["planning_s"] == 0
+    assert empty["plan_ahead_saving_s"] == 0.0 and empty["plan_ahead_saved_s"] == 0.0
 
 
 def test_the_json_file_holds_every_field_and_the_totals(tmp_path):

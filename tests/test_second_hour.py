@@ -8,7 +8,8 @@ import pytest
 
 from executor.load import load_task
 from executor.predict import predict
-from executor.runner import Runner, RunSettings
+from executor.runner import Runner
+from executor.settings import RunSettings
 
 ROOT = Path(__file__).resolve().parent.parent
 

@@ -22,7 +22,8 @@ import numpy as np
 from executor.argtypes import PROJECT
 from executor.load import load_task
 from executor.progress import Progress
-from executor.runner import Runner, RunSettings
+from executor.runner import Runner
+from executor.settings import RunSettings
 
 HELP = "motion time of every task against a rest-to-rest lower bound, per task and per strategy"
 

@@ -23,7 +23,8 @@ from executor.load import load_task
 from executor.physics import PhysicsSimulator, physics_task
 from executor.progress import Progress
 from executor.report import PLACE_TOLERANCE
-from executor.runner import Runner, RunSettings
+from executor.runner import Runner
+from executor.settings import RunSettings
 from planners.approach import APPROACH_M
 
 HELP = "every task in MuJoCo: placements, TCP errors, slips, drops, contacts; the DLR logo without compensation"

@@ -69,7 +69,8 @@ def make_goal(folder: Path, k: int, n: int, rng: np.random.Generator) -> Path:
 
 def _run(script: Path) -> dict:
     from executor.load import load_task
-    from executor.runner import Runner, RunSettings
+    from executor.runner import Runner
+    from executor.settings import RunSettings
 
     report = Runner(load_task(script), RunSettings(seed=1)).run()
     t = report.totals()
@@ -83,7 +84,7 @@ def run(args):
     from executor.taskplan.script import plan_task
 
     rng = np.random.default_rng(args.seed or 1)
-    rows, figures = [], {}
+    rows = []
     redraws = 0
     with tempfile.TemporaryDirectory(prefix="bimanual-plantask-") as tmp, Progress(args.goals, "plan-task benchmark") as bar:
         folder = Path(tmp)
@@ -119,6 +120,12 @@ def run(args):
                 }
             rows.append(row)
             bar.advance(note=f"goal {k}: {n} cubes")
+    return _summary(rows, args, redraws), {}
+
+
+def _summary(rows: list[dict], args, redraws: int) -> dict:
+    """The benchmark's table, one row per goal, and its figures."""
+    figures: dict = {}
     done = [r for r in rows if not r["skipped"]]
     print(f"plan-task benchmark: {len(done)} random goals of {args.min_cubes}-{args.max_cubes} cubes over the three tables (seed {args.seed or 1}); "
           f"executed in the kinematic simulator; {redraws} goals drawn again (a cube or slot out of reach, or cubes that would have to change hands)")  # fmt: skip
@@ -146,4 +153,4 @@ def run(args):
         print(f"  CP-SAT: {ok} of {len(done)} validated and ran to success with 0 collisions; prediction within 15 % of the executed motion on "
               f"{within15}; within 10 % of the lower bound on {within10} (the issue asks >= 80 %); on average {shorter:+.1%} shorter than the "
               f"baseline (asks >= 15 %); planning median {figures['plan_s_median']:.1f} s")  # fmt: skip
-    return figures, {}
+    return figures

@@ -19,7 +19,8 @@ from executor.argtypes import PROJECT, fraction, positive_float, positive_int
 from executor.errors import UsageError
 from executor.load import load_task
 from executor.progress import Progress
-from executor.runner import Runner, RunSettings
+from executor.runner import Runner
+from executor.settings import RunSettings
 from executor.view import trajectory
 
 HELP = "the replay page: size, load time and frames per second in headless Chromium"

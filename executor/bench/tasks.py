@@ -11,7 +11,8 @@ from __future__ import annotations
 from executor.argtypes import PROJECT
 from executor.load import load_task
 from executor.progress import Progress
-from executor.runner import Runner, RunSettings
+from executor.runner import Runner
+from executor.settings import RunSettings
 
 HELP = "whole tasks per strategy: success, planning and motion totals"
 TASKS = ("dlr_logo", "cubes_22", "crossing")

@@ -37,11 +37,28 @@ def execute(run: dict, time_limit_s: float) -> dict:
     return out
 
 
+def _figures(report, n_steps: int, physics: bool) -> dict:
+    """A task row's figures: the report's totals, steps per strategy, physics' summary."""
+    totals = report.totals()
+    figures = {"planning_s": totals["planning_s"], "motion_s": totals["execution_s"], "steps": n_steps,
+               "steps_ok": sum(s.status == "ok" for s in report.steps), "collisions": totals["collisions"],
+               "worker_restarts": totals["worker_restarts"], "plan_ahead_saving_s": totals["plan_ahead_saving_s"],
+               "path_length_rad": sum(s.path_length_rad for s in report.steps)}  # fmt: skip
+    for name, by in totals["by_strategy"].items():
+        figures[f"{name}_steps"] = by["steps"]
+    if physics:
+        from executor.bench.physics import summary
+
+        figures.update({k: float(v) for k, v in summary(report, n_steps).items() if isinstance(v, (int, float))})
+    return figures
+
+
 def _task(run: dict, time_limit_s: float) -> dict:
     from executor.classify import Strategy
     from executor.load import load_task
     from executor.predict import predict
-    from executor.runner import DEFAULT_DEADLINE_S, Runner, RunSettings
+    from executor.runner import Runner
+    from executor.settings import DEFAULT_DEADLINE_S, RunSettings
     from planners.approach import APPROACH_M
 
     physics = run["sim"] == "physics"
@@ -77,17 +94,7 @@ def _task(run: dict, time_limit_s: float) -> dict:
         raise
     finally:
         timer.cancel()
-    totals = report.totals()
-    figures = {"planning_s": totals["planning_s"], "motion_s": totals["execution_s"], "steps": len(task.graph.steps),
-               "steps_ok": sum(s.status == "ok" for s in report.steps), "collisions": totals["collisions"],
-               "worker_restarts": totals["worker_restarts"], "plan_ahead_saving_s": totals["plan_ahead_saving_s"],
-               "path_length_rad": sum(s.path_length_rad for s in report.steps)}  # fmt: skip
-    for name, by in totals["by_strategy"].items():
-        figures[f"{name}_steps"] = by["steps"]
-    if physics:
-        from executor.bench.physics import summary
-
-        figures.update({k: float(v) for k, v in summary(report, len(task.graph.steps)).items() if isinstance(v, (int, float))})
+    figures = _figures(report, len(task.graph.steps), physics)
     failed = next((s for s in report.steps if s.status != "ok"), None)
     status = "ok" if report.success else "time limit" if cancel.is_set() else "failed"
     message = f"step {failed.index} (line {failed.line}): {failed.message}" if failed else ""

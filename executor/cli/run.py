@@ -29,7 +29,8 @@ from executor.progress import Progress
 from executor.regions import regions_for
 from executor.report import RunReport
 from executor.report_text import physics_lines, step_table, two_hands_lines
-from executor.runner import DEFAULT_DEADLINE_S, Runner, RunSettings
+from executor.runner import Runner
+from executor.settings import DEFAULT_DEADLINE_S, RunSettings
 from executor.view import trajectory
 from planners.approach import APPROACH_M
 from planners.ompl_backend import PLANNERS
@@ -74,6 +75,13 @@ def add_parser(sub) -> None:
         "contact tolerance as coal) or coal (the reference); every executed motion is re-checked with coal by the "
         "simulator either way [default: fast]",
     )
+    _simulator_options(p)
+    _output_options(p)
+    p.set_defaults(handler=run)
+
+
+def _simulator_options(p) -> None:
+    """Where the motions run: the kinematic simulator or MuJoCo, and how."""
     p.add_argument(
         "--sim",
         choices=["kinematic", "physics"],
@@ -103,6 +111,10 @@ def add_parser(sub) -> None:
         help="with --sim physics: the world physics runs in, if not the one planned in (same objects; e.g. a table "
         "that stands higher than the planner believes)",
     )
+
+
+def _output_options(p) -> None:
+    """What the run writes and prints, and how it paces itself."""
     p.add_argument("--report", metavar="FILE", help="write the run report (JSON) here, also when the run fails")
     p.add_argument("--trajectory", metavar="FILE", help="write time-stamped joint values and every object's pose, 20 frames/s (JSON)")
     p.add_argument("--replay", metavar="HTML", help="write the run's 3-D replay page: one self-contained HTML file (also on failure)")
@@ -125,7 +137,6 @@ def add_parser(sub) -> None:
         help="execute at the robot's speed: every motion takes its duration of wall-clock time, as on the real robot",
     )
     p.add_argument("--verbose", action="store_true", help="show the planners' own log lines")
-    p.set_defaults(handler=run)
 
 
 def run(args: argparse.Namespace) -> int:

@@ -84,7 +84,7 @@ def _warm_up(scene_file: str, robot: str) -> None:
 
 def _run(conn, spec: dict[str, Any], cancel, workers_for, Runner) -> None:
     """One run: ``spec`` holds path, script, root, seed, strategy, initial world (or None)."""
-    from executor.runner import RunSettings
+    from executor.settings import RunSettings
     from executor.validation import validate
     from executor.view import trajectory
     from executor.world import World

@@ -92,8 +92,7 @@ def load_goal(path: str | Path, text: str | None = None, root: Path | None = Non
     if not isinstance(data.get("scene"), str):
         raise at.error("the goal needs its scene (scene: FILE, relative to the goal file)", _child(top, "scene")[1])
     scene_path = (path.parent / data["scene"]).resolve()
-    problem = outside(path.parent / data["scene"], root, "scene", data["scene"])
-    if problem:
+    if problem := outside(path.parent / data["scene"], root, "scene", data["scene"]):
         raise at.error(problem, _child(top, "scene")[1])
     if not scene_path.is_file():
         raise at.error(f"no scene {data['scene']} (relative to the goal: {scene_path})", _child(top, "scene")[1])

@@ -1,0 +1,35 @@
+"""How a task runs (``bimanual run``'s options, a campaign's row, a served run): the seed,
+the strategy setting, the planner and its deadline, the timing, the collision back-end, what
+is recorded and kept."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+from executor.strategies.context import PlanSettings
+
+DEFAULT_DEADLINE_S = 5.0
+
+
+@dataclasses.dataclass(frozen=True)
+class RunSettings:
+    seed: int = 1
+    strategy: str = "auto"  # auto | parallel | joint | sequential
+    planner: str = "RRTConnect"
+    deadline_s: float = DEFAULT_DEADLINE_S
+    resolution_rad: float = math.radians(1.0)
+    record: bool = False
+    verbose: bool = False
+    plan_ahead: bool = False  # thesis 7.1: plan the next step while this one executes
+    realtime: bool = False  # execute at the robot's speed (wall-clock paced), as the real robot would
+    keep_motions: bool = False  # keep every executed trajectory (Runner.motions), e.g. to export them
+    timing: str = "continuous"  # continuous (corners blended) | segments (rest to rest on every piece)
+    collision: str = "fast"  # fast | coal: the planners' collision back-end (the simulator re-checks with coal)
+    #: > 0: a hand touches what it does not hold (a grab's object, a released one) only on straight
+    #: pieces this long at a motion's ends (planners/approach.py); physics runs use APPROACH_M
+    approach_m: float = 0.0
+
+    def planning(self) -> PlanSettings:
+        return PlanSettings(self.seed, self.strategy, self.planner, self.deadline_s, self.resolution_rad, self.timing, self.collision,
+                            self.approach_m)  # fmt: skip
