@@ -11,10 +11,10 @@ loop, which serves the coal back-end).
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from robots import fast_edge as FE
 from robots.dls_kernel import dls_solve
+from robots.jit import njit
 
 
 @njit(cache=True)

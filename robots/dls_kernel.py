@@ -14,7 +14,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+
+from robots.jit import njit
 
 
 @njit(cache=True)

@@ -12,18 +12,16 @@ the geometries' boxes would let through).
 
 The tables travel packed -- three flat arrays for the world (floats, integers, the active-pair
 matrix as bytes) and two for the edge's plan -- because a numba call costs ~0.1 us per array
-argument: 35 arrays were 3 us a call, more than checking a dozen states.
+argument: 35 arrays were 3 us a call, more than checking a dozen states (robots/fastcollide.py packs them).
 """
 
 from __future__ import annotations
 
 import math
 
-import numpy as np
-from numba import njit
-
 from robots import fast_kernel as K
 from robots.dls_kernel import _rotation as _rot
+from robots.jit import njit
 
 # world slots: floats
 (F_JR, F_JP, F_JAXIS, F_GR, F_GP, F_G, F_GRID, F_OR, F_OP, F_LO, F_HI, F_TMP) = range(12)
@@ -42,28 +40,6 @@ PLAN = (11, 26)  # a plan pack: float slots, all slots
 # definition rather than by a decorator: mutmut leaves decorated functions alone, and `make
 # mutation` mutates these three with numba's JIT off (tests/mutation/kernel.py). The same
 # compiled code either way.
-
-
-def pack(floats: list[np.ndarray], ints: list[np.ndarray], layout: tuple[int, int]) -> tuple[np.ndarray, np.ndarray]:
-    """Flat float and integer arrays holding ``floats`` then ``ints`` (slot s's offset at
-    N[2 s], its first dimension at N[2 s + 1]); every array is copied in. ``layout``: WORLD or PLAN."""
-    if (len(floats), len(floats) + len(ints)) != layout:
-        raise ValueError(f"a pack of {layout[0]} float and {layout[1] - layout[0]} integer slots given {len(floats)} and {len(ints)}")
-    n_slots = layout[1]
-    head = 2 * n_slots
-    F = np.zeros(max(1, sum(a.size for a in floats)))
-    N = np.zeros(head + sum(a.size for a in ints), dtype=np.int64)
-    o = 0
-    for s, a in enumerate(floats):
-        N[2 * s], N[2 * s + 1] = o, a.shape[0] if a.ndim else 1
-        F[o : o + a.size] = a.ravel()
-        o += a.size
-    o = head
-    for s, a in enumerate(ints, start=len(floats)):
-        N[2 * s], N[2 * s + 1] = o, a.shape[0] if a.ndim else 1
-        N[o : o + a.size] = a.ravel()
-        o += a.size
-    return F, N
 
 
 @njit(cache=True)

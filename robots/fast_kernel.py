@@ -33,9 +33,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
 from robots.dls_kernel import _rotation as _rot  # the same axis-angle rotation as the numerical IK's
+from robots.jit import njit
 
 SPHERE, CAPSULE, BOX, CYL = 0, 1, 2, 3
 REVOLUTE, PRISMATIC = 0, 1
@@ -244,8 +244,12 @@ def _box_box(R1, c1, h1, R2, c2, h2, depth):
 @njit(cache=True, inline="always")
 def _sin(c, depth):
     """sin of the angle whose cosine is c (the length of a cross product of two unit vectors);
-    0 where depth is 0 (no tolerance: the length does not matter)."""
-    return math.sqrt(max(0.0, 1.0 - c * c)) if depth > 0.0 else 0.0
+    0 where depth is 0 (no tolerance: the length does not matter) and where the two edges are
+    parallel to rounding (below 1e-6): that axis is degenerate, its overlap is ~1e-12 against
+    a depth term that is not, and two aligned boxes deep inside each other (fingers closed on a
+    cube square to its faces) came out apart; the face axes decide there."""
+    s = math.sqrt(max(0.0, 1.0 - c * c)) if depth > 0.0 else 0.0
+    return s if s > 1e-6 else 0.0
 
 
 _C45 = math.cos(math.pi / 4)

@@ -156,7 +156,7 @@ class FastChecker:
         c = self.chain
         nj = len(c.parents)
         count = self.n_checks
-        self.F, self.N = FE.pack(
+        self.F, self.N = _pack(
             [c.R, c.p, c.axis, self.gR, self.gp, self.G, self.grid, np.zeros((nj, 3, 3)), np.zeros((nj, 3)), self.lo, self.hi, np.zeros((8, 3, 3))],
             [c.parents, c.type, c.q, self.gjoint, self.moving.astype(np.int64), self.mm_pairs, self.cells, self.items,
              np.zeros(m, dtype=np.int64), np.zeros(1, dtype=np.int64), np.zeros(1, dtype=np.int64), np.zeros(1, dtype=np.int64)],
@@ -241,7 +241,7 @@ class FastChecker:
         pairs2 = lambda rows: np.array(rows, dtype=np.int64).reshape(-1, 2)  # noqa: E731
         z33, z3 = np.zeros((na, 3, 3)), np.zeros((na, 3))
         fixed = np.array([v for v in range(self.ref.model.nq) if v not in col_of], dtype=np.int64)
-        return FE.pack(
+        return _pack(
             [z33, z3, z33, z3, np.zeros((m, 3, 3)), np.zeros((m, 3)), np.zeros((na + 1, 3)), np.zeros((na + 1, 3)),
              np.zeros((len(roots), 3)), np.zeros((len(roots), 3)), np.zeros(len(fixed))],
             [np.asarray(cols, dtype=np.int64), np.array(anchors, dtype=np.int64), np.array([col_of[int(c.q[j])] for j in anchors], dtype=np.int64),
@@ -308,3 +308,25 @@ class FastChecker:
                 np.ascontiguousarray(P, dtype=float), self.ref._pin_q(q_full), float(resolution), self.F, self.N, self.B, PF, PN
             )
         )
+
+
+def _pack(floats: list[np.ndarray], ints: list[np.ndarray], layout: tuple[int, int]) -> tuple[np.ndarray, np.ndarray]:
+    """Flat float and integer arrays holding ``floats`` then ``ints`` (slot s's offset at
+    N[2 s], its first dimension at N[2 s + 1]); every array is copied in. ``layout``: WORLD or PLAN."""
+    if (len(floats), len(floats) + len(ints)) != layout:
+        raise ValueError(f"a pack of {layout[0]} float and {layout[1] - layout[0]} integer slots given {len(floats)} and {len(ints)}")
+    n_slots = layout[1]
+    head = 2 * n_slots
+    F = np.zeros(max(1, sum(a.size for a in floats)))
+    N = np.zeros(head + sum(a.size for a in ints), dtype=np.int64)
+    o = 0
+    for s, a in enumerate(floats):
+        N[2 * s], N[2 * s + 1] = o, a.shape[0]
+        F[o : o + a.size] = a.ravel()
+        o += a.size
+    o = head
+    for s, a in enumerate(ints, start=len(floats)):
+        N[2 * s], N[2 * s + 1] = o, a.shape[0]
+        N[o : o + a.size] = a.ravel()
+        o += a.size
+    return F, N

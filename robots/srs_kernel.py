@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 
-from numba import njit
+from robots.jit import njit
 
 TWO_PI = 2.0 * math.pi
 

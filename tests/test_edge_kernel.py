@@ -6,6 +6,7 @@ body. Small enough to run with numba's JIT off, as `make mutation` runs it."""
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -174,3 +175,107 @@ def test_random_edges_agree_with_coal(world):
         assert not (f and not c)
         outcomes.add((f, c))
     assert (True, True) in outcomes and (False, False) in outcomes
+
+
+def test_many_static_bodies_are_looked_up_in_the_grid(spec, scenes):
+    """Beyond DIRECT_MAX static bodies the kernel finds them through a grid over x, y: the same
+    verdicts, and no body missed (an edge ending in a cube, one starting in one, one through)."""
+    from executor.bench.collision import generated_scene
+    from robots.fastcollide import DIRECT_MAX
+
+    scene = generated_scene(scenes["cubes_22"], 100, seed=2)
+    coal = CollisionChecker(spec, scene, scene.initial_state({}), wall=False, moving=list(spec.arm_groups))
+    fast = FastChecker(coal)
+    assert len(scene.objects) > DIRECT_MAX and fast.items.shape[0] > fast.cells[0]  # cubes in the grid
+    q0 = spec.configuration("cubes_5_2")
+    for side, seed in (("left", 1), ("right", 2), ("left", 7)):
+        idx = spec.indices(f"{side}_arm")
+        a, d, t = _into_collision(spec, coal, q0, idx, seed)
+        hit, before = a + t * d, a + (t - 2e-4) * d
+        assert fast.edge_free(q0, idx, a, before, RES) and not fast.edge_free(q0, idx, a, hit, RES)
+        assert not fast.edge_free(q0, idx, hit, a, RES)
+    rng = np.random.default_rng(23)
+    idx = np.concatenate([spec.indices("left_arm"), spec.indices("right_arm")])
+    outcomes = set()
+    for _ in range(16):
+        a = np.clip(q0[idx] + rng.normal(0.0, 0.3, len(idx)), spec.lower[idx], spec.upper[idx])
+        b = np.clip(a + rng.normal(0.0, 0.2, len(idx)), spec.lower[idx], spec.upper[idx])
+        c, f = _coal_free(coal, q0, idx, a, b), fast.edge_free(q0, idx, a, b, RES)
+        assert not (f and not c)
+        outcomes.add((f, c))
+    assert (True, True) in outcomes and (False, False) in outcomes
+
+
+def test_prismatic_fingers_close_onto_a_cube_where_coal_says(scenes):
+    """The Panda's fingers slide (prismatic joints): an edge that closes the open hand around a
+    cube is free until the fingers reach the cube's faces, as coal finds, and not after."""
+    from robots.grasping import hand_grasp_poses
+    from robots.ik import IKSolver
+    from robots.scene import load_scene
+    from robots.spec import load_robot
+
+    panda = load_robot("panda_dual")
+    scene = load_scene(Path(__file__).resolve().parent.parent / "tasks/scenes/panda/cubes.yaml")
+    cube = scene.objects["cube_l1"]
+    q0 = panda.configuration(scene.start)
+    hand = panda.indices(panda.arm("left").hand)
+    q0[hand] = panda.open_hand("left")
+    arm = panda.indices("left_arm")
+    ik = IKSolver(panda, "left")
+    for grasp in hand_grasp_poses(panda, cube):
+        sol = ik.solve(q0, grasp.to_se3()).best
+        if sol is not None:
+            q0[arm] = sol
+            break
+    coal = CollisionChecker(panda, scene, scene.initial_state({}), wall=False, moving=list(panda.arm_groups))
+    fast = FastChecker(coal)
+    assert coal.is_free(q0) and fast.is_free(q0)  # open around the cube
+    open_, closed = q0[hand].copy(), np.zeros(len(hand))
+    lo, hi = 0.0, 1.0  # the first fraction of the closing at which coal finds the fingers in the cube
+    q = q0.copy()
+    while hi - lo > 1e-4:
+        mid = 0.5 * (lo + hi)
+        q[hand] = open_ + mid * (closed - open_)
+        lo, hi = (mid, hi) if coal.is_free(q) else (lo, mid)
+    assert 0.03 < hi < 0.9  # the fingers meet the cube on the way
+    res = 0.0005  # [m]: the finger joints are prismatic
+    assert fast.edge_free(q0, hand, open_, open_ + (hi - 0.02) * (closed - open_), res)
+    assert not fast.edge_free(q0, hand, open_, open_ + (hi + 0.02) * (closed - open_), res)
+    assert not fast.edge_free(q0, hand, open_ + (hi + 0.02) * (closed - open_), open_, res)
+
+
+def test_the_states_counted_are_the_states_checked(world):
+    """polyline_free checks P[0] once, then each edge's states; a still arm in collision ends
+    an edge after one count."""
+    spec, coal, fast, q0, idx = world
+    a = q0[idx]
+    d = np.zeros(len(idx))
+    d[1] = -1.0
+    P = np.array([a, a + 0.05 * d, a + 0.13 * d])
+    n0 = fast.n_checks
+    assert fast.polyline_free(q0, idx, P, RES) == -1
+    assert fast.n_checks - n0 == 1 + (math.ceil(0.05 / RES) + 1) + (math.ceil(0.08 / RES) + 1)
+    right = spec.indices("right_arm")
+    _, dr, t = _into_collision(spec, coal, q0, right, seed=5)
+    bad = q0.copy()
+    bad[right] = q0[right] + t * dr
+    n0 = fast.n_checks
+    assert not fast.edge_free(bad, idx, a, a + 0.1 * d, RES) and fast.n_checks - n0 == 1
+    n0 = fast.n_checks
+    assert not fast.edge_free(bad, idx, a, a + 0.1 * d, RES) and fast.n_checks - n0 == 1  # the set-up's verdict, kept
+
+
+def test_a_polyline_whose_first_edge_collides_inside_says_1(world):
+    spec, coal, fast, q0, idx = world
+    for seed in range(3, 40):
+        a, d, t = _into_collision(spec, coal, q0, idx, seed)
+        q = q0.copy()
+        for s in np.arange(t, t + 1.0, RES / 4):
+            b = a + s * d
+            q[idx] = b
+            if np.any(b < spec.lower[idx]) or np.any(b > spec.upper[idx]):
+                break
+            if coal.is_free(q):
+                assert fast.polyline_free(q0, idx, np.array([a, b, a]), RES) == 1
+                return
+    pytest.skip("no direction passes through an obstacle and out within the limits")

@@ -328,3 +328,22 @@ def test_every_grasp_goal_coal_accepts_the_fast_core_accepts(spec):
                             checked += 1
                             assert fast.is_free(q), f"{path.name}: {side} grasp of {name}: coal free, fast core collides"
     assert checked > 1000
+
+
+def test_aligned_boxes_deep_inside_each_other_collide_within_a_touch_tolerance():
+    """Two boxes with parallel edges (a gripper's finger square to a cube's face): the
+    edge-edge axes are degenerate; with a touch tolerance they once came out apart at 2 cm
+    deep (the depth term outweighed the degenerate axis' ~1e-12 overlap)."""
+    from robots import fast_kernel as K
+
+    yaw = math.radians(10.0)
+    c, s = math.cos(yaw), math.sin(yaw)
+    cube = (c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0)  # turned 10 deg about z
+    finger = (c, s, 0.0, s, -c, 0.0, 0.0, 0.0, -1.0)  # the same axes, two of them reversed (a half turn about x)
+    centre = (0.45, 0.45, 0.78)
+    for depth_m, expect in ((0.02, True), (0.004, True), (0.001, False)):
+        # the finger's centre 0.05 - depth_m off the cube's along the cube's y axis: they overlap by depth_m
+        off = 0.05 - depth_m
+        at = (centre[0] - s * off, centre[1] + c * off, 0.805)
+        assert K._box_box(finger, at, (0.02, 0.02, 0.035), cube, centre, (0.03, 0.03, 0.03), 0.002) is expect, depth_m
+        assert K._box_box(finger, at, (0.02, 0.02, 0.035), cube, centre, (0.03, 0.03, 0.03), 0.0)  # touching counts without a tolerance
