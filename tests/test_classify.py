@@ -119,3 +119,47 @@ def test_a_hand_of_capsules_reaches_as_far_as_its_farthest_capsule_end(spec):
 def test_a_threshold_is_for_the_left_or_the_right_hand():
     with pytest.raises(ValueError, match="no side 'both'"):
         R.threshold("both")
+
+
+def _extent_by_corners(spec, side, q):
+    """The hand's padded reach around the TCP axis from pinocchio's own geometry placements:
+    every corner of every box of the hand (the check of hand_extent's arithmetic)."""
+    import itertools
+
+    import pinocchio as pin
+
+    from robots.kinematics import Kinematics
+
+    kin = Kinematics.shared(spec)
+    model, data = spec.model, spec.model.createData()
+    gdata = pin.GeometryData(spec.geometry)
+    pin.forwardKinematics(model, data, kin.pin_q(q))
+    pin.updateGeometryPlacements(model, data, spec.geometry, gdata)
+    tcp = kin.tcp_pose(q, side)
+    links = set(spec.arm(side).hand_links)
+    best = 0.0
+    for k, go in enumerate(spec.geometry.geometryObjects):
+        if model.frames[go.parentFrame].name in links and hasattr(go.geometry, "halfSide"):
+            for c in itertools.product((-1, 1), repeat=3):
+                p = tcp.actInv(gdata.oMg[k].act(np.array(c) * go.geometry.halfSide))
+                best = max(best, float(np.hypot(p[0], p[1])))
+    return best + spec.padding_m
+
+
+def test_the_hand_extent_is_that_of_the_open_hand(spec):
+    """With an open shape that spreads the fingers, the extent is the open hand's, to every box corner."""
+    from types import MappingProxyType
+
+    hand = spec.arm("left").hand
+    shapes = spec.hand_configurations
+    spread = np.full(len(spec.indices(hand)), -0.35)  # every finger joint bent back
+    q = spec.neutral()
+    q[spec.indices(hand)] = spread
+    object.__setattr__(spec, "hand_configurations", MappingProxyType({**shapes, hand: MappingProxyType({**shapes[hand], "open": spread})}))
+    try:
+        opened = hand_extent(spec, "left")
+        assert opened == pytest.approx(_extent_by_corners(spec, "left", q), abs=1e-9)
+        assert opened > 0.09732 + 0.005  # wider than the hand as it stands open today
+    finally:
+        object.__setattr__(spec, "hand_configurations", shapes)
+    assert hand_extent(spec, "left") == pytest.approx(_extent_by_corners(spec, "left", spec.neutral()), abs=1e-9)

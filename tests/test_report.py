@@ -88,6 +88,8 @@ def test_a_steps_physics_keeps_the_worst_of_its_motions():
                   {"left": {"own_mm": 1.0, "other_mm": 3.0}})  # fmt: skip
     acc = merge_physics(None, first)
     assert acc == first and acc is not first  # a copy: the motion's own record is left alone
+    acc["tcp_error"]["left"]["max_mm"] = 99.0
+    assert first["tcp_error"]["left"]["max_mm"] == 2.0  # ... to its depth
     acc["tcp_error"]["left"]["max_mm"] = 2.0
     assert merge_physics(acc, None) is acc
     second = _phys(
@@ -108,3 +110,10 @@ def test_a_steps_physics_keeps_the_worst_of_its_motions():
     assert out["sag_split"] == {"left": {"own_mm": 5.0, "other_mm": 3.0}, "right": {"own_mm": 2.0}}
     plain = merge_physics(_phys({}, {}, physical=0.1234), _phys({}, {}, physical=0.0004))
     assert plain["physical_s"] == 0.124 and "sag_split" not in plain and plain["marks"] == []
+    # small figures first seen in a later motion stay as they are (nothing is invented below them)
+    old = {"tcp_error": {}, "slip_mm": {}, "contacts": [], "pushed": [], "physical_s": 0.0}  # no marks yet
+    new = {"tcp_error": {"left": {"max_mm": 0.5, "rms_mm": 0.25}}, "slip_mm": {"cube": 0.5}, "contacts": [], "pushed": [],
+           "physical_s": 0.0, "sag_split": {"left": {"own_mm": 0.5}}}  # fmt: skip
+    out = merge_physics(old, new)
+    assert out["tcp_error"]["left"] == {"max_mm": 0.5, "rms_mm": 0.25} and out["slip_mm"] == {"cube": 0.5}
+    assert out["sag_split"] == {"left": {"own_mm": 0.5}} and out["marks"] == []

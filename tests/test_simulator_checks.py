@@ -52,6 +52,10 @@ def test_a_motion_that_starts_elsewhere_is_refused(spec, table):
     assert ex.ok is False and ex.problems == ["trajectory starts 0.573 deg away from the robot's configuration"]
     np.testing.assert_array_equal(world.q, before)
     assert execute(world, _timed(spec, idx, world.q[idx] + 5e-7, world.q[idx] + 0.02), RES).ok  # within 1e-6 rad: the same
+    world.q[idx[0]] = 0.0
+    edge = world.q[idx].copy()
+    edge[0] = 1e-6  # exactly 1e-6 rad away still counts as the same
+    assert execute(world, _timed(spec, idx, edge, edge + 0.02), RES).ok
 
 
 def test_a_collision_stops_the_motion_at_its_exact_time_and_names_the_pair(spec, table):
@@ -126,7 +130,9 @@ def test_allowed_contacts_and_no_wall(spec, scenes):
     assert not KinematicSimulator(RES).execute(World(spec, scene, q0), _timed(spec, idx, q0[idx], up), (), 0.0).ok
     assert execute(World(spec, scene, q0), _timed(spec, idx, q0[idx], up), RES, allowed=touching).frames == []  # frames only when asked
 
-    # the left hand past the wall's plane (y < 0), in free space above the table
+    # the left hand past the wall's plane (y < 0), in free space above the table, in a scene whose wall stands
+    scene = scenes["cubes_22"]
+    assert scene.wall.enabled
     start = spec.configuration("cubes_5_2")
     left = spec.indices("left_arm")
     tcp = Kinematics.shared(spec).tcp_pose(start, "left")  # moved sideways to y = -0.06, as it stands
@@ -136,7 +142,9 @@ def test_allowed_contacts_and_no_wall(spec, scenes):
     q[left] = past
     walled = CollisionChecker(spec, scene, scene.initial_state({}), wall=True)
     assert not walled.is_free(q)  # planning would refuse it ...
-    assert execute(World(spec, scene, start), _timed(spec, left, start[left], past), RES).ok  # ... the simulator runs it
+    ran = execute(World(spec, scene, start), _timed(spec, left, start[left], past), RES, record=True)
+    assert ran.ok and ran.frames[0]["t_s"] == 0.0  # ... the simulator runs it; frames from t = 0 unless told
+    assert KinematicSimulator(RES).execute(World(spec, scene, start), _timed(spec, left, start[left], past), (), 0.0).frames == []
 
 
 def test_joint_limits_at_every_sample_named_in_one_message(spec, table):
@@ -154,6 +162,8 @@ def test_the_closed_chain_holds_within_1_mm_and_half_a_degree():
     assert chain_broken(0.0, 0.0, 0.0) is None
     assert chain_broken(0.0009, math.radians(0.49), 1.0) is None
     assert chain_broken(0.0, 0.002, 1.0) is None  # 0.11 deg and no offset: holds (radians are not metres)
+    assert chain_broken(0.001, math.radians(0.5), 1.0) is None  # on the tolerance: holds
+    assert "12.30 mm and 0.00 deg" in chain_broken(0.0123, 0.0, 0.0)
     assert chain_broken(0.0011, 0.0, 1.25) == (
         "t = 1.250 s: the closed chain breaks: the hands' relative pose is off by 1.10 mm and 0.00 deg (at most 1 mm and 0.5 deg)"
     )
@@ -194,6 +204,7 @@ def test_the_chain_error_is_the_worst_sample_by_its_share_of_each_tolerance(spec
     assert err(_chain(spec, scenes, [[0.0, 0.0], [0.0008, 0.0], [0.0, 0.0061]])) == (0.0008, 0.0, 0.5)  # 80 % beats 70 %
     assert err(_chain(spec, scenes, [[0.0003, 0.0], [0.0, 0.0040]])) == (0.0, 0.004, 0.5)  # 46 % beats 30 %
     assert err(_chain(spec, scenes, [[0.0, 0.0050], [-0.0004, 0.0]])) == (0.0, 0.005, 0.0)
+    assert err(_chain(spec, scenes, [[0.0, 0.0044], [0.0008, 0.0]])) == (0.0008, 0.0, 0.5)  # 80 % beats 50 %
     assert err(_chain(spec, scenes, [[0.0, 0.0], [0.0005, 0.001], [0.0005, -0.001]])) == (0.0005, 0.001, 0.5)  # the first of equals
 
 
@@ -207,4 +218,10 @@ def test_a_two_hand_hold_reports_its_chain_error(spec, scenes):
         world.state.attachments[side] = Attachment("cube_left", side, Pose.from_se3(kin.tcp_pose(q, side).actInv(obj)))
     idx = spec.indices("left_arm")
     ex = execute(world, Trajectory.hold(tuple(spec.joint_names[i] for i in idx), q[idx], 0.01), RES)
-    assert len(ex.chain_error) == 2 and max(ex.chain_error) < 1e-9
+    assert ex.ok and ex.problems == [] and len(ex.chain_error) == 2 and max(ex.chain_error) < 1e-9
+    # the right hand's grip 5 mm off and the left arm beyond a limit: both problems are reported
+    a = world.state.attachments["right"]
+    world.state.attachments["right"] = Attachment(a.object, "right", Pose.from_se3(a.tcp_T_object.to_se3() * pin.SE3(np.eye(3), np.array([0.005, 0, 0]))))
+    world.q[idx[5]] = spec.upper[idx[5]] + 0.01
+    ex = execute(world, Trajectory.hold(tuple(spec.joint_names[i] for i in idx), world.q[idx], 0.01), RES)
+    assert ex.ok is False and len(ex.problems) == 2 and "outside" in ex.problems[0] and "closed chain breaks" in ex.problems[1]
