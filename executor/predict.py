@@ -91,18 +91,16 @@ def solve_goal(ik: dict[str, IKSolver], world: World, goal: ArmGoal, chk: Collis
         q[idx] = goal.configuration
         return ([goal.configuration] if chk.is_free(q) else []), True
     sols: list[np.ndarray] = []
-    any_ik = False
     hits = 0
     for pose in goal.poses:
         res = ik[goal.side].solve(world.q, pose.to_se3(), collision_free=chk.is_free, max_solutions=k)
         if res.found:
             sols.extend(res.solutions)
-            any_ik = True
             hits += 1
             if hits >= POSES_WITH_SOLUTIONS or goal.preference:
                 break  # poses in order of preference: the first that has a solution
-        elif not any_ik:
-            any_ik = ik[goal.side].solve(world.q, pose.to_se3(), max_solutions=1).found
+    # none free: is any pose reachable at all (it collides) or none (out of reach)? Asked only then
+    any_ik = bool(sols) or any(ik[goal.side].solve(world.q, p.to_se3(), max_solutions=1).found for p in goal.poses)
     sols.sort(key=lambda s: float(np.linalg.norm(s - world.q[idx])))
     return sols[: max(k, 1) * 4], any_ik
 
