@@ -301,14 +301,16 @@ def test_a_task_runs_with_the_fast_core(tmp_path):
 
 def test_every_grasp_goal_coal_accepts_the_fast_core_accepts(spec):
     """Issue 20.17: the same contact tolerance as coal -- a padded finger that reaches a little
-    into the object it is about to grasp is free for both (over the grasp sets of every scene)."""
+    into the object it is about to grasp is free for both (over the grasp sets of every scene);
+    and the other way, with the hand in each of its named shapes, never free where coal finds a
+    contact (the Panda's closed fingers in a cube square to its faces once were)."""
     from executor.world import World
     from robots.grasping import grasp_poses
     from robots.ik import IKSolver
     from robots.scene import load_scene
     from robots.spec import load_robot
 
-    checked = 0
+    checked = reverse = 0
     for path in sorted((ROOT / "tasks" / "scenes").rglob("*.yaml")):
         scene = load_scene(path)
         robot = load_robot(scene.robot)
@@ -320,6 +322,8 @@ def test_every_grasp_goal_coal_accepts_the_fast_core_accepts(spec):
                 coal = CollisionChecker(robot, scene, world.state, wall=False, moving=[robot.arm(side).group], allowed=((name, side),))
                 fast = FastChecker(coal)
                 idx = robot.indices(robot.arm(side).group)
+                hand = robot.indices(robot.arm(side).hand)
+                shapes = [robot.hand_configuration(robot.arm(side).hand, s) for s in robot.hand_configurations.get(robot.arm(side).hand, {})]
                 for pose in poses[::2]:
                     for sol in ik[side].solve(world.q, pose.to_se3(), max_solutions=2).solutions:
                         q = world.q.copy()
@@ -327,7 +331,11 @@ def test_every_grasp_goal_coal_accepts_the_fast_core_accepts(spec):
                         if coal.is_free(q):
                             checked += 1
                             assert fast.is_free(q), f"{path.name}: {side} grasp of {name}: coal free, fast core collides"
-    assert checked > 1000
+                        for shape in shapes:
+                            q[hand] = shape
+                            assert coal.is_free(q) or not fast.is_free(q), f"{path.name}: {side} grasp of {name}: fast free, coal collides"
+                            reverse += 1
+    assert checked > 1000 and reverse > 3000
 
 
 def test_aligned_boxes_deep_inside_each_other_collide_within_a_touch_tolerance():
