@@ -133,7 +133,7 @@ def _first_collision(world: World, traj: Trajectory, idx: np.ndarray, resolution
     )
     q = world.q.copy()
     prev = traj.positions[0]
-    for k in range(len(traj.times)):  # the first sample alone, then each segment to the next
+    for k in range(len(traj.times)):  # k = 0: the first sample (a zero-length segment); then each segment to the next
         for s in segment_states(prev, traj.positions[k], resolution_rad):
             q[idx] = s
             if not checker.is_free(q):

@@ -60,6 +60,22 @@ def _into_collision(spec, coal, q0, idx, seed):
     raise AssertionError("no collision found along 200 directions")
 
 
+def _through(spec, coal, q0, idx):
+    """Two free states a, b whose straight edge passes through an obstacle (coal: free at both
+    ends, a collision between); skips the test where no direction tried gets out again."""
+    for seed in range(3, 40):
+        a, d, t = _into_collision(spec, coal, q0, idx, seed)
+        q = q0.copy()
+        for s in np.arange(t, t + 1.0, RES / 4):  # out the other side
+            b = a + s * d
+            q[idx] = b
+            if np.any(b < spec.lower[idx]) or np.any(b > spec.upper[idx]):
+                break
+            if coal.is_free(q):
+                return a, b
+    pytest.skip("no direction passes through an obstacle and out within the limits")
+
+
 def test_a_collision_at_the_last_state_only_or_the_first_only_is_found(world):
     spec, coal, fast, q0, idx = world
     a, d, t = _into_collision(spec, coal, q0, idx, seed=3)
@@ -75,19 +91,9 @@ def test_a_collision_at_the_last_state_only_or_the_first_only_is_found(world):
 
 def test_a_collision_inside_an_edge_with_free_ends_is_found(world):
     spec, coal, fast, q0, idx = world
-    for seed in range(3, 40):
-        a, d, t = _into_collision(spec, coal, q0, idx, seed)
-        q = q0.copy()
-        for s in np.arange(t, t + 1.0, RES / 4):  # out the other side
-            b = a + s * d
-            q[idx] = b
-            if np.any(b < spec.lower[idx]) or np.any(b > spec.upper[idx]):
-                break
-            if coal.is_free(q):
-                assert not _coal_free(coal, q0, idx, a, b)
-                assert not fast.edge_free(q0, idx, a, b, RES) and not fast.edge_free(q0, idx, b, a, RES)
-                return
-    pytest.skip("no direction passes through an obstacle and out within the limits")
+    a, b = _through(spec, coal, q0, idx)
+    assert not _coal_free(coal, q0, idx, a, b)
+    assert not fast.edge_free(q0, idx, a, b, RES) and not fast.edge_free(q0, idx, b, a, RES)
 
 
 def test_an_edge_checks_ceil_of_length_over_resolution_plus_one_states(world):
@@ -267,15 +273,5 @@ def test_the_states_counted_are_the_states_checked(world):
 
 def test_a_polyline_whose_first_edge_collides_inside_says_1(world):
     spec, coal, fast, q0, idx = world
-    for seed in range(3, 40):
-        a, d, t = _into_collision(spec, coal, q0, idx, seed)
-        q = q0.copy()
-        for s in np.arange(t, t + 1.0, RES / 4):
-            b = a + s * d
-            q[idx] = b
-            if np.any(b < spec.lower[idx]) or np.any(b > spec.upper[idx]):
-                break
-            if coal.is_free(q):
-                assert fast.polyline_free(q0, idx, np.array([a, b, a]), RES) == 1
-                return
-    pytest.skip("no direction passes through an obstacle and out within the limits")
+    a, b = _through(spec, coal, q0, idx)
+    assert fast.polyline_free(q0, idx, np.array([a, b, a]), RES) == 1
