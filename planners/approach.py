@@ -58,6 +58,9 @@ class Ends:
     goal_of: list[int]  # each search goal's index in the motion's goals
     approached: list[bool]
     notes: list[str] = field(default_factory=list)
+    #: every goal's straight piece ends where the hands, opened once they let go, touch
+    #: something: the next motion could not leave the goal the same way
+    stuck_after: bool = False
 
     def join(self, path: np.ndarray, goals: list[np.ndarray], k: int) -> np.ndarray:
         """The motion's path from the search's (ending at search goal ``k``)."""
@@ -123,11 +126,12 @@ def _moved(kin: Kinematics, spec: RobotSpec, q: np.ndarray, side: str, distance:
 
 
 def ends(spec: RobotSpec, kin: Kinematics, full: np.ndarray, idx: np.ndarray, start: np.ndarray, goals: list[np.ndarray],
-         strict_valid, touching_sides, depart_free, approach_free, distance: float, ik=None) -> Ends:  # fmt: skip
+         strict_valid, touching_sides, depart_free, approach_free, distance: float, ik=None, leaves=None) -> Ends:  # fmt: skip
     """Where the search runs without the allowance. ``strict_valid(x)``: free with no
     allowance; ``touching_sides(x)``: the arms whose hands touch an object there;
     ``depart_free(a, b)``, ``approach_free(a, b)``: the straight pieces free with the
-    allowance (the hands as they start, and as they arrive); ``ik``: see :func:`backed_off`."""
+    allowance (the hands as they start, and as they arrive); ``ik``: see :func:`backed_off`.
+    Goals whose piece ends at an ``a`` with ``leaves(a)`` false come only where no other does."""
 
     stuck: dict[str, int] = {}  # joint -> ends it held back (no straight piece at all, the joint at its limit)
 
@@ -158,13 +162,23 @@ def ends(spec: RobotSpec, kin: Kinematics, full: np.ndarray, idx: np.ndarray, st
     elif s is not start:
         out.start, out.departed = s, True
     stuck.clear()
-    for k, g in enumerate(goals):
+    left: list[tuple[int, np.ndarray]] = []  # goals whose piece's end is not free with the hands open
+    for k, g in enumerate(goals):  # (``leaves``): the motion after a place departs along the same piece
         a = off(g, approach_free)
         if a is None:
+            continue
+        if a is not g and leaves is not None and not leaves(a):
+            left.append((k, a))
             continue
         out.goals.append(a)
         out.goal_of.append(k)
         out.approached.append(a is not g)
+    if not out.goals and left:  # no other: a place may still end there
+        out.stuck_after = True
+        for k, a in left:
+            out.goals.append(a)
+            out.goal_of.append(k)
+            out.approached.append(True)
     if not out.goals:
         out.notes.append(f"no goal of {len(goals)} has a free straight approach of up to {BACK_OFF_SHARES[0] * distance * 100:.1f} cm{why()}")
     return out

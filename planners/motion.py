@@ -187,15 +187,19 @@ class MotionPlanner:
         holding = [s for s in req.state.attachments if self.spec.arm(s).group in req.groups]
         if req.approach_m > 0 and (req.allowed or holding):  # touch what the hands do not hold only on straight pieces at the ends
             ends, search = self._approach_ends(req, idx, start_full, start, goals, segment_free, checker, holding)
-            if not ends.goals and isinstance(req.goal, PoseGoal):  # the nearest goals all lack a straight piece: look wider
-                t0 = time.perf_counter()
+            if (not ends.goals or ends.stuck_after) and isinstance(req.goal, PoseGoal):  # the nearest goals all lack a
+                t0 = time.perf_counter()  # straight piece of the full length: look wider
                 wide, status, _ = self._goal_set(req, idx, start_full, checker, widen=WIDER_GOALS)
                 timings.ik_s += time.perf_counter() - t0
                 if status is None:
-                    goals = wide
-                    ends, search = self._approach_ends(req, idx, start_full, start, goals, segment_free, checker, holding)
+                    wide_ends, wide_search = self._approach_ends(req, idx, start_full, start, wide, segment_free, checker, holding)
+                    if not ends.goals or (wide_ends.goals and not wide_ends.stuck_after):
+                        goals, ends, search = wide, wide_ends, wide_search
             if ends.notes:  # an end without a free straight piece: a path that may touch all the way is no plan
                 return self._fail(result, PlanStatus.FAILED, "; ".join(ends.notes), checker)
+            if ends.stuck_after and not isinstance(req.goal, PoseGoal):  # the caller has other goals to try
+                return self._fail(result, PlanStatus.FAILED, "the goal configuration's straight piece ends where the hand, opened once it lets go, "
+                                  "touches an object: the next motion could not leave that way", checker)  # fmt: skip
 
         # Attempts: a path whose timed motion fails verification (a thin contact between
         # two checked states) is planned again with the next seed while time remains.
@@ -377,8 +381,29 @@ class MotionPlanner:
             return list(self._ik[side].solve(q_full, target, max_solutions=4, coarse=True).solutions)
 
         e = approach.ends(self.spec, self._kin, q.copy(), idx, start, list(goals), strict_valid, touching_sides, segment_free, approach_free,
-                          req.approach_m, ik)  # fmt: skip
+                          req.approach_m, ik, self._after_release(req, q, idx, holding))  # fmt: skip
         return e, (strict_valid, strict_segment)
+
+    def _after_release(self, req: PlanRequest, q: np.ndarray, idx: np.ndarray, holding: list[str]):
+        """For a motion that carries objects: whether the arms could stand at an approach pose
+        (arm vector over ``idx``) with the carrying hands open and what they carry left out --
+        where the next motion departs to after a place (planners/approach.py). None for a
+        motion that carries nothing."""
+        if not holding:
+            return None
+        state = req.state.copy()
+        held = tuple(state.attachments.pop(s).object for s in holding)
+        chk = self.checker(dataclasses.replace(req, state=state, ignore=tuple(req.ignore) + held), strict=True)
+        fast = _fast(chk) if req.collision == "fast" else None
+        x = q.copy()
+        for s in holding:
+            x[self.spec.indices(self.spec.arm(s).hand)] = self.spec.open_hand(s)
+
+        def leaves(a: np.ndarray) -> bool:
+            x[idx] = a
+            return bool(fast.edge_free(x, idx, a, a, 0.0)) if fast is not None else chk.is_free(x)
+
+        return leaves
 
     def _lifted_path(self, req: PlanRequest, idx: np.ndarray, start: np.ndarray, goals, segment_free, deadline: float, fast=None):
         """A path over the top, before any search: (path, goal index) or (None, -1).
