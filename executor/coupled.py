@@ -43,7 +43,7 @@ import ruckig
 from dsl.graph import OpKind, Step
 from executor.goals import target_pose
 from executor.world import World, close_on
-from planners.motion import MotionPlanner
+from planners.motion import EXECUTION_PADDING_SHARE, MotionPlanner
 from planners.smoothing import segment_states
 from planners.timing import DEFAULT_DT
 from planners.trajectory import Trajectory
@@ -76,6 +76,12 @@ NULL_RATE = 10.0  # ... at most [rad per metre]
 GRAB_BOTH_IK = 8
 GRAB_BOTH_LOOKAHEAD = 12  # pairs of grasps tried with the carry that follows
 LIFT_PROBE_M = 0.02  # solutions per hand and grasp pair, the one with the most room kept
+#: a close hand-over (the receiving hand's open fingers pass the giver's nearer than the planning
+#: padding allows -- physics opens an empty hand): the receiving hand's last piece, straight along its axis [m] ...
+CLOSE_REACH_M = 0.06
+CLOSE_PINCH_DEG = 20.0  # ... squeezing the faces the giver's fingers leave free (see _receiver_grasps)
+CLOSE_RESOLUTION_RAD = math.radians(0.1)  # ... and the two straight pieces checked this finely (~1 mm at the hand)
+MAX_JUMP_RAD = 0.5  # an IK solution further from the grasp's is no straight piece
 
 
 class CoupledError(Exception):
@@ -103,6 +109,10 @@ class Coupled:
     carry: Trajectory | None = None  # place_both: both arms along the object's path
     chain_error: tuple[float, float] = (0.0, 0.0)  # largest relative-pose error along it [m, rad]
     lift_m: float = 0.0
+    #: a close hand-over (the hands nearer than the planning padding allows): the receiving arm's
+    #: configuration CLOSE_REACH_M before its grasp, where the 14-DOF plan ends; the last piece to
+    #: the grasp and the giver's way out are then straight lines, not planned (None: a plan to the grasp)
+    close: np.ndarray | None = None
 
 
 def carry_target(steps, step: Step, scene, state) -> Pose | None:
@@ -146,9 +156,9 @@ class CoupledPlanner:
         return self.place_both(world, step.ops[0].object, target_pose(step.ops[0], self.scene, world.state))
 
     # -- helpers ---------------------------------------------------------------------------
-    def _checker(self, state, allowed) -> CollisionChecker:
+    def _checker(self, state, allowed, padding: float | None = None) -> CollisionChecker:
         """Goals of both arms: neither may still touch what it let go of last (predict.py's rule)."""
-        return self.checkers.get(state, wall=False, moving=list(self.spec.arm_groups), allowed=tuple(allowed))
+        return self.checkers.get(state, wall=False, moving=list(self.spec.arm_groups), allowed=tuple(allowed), padding=padding)
 
     def _solve(self, q: np.ndarray, side: str, T: pin.SE3, free=None) -> list[np.ndarray]:
         return list(self.ik[side].solve(q, T, collision_free=free, max_solutions=IK_PER_POSE).solutions)
@@ -190,17 +200,33 @@ class CoupledPlanner:
         return None
 
     def handover(self, world: World, obj: str, giver: str, receiver: str, at=None) -> Coupled:
-        spec, scene = self.spec, self.scene
-        otype = scene.object(obj).type
+        """A hand-over's meeting: first with both hands as far apart as the planning padding asks;
+        where none exists, a close one (``_close_reach``)."""
         inside = self._inside(obj, at) if at is not None else None
         if inside is not None:  # 20.8: said as it is, not as "out of reach"
             where = "({:.2f}, {:.2f}, {:.2f}) m".format(*at[:3])
             raise CoupledError(f"the meeting point {where} lies inside {inside}: {obj} would overlap it there",
                                f"choose a point in free space, {obj} clear of {inside}, or leave `at` out")  # fmt: skip
+        found = self._handover(world, obj, giver, receiver, at, close=False)
+        if isinstance(found, Coupled):
+            return found
+        close = self._handover(world, obj, giver, receiver, at, close=True)
+        if isinstance(close, Coupled):
+            return close
+        raise self._no_handover(obj, giver, receiver, at, *found)
+
+    def _handover(self, world: World, obj: str, giver: str, receiver: str, at, close: bool) -> Coupled | tuple[int, dict[str, int]]:
+        """The first meeting that works (or how many poses were tried and how far each stage got).
+        ``close``: the hands may meet nearer than the planning padding allows -- the transfer
+        checked with the execution padding, the receiver's last piece a straight line from a pose
+        free with the planning padding, every ~1 mm of it checked, the giver's way out the same."""
+        spec, scene = self.spec, self.scene
+        otype = scene.object(obj).type
         X_giver = world.state.attachments[giver].tcp_T_object.to_se3()  # giver TCP -> object
         grasps = hand_grasps(spec, otype, RECEIVER_GRASP_STEP_DEG)
         receiver_hand = world.fork()
         close_on(spec, receiver_hand, receiver, otype.shape)
+        padding = spec.padding_m * EXECUTION_PADDING_SHARE if close else None
         counts = {"giver": 0, "receiver_ik": 0, "receiver_free": 0, "backs_off": 0}
         tried = 0
         for P in self._meeting_poses(world, obj, giver, at):
@@ -210,7 +236,7 @@ class CoupledPlanner:
             if not giver_sols:
                 continue
             counts["giver"] += 1
-            for S, g, T_recv in self._receiver_grasps(world, P, T_giver, otype, grasps, receiver):
+            for S, g, T_recv in self._receiver_grasps(world, P, T_giver, otype, grasps, receiver, close):
                 P_new = P * S  # the same object, its frame turned onto another face
                 for qg in giver_sols[:2]:
                     q = self._with(world.q, giver, qg)
@@ -224,19 +250,22 @@ class CoupledPlanner:
                     state.attachments[giver] = Attachment(obj, giver, tcp_T_object(T_giver, P_new))
                     state.attachments[receiver] = Attachment(obj, receiver, Pose.from_se3(g.inverse()))
                     # the approach's end: the receiver's hand as it is now, touching the object
-                    approach = self._checker(world.snapshot(), ((obj, receiver),))
+                    approach = self._checker(world.snapshot(), ((obj, receiver),), padding)
                     free = [qr for qr in recv_sols if approach.is_free(self._with(q, receiver, qr))]
                     if not free:
                         continue
-                    both = self.transfer_checkers.get(state, wall=False, moving=list(spec.arm_groups), allowed=())
+                    both = self.transfer_checkers.get(state, wall=False, moving=list(spec.arm_groups), allowed=(), padding=padding)
                     for qr in free:
                         q2 = self._with(q, receiver, qr)
                         hand = spec.indices(spec.arm(receiver).hand)
                         q2[hand] = receiver_hand.q[hand]
                         if not both.is_free(q2):
                             continue
+                        pre = self._close_reach(world, obj, receiver, q, qr, T_recv) if close else None
+                        if close and pre is None:
+                            continue
                         counts["receiver_free"] += 1
-                        back = self._back_off(world, state, obj, giver, q2)
+                        back = self._back_off(world, state, obj, giver, q2, close)
                         if back is None:  # the giving hand could not leave: another grasp
                             continue
                         counts["backs_off"] += 1
@@ -245,9 +274,26 @@ class CoupledPlanner:
                             f"hand-over at {where}: the arms meet in the shared band, so one 14-DOF plan brings both there "
                             f"(never parallel); the {receiver} hand takes {obj}, the {giver} hand lets go and backs off"
                         )
+                        if close:
+                            reason += (f" (the hands meet closer than the planning padding allows: the {receiver} hand's last "
+                                       f"{CLOSE_REACH_M * 100:.0f} cm and the {giver} hand's way out are straight, checked every millimetre)")  # fmt: skip
                         return Coupled("handover", obj, reason, {giver: qg, receiver: qr}, giver, receiver, Pose.from_se3(P_new),
-                                       Pose.from_se3(g.inverse()), back)  # fmt: skip
-        raise self._no_handover(obj, giver, receiver, at, tried, counts)
+                                       Pose.from_se3(g.inverse()), back, close=pre)  # fmt: skip
+        return tried, counts
+
+    def _close_reach(self, world: World, obj: str, receiver: str, q: np.ndarray, qr: np.ndarray, T_recv: pin.SE3) -> np.ndarray | None:
+        """A close hand-over's receiver pose CLOSE_REACH_M back along its approach axis (IK within
+        MAX_JUMP_RAD of ``qr``), free with the planning padding, and the straight joint-space
+        piece from it to ``qr`` free with the execution padding at every ~1 mm (None: none)."""
+        full = self._checker(world.snapshot(), (), None)  # the giver holds the object at the meeting
+        near = self._checker(world.snapshot(), ((obj, receiver),), self.spec.padding_m * EXECUTION_PADDING_SHARE)
+        target = T_recv * pin.SE3(np.eye(3), np.array([0.0, 0.0, -CLOSE_REACH_M]))
+        for pre in self._solve(self._with(q, receiver, qr), receiver, target):
+            if np.max(np.abs(pre - qr)) > MAX_JUMP_RAD or not full.is_free(self._with(q, receiver, pre)):
+                continue
+            if all(near.is_free(self._with(q, receiver, x)) for x in segment_states(pre, qr, CLOSE_RESOLUTION_RAD)):
+                return pre
+        return None
 
     @staticmethod
     def _no_handover(obj: str, giver: str, receiver: str, at, tried: int, counts: dict[str, int]) -> CoupledError:
@@ -269,19 +315,23 @@ class CoupledPlanner:
         )
         return CoupledError(f"no hand-over pose: {why}", hint)
 
-    def _receiver_grasps(self, world: World, P: pin.SE3, T_giver: pin.SE3, otype, grasps, receiver: str):
+    def _receiver_grasps(self, world: World, P: pin.SE3, T_giver: pin.SE3, otype, grasps, receiver: str, close: bool = False):
         """The receiving hand's candidate grasps at object pose P: the type's grasps turned by each
         symmetry, each TCP pose once, and only those that come from the receiver's side and not
         from the giver's (approach axes at least 90 deg apart): the others could only collide
-        or be out of reach, and IK is the expensive part."""
+        or be out of reach, and IK is the expensive part. ``close``: only those that squeeze the
+        faces the giver's fingers leave free (thumb-to-fingers axes, TCP x, within CLOSE_PINCH_DEG
+        of square): hands that close until they touch, side by side on one face, block each other."""
         shoulder = self.kin.frame_pose(world.q, self.spec.arm(receiver).mount).translation
         centre = (P * otype.center_offset()).translation
-        giver_axis = T_giver.rotation[:, 2]
+        giver_axis, giver_pinch = T_giver.rotation[:, 2], T_giver.rotation[:, 0]
         seen, out = set(), []
         for S, g in itertools.product(otype.symmetries(), grasps):
             T = P * S * g
             axis = T.rotation[:, 2]  # the TCP's approach axis, pointing into the object
             if float(axis @ giver_axis) > 1e-6 or float(axis @ (centre - shoulder)) < 0.0:
+                continue
+            if close and abs(float(T.rotation[:, 0] @ giver_pinch)) > math.sin(math.radians(CLOSE_PINCH_DEG)):
                 continue
             key = tuple(np.round(np.concatenate([T.translation, T.rotation.ravel()]), 6))
             if key not in seen:
@@ -289,9 +339,12 @@ class CoupledPlanner:
                 out.append((S, g, T))
         return out
 
-    def _back_off(self, world: World, state, obj: str, giver: str, q: np.ndarray) -> np.ndarray | None:
+    def _back_off(self, world: World, state, obj: str, giver: str, q: np.ndarray, close: bool = False) -> np.ndarray | None:
         """The giving arm withdrawn once it has let go (None: no free way): back along its approach
-        axis, else away from the other hand, else both at once; 8 cm, else 4 cm."""
+        axis, else away from the other hand, else both at once; 8 cm, else 4 cm. The way is
+        straight and short: its every state at the planning resolution must be free (fingers
+        sliding along the object may touch it, not the other hand); ``close``: every ~1 mm with
+        the execution padding, its end with the planning padding."""
         T = self.kin.tcp_pose(q, giver)
         receiver = next(s for s in self.spec.arms if s != giver)
         away = T.translation - self.kin.tcp_pose(q, receiver).translation
@@ -301,13 +354,16 @@ class CoupledPlanner:
         st = state.copy()
         st.attachments.pop(giver)
         chk = self.transfer_checkers.get(st, wall=False, moving=list(self.spec.arm_groups), allowed=((obj, giver),))
+        way, resolution = chk, math.radians(1.0)
+        if close:
+            way = self.transfer_checkers.get(st, wall=False, moving=list(self.spec.arm_groups), allowed=((obj, giver),),
+                                             padding=self.spec.padding_m * EXECUTION_PADDING_SHARE)  # fmt: skip
+            resolution = CLOSE_RESOLUTION_RAD
         start = q[self.arm_idx[giver]]
         for d, direction in itertools.product((BACK_OFF_M, BACK_OFF_M / 2), (back, away, both)):
             target = pin.SE3(T.rotation, T.translation + d * direction)
             for sol in self._solve(q, giver, target, chk.is_free):
-                # the way back is straight and short: its every state at the planning resolution
-                # must be free (fingers sliding along the object may touch it, not the other hand)
-                if all(chk.is_free(self._with(q, giver, x)) for x in segment_states(start, sol, math.radians(1.0))):
+                if all(way.is_free(self._with(q, giver, x)) for x in segment_states(start, sol, resolution)):
                     return sol
         return None
 

@@ -318,6 +318,16 @@ class PhysicsSimulator:
         q = np.array([qx, qy, qz, w]) / np.linalg.norm([qx, qy, qz, w])
         return Pose((float(x), float(y), float(z)), tuple(float(v) for v in (q if q[3] >= 0 else -q)))  # type: ignore[arg-type]
 
+    def _as_believed(self, name: str, believed: pin.SE3) -> Pose:
+        """The object's measured pose in the frame, among those its symmetries give, nearest the
+        world's ``believed`` one: a hand-over relabels the frame by the face the receiver took
+        (executor/coupled.py), which MuJoCo's body does not know -- a later place keeps it upright."""
+        measured = self._object_pose(name).to_se3()
+        if _angle(measured.rotation, believed.rotation) < math.pi / 4:
+            return Pose.from_se3(measured)
+        turned = [measured * S for S in self.scene.object(name).type.symmetries()]
+        return Pose.from_se3(min(turned, key=lambda T: _angle(T.rotation, believed.rotation)))
+
     def _grasp_now(self, side: str, name: str) -> pin.SE3:
         return self.kin.tcp_pose(self._measured_q(), side).inverse() * self._object_pose(name).to_se3()
 
@@ -420,19 +430,14 @@ class PhysicsSimulator:
         self._begin(world, tuple((o, s) for s, o in {**world.released, **taken}.items()))
         self._holding = {s: o for s, o in now.items() if s not in taken}  # a new grasp is not held yet
         placing = op is not None and op.kind in (OpKind.PLACE, OpKind.PLACE_BOTH)
+        handing = bool(taken) and bool(let_go)  # a hand-over: the receiver closes first, then the giver lets go
         goal = {s: self._hand_shapes(s)[0] for s in taken} | {s: world.q[self.hands[s]] for s in reshaped}
-        # an open opens the hand; a place stops squeezing and backs its fingers off the object a little
-        # (opened beside the objects placed before, they could touch them): the hand opens in the air,
-        # on its way out (execute)
-        goal |= {s: self._loosened(s) if placing else self._hand_shapes(s)[0] for s in let_go}
         involved = {op.object} if op is not None and op.object else set(taken.values())
         before = {n: self._object_pose(n) for n in self.pm.objects if not world.state.holders_of(n) and n not in involved}
         motion, frames = _Motion(), [] if self.record else None
         problems = []
-        for s in let_go:
-            self._weld(s, self.held[s], False)
-        if let_go:  # first the squeeze goes (the fingers stay where they are), then they open: no drag on the object
-            self._move_hands({s: self.data.qpos[self.pm.qpos[self.hands[s]]].copy() for s in let_go}, motion, t0, frames, RELAX_S)
+        if not handing:
+            problems += self._let_go(let_go, placing, motion, t0, frames)
         dropped = self._move_hands(goal, motion, t0, frames)
         if dropped:
             problems.append(dropped)
@@ -443,12 +448,15 @@ class PhysicsSimulator:
                     self._weld(s, name, True)
             else:
                 problems += missed
+        if handing:
+            problems += self._let_go(let_go, True, motion, t0, frames)
         dropped = self._hold(motion, t0, frames)
         if dropped:
             problems.append(dropped)
         for s, name in taken.items():
             self.grasped[(s, name)] = Pose.from_se3(self._grasp_now(s, name))
             self._slip_marked.discard((s, name))
+            self.targets.pop(name, None)  # taken again: where it was put no longer counts
         self.held = now
         self._holding = dict(now)
         if placing and op.object:
@@ -459,6 +467,19 @@ class PhysicsSimulator:
         self.wall_s += time.perf_counter() - wall
         self.physical_s += motion.physical_s
         return out
+
+    def _let_go(self, sides: list[str], beside: bool, motion: _Motion, t0: float, frames) -> list[str]:
+        """The hands of ``sides`` let go: first the squeeze goes (the fingers stay where they are,
+        no drag on the object), then they open -- ``beside`` (a place, a hand-over): only backed
+        off the object a little (opened beside what stands there or the other hand, they could
+        touch it): the hand opens in the air, on its way out (execute)."""
+        if not sides:
+            return []
+        for s in sides:
+            self._weld(s, self.held[s], False)
+        self._move_hands({s: self.data.qpos[self.pm.qpos[self.hands[s]]].copy() for s in sides}, motion, t0, frames, RELAX_S)
+        dropped = self._move_hands({s: self._loosened(s) if beside else self._hand_shapes(s)[0] for s in sides}, motion, t0, frames)
+        return [dropped] if dropped else []
 
     def _weld(self, side: str, name: str, on: bool) -> None:
         """The ideal-grasp ablation: weld ``name`` to the hand of ``side`` where it is now (on)
@@ -689,13 +710,14 @@ class PhysicsSimulator:
             world.q[:] = self.believed
             hands = [i for ix in self.hands.values() for i in ix]
             world.q[hands] = measured[hands]
+        believed = {s: self.kin.tcp_pose(world.q, s) * att.tcp_T_object.to_se3() for s, att in world.state.attachments.items()}
         for name in self.pm.objects:
             holders = world.state.holders_of(name)
             if not holders:
-                world.state.objects[name] = self._object_pose(name)
+                world.state.objects[name] = self._as_believed(name, world.state.objects[name].to_se3())
         for side, att in list(world.state.attachments.items()):
             if len(world.state.holders_of(att.object)) == 1:
-                grasp = self.kin.tcp_pose(world.q, side).inverse() * self._object_pose(att.object).to_se3()
+                grasp = self.kin.tcp_pose(world.q, side).inverse() * self._as_believed(att.object, believed[side]).to_se3()
                 world.state.attachments[side] = type(att)(att.object, side, Pose.from_se3(grasp))
         world.touching = self._padded_touches(world)
 
@@ -741,6 +763,11 @@ class PhysicsSimulator:
         contacts = [{"t_s": t, "link": link, "other": other} for (link, other), t in sorted(motion.contacts.items(), key=lambda kv: kv[1])]
         return {"tcp_error": tcp, "slip_mm": slip, "contacts": contacts, "pushed": pushed, "physical_s": round(motion.physical_s, 3),
                 "marks": sorted(motion.marks, key=lambda m: m["t_s"])}  # fmt: skip
+
+
+def _angle(A: np.ndarray, B: np.ndarray) -> float:
+    """The rotation angle between two rotation matrices [rad]."""
+    return math.acos(max(-1.0, min(1.0, (float(np.trace(A.T @ B)) - 1.0) / 2.0)))
 
 
 def _mark(kind: str, t: float, at, text: str) -> dict:

@@ -61,12 +61,13 @@ class CheckerCache:
         self._models: dict[tuple, CollisionChecker] = {}
         self.built = 0
 
-    def get(self, state: WorldState, *, wall: bool, moving: list[str], allowed, absent: frozenset[str] = frozenset()) -> CollisionChecker:
-        key = (wall, tuple(moving), absent)
+    def get(self, state: WorldState, *, wall: bool, moving: list[str], allowed, absent: frozenset[str] = frozenset(),
+            padding: float | None = None) -> CollisionChecker:  # fmt: skip
+        key = (wall, tuple(moving), absent, padding)
         chk = self._models.get(key)
         if chk is None:
             chk = self._models[key] = CollisionChecker(
-                self.spec, self.scene, state, wall=wall, moving=moving, allowed=allowed, absent=absent
+                self.spec, self.scene, state, wall=wall, moving=moving, allowed=allowed, absent=absent, padding=padding
             )
             self.built += 1
         else:

@@ -21,6 +21,7 @@ from executor.predict import coupled_decision
 from executor.report import StepReport
 from executor.strategies import Effect, Move
 from executor.strategies.context import StepContext
+from planners.timing import time_parameterize
 
 
 def plan(ctx: StepContext, step: Step, rep: StepReport) -> list:
@@ -49,7 +50,8 @@ def _meet(ctx: StepContext, step: Step, c: Coupled, rep: StepReport, search_s: f
     """Both arms to the meeting (or grasp) configurations in one 14-DOF plan, then the effect."""
     spec, scene, planner = ctx.spec, ctx.scene, ctx.coupled_planner()
     touching = ((c.obj, c.receiver),) if c.kind == "handover" else tuple((c.obj, s) for s in spec.arms)
-    goals = [ArmGoal(s, configuration=c.goal[s], allowed=touching) for s in spec.arms]
+    ends = dict(c.goal) | ({c.receiver: c.close} if c.close is not None else {})  # a close hand-over: short of the grasp
+    goals = [ArmGoal(s, configuration=ends[s], allowed=touching) for s in spec.arms]
     req = ctx.request(spec.arm_groups, goals, wall=False, seed=ctx.seed(step, 2), deadline=ctx.deadline(step),
                       allowed=ctx.world.contact_allowances())  # fmt: skip
     res, elapsed = ctx.plan_one("left", req, "14-DOF")
@@ -58,15 +60,31 @@ def _meet(ctx: StepContext, step: Step, c: Coupled, rep: StepReport, search_s: f
     rep.add_paths(res)
     if c.kind == "grab_both":
         return [Move(res.trajectory, req.allowed), Effect(lambda w: grasp_both(spec, scene, planner.kin, w, c), op=step.ops[0])]
-    return [Move(res.trajectory, req.allowed), Effect(lambda w: (meet(spec, w, c), transfer(spec, scene, planner.kin, w, c)), "transfer")]
+    moves = [Move(res.trajectory, req.allowed)]
+    if c.close is not None:  # the receiving hand's last piece, straight to its grasp (checked by the coupled planner)
+        moves.append(Move(_straight(ctx, c.receiver, c.close, c.goal[c.receiver]), req.allowed + touching))
+        rep.path_length_rad += float(np.linalg.norm(c.goal[c.receiver] - c.close))
+    return [*moves, Effect(lambda w: (meet(spec, w, c), transfer(spec, scene, planner.kin, w, c)), "transfer")]
+
+
+def _straight(ctx: StepContext, side: str, a: np.ndarray, b: np.ndarray):
+    """One arm's straight joint-space piece from ``a`` to ``b``, timed from rest to rest."""
+    spec = ctx.spec
+    idx = spec.indices(spec.arm(side).group)
+    names = tuple(spec.joint_names[i] for i in idx)
+    return time_parameterize(np.array([a, b]), names, spec.velocity[idx], spec.acceleration[idx], spec.jerk[idx])
 
 
 def _back_off(ctx: StepContext, step: Step, c: Coupled, rep: StepReport) -> Move:
-    """The giving arm's back-off, planned in its world once the object has changed hands."""
+    """The giving arm's back-off, planned in its world once the object has changed hands (a
+    close hand-over's: the straight piece the coupled planner checked)."""
     spec, planner = ctx.spec, ctx.coupled_planner()
     after = ctx.world.fork()
     meet(spec, after, c)
     transfer(spec, ctx.scene, planner.kin, after, c)
+    if c.close is not None:
+        rep.path_length_rad += float(np.linalg.norm(c.back_off - c.goal[c.giver]))
+        return Move(_straight(ctx, c.giver, c.goal[c.giver], c.back_off), ((c.obj, c.giver), *after.contact_allowances()))
     back = ArmGoal(c.giver, configuration=c.back_off, allowed=((c.obj, c.giver),))
     req = ctx.request((spec.arm(c.giver).group,), [back], wall=False, seed=ctx.seed(step, 3), deadline=ctx.deadline(step),
                       allowed=after.contact_allowances(), world=after)  # fmt: skip
