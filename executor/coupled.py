@@ -257,9 +257,10 @@ class CoupledPlanner:
                     both = self.transfer_checkers.get(state, wall=False, moving=list(spec.arm_groups), allowed=(), padding=padding)
                     for qr in free:
                         q2 = self._with(q, receiver, qr)
-                        hand = spec.indices(spec.arm(receiver).hand)
-                        q2[hand] = receiver_hand.q[hand]
-                        if not both.is_free(q2):
+                        if not close:
+                            hand = spec.indices(spec.arm(receiver).hand)
+                            q2[hand] = receiver_hand.q[hand]
+                        if not both.is_free(q2):  # a close meeting's receiving hand closes until it touches (transfer)
                             continue
                         pre = self._close_reach(world, obj, receiver, q, qr, T_recv) if close else None
                         if close and pre is None:
@@ -623,11 +624,14 @@ def meet(spec, world: World, c: Coupled) -> None:
 
 def transfer(spec, scene, kin, world: World, c: Coupled) -> None:
     """The hand-over's moment: the receiver closes on the object, the giver lets go. Its fingers
-    keep their shape (as after a place): opened fully they would reach into the receiver's."""
+    keep their shape (as after a place): opened fully they would reach into the receiver's. In a
+    close meeting the receiver's hand closes only until it touches the object (as physics closes
+    a hand), which its shape as it arrived stands for: its grasp shape could reach into the giver's."""
     assert c.giver and c.receiver and c.meet and c.receiver_grasp
     world.state.objects[c.obj] = c.meet
     world.state.attachments[c.receiver] = Attachment(c.obj, c.receiver, c.receiver_grasp)
-    close_on(spec, world, c.receiver, scene.object(c.obj).type.shape)
+    if c.close is None:
+        close_on(spec, world, c.receiver, scene.object(c.obj).type.shape)
     world.state.attachments.pop(c.giver)
     world.released[c.giver] = c.obj
 
