@@ -419,7 +419,8 @@ class PhysicsSimulator:
         """After an effect on ``world`` (a grab, place, open, close, a hand-over's transfer):
         the hands follow in physics. A hand that lets go opens; one that takes an object opens,
         then closes each finger until it touches the object and squeezes (``_close_on``); any
-        other hand whose shape changed goes to it."""
+        other hand whose shape changed goes to it. In a hand-over the receiver closes first, the
+        giver lets go after (at once, the object would fall between them)."""
         wall = time.perf_counter()
         self._ensure(world)
         op = getattr(act, "op", None)
@@ -434,10 +435,15 @@ class PhysicsSimulator:
         goal = {s: self._hand_shapes(s)[0] for s in taken} | {s: world.q[self.hands[s]] for s in reshaped}
         involved = {op.object} if op is not None and op.object else set(taken.values())
         before = {n: self._object_pose(n) for n in self.pm.objects if not world.state.holders_of(n) and n not in involved}
+        # an open opens the hand; a place or a hand-over stops squeezing and backs its fingers off the
+        # object a little (opened beside the objects placed before, or the other hand, they could touch
+        # them): the hand opens in the air, on its way out (execute)
+        release = {s: self._loosened(s) if placing or handing else self._hand_shapes(s)[0] for s in let_go}
         motion, frames = _Motion(), [] if self.record else None
         problems = []
         if not handing:
-            problems += self._let_go(let_go, placing, motion, t0, frames)
+            self._relax(let_go, motion, t0, frames)
+            goal |= release
         dropped = self._move_hands(goal, motion, t0, frames)
         if dropped:
             problems.append(dropped)
@@ -449,7 +455,10 @@ class PhysicsSimulator:
             else:
                 problems += missed
         if handing:
-            problems += self._let_go(let_go, True, motion, t0, frames)
+            self._relax(let_go, motion, t0, frames)
+            dropped = self._move_hands(release, motion, t0, frames)
+            if dropped:
+                problems.append(dropped)
         dropped = self._hold(motion, t0, frames)
         if dropped:
             problems.append(dropped)
@@ -468,18 +477,13 @@ class PhysicsSimulator:
         self.physical_s += motion.physical_s
         return out
 
-    def _let_go(self, sides: list[str], beside: bool, motion: _Motion, t0: float, frames) -> list[str]:
-        """The hands of ``sides`` let go: first the squeeze goes (the fingers stay where they are,
-        no drag on the object), then they open -- ``beside`` (a place, a hand-over): only backed
-        off the object a little (opened beside what stands there or the other hand, they could
-        touch it): the hand opens in the air, on its way out (execute)."""
-        if not sides:
-            return []
+    def _relax(self, sides: list[str], motion: _Motion, t0: float, frames) -> None:
+        """The hands of ``sides`` stop squeezing (and a weld goes), the fingers staying where they
+        are: they open after that, with no drag on the object."""
         for s in sides:
             self._weld(s, self.held[s], False)
-        self._move_hands({s: self.data.qpos[self.pm.qpos[self.hands[s]]].copy() for s in sides}, motion, t0, frames, RELAX_S)
-        dropped = self._move_hands({s: self._loosened(s) if beside else self._hand_shapes(s)[0] for s in sides}, motion, t0, frames)
-        return [dropped] if dropped else []
+        if sides:
+            self._move_hands({s: self.data.qpos[self.pm.qpos[self.hands[s]]].copy() for s in sides}, motion, t0, frames, RELAX_S)
 
     def _weld(self, side: str, name: str, on: bool) -> None:
         """The ideal-grasp ablation: weld ``name`` to the hand of ``side`` where it is now (on)
