@@ -324,3 +324,67 @@ def test_an_end_whose_hand_cannot_back_off_names_the_joint_at_its_limit():
                          lambda a, b: True, lambda a, b: True, APPROACH_M)  # fmt: skip
     assert not ends.goals
     assert any("cannot move straight back at all" in n and "left_arm_4" in n for n in ends.notes), ends.notes
+
+
+def test_a_place_prefers_goals_whose_straight_piece_the_open_hand_can_leave():
+    """The motion after a place departs along the place's straight piece with the hand opened:
+    a goal whose piece ends where the open hand touches a neighbour (cubes_22's l2 place, near
+    the elbow's limit: the hand rises only 3.5 cm, its open fingers over cube_9) comes only
+    where no other does, and then the ends say so (the planner refuses a validated goal so)."""
+    from planners import approach
+
+    spec = load_robot("justin")
+    kin = Kinematics(spec)
+    q = spec.configuration("cubes_5_2")
+    idx = spec.indices(spec.arm("left").group)
+    g1, g2 = q[idx].copy(), q[idx] + np.radians([0, 0, 0, 0, 0, 0, 30.0])  # the hand turned about its axis
+
+    def nearer_g2(a):  # the back-off keeps the turn
+        return abs(a[6] - g2[6]) < abs(a[6] - g1[6])
+
+    def ends(leaves):
+        return approach.ends(spec, kin, q.copy(), idx, q[idx].copy(), [g1, g2], lambda x: True, lambda x: ["left"],
+                             lambda a, b: True, lambda a, b: True, APPROACH_M, None, leaves)  # fmt: skip
+
+    both = ends(None)
+    assert both.goal_of == [0, 1] and not both.stuck_after
+    one = ends(nearer_g2)
+    assert one.goal_of == [1] and not one.stuck_after
+    none = ends(lambda a: False)
+    assert none.goal_of == [0, 1] and none.stuck_after and not none.notes
+
+
+@pytest.mark.slow
+def test_cubes_22_runs_in_physics():
+    """The 22 cubes of thesis 5.2.1 in physics: a place near the body leaves the hand a straight
+    way out its open fingers can take (it failed at step 4 before: no departure)."""
+    task = physics_task(load_task(ROOT / "tasks" / "cubes_22.task"))
+    _, _, report = _physics_run(task)
+    assert report.success, [s.message for s in report.steps if s.status != "ok"]
+    assert sum("dropped" in s.message for s in report.steps) == 0
+    placed = report.physics["placements"]
+    assert len(placed) == 22 and max(e["error_mm"] for e in placed.values()) < 10.0
+
+
+@pytest.mark.slow
+def test_the_hand_over_runs_in_physics_the_receiver_closing_before_the_giver_lets_go():
+    """tasks/handoff.task in physics: the receiving hand's open fingers pass the giver's nearer
+    than the planning padding allows, so the meeting is a close one (its last piece and the
+    giver's way out straight, checked every millimetre); the receiver closes on the cube while
+    the giver still holds it (at once, the cube fell between them), and the cube, its frame
+    relabelled by the face the receiver took, is put down upright."""
+    task = physics_task(load_task(ROOT / "tasks" / "handoff.task"))
+    _, _, report = _physics_run(task)
+    assert report.success, [s.message for s in report.steps if s.status != "ok"]
+    handover = next(s for s in report.steps if s.op.startswith("handover"))
+    assert "closer than the planning padding allows" in handover.reason
+    placed = report.physics["placements"]
+    assert set(placed) == {"cube_l1", "cube_l2", "cube_r1", "cube_r2"} and max(e["error_mm"] for e in placed.values()) < 5.0
+
+
+def test_an_object_taken_again_leaves_the_placement_table(tmp_path):
+    """Where an object was put no longer counts once a hand takes it again."""
+    task = _task(tmp_path, "grab left cube_9\nplace left cube_9 at (0.40, 0.45, 0.766)\ngrab left cube_9\n")
+    _, _, report = _physics_run(task)
+    assert report.success, [s.message for s in report.steps if s.status != "ok"]
+    assert report.physics["placements"] == {}
