@@ -46,6 +46,34 @@ def test_ready_is_free_in_its_scene(panda):
     assert chk.is_free(panda.configuration(scene.start)), chk.contacts(panda.configuration(scene.start))
 
 
+def test_the_self_collision_model_is_frankas(panda):
+    """Issue 24.6: the links carry Franka's coarse self-collision capsules and an arm is checked
+    against itself where Franka's matrix checks it (links 0-2 against 5-7, 3 against 7, the
+    hand and fingers against 0-3). Of 2,000 random configurations of one arm, at the profile's
+    10 mm padding, 4.9 % self-collide, where our capsules from joint to joint made it 21.6 %
+    (the forearm against the hand in 18 %: a real Panda moves there freely)."""
+    import itertools
+
+    from robots.panda_dual.generate_urdf import SC_CAPSULES
+
+    scene = load_scene(SCENE)
+    chk = CollisionChecker(panda, scene, scene.initial_state({}), wall=False, moving=["left_arm"])
+    radii = sorted(round(g.geometry.radius, 4) for g in chk.geometry_model.geometryObjects if g.name.startswith("left_link"))
+    assert radii == sorted(round(r + panda.padding_m, 4) for caps in SC_CAPSULES for _, _, r, _ in caps)
+    checked = {frozenset((f"left_link{a}", f"left_link{b}")) for a, b in itertools.product((0, 1, 2), (5, 6, 7))} | {frozenset(("left_link3", "left_link7"))}
+    checked |= {frozenset((h, f"left_link{a}")) for h in ("left_hand", "left_finger_1_link", "left_finger_2_link") for a in range(4)}
+    rng = np.random.default_rng(7)
+    idx = panda.indices("left_arm")
+    q = panda.configuration("ready")
+    hit = 0
+    for _ in range(2000):
+        q[idx] = rng.uniform(panda.lower[idx], panda.upper[idx])
+        own = [c for c in chk.contacts(q) if c.a.startswith("left_") and c.b.startswith("left_")]
+        assert all(frozenset((c.a, c.b)) in checked for c in own), own
+        hit += bool(own)
+    assert hit / 2000 < 0.08
+
+
 def test_grasps_fit_the_pandas_hand(panda):
     """The profile's grasp height puts the TCP between the fingertips around the cube."""
     from executor.goals import arm_goal

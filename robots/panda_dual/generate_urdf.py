@@ -50,7 +50,18 @@ LIMITS_RAD = (  # [FE]
 VELOCITY = (2.1750, 2.1750, 2.1750, 2.1750, 2.6100, 2.6100, 2.6100)  # [rad/s] [FE]
 MASSES = (4.97, 0.65, 3.23, 3.59, 1.23, 1.67, 0.74)  # links 1-7 [kg] [GAZ]
 LINK0_MASS, HAND_MASS, FINGER_MASS = 2.92, 0.73, 0.015  # [kg] [GAZ], [FE]
-RADII = (0.06, 0.06, 0.06, 0.06, 0.06, 0.05, 0.05, 0.05)  # links 0-7 [m] [EST]
+# [SC] per link 0-7: capsules (centre in the link frame [m], axis, radius [m], length between the
+# caps' centres [m]); link 7's second one is turned by 45 deg about z with the link's own frame
+SC_CAPSULES = (
+    (((-0.075, 0.0, 0.06), "x", 0.06, 0.03),),
+    (((0.0, 0.0, -0.1915), "z", 0.06, 0.283),),
+    (((0.0, 0.0, 0.0), "z", 0.06, 0.12),),
+    (((0.0, 0.0, -0.145), "z", 0.06, 0.15),),
+    (((0.0, 0.0, 0.0), "z", 0.06, 0.12),),
+    (((0.0, 0.0, -0.26), "z", 0.06, 0.10), ((0.0, 0.08, -0.13), "z", 0.025, 0.14)),
+    (((0.0, 0.0, -0.03), "z", 0.05, 0.08),),
+    (((0.0, 0.0, 0.01), "z", 0.04, 0.14), ((0.06 * math.cos(math.pi / 4), 0.06 * math.sin(math.pi / 4), 0.082), "x45", 0.03, 0.01)),
+)
 HAND_TURN = -math.pi / 4  # [FE] hand frame about the flange axis
 TCP_IN_HAND = 0.1034  # [m] [FE]
 FINGER_BASE = 0.0584  # [m] [FE] finger joints above the flange
@@ -64,35 +75,33 @@ def _joint_origin(a: float, d: float, alpha: float) -> tuple[tuple[float, float,
     return (a, -d * math.sin(alpha), d * math.cos(alpha)), (alpha, 0.0, 0.0)
 
 
-def _segment(p: tuple[float, float, float], r: float):
-    """A cylinder (a capsule in the collision model) from the link origin to p; a sphere where p is 0."""
-    v = np.asarray(p, float)
-    length = float(np.linalg.norm(v))
-    if length < 1e-9:
-        return (f'<sphere radius="{r}"/>', (0, 0, 0), (0, 0, 0))
-    z = v / length
-    axis = np.cross([0.0, 0.0, 1.0], z)
-    s, c = float(np.linalg.norm(axis)), float(z[2])
-    if s < 1e-12:
-        R = np.eye(3) if c > 0 else np.diag([1.0, -1.0, -1.0])
-    else:
-        k = axis / s
-        K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
-        R = np.eye(3) + s * K + (1 - c) * K @ K
-    return (f'<cylinder radius="{r}" length="{length:.6g}"/>', tuple(v / 2), rpy(R))
+def _capsule(centre: tuple[float, float, float], axis: str, r: float, length: float):
+    """A cylinder (a capsule in the collision model) along the link frame's ``axis`` (x, z, or
+    x turned 45 deg about z)."""
+    R = {"z": np.eye(3), "x": pin_rotate_y(math.pi / 2), "x45": rot_z(math.pi / 4) @ pin_rotate_y(math.pi / 2)}[axis]
+    return (f'<cylinder radius="{r}" length="{length:.6g}"/>', centre, rpy(R))
+
+
+def pin_rotate_y(a: float) -> np.ndarray:
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+
+
+def rot_z(a: float) -> np.ndarray:
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
 def _arm(u: Urdf, side: str, y: float) -> None:
     p = f"{side}_"
     rows = [*DH, FLANGE]
-    u.link(f"{p}link0", LINK0_MASS, geoms=[_segment(_joint_origin(*rows[0])[0], RADII[0])])
+    u.link(f"{p}link0", LINK0_MASS, geoms=[_capsule(*c) for c in SC_CAPSULES[0]])
     u.joint(f"{p}base", "stand", f"{p}link0", xyz=(0.0, y, STAND_HEIGHT))
     u.link(f"{p}arm_mount")  # the arm's IK frame: its base
     u.joint(f"{p}arm_mount_joint", f"{p}link0", f"{p}arm_mount")
     for i in range(7):
         xyz, rot = _joint_origin(*rows[i])
-        nxt = _joint_origin(*rows[i + 1])[0]
-        u.link(f"{p}link{i + 1}", MASSES[i], geoms=[_segment(nxt, RADII[i + 1])])
+        u.link(f"{p}link{i + 1}", MASSES[i], geoms=[_capsule(*c) for c in SC_CAPSULES[i + 1]])
         lo, hi = LIMITS_RAD[i]
         parent = f"{p}link{i}"
         u.joint(f"{p}arm_{i + 1}", parent, f"{p}link{i + 1}", xyz=xyz, rpy=rot, axis=(0, 0, 1), limit=(lo / DEG, hi / DEG), vel=VELOCITY[i])

@@ -27,9 +27,9 @@
       <inertia ixx="0.00584" iyy="0.00584" izz="0.00584" ixy="0" ixz="0" iyz="0"/>
     </inertial>
     <collision>
-      <origin xyz="0 0 0.1665" rpy="0 0 0"/>
+      <origin xyz="-0.075 0 0.06" rpy="0 1.57079632679 0"/>
       <geometry>
-        <cylinder radius="0.06" length="0.333"/>
+        <cylinder radius="0.06" length="0.03"/>
       </geometry>
     </collision>
   </link>
@@ -52,9 +52,9 @@
       <inertia ixx="0.00994" iyy="0.00994" izz="0.00994" ixy="0" ixz="0" iyz="0"/>
     </inertial>
     <collision>
-      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <origin xyz="0 0 -0.1915" rpy="0 0 0"/>
       <geometry>
-        <sphere radius="0.06"/>
+        <cylinder radius="0.06" length="0.283"/>
       </geometry>
     </collision>
   </link>
@@ -72,9 +72,9 @@
       <inertia ixx="0.0013" iyy="0.0013" izz="0.0013" ixy="0" ixz="0" iyz="0"/>
     </inertial>
     <collision>
-      <origin xyz="0 -0.158 0" rpy="1.57079632679 0 0"/>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
       <geometry>
-        <cylinder radius="0.06" length="0.316"/>
+        <cylinder radius="0.06" length="0.12"/>
       </geometry>
     </collision>
   </link>
@@ -92,9 +92,9 @@
       <inertia ixx="0.00646" iyy="0.00646" izz="0.00646" ixy="0" ixz="0" iyz="0"/>
     </inertial>
     <collision>
-      <origin xyz="0.04125 0 0" rpy="0 1.57079632679 0"/>
+      <origin xyz="0 0 -0.145" rpy="0 0 0"/>
       <geometry>
-        <cylinder radius="0.06" length="0.0825"/>
+        <cylinder radius="0.06" length="0.15"/>
       </geometry>
     </collision>
   </link>
@@ -112,9 +112,9 @@
       <inertia ixx="0.00718" iyy="0.00718" izz="0.00718" ixy="0" ixz="0" iyz="0"/>
     </inertial>
     <collision>
-      <origin xyz="-0.04125 0.192 0" rpy="-1.57079632679 -0.211626808766 0.211626808766"/>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
       <geometry>
-        <cylinder radius="0.06" length="0.392762"/>
+        <cylinder radius="0.06" length="0.12"/>
       </geometry>
     </collision>
   </link>
@@ -132,9 +132,15 @@
       <inertia ixx="0.00246" iyy="0.00246" izz="0.00246" ixy="0" ixz="0" iyz="0"/>
     </inertial>
     <collision>
-      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <origin xyz="0 0 -0.26" rpy="0 0 0"/>
       <geometry>
-        <sphere radius="0.05"/>
+        <cylinder radius="0.06" length="0.1"/>
+      </geometry>
+    </collision>
+    <collision>
+      <origin xyz="0 0.08 -0.13" rpy="0 0 0"/>
+      <geometry>
+        <cylinder radius="0.025" length="0.14"/>
       </geometry>
     </collision>
   </link>
@@ -152,9 +158,9 @@
       <inertia ixx="0.00334" iyy="0.00334" izz="0.00334" ixy="0" ixz="0" iyz="0"/>
     </inertial>
     <collision>
-      <origin xyz="0.044 0 0" rpy="0 1.57079632679 0"/>
+      <origin xyz="0 0 -0.03" rpy="0 0 0"/>
       <geometry>
-        <cylinder radius="0.05" length="0.088"/>
+        <cylinder radius="0.05" length="0.08"/>
       </geometry>
     </collision>
   </link>
@@ -172,9 +178,15 @@
       <inertia ixx="0.00148" iyy="0.00148" izz="0.00148" ixy="0" ixz="0" iyz="0"/>
     </inertial>
     <collision>
-      <origin xyz="0 0 0.0535" rpy="0 0 0"/>
+      <origin xyz="0 0 0.01" rpy="0 0 0"/>
       <geometry>
-        <cylinder radius="0.05" length="0.107"/>
+        <cylinder radius="0.04" length="0.14"/>
+      </geometry>
+    </collision>
+    <collision>
+      <origin xyz="0.0424264068712 0.0424264068712 0.082" rpy="-0.785398163397 1.57079632679 0"/>
+      <geometry>
+        <cylinder radius="0.03" length="0.01"/>
       </geometry>
     </collision>
   </link>
@@ -257,9 +269,9 @@
       <inertia ixx="0.00584" iyy="0.00584" izz="0.00584" ixy="0" ixz="0" iyz="0"/>
     </inertial>
     <collision>
-      <origin xyz="0 0 0.1665" rpy="0 0 0"/>
+      <origin xyz="-0.075 0 0.06" rpy="0 1.57079632679 0"/>
       <geometry>
-        <cylinder radius="0.06" length="0.333"/>
+        <cylinder radius="0.06" length="0.03"/>
       </geometry>
     </collision>
   </link>
@@ -282,9 +294,9 @@
       <inertia ixx="0.00994" iyy="0.00994" izz="0.00994" ixy="0" ixz="0" iyz="0"/>
     </inertial>
     <collision>
-      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <origin xyz="0 0 -0.1915" rpy="0 0 0"/>
       <geometry>
-        <sphere radius="0.06"/>
+        <cylinder radius="0.06" length="0.283"/>
       </geometry>
     </collision>
   </link>
@@ -302,9 +314,9 @@
       <inertia ixx="0.0013" iyy="0.0013" izz="0.0013" ixy="0" ixz="0" iyz="0"/>
     </inertial>
     <collision>
-      <origin xyz="0 -0.158 0" rpy="1.57079632679 0 0"/>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
       <geometry>
-        <cylinder radius="0.06" length="0.316"/>
+        <cylinder radius="0.06" length="0.12"/>
       </geometry>
     </collision>
   </link>
@@ -322,9 +334,9 @@
       <inertia ixx="0.00646" iyy="0.00646" izz="0.00646" ixy="0" ixz="0" iyz="0"/>
     </inertial>
     <collision>
-      <origin xyz="0.04125 0 0" rpy="0 1.57079632679 0"/>
+      <origin xyz="0 0 -0.145" rpy="0 0 0"/>
       <geometry>
-        <cylinder radius="0.06" length="0.0825"/>
+        <cylinder radius="0.06" length="0.15"/>
       </geometry>
     </collision>
   </link>
@@ -342,9 +354,9 @@
       <inertia ixx="0.00718" iyy="0.00718" izz="0.00718" ixy="0" ixz="0" iyz="0"/>
     </inertial>
     <collision>
-      <origin xyz="-0.04125 0.192 0" rpy="-1.57079632679 -0.211626808766 0.211626808766"/>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
       <geometry>
-        <cylinder radius="0.06" length="0.392762"/>
+        <cylinder radius="0.06" length="0.12"/>
       </geometry>
     </collision>
   </link>
@@ -362,9 +374,15 @@
       <inertia ixx="0.00246" iyy="0.00246" izz="0.00246" ixy="0" ixz="0" iyz="0"/>
     </inertial>
     <collision>
-      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <origin xyz="0 0 -0.26" rpy="0 0 0"/>
       <geometry>
-        <sphere radius="0.05"/>
+        <cylinder radius="0.06" length="0.1"/>
+      </geometry>
+    </collision>
+    <collision>
+      <origin xyz="0 0.08 -0.13" rpy="0 0 0"/>
+      <geometry>
+        <cylinder radius="0.025" length="0.14"/>
       </geometry>
     </collision>
   </link>
@@ -382,9 +400,9 @@
       <inertia ixx="0.00334" iyy="0.00334" izz="0.00334" ixy="0" ixz="0" iyz="0"/>
     </inertial>
     <collision>
-      <origin xyz="0.044 0 0" rpy="0 1.57079632679 0"/>
+      <origin xyz="0 0 -0.03" rpy="0 0 0"/>
       <geometry>
-        <cylinder radius="0.05" length="0.088"/>
+        <cylinder radius="0.05" length="0.08"/>
       </geometry>
     </collision>
   </link>
@@ -402,9 +420,15 @@
       <inertia ixx="0.00148" iyy="0.00148" izz="0.00148" ixy="0" ixz="0" iyz="0"/>
     </inertial>
     <collision>
-      <origin xyz="0 0 0.0535" rpy="0 0 0"/>
+      <origin xyz="0 0 0.01" rpy="0 0 0"/>
       <geometry>
-        <cylinder radius="0.05" length="0.107"/>
+        <cylinder radius="0.04" length="0.14"/>
+      </geometry>
+    </collision>
+    <collision>
+      <origin xyz="0.0424264068712 0.0424264068712 0.082" rpy="-0.785398163397 1.57079632679 0"/>
+      <geometry>
+        <cylinder radius="0.03" length="0.01"/>
       </geometry>
     </collision>
   </link>

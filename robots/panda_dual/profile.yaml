@@ -48,27 +48,63 @@ limits:
 collision:
   padding_m: 0.01
   cylinders_as_capsules: true
-  # Bodies that meet where two joint origins coincide (joints 1-2 and 5-6 share a point):
-  # they touch by construction, as adjacent links do.
+  # The links carry Franka's coarse self-collision capsules (generate_urdf.py, [SC]); as in the
+  # Panda's own self-collision matrix (MoveIt's panda_moveit_config, config/arm.xacro and
+  # hand.xacro: which of those capsules are checked against which), an arm's bodies are checked
+  # against each other only where the real arm can meet itself: links 0-2 against links 5-7,
+  # link 3 against link 7, the hand and its fingers against links 0-3. Every other pair of an
+  # arm's own bodies is left out (the capsules of such neighbours overlap where the links' real
+  # shapes leave room, e.g. links 1 and 3 with the upper arm level); the other arm, the stand
+  # (but its own base) and the scene are checked against everything.
   disabled_pairs:
     - [left_link0, left_link2]
-    - [right_link0, right_link2]
+    - [left_link0, left_link3]
+    - [left_link0, left_link4]
+    - [left_link1, left_link3]
+    - [left_link1, left_link4]
+    - [left_link2, left_link4]
+    - [left_link3, left_link5]
+    - [left_link3, left_link6]
     - [left_link4, left_link6]
-    - [right_link4, right_link6]
+    - [left_link4, left_link7]
+    - [left_link4, left_hand]
+    - [left_link4, left_finger_1_link]
+    - [left_link4, left_finger_2_link]
     - [left_link5, left_link7]
-    - [right_link5, right_link7]
     - [left_link5, left_hand]
+    - [left_link5, left_finger_1_link]
+    - [left_link5, left_finger_2_link]
+    - [left_link6, left_hand]
+    - [left_link6, left_finger_1_link]
+    - [left_link6, left_finger_2_link]
+    - [left_link7, left_finger_1_link]
+    - [left_link7, left_finger_2_link]
+    - [left_finger_1_link, left_finger_2_link]
+    - [right_link0, right_link2]
+    - [right_link0, right_link3]
+    - [right_link0, right_link4]
+    - [right_link1, right_link3]
+    - [right_link1, right_link4]
+    - [right_link2, right_link4]
+    - [right_link3, right_link5]
+    - [right_link3, right_link6]
+    - [right_link4, right_link6]
+    - [right_link4, right_link7]
+    - [right_link4, right_hand]
+    - [right_link4, right_finger_1_link]
+    - [right_link4, right_finger_2_link]
+    - [right_link5, right_link7]
     - [right_link5, right_hand]
+    - [right_link5, right_finger_1_link]
+    - [right_link5, right_finger_2_link]
+    - [right_link6, right_hand]
+    - [right_link6, right_finger_1_link]
+    - [right_link6, right_finger_2_link]
+    - [right_link7, right_finger_1_link]
+    - [right_link7, right_finger_2_link]
+    - [right_finger_1_link, right_finger_2_link]
     - [stand, left_link0]
     - [stand, right_link0]
-    # [EST] our straight capsules overlap at the elbow (upper arm and forearm, 0.0825 m
-    # apart) and at the wrist (forearm and flange) in the ready pose and wherever the arm
-    # bends; the real links' shapes leave room there. A known limit of this model: a hand
-    # folded back onto its own forearm is not seen.
-    - [left_link2, left_link4]
-    - [right_link2, right_link4]
-    - [left_link4, left_link7]
-    - [right_link4, right_link7]
 
 hands:
   # Finger positions [m] (prismatic joints: metres, not degrees).
