@@ -187,8 +187,9 @@ class MotionPlanner:
         holding = [s for s in req.state.attachments if self.spec.arm(s).group in req.groups]
         if req.approach_m > 0 and (req.allowed or holding):  # touch what the hands do not hold only on straight pieces at the ends
             ends, search = self._approach_ends(req, idx, start_full, start, goals, segment_free, checker, holding)
-            if (not ends.goals or ends.stuck_after) and isinstance(req.goal, PoseGoal):  # the nearest goals all lack a
-                t0 = time.perf_counter()  # straight piece of the full length: look wider
+            # the nearest goals all lack a straight piece, or one the next motion can leave: look wider
+            if (not ends.goals or ends.stuck_after) and isinstance(req.goal, PoseGoal):
+                t0 = time.perf_counter()
                 wide, status, _ = self._goal_set(req, idx, start_full, checker, widen=WIDER_GOALS)
                 timings.ik_s += time.perf_counter() - t0
                 if status is None:
@@ -239,7 +240,10 @@ class MotionPlanner:
                     result.path_source = "straight line"
                     break
         if path is None and attempt == 0 and req.over_the_top and ends is None:  # then over the top: one corner, above the joint-space midpoint
+            t1 = time.perf_counter()
             path, k = self._lifted_path(req, idx, start, goals, segment_free, deadline, checker if req.collision == "fast" else None)
+            timings.lift_s += time.perf_counter() - t1
+            t0 += time.perf_counter() - t1  # not the search's
             if path is not None:
                 result.goal_index, result.straight_line, result.path_source = k, False, "over the top"
         if path is None:

@@ -105,17 +105,18 @@ class Timings:
     """Wall-clock time of each phase [s]."""
 
     ik_s: float = 0.0
-    planning_s: float = 0.0
+    planning_s: float = 0.0  # the straight line and the search
     smoothing_s: float = 0.0
-    timing_s: float = 0.0
+    timing_s: float = 0.0  # timing the path and verifying the timed motion
+    lift_s: float = 0.0  # the over-the-top candidates, tried before any search
 
     @property
     def total_s(self) -> float:
-        return self.ik_s + self.planning_s + self.smoothing_s + self.timing_s
+        return self.plan_smooth_s + self.timing_s
 
     @property
     def plan_smooth_s(self) -> float:
-        return self.ik_s + self.planning_s + self.smoothing_s
+        return self.ik_s + self.planning_s + self.lift_s + self.smoothing_s
 
 
 @dataclass

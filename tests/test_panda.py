@@ -113,3 +113,39 @@ def test_bench_tasks_takes_a_robot(tmp_path):
     assert main(["bench", "tasks", "--robot", "panda_dual", "--tasks", "panda/cubes", "--strategies", "auto", "--json", str(out)]) == 0
     assert json.loads(out.read_text())["panda/cubes.auto.success"] == 1.0
     assert main(["bench", "tasks", "--robot", "no_such_robot"]) == 2
+
+
+def test_bench_planning_has_panda_cases_where_the_straight_line_collides(tmp_path):
+    """Issue 24: bench planning's Panda one-arm problems (our own scenes: pillars, a shelf, a wall
+    of posts, compartments, pillars under a bar): the straight line from start to goal collides
+    in each, every one is solved, and the figures say where a request's time went."""
+    from types import SimpleNamespace
+
+    from executor.bench import planning
+    from planners.smoothing import segment_states
+
+    cases = [c for c in planning.CASES if c.robot == "panda_dual"]
+    assert [c.name for c in cases] == ["panda_pillars", "panda_shelf", "panda_posts", "panda_compartments", "panda_pillars_posts"]
+    args = SimpleNamespace(resolution=1.0, deadline=None, planner="RRTConnect", seed=1, search_only=False, backend="fast", runs=1)
+    ctx = planning._Ctx(load_robot("panda_dual"))
+    for case in cases:
+        (req,) = next(case.make(ctx, case, 1, np.random.default_rng(1), args))
+        planner = ctx.planners[case.scene]
+        chk = planner.checker(req)
+        idx = ctx.spec.indices("right_arm")
+        goal = planner._ik["right"].solve(req.start, req.goal.poses["right"][0].to_se3(), collision_free=chk.is_free, max_solutions=1)
+        assert goal.found, case.name
+        q = req.start.copy()
+
+        def free(x, q=q, idx=idx, chk=chk):
+            q[idx] = x
+            return chk.is_free(q)
+
+        assert not all(free(x) for x in segment_states(req.start[idx], goal.best, np.radians(1.0))), case.name
+    figures_json = tmp_path / "p.json"
+    assert main(["bench", "planning", "--cases", ",".join(c.name for c in cases), "--runs", "2", "--collision", "fast", "--json", str(figures_json)]) == 0
+    figures = json.loads(figures_json.read_text())
+    for case in cases:
+        assert figures[f"{case.name}.fast.success_rate"] == 1.0  # the fast core's figures
+        parts = sum(figures[f"{case.name}.fast.median_{k}"] for k in planning.PIECES if k != "timing_s")
+        assert 0 < parts <= figures[f"{case.name}.fast.median_plan_smooth_s"] * 1.5

@@ -11,10 +11,17 @@
   cubes_2x7_transfer    5.2.1: the transfers, 2 x 7 DOF with the wall
   handover              issue 12: a cube handed from the left hand to the right (executor/bench/two_hands.py)
   tray_carry            issue 12: the tray grabbed with both hands and carried (a closed chain)
+  panda_pillars         issue 24, the dual Panda's right arm (the one-arm problems vectorised planners
+  panda_shelf             are measured on; our own scenes, tasks/scenes/panda/planning_*.yaml): over a
+  panda_posts             row of pillars, from a shelf's compartment into the one above, over a wall of
+  panda_compartments      short posts, between two compartments side by side, between pillars and a bar
+  panda_pillars_posts     of posts above them; one start and goal each, the straight line colliding
 
 Per case: success rate within the deadline, median / p95 / max of planning + smoothing
 time and of smoothing alone, path length [rad], waypoints (raw -> smoothed),
-trajectory duration, collision checks per second, and the thesis' figure beside ours.
+trajectory duration, collision checks per second, and the thesis' figure beside ours; and
+where a request's time goes (medians of the solved runs): IK, the over-the-top candidates,
+the search (the straight line and OMPL), smoothing, timing and verification.
 Thesis times include IK and smoothing (and, for 4.2-4.4, execution in simulation).
 """
 
@@ -27,6 +34,7 @@ from dataclasses import dataclass
 from functools import partial
 
 import numpy as np
+import pinocchio as pin
 
 from executor.argtypes import PROJECT, positive_float, positive_int
 from executor.bench import percentile, ratio
@@ -57,6 +65,7 @@ class Case:
     note: str = ""
     #: a whole coupled step per run instead (executor/bench/two_hands.py): (ctx, case, args, bar, make_req) -> stats
     custom: Callable | None = None
+    robot: str = "justin"
 
 
 def add_arguments(p) -> None:
@@ -183,6 +192,29 @@ def _shelf(ctx, case, runs, rng, args):
     boards = [0.0, 0.29, 0.60]  # lowest three boards (tops 1.074, 1.364, 1.674)
     offsets = [(dx, dy, dz) for dz in boards for dx in (0.0, 0.1) for dy in (-0.1, 0.0, 0.1, 0.2)]
     yield from _shifted(ctx, case, runs, rng, args, target="teabox", offsets=offsets, step=10.0)
+
+
+DOWN = np.diag([1.0, -1.0, -1.0])  # the hand pointing down, its fingers opening along y
+FORWARD = np.array([[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]])  # pointing forward (+x), fingers along y
+
+
+def _fixed(ctx, case, runs, rng, args, *, start: tuple[float, float, float], goal: tuple[float, float, float], R: np.ndarray):
+    """One start and one goal for the right arm, ``runs`` seeds: the start configuration is the
+    IK solution nearest the scene's start (collision-free), the goal the TCP pose."""
+    scene = ctx.scene(case.scene)
+    planner = ctx.planners[case.scene]
+    q0 = ctx.spec.configuration(scene.start)
+    group = ctx.spec.arm("right").group
+    state = scene.initial_state({})
+    probe = _req(ctx, args, case, (group,), q0, PoseGoal({"right": ()}), state, wall=False, allowed=[], seed=args.seed)
+    sol = planner._ik["right"].solve(q0, pin.SE3(R, np.array(start)), collision_free=planner.checker(probe).is_free, max_solutions=1)
+    if not sol.found:
+        raise ValueError(f"{case.name}: the start pose has no collision-free IK solution")
+    q = q0.copy()
+    q[ctx.spec.indices(group)] = sol.best
+    goal_pose = Pose.from_se3(pin.SE3(R, np.array(goal)))
+    for k in range(runs):
+        yield [_req(ctx, args, case, (group,), q, PoseGoal({"right": (goal_pose,)}), state, wall=False, allowed=[], seed=args.seed + k)]
 
 
 def _cube_pairs(scene: Scene) -> list[tuple[str, str]]:
@@ -332,6 +364,18 @@ CASES = [
         "issue 12: grasp pair + 14-DOF approach + closed-chain carry; no thesis figure",
         custom=carry_runs,
     ),
+    # issue 24: one-arm problems of the kind vectorised planners are measured on, for the dual
+    # Panda's right arm (its left arm standing ready); no thesis figure
+    *[
+        Case(f"panda_{name}", f"panda/planning_{name}", 2.0, {}, partial(_fixed, start=a, goal=b, R=R), note, robot="panda_dual")
+        for name, a, b, R, note in (
+            ("pillars", (0.40, -0.30, 0.88), (0.72, -0.30, 0.88), DOWN, "over a row of pillars 0.10 m apart"),
+            ("shelf", (0.66, -0.30, 0.97), (0.66, -0.30, 1.23), FORWARD, "a shelf's lower compartment to the one above"),
+            ("posts", (0.40, -0.30, 0.88), (0.72, -0.30, 0.88), DOWN, "over a wall of short posts"),
+            ("compartments", (0.66, -0.44, 1.11), (0.66, -0.10, 1.11), FORWARD, "compartment to compartment, side by side"),
+            ("pillars_posts", (0.40, -0.30, 0.88), (0.72, -0.30, 0.88), DOWN, "between the pillars' tops and a bar of posts"),
+        )
+    ],
 ]
 
 
@@ -381,6 +425,7 @@ def plan_run(planner: MotionPlanner, reqs: list[PlanRequest], deadline_s: float)
         record.update(
             time_s=max(r.timings.plan_smooth_s for r in results),
             smooth_s=max(r.timings.smoothing_s for r in results),
+            pieces={k: max(getattr(r.timings, k) for r in results) for k in PIECES},
             path_length_rad=sum(r.path_length_rad for r in results),
             raw_waypoints=sum(r.raw_waypoints for r in results),
             waypoints=sum(len(r.path) for r in results),
@@ -389,6 +434,10 @@ def plan_run(planner: MotionPlanner, reqs: list[PlanRequest], deadline_s: float)
             over_the_top=any(r.path_source == "over the top" for r in results),
         )
     return record
+
+
+#: where a request's time goes (planners.request.Timings), in the order a request spends it
+PIECES = {"ik_s": "IK", "lift_s": "over the top", "planning_s": "search", "smoothing_s": "smoothing", "timing_s": "timing + verification"}
 
 
 def _case_stats(records: list[dict]) -> dict:
@@ -425,13 +474,19 @@ def _case_stats(records: list[dict]) -> dict:
         "straight_line_share": straight / ok if ok else float("nan"),
         "over_the_top_share": over / ok if ok else float("nan"),
         "checks_per_s": checks_per_s,
+        **{f"median_{k}": percentile([r["pieces"][k] for r in records if r["solved"]], 50) for k in PIECES},
         "_statuses": statuses,  # type: ignore[dict-item]
     }
 
 
 def run(args):
-    spec = load_robot()
-    ctx = _Ctx(spec)
+    ctxs: dict[str, _Ctx] = {}
+
+    def ctx_for(robot: str) -> _Ctx:
+        if robot not in ctxs:
+            ctxs[robot] = _Ctx(load_robot(robot))
+        return ctxs[robot]
+
     names = [c.name for c in CASES]
     chosen = CASES if args.cases == "all" else []
     if args.cases != "all":
@@ -446,11 +501,14 @@ def run(args):
     thesis: dict[str, float] = {}
     rows, logs = [], []
     backends = ["coal", "fast"] if args.collision == "both" else [args.collision]
-    # every compiled kernel loaded before anything is timed (the corners' IK, and the fast core)
-    ctx.scene("cubes_22")
-    ctx.planners["cubes_22"].warm_up("fast" if "fast" in backends else "coal")
+    # every compiled kernel loaded before anything is timed (the corners' IK, and the fast core), per robot
+    for case in {c.robot: c for c in reversed(chosen)}.values():
+        ctx = ctx_for(case.robot)
+        ctx.scene(case.scene)
+        ctx.planners[case.scene].warm_up("fast" if "fast" in backends else "coal")
     with Progress(len(chosen) * args.runs * len(backends), "planning benchmark") as bar:
         for case in chosen:
+            ctx = ctx_for(case.robot)
             ctx.scene(case.scene)
             for backend in backends:
                 args.backend = backend
@@ -502,6 +560,9 @@ def _print_table(args, backends: list[str], rows: list, figures: dict[str, float
             print(f"{'':26s} outcomes: {', '.join(f'{k} {v}' for k, v in sorted(statuses.items()))}")
             print(f"{'':26s} median over all {s['runs']} runs, a failure at its {case.deadline_s:g} s deadline: "
                   f"{f('median_all_runs_s', '.4f')} s (the median above: the solved runs only)")  # fmt: skip
+        pieces = [(label, s.get(f"median_{k}", float("nan"))) for k, label in PIECES.items()]
+        if all(math.isfinite(v) for _, v in pieces):
+            print(f"{'':26s} where a request's time goes (medians): " + ", ".join(f"{label} {v * 1000:.2f} ms" for label, v in pieces))
         if math.isfinite(s.get("max_chain_error_mm", float("nan"))):
             print(f"{'':26s} executed in the simulator: the closed chain off by at most {s['max_chain_error_mm']:.2g} mm and "
                   f"{s['max_chain_error_deg']:.2g} deg (limit 1 mm, 0.5 deg)")  # fmt: skip
