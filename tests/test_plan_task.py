@@ -111,3 +111,22 @@ def test_no_pair_of_the_logo_places_crosses_over(logo):
     assert len(pairs) >= 10
     crossed = [(a, b) for a, b in pairs if scene.slot(a).pose.position[1] < scene.slot(b).pose.position[1] - 1e-9]
     assert crossed == []
+
+
+def test_a_solve_stopped_by_its_limit_is_not_read_as_no_assignment(monkeypatch):
+    """CP-SAT stopped by its deterministic limit before it had any assignment (UNKNOWN: a large
+    goal, or a short limit) goes on with 4x, then 16x the limit; read as "no assignment reaches
+    every target", a 30-cube goal was refused. The DLR logo's bound with a limit that starts
+    UNKNOWN: found, the same as the default's."""
+    from executor.taskplan import solve
+    from executor.taskplan.goal import load_goal
+    from executor.taskplan.model import build
+
+    model = build(load_goal(LOGO_GOAL))
+    default = solve.lower_bound(model, 1, set())
+    monkeypatch.setattr(solve, "BOUND_DETERMINISTIC_S", 0.001)  # UNKNOWN at 0.001 and 0.004 on this model (measured)
+    slow = solve.lower_bound(model, 1, set())
+    assert default is not None and slow is not None
+    assert abs(slow[0] - default[0]) < 0.1 and slow[1] in ("FEASIBLE", "OPTIMAL")
+    monkeypatch.setattr(solve, "LIMIT_SCALES", (1,))
+    assert solve.lower_bound(model, 1, set()) is None  # what it did before: None, i.e. "no assignment"

@@ -32,6 +32,7 @@ NOT_PARALLEL_FACTOR = 1.1
 BAND_EXIT_S = 1.8
 MAX_DETERMINISTIC_S = 0.5  # CP-SAT's deterministic time limit of the assignment and pairing (one worker: the same answer every time)
 BOUND_DETERMINISTIC_S = 0.2  # ... and of the lower bound
+LIMIT_SCALES = (1, 4, 16)  # a solve that stops knowing nothing (UNKNOWN) goes on to 4x, then 16x its limit
 
 
 @dataclass
@@ -74,6 +75,19 @@ def _solver(seed: int, limit_s: float | None = None):
     return s
 
 
+def _solved(m, seed: int, limit_s: float):
+    """CP-SAT on ``m`` within ``limit_s`` (deterministic), the limit x4 and x16 where the solver
+    stopped knowing nothing yet (UNKNOWN: a large goal) -- never read as "no assignment": (solver, status)."""
+    from ortools.sat.python import cp_model
+
+    for scale in LIMIT_SCALES:
+        solver = _solver(seed, limit_s * scale)
+        status = solver.Solve(m)
+        if status != cp_model.UNKNOWN:
+            break
+    return solver, status
+
+
 def lower_bound(model: Model, seed: int, banned_jobs: set) -> tuple[float, str] | None:
     """Stage 1: min max(sum left, sum right) over every assignment of the model's jobs -- the
     solver's bound on it; None where no assignment reaches every target."""
@@ -85,8 +99,7 @@ def lower_bound(model: Model, seed: int, banned_jobs: set) -> tuple[float, str] 
     m.Add(total["left"] <= M)
     m.Add(total["right"] <= M)
     m.Minimize(M)
-    solver = _solver(seed, BOUND_DETERMINISTIC_S)
-    status = solver.Solve(m)
+    solver, status = _solved(m, seed, BOUND_DETERMINISTIC_S)
     if status not in (cp_model.OPTIMAL, cp_model.FEASIBLE):
         return None
     return solver.BestObjectiveBound() / 1000, solver.StatusName(status)
@@ -153,8 +166,7 @@ def assign_and_pair(model: Model, seed: int, banned_jobs: set, banned_pairs: set
         single[arm, t] = _ms(j.duration_s + (BAND_EXIT_S if model.in_band(j) else 0.0)) * (z[arm, t] - sum(partners))
     extra = sum(_ms(j.duration_s - typical[j.arm, j.target.label].duration_s) * x[i] for i, j in enumerate(jobs))
     m.Minimize(sum(cost[k] * v for k, v in y.items()) + sum(single.values()) + extra)
-    solver = _solver(seed)
-    status = solver.Solve(m)
+    solver, status = _solved(m, seed, MAX_DETERMINISTIC_S)
     if status not in (cp_model.OPTIMAL, cp_model.FEASIBLE):
         return None
     chosen = {(j.arm, j.target.label): j for i, j in enumerate(jobs) if solver.Value(x[i])}
