@@ -144,6 +144,7 @@ class CoupledPlanner:
         self.arm_idx = {s: spec.indices(spec.arm(s).group) for s in spec.arms}
         self.limits = {s: (spec.lower[self.arm_idx[s]], spec.upper[self.arm_idx[s]]) for s in spec.arms}
         self.transfer_checkers = type(checkers)(spec, scene)  # the object in both hands: a second model
+        self.close_padding = spec.padding_m * EXECUTION_PADDING_SHARE  # a close meeting's: the simulator's
 
     def plan(self, world: World, step: Step, then: Pose | None = None) -> Coupled:
         kind = coupled_kind(step)
@@ -201,7 +202,7 @@ class CoupledPlanner:
 
     def handover(self, world: World, obj: str, giver: str, receiver: str, at=None) -> Coupled:
         """A hand-over's meeting: first with both hands as far apart as the planning padding asks;
-        where none exists, a close one (``_close_reach``)."""
+        where none exists, a close one (``_handover(close=True)``)."""
         inside = self._inside(obj, at) if at is not None else None
         if inside is not None:  # 20.8: said as it is, not as "out of reach"
             where = "({:.2f}, {:.2f}, {:.2f}) m".format(*at[:3])
@@ -226,7 +227,7 @@ class CoupledPlanner:
         grasps = hand_grasps(spec, otype, RECEIVER_GRASP_STEP_DEG)
         receiver_hand = world.fork()
         close_on(spec, receiver_hand, receiver, otype.shape)
-        padding = spec.padding_m * EXECUTION_PADDING_SHARE if close else None
+        padding = self.close_padding if close else None
         counts = {"giver": 0, "receiver_ik": 0, "receiver_free": 0, "backs_off": 0}
         tried = 0
         for P in self._meeting_poses(world, obj, giver, at):
@@ -257,10 +258,10 @@ class CoupledPlanner:
                     both = self.transfer_checkers.get(state, wall=False, moving=list(spec.arm_groups), allowed=(), padding=padding)
                     for qr in free:
                         q2 = self._with(q, receiver, qr)
-                        if not close:
+                        if not close:  # closed to its grasp shape; a close meeting's as it arrives: it closes until it touches (transfer)
                             hand = spec.indices(spec.arm(receiver).hand)
                             q2[hand] = receiver_hand.q[hand]
-                        if not both.is_free(q2):  # a close meeting's receiving hand closes until it touches (transfer)
+                        if not both.is_free(q2):
                             continue
                         pre = self._close_reach(world, obj, receiver, q, qr, T_recv) if close else None
                         if close and pre is None:
@@ -287,7 +288,7 @@ class CoupledPlanner:
         MAX_JUMP_RAD of ``qr``), free with the planning padding, and the straight joint-space
         piece from it to ``qr`` free with the execution padding at every ~1 mm (None: none)."""
         full = self._checker(world.snapshot(), (), None)  # the giver holds the object at the meeting
-        near = self._checker(world.snapshot(), ((obj, receiver),), self.spec.padding_m * EXECUTION_PADDING_SHARE)
+        near = self._checker(world.snapshot(), ((obj, receiver),), self.close_padding)
         target = T_recv * pin.SE3(np.eye(3), np.array([0.0, 0.0, -CLOSE_REACH_M]))
         for pre in self._solve(self._with(q, receiver, qr), receiver, target):
             if np.max(np.abs(pre - qr)) > MAX_JUMP_RAD or not full.is_free(self._with(q, receiver, pre)):
@@ -357,8 +358,7 @@ class CoupledPlanner:
         chk = self.transfer_checkers.get(st, wall=False, moving=list(self.spec.arm_groups), allowed=((obj, giver),))
         way, resolution = chk, math.radians(1.0)
         if close:
-            way = self.transfer_checkers.get(st, wall=False, moving=list(self.spec.arm_groups), allowed=((obj, giver),),
-                                             padding=self.spec.padding_m * EXECUTION_PADDING_SHARE)  # fmt: skip
+            way = self.transfer_checkers.get(st, wall=False, moving=list(self.spec.arm_groups), allowed=((obj, giver),), padding=self.close_padding)
             resolution = CLOSE_RESOLUTION_RAD
         start = q[self.arm_idx[giver]]
         for d, direction in itertools.product((BACK_OFF_M, BACK_OFF_M / 2), (back, away, both)):
