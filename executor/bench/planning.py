@@ -31,7 +31,7 @@ import math
 import time
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
-from functools import partial
+from functools import cache, partial
 
 import numpy as np
 import pinocchio as pin
@@ -65,7 +65,16 @@ class Case:
     note: str = ""
     #: a whole coupled step per run instead (executor/bench/two_hands.py): (ctx, case, args, bar, make_req) -> stats
     custom: Callable | None = None
-    robot: str = "justin"
+
+    @property
+    def robot(self) -> str:
+        """The robot its scene names (robots/scene.py: the default robot where it names none)."""
+        return _scene_robot(self.scene)
+
+
+@cache
+def _scene_robot(scene: str) -> str:
+    return load_scene(f"{SCENES}/{scene}.yaml").robot
 
 
 def add_arguments(p) -> None:
@@ -367,7 +376,7 @@ CASES = [
     # issue 24: one-arm problems of the kind vectorised planners are measured on, for the dual
     # Panda's right arm (its left arm standing ready); no thesis figure
     *[
-        Case(f"panda_{name}", f"panda/planning_{name}", 2.0, {}, partial(_fixed, start=a, goal=b, R=R), note, robot="panda_dual")
+        Case(f"panda_{name}", f"panda/planning_{name}", 2.0, {}, partial(_fixed, start=a, goal=b, R=R), note)
         for name, a, b, R, note in (
             ("pillars", (0.40, -0.30, 0.88), (0.72, -0.30, 0.88), DOWN, "over a row of pillars 0.10 m apart"),
             ("shelf", (0.66, -0.30, 0.97), (0.66, -0.30, 1.23), FORWARD, "a shelf's lower compartment to the one above"),
