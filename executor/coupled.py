@@ -228,6 +228,9 @@ class CoupledPlanner:
         receiver_hand = world.fork()
         close_on(spec, receiver_hand, receiver, otype.shape)
         padding = self.close_padding if close else None
+        snapshot = world.snapshot()  # the approach's end: the receiver's hand as it is now, touching the object
+        approach = self._checker(snapshot, ((obj, receiver),), padding)
+        reach = self._checker(snapshot, (), None) if close else None  # a close meeting: where the receiver's last piece starts
         counts = {"giver": 0, "receiver_ik": 0, "receiver_free": 0, "backs_off": 0}
         tried = 0
         for P in self._meeting_poses(world, obj, giver, at):
@@ -250,8 +253,6 @@ class CoupledPlanner:
                     state.objects[obj] = Pose.from_se3(P_new)
                     state.attachments[giver] = Attachment(obj, giver, tcp_T_object(T_giver, P_new))
                     state.attachments[receiver] = Attachment(obj, receiver, Pose.from_se3(g.inverse()))
-                    # the approach's end: the receiver's hand as it is now, touching the object
-                    approach = self._checker(world.snapshot(), ((obj, receiver),), padding)
                     free = [qr for qr in recv_sols if approach.is_free(self._with(q, receiver, qr))]
                     if not free:
                         continue
@@ -263,7 +264,7 @@ class CoupledPlanner:
                             q2[hand] = receiver_hand.q[hand]
                         if not both.is_free(q2):
                             continue
-                        pre = self._close_reach(world, obj, receiver, q, qr, T_recv) if close else None
+                        pre = self._close_reach(receiver, q, qr, T_recv, reach, approach) if close else None
                         if close and pre is None:
                             continue
                         counts["receiver_free"] += 1
@@ -283,12 +284,12 @@ class CoupledPlanner:
                                        Pose.from_se3(g.inverse()), back, close=pre)  # fmt: skip
         return tried, counts
 
-    def _close_reach(self, world: World, obj: str, receiver: str, q: np.ndarray, qr: np.ndarray, T_recv: pin.SE3) -> np.ndarray | None:
+    def _close_reach(self, receiver: str, q: np.ndarray, qr: np.ndarray, T_recv: pin.SE3, full, near) -> np.ndarray | None:
         """A close hand-over's receiver pose CLOSE_REACH_M back along its approach axis (IK within
-        MAX_JUMP_RAD of ``qr``), free with the planning padding, and the straight joint-space
-        piece from it to ``qr`` free with the execution padding at every ~1 mm (None: none)."""
-        full = self._checker(world.snapshot(), (), None)  # the giver holds the object at the meeting
-        near = self._checker(world.snapshot(), ((obj, receiver),), self.close_padding)
+        MAX_JUMP_RAD of ``qr``), free for ``full`` (the planning padding, the giver holding the
+        object at the meeting), and the straight joint-space piece from it to ``qr`` free for
+        ``near`` (the execution padding, the receiver allowed to touch the object) at every ~1 mm
+        (None: none)."""
         target = T_recv * pin.SE3(np.eye(3), np.array([0.0, 0.0, -CLOSE_REACH_M]))
         for pre in self._solve(self._with(q, receiver, qr), receiver, target):
             if np.max(np.abs(pre - qr)) > MAX_JUMP_RAD or not full.is_free(self._with(q, receiver, pre)):

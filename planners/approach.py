@@ -162,20 +162,20 @@ def ends(spec: RobotSpec, kin: Kinematics, full: np.ndarray, idx: np.ndarray, st
     elif s is not start:
         out.start, out.departed = s, True
     stuck.clear()
-    left: list[tuple[int, np.ndarray]] = []  # goals whose piece's end is not free with the hands open
+    unleavable: list[tuple[int, np.ndarray]] = []  # goals whose piece's end is not free with the hands open
     for k, g in enumerate(goals):  # (``leaves``): the motion after a place departs along the same piece
         a = off(g, approach_free)
         if a is None:
             continue
         if a is not g and leaves is not None and not leaves(a):
-            left.append((k, a))
+            unleavable.append((k, a))
             continue
         out.goals.append(a)
         out.goal_of.append(k)
         out.approached.append(a is not g)
-    if not out.goals and left:  # no other: a place may still end there
+    if not out.goals and unleavable:  # no other: a place may still end there
         out.stuck_after = True
-        for k, a in left:
+        for k, a in unleavable:
             out.goals.append(a)
             out.goal_of.append(k)
             out.approached.append(True)

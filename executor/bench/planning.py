@@ -215,15 +215,15 @@ def _fixed(ctx, case, runs, rng, args, *, start: tuple[float, float, float], goa
     q0 = ctx.spec.configuration(scene.start)
     group = ctx.spec.arm("right").group
     state = scene.initial_state({})
-    probe = _req(ctx, args, case, (group,), q0, PoseGoal({"right": ()}), state, wall=False, allowed=[], seed=args.seed)
-    sol = planner._ik["right"].solve(q0, pin.SE3(R, np.array(start)), collision_free=planner.checker(probe).is_free, max_solutions=1)
+    goal_set = PoseGoal({"right": (Pose.from_se3(pin.SE3(R, np.array(goal))),)})
+    chk = planner.checker(_req(ctx, args, case, (group,), q0, goal_set, state, wall=False, allowed=[], seed=args.seed))
+    sol = planner._ik["right"].solve(q0, pin.SE3(R, np.array(start)), collision_free=chk.is_free, max_solutions=1)
     if not sol.found:
         raise ValueError(f"{case.name}: the start pose has no collision-free IK solution")
     q = q0.copy()
     q[ctx.spec.indices(group)] = sol.best
-    goal_pose = Pose.from_se3(pin.SE3(R, np.array(goal)))
     for k in range(runs):
-        yield [_req(ctx, args, case, (group,), q, PoseGoal({"right": (goal_pose,)}), state, wall=False, allowed=[], seed=args.seed + k)]
+        yield [_req(ctx, args, case, (group,), q, goal_set, state, wall=False, allowed=[], seed=args.seed + k)]
 
 
 def _cube_pairs(scene: Scene) -> list[tuple[str, str]]:
