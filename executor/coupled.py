@@ -144,6 +144,10 @@ class CoupledPlanner:
         self.arm_idx = {s: spec.indices(spec.arm(s).group) for s in spec.arms}
         self.limits = {s: (spec.lower[self.arm_idx[s]], spec.upper[self.arm_idx[s]]) for s in spec.arms}
         self.transfer_checkers = type(checkers)(spec, scene)  # the object in both hands: a second model
+        # ... and the giver's way out, once it let go: a third (a cache hands out one checker per
+        # setting, pointed at the last world asked for -- shared, a failed back-off left the
+        # transfer's checker pointed at the back-off's world for the next receiver solution)
+        self.back_off_checkers = type(checkers)(spec, scene)
         self.close_padding = spec.padding_m * EXECUTION_PADDING_SHARE  # a close meeting's: the simulator's
 
     def plan(self, world: World, step: Step, then: Pose | None = None) -> Coupled:
@@ -356,10 +360,10 @@ class CoupledPlanner:
         both = (back + away) / max(float(np.linalg.norm(back + away)), 1e-9)
         st = state.copy()
         st.attachments.pop(giver)
-        chk = self.transfer_checkers.get(st, wall=False, moving=list(self.spec.arm_groups), allowed=((obj, giver),))
+        chk = self.back_off_checkers.get(st, wall=False, moving=list(self.spec.arm_groups), allowed=((obj, giver),))
         way, resolution = chk, math.radians(1.0)
         if close:
-            way = self.transfer_checkers.get(st, wall=False, moving=list(self.spec.arm_groups), allowed=((obj, giver),), padding=self.close_padding)
+            way = self.back_off_checkers.get(st, wall=False, moving=list(self.spec.arm_groups), allowed=((obj, giver),), padding=self.close_padding)
             resolution = CLOSE_RESOLUTION_RAD
         start = q[self.arm_idx[giver]]
         for d, direction in itertools.product((BACK_OFF_M, BACK_OFF_M / 2), (back, away, both)):

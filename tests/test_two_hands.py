@@ -29,7 +29,7 @@ from executor.simulator import execute
 from executor.world import World
 from robots.kinematics import Kinematics
 from robots.scene import load_scene
-from robots.world import Pose
+from robots.world import Attachment, Pose
 
 ROOT = Path(__file__).resolve().parent.parent
 SCENE = ROOT / "tests" / "scenes" / "two_hands.yaml"
@@ -154,6 +154,26 @@ def test_the_moment_of_transfer_is_checked_with_the_object_in_both_hands(spec, s
         planner.handover(world, "cube_left", "left", "right", (0.68, 0.0, 0.70, 0.0))
     with pytest.raises(CoupledError, match="no hand-over pose"):
         planner.handover(world, "cube_left", "left", "right", (1.60, 0.0, 1.0, 0.0))
+
+
+def test_the_giver_backing_off_leaves_the_transfer_checker_pointed_at_the_transfer(spec, scenes):
+    """A back-off checks the world after the giver let go; the moment of transfer (both hands on
+    the object) must still be what the next receiver solution is checked in. Both came from one
+    cache, so a failed back-off left the transfer's checker pointed at the back-off's world."""
+    scene = scenes["crossing"]
+    planner = CoupledPlanner(spec, scene, CheckerCache(spec, scene))
+    world = _holding(spec, scene, planner, "cube_left", "left")
+    c = planner.handover(world, "cube_left", "left", "right", None)
+    state = world.state.copy()
+    state.objects["cube_left"] = c.meet
+    state.attachments["right"] = Attachment("cube_left", "right", c.receiver_grasp)
+    both = planner.transfer_checkers.get(state, wall=False, moving=list(spec.arm_groups), allowed=())
+    target = both.target_state
+    q = world.q.copy()
+    for side, arm_q in c.goal.items():
+        q[spec.indices(spec.arm(side).group)] = arm_q
+    planner._back_off(world, state, "cube_left", "left", q)
+    assert both.target_state is target, "the back-off retargeted the transfer's checker"
 
 
 def _holding(spec, scene, planner, obj, side):
