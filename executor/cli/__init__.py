@@ -62,7 +62,7 @@ COMMANDS = {
     "view": ("executor.cli.view", "write a run's 3-D replay page (self-contained HTML)"),
     "export": ("executor.cli.export", "a trajectory file's motions as ROS JointTrajectory YAML and CSV"),
     "serve": ("executor.cli.serve", "serve the robot: HTTP API, live events and the command page"),
-    "bench": ("executor.cli.bench", "run a benchmark (ik, collision, planning, tasks, motion, validate, replay, serve, compliance, physics, campaign, thesis, plan-task)"),
+    "bench": ("executor.cli.bench", "run a benchmark (ik, collision, planning, tasks, motion, validate, replay, serve, compliance, physics, campaign, thesis, plan-task, relays)"),
     "plan-task": ("executor.cli.plan_task", "write a task script from a goal: which hand takes what, in what pairs and order"),
     "campaign": ("executor.cli.campaign", "a grid of runs on Ray, rows in SQLite; `campaign report` for tables and plots"),
 }

@@ -26,13 +26,14 @@ BENCHES = {
     "campaign": "executor.bench.campaign",
     "thesis": "executor.bench.thesis",
     "plan-task": "executor.bench.plan_task",
+    "relays": "executor.bench.relays",
 }
 
 
 def add_parser(sub) -> None:
     p = sub.add_parser(
         "bench",
-        help="run a benchmark (ik, collision, planning, tasks, motion, validate, replay, serve, compliance, physics, campaign, thesis, plan-task)",
+        help="run a benchmark (ik, collision, planning, tasks, motion, validate, replay, serve, compliance, physics, campaign, thesis, plan-task, relays)",
         description=__doc__,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )

@@ -26,6 +26,8 @@ from __future__ import annotations
 import argparse
 import sys
 
+from executor.taskplan.relay import RELAY_CHOICES
+
 
 def add_parser(sub) -> None:
     p = sub.add_parser("plan-task", help="write a task script from a goal: which hand takes what, in what pairs and order",
@@ -38,6 +40,14 @@ def add_parser(sub) -> None:
     )
     p.add_argument("--baseline", action="store_true", help="write the nearest-pairs-first baseline instead (to compare)")
     p.add_argument("--compare", action="store_true", help="validate both the CP-SAT plan and the baseline, write the one predicted to move less")
+    p.add_argument(
+        "--relay",
+        choices=RELAY_CHOICES,
+        default="auto",
+        help="how an object that must change sides (it stands on one arm's side, its target on the other's) gets there: "
+        "auto (the model chooses the quickest: one arm carrying it across, a hand-over, or a put-down in the middle for the "
+        "other hand), or only that way [default: auto]",
+    )
     p.set_defaults(handler=run)
 
 
@@ -47,7 +57,7 @@ def run(args: argparse.Namespace) -> int:
     from robots.textio import write_atomic
 
     check_output_paths(out=args.out)
-    r = plan_task(args.goal, args.out, seed=args.seed, baseline=args.baseline, compare=args.compare)
+    r = plan_task(args.goal, args.out, seed=args.seed, baseline=args.baseline, compare=args.compare, relay=args.relay)
     write_atomic(args.out, r.text)
     if args.explain:
         explain(r)

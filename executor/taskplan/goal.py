@@ -56,6 +56,9 @@ class Goal:
             out += [o for o in objs if o not in out]
         return out
 
+    def all_targets(self) -> list[Target]:
+        return list(self.place.values()) + [t for slots, _ in self.fill for t in slots]
+
 
 KEYS = ("scene", "start", "place", "fill")
 

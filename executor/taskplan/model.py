@@ -14,7 +14,7 @@ step is sequential and takes the sum.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -66,6 +66,7 @@ class Model:
     regions: object
     checks: CheckerCache
     kin: Kinematics
+    relays: list = field(default_factory=list)  # executor.taskplan.relay.Relay: objects both arms take in turn
 
     def step_s(self, left: Job | None, right: Job | None, phase: str) -> tuple[float, str]:
         """The predicted duration of one synchronous step (``phase`` grab or place) of two jobs,
@@ -115,8 +116,11 @@ class Model:
         return bool(chk.is_free(q))
 
 
-def build(goal: Goal) -> Model:
-    """Every feasible job of the goal's objects and targets."""
+def build(goal: Goal, relay: str = "auto") -> Model:
+    """Every feasible job of the goal's objects and targets, and for an object that must change
+    sides the hand-overs and put-downs that bring it across (executor/taskplan/relay.py).
+    ``relay``: auto (every way), crossing (one arm alone: no relays), handover or put-down (only
+    that way: the crossing jobs of such objects are left out)."""
     scene = goal.scene
     spec = load_robot(scene.robot)
     q0 = spec.configuration(goal.start or scene.start)
@@ -137,10 +141,11 @@ def build(goal: Goal) -> Model:
     # IK solution nearest the arm's current configuration); the first place each arm found
     # stands for them all, the start until then
     ref = {side: q0.copy() for side in spec.arms}
+    grasps: dict[tuple[str, str], tuple] = {}  # (object, arm) -> its grasp (the relays start with it too)
     for obj in goal.objects:
         found = False
         for side in spec.arms:
-            grasp = _grasp(spec, scene, kin, ik, checks, q0, ref[side], obj, side)
+            grasp = grasps[obj, side] = _grasp(spec, scene, kin, ik, checks, q0, ref[side], obj, side)
             if grasp is None:
                 continue
             q_full, X = grasp
@@ -164,16 +169,58 @@ def build(goal: Goal) -> Model:
                                 float(kin.tcp_pose(q_full, side).translation[1]), float(kin.tcp_pose(qp_full, side).translation[1])))  # fmt: skip
         if not found:
             unreachable[obj] = "no arm can both grasp it where it stands and put it at any of its targets"
-    return Model(goal, spec, jobs, unreachable, q0, regions, checks, kin)
+    model = Model(goal, spec, jobs, unreachable, q0, regions, checks, kin)
+    if relay != "crossing":
+        _add_relays(model, targets, grasps, ik, ref, relay)
+    return model
 
 
-def _grasp(spec, scene, kin, ik, checks, q0, near, obj: str, side: str):
-    """The arm's grasp of ``obj`` in the world at the start, the IK solution nearest ``near``
-    (the whole joint vector), and the object in the TCP frame."""
+def _add_relays(model: Model, targets: dict[str, list[Target]], grasps: dict, ik, ref, relay: str) -> None:
+    """Hand-overs and put-downs for each object that stands on one arm's side and has no target
+    but across: none of its jobs stays on its side."""
+    from executor.taskplan import relay as R
+
+    goal, spec = model.goal, model.spec
+    ctx = R.Parts(spec, goal.scene, goal, model.kin, ik, model.checks, model.q0, ref, mover(spec), grasps)
+    kinds = R.KINDS if relay == "auto" else (relay,)
+    for obj in goal.objects:
+        got = R.sides(model.regions, goal.scene, obj, targets[obj])
+        if got is None:
+            continue
+        giver, across = got
+        labels = {t.label for t in across}
+        if any(j.obj == obj and j.target.label not in labels for j in model.jobs):
+            continue  # it can stay on its side
+        found = R.relays(ctx, obj, giver, across, kinds)
+        if relay != "auto":  # only that way: not carried across by one arm
+            model.jobs = [j for j in model.jobs if j.obj != obj]
+        model.relays += found
+        if found:
+            model.unreachable.pop(obj, None)
+        elif not any(j.obj == obj for j in model.jobs):
+            model.unreachable[obj] = ("no arm can both grasp it where it stands and put it at any of its targets"
+                                      + ("" if relay == "auto" else f", and no {relay} brings it across"))  # fmt: skip
+
+
+def mover(spec: RobotSpec):
+    """move_s(side, from, to): the model's duration of one straight arm motion."""
+    idx = {s: spec.indices(spec.arm(s).group) for s in spec.arms}
+
+    def move_s(side: str, frm: np.ndarray, to: np.ndarray) -> float:
+        return spec.motion_over_bound * rest_to_rest_s(to - frm, spec.velocity[idx[side]], spec.acceleration[idx[side]])
+
+    return move_s
+
+
+def _grasp(spec, scene, kin, ik, checks, q0, near, obj: str, side: str, at=None):
+    """The arm's grasp of ``obj`` in the world at the start (``at``: the object standing there
+    instead), the IK solution nearest ``near`` (the whole joint vector), and the object in the TCP frame."""
     w = World(spec, scene, q0)
     idx = spec.indices(spec.arm(side).group)
     w.q[idx] = near[idx]
     o = scene.object(obj)
+    if at is not None:
+        w.state.objects[obj] = at
     goal = ArmGoal(side, hand_grasp_poses(spec, o, w.state.objects[obj]), allowed=((obj, side),))
     chk = checks.get(w.state, wall=False, moving=[spec.arm(side).group], allowed=goal.allowed)
     sols, _ = solve_goal(ik, w, goal, chk)

@@ -59,7 +59,9 @@ def write(goal: Goal, plan: Plan, out: Path, *, source: str) -> str:
     for k, st in enumerate(plan.steps, start=1):
         lines.append("")
         lines.append(f"# {k}: {_why(st)}")
-        if st.left and st.right:
+        if st.relay is not None:
+            lines += _relay_lines(st)
+        elif st.left and st.right:
             lines += [
                 f"# grab: {st.grab_strategy}, {st.grab_s:.1f} s predicted",
                 "move_both:",
@@ -75,7 +77,22 @@ def write(goal: Goal, plan: Plan, out: Path, *, source: str) -> str:
     return "\n".join(lines)
 
 
+def _relay_lines(st: Step) -> list[str]:
+    rl = st.relay
+    g, r, o = rl.giver, rl.receiver, rl.obj
+    if rl.how == "handover":
+        return [f"grab {g} {o}", f"handover {o} from {g} to {r}", f"place {r} {o} at {rl.target.label}"]
+    x, y, z = rl.spot.position
+    return [f"grab {g} {o}", f"place {g} {o} at ({x:.3f} m, {y:.3f} m, {z:.3f} m)", "move_both:", f"    {g}: home",
+            f"    {r}: grab {o}", f"place {r} {o} at {rl.target.label}"]  # fmt: skip
+
+
 def _why(st: Step) -> str:
+    if st.relay is not None:
+        rl = st.relay
+        way = "hands it over" if rl.how == "handover" else "puts it down in the middle for the other hand"
+        return (f"{rl.obj} -> {rl.target.label}: it must change sides -- the {rl.giver} arm {way} "
+                f"({rl.how}, {st.grab_s + st.place_s:.1f} s predicted; the model's choice over crossing and the other relay)")  # fmt: skip
     if not (st.left and st.right):
         (j,) = st.jobs
         return f"{j.obj} -> {j.target.label} ({j.arm}) alone: no partner job is left for the other arm"
@@ -88,16 +105,18 @@ def _why(st: Step) -> str:
 
 
 def plan_task(goal_path: str | Path, out: str | Path, *, seed: int = 1, baseline: bool = False, compare: bool = False,
-              text: str | None = None, root: Path | None = None) -> Result:  # fmt: skip
+              text: str | None = None, root: Path | None = None, relay: str = "auto") -> Result:  # fmt: skip
     """Plan ``goal_path`` into a script for ``out``; GoalError if the goal cannot be reached.
 
     The CP-SAT plan (``baseline``: the nearest-pairs-first baseline instead); ``compare``:
     both go through validation and the one whose validated prediction moves less is written
     (``Result.alternatives`` has both predictions). ``text``, ``root``: a server's submission
-    (the goal's text as if it were the file at ``goal_path``; its scene inside ``root``)."""
+    (the goal's text as if it were the file at ``goal_path``; its scene inside ``root``).
+    ``relay``: how an object that must change sides gets there (executor/taskplan/relay.py):
+    auto (the model chooses), crossing, handover or put-down."""
     t0 = time.perf_counter()
     goal = load_goal(goal_path, text, root)
-    model = build(goal)
+    model = build(goal, relay)
     timings = {"model_s": time.perf_counter() - t0}
     if model.unreachable:
         obj, why = next(iter(model.unreachable.items()))
@@ -164,9 +183,11 @@ def _validated(goal: Goal, model: Model, make, out: Path, source: str, timings: 
 
 
 def _ban(st: Step, before: set, banned_jobs: set, banned_pairs: set) -> None:
-    """The constraint for a refused pair: it is not formed again; a one-arm job, or a pair
-    refused already in an earlier round, is not chosen again."""
-    if st.left and st.right and (st.left.target.label, st.right.target.label) not in before:
+    """The constraint for a refused pair: it is not formed again; a one-arm job, a relay, or a
+    pair refused already in an earlier round, is not chosen again."""
+    if st.relay is not None:
+        banned_jobs.add(st.relay.key)
+    elif st.left and st.right and (st.left.target.label, st.right.target.label) not in before:
         banned_pairs.add((st.left.target.label, st.right.target.label))
     else:
         banned_jobs.update(j.key for j in st.jobs)

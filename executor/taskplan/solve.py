@@ -20,9 +20,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from executor.bench.motion import rest_to_rest_s
 from executor.taskplan.goal import _natural
-from executor.taskplan.model import Job, Model, longer_arm_s
+from executor.taskplan.model import Job, Model, longer_arm_s, mover
+from executor.taskplan.relay import Relay
 
 #: a pair whose steps cannot run in parallel costs this much more in the pairing: its joint
 #: steps ran 1.1x their prediction where parallel ones ran 1.0x (DLR logo, measured)
@@ -43,6 +43,7 @@ class Step:
     place_s: float = 0.0
     grab_strategy: str = ""
     place_strategy: str = ""
+    relay: Relay | None = None  # an object both arms take in turn (left and right are None then)
 
     @property
     def jobs(self) -> list[Job]:
@@ -93,9 +94,10 @@ def lower_bound(model: Model, seed: int, banned_jobs: set) -> tuple[float, str] 
     solver's bound on it; None where no assignment reaches every target."""
     from ortools.sat.python import cp_model
 
-    m, jobs, x = _assignment(model, banned_jobs)
-    total = {s: sum(_ms(jobs[i].duration_s) * x[i] for i in range(len(jobs)) if jobs[i].arm == s) for s in ("left", "right")}
-    M = m.NewIntVar(0, sum(_ms(j.duration_s) for j in jobs) + 1, "makespan")
+    m, jobs, x, relays, r = _assignment(model, banned_jobs)
+    total = {s: sum(_ms(jobs[i].duration_s) * x[i] for i in range(len(jobs)) if jobs[i].arm == s)
+             + sum(_ms(rl.giver_s if rl.giver == s else rl.receiver_s) * r[k] for k, rl in enumerate(relays)) for s in ("left", "right")}  # fmt: skip
+    M = m.NewIntVar(0, sum(_ms(j.duration_s) for j in jobs) + sum(_ms(rl.duration_s) for rl in relays) + 1, "makespan")
     m.Add(total["left"] <= M)
     m.Add(total["right"] <= M)
     m.Minimize(M)
@@ -106,26 +108,28 @@ def lower_bound(model: Model, seed: int, banned_jobs: set) -> tuple[float, str] 
 
 
 def _assignment(model: Model, banned_jobs: set):
-    """The model with one bool per job: every fill slot gets one of its objects, every `place`
-    object its target, no object twice."""
+    """The model with one bool per job and one per relay: every fill slot gets one of its
+    objects, every `place` object its target, no object twice."""
     from ortools.sat.python import cp_model
 
     jobs = [j for j in model.jobs if j.key not in banned_jobs]
+    relays = [rl for rl in model.relays if rl.key not in banned_jobs]
     m = cp_model.CpModel()
     x = [m.NewBoolVar(f"x{i}") for i in range(len(jobs))]
-    by_target: dict[str, list[int]] = {}
-    by_obj: dict[str, list[int]] = {}
-    for i, j in enumerate(jobs):
-        by_target.setdefault(j.target.label, []).append(i)
-        by_obj.setdefault(j.obj, []).append(i)
+    r = [m.NewBoolVar(f"r{k}") for k in range(len(relays))]
+    by_target: dict[str, list] = {}
+    by_obj: dict[str, list] = {}
+    for v, j in [*zip(x, jobs, strict=True), *zip(r, relays, strict=True)]:
+        by_target.setdefault(j.target.label, []).append((v, j))
+        by_obj.setdefault(j.obj, []).append((v, j))
     for slots, _ in model.goal.fill:
         for s in slots:
-            m.Add(sum(x[i] for i in by_target.get(s.label, [])) == 1)
+            m.Add(sum(v for v, _ in by_target.get(s.label, [])) == 1)
     for o, t in model.goal.place.items():
-        m.Add(sum(x[i] for i in by_obj.get(o, []) if jobs[i].target.label == t.label) == 1)
-    for idxs in by_obj.values():
-        m.Add(sum(x[i] for i in idxs) <= 1)
-    return m, jobs, x
+        m.Add(sum(v for v, j in by_obj.get(o, []) if j.target.label == t.label) == 1)
+    for got in by_obj.values():
+        m.Add(sum(v for v, _ in got) <= 1)
+    return m, jobs, x, relays, r
 
 
 def assign_and_pair(model: Model, seed: int, banned_jobs: set, banned_pairs: set) -> tuple[list[Step], str] | None:
@@ -135,7 +139,7 @@ def assign_and_pair(model: Model, seed: int, banned_jobs: set, banned_pairs: set
     their own jobs take beyond that typical one."""
     from ortools.sat.python import cp_model
 
-    m, jobs, x = _assignment(model, banned_jobs)
+    m, jobs, x, relays, r = _assignment(model, banned_jobs)
     typical: dict[tuple[str, str], Job] = {}  # (arm, target) -> its shortest job
     for j in jobs:
         k = (j.arm, j.target.label)
@@ -165,7 +169,8 @@ def assign_and_pair(model: Model, seed: int, banned_jobs: set, banned_pairs: set
         m.Add(sum(partners) <= z[arm, t])
         single[arm, t] = _ms(j.duration_s + (BAND_EXIT_S if model.in_band(j) else 0.0)) * (z[arm, t] - sum(partners))
     extra = sum(_ms(j.duration_s - typical[j.arm, j.target.label].duration_s) * x[i] for i, j in enumerate(jobs))
-    m.Minimize(sum(cost[k] * v for k, v in y.items()) + sum(single.values()) + extra)
+    alone = sum(_ms(rl.duration_s) * r[k] for k, rl in enumerate(relays))  # a relay's steps run alone
+    m.Minimize(sum(cost[k] * v for k, v in y.items()) + sum(single.values()) + extra + alone)
     solver, status = _solved(m, seed, MAX_DETERMINISTIC_S)
     if status not in (cp_model.OPTIMAL, cp_model.FEASIBLE):
         return None
@@ -176,18 +181,14 @@ def assign_and_pair(model: Model, seed: int, banned_jobs: set, banned_pairs: set
             steps.append(Step(chosen["left", tl], chosen["right", tr]))
             used |= {("left", tl), ("right", tr)}
     steps += [Step(j, None) if j.arm == "left" else Step(None, j) for k, j in sorted(chosen.items()) if k not in used]
+    steps += [Step(None, None, relay=rl) for k, rl in enumerate(relays) if solver.Value(r[k])]
     return steps, solver.StatusName(status)
 
 
 def _mover(model: Model):
-    """move_s(side, from, to): the model's duration of one straight arm motion."""
+    """move_s(side, from, to): the model's duration of one straight arm motion; where each arm starts."""
     spec = model.spec
-    idx = {s: spec.indices(spec.arm(s).group) for s in spec.arms}
-
-    def move_s(side: str, frm: np.ndarray, to: np.ndarray) -> float:
-        return spec.motion_over_bound * rest_to_rest_s(to - frm, spec.velocity[idx[side]], spec.acceleration[idx[side]])
-
-    return move_s, {s: model.q0[idx[s]].copy() for s in spec.arms}
+    return mover(spec), {s: model.q0[spec.indices(spec.arm(s).group)].copy() for s in spec.arms}
 
 
 def order(model: Model, steps: list[Step]) -> tuple[list[Step], float]:
@@ -199,11 +200,12 @@ def order(model: Model, steps: list[Step]) -> tuple[list[Step], float]:
     mount = {s: kin.frame_pose(model.q0, spec.arm(s).mount).translation[:2] for s in spec.arms}
 
     def far(st: Step) -> float:
-        return -max(float(np.hypot(*(np.asarray(j.target.pose.position[:2]) - mount[j.arm]))) for j in st.jobs)
+        ends = [(j.target, j.arm) for j in st.jobs] or [(st.relay.target, st.relay.receiver)]
+        return -max(float(np.hypot(*(np.asarray(t.pose.position[:2]) - mount[arm]))) for t, arm in ends)
 
     out = []
-    for band in (False, True):
-        out += sorted((s for s in steps if any(model.in_band(j) for j in s.jobs) == band), key=far)
+    for band in (False, True):  # a relay passes through the band
+        out += sorted((s for s in steps if (s.relay is not None or any(model.in_band(j) for j in s.jobs)) == band), key=far)
     return evaluate(model, out)
 
 
@@ -216,6 +218,13 @@ def evaluate(model: Model, steps: list[Step]) -> tuple[list[Step], float]:
     q = model.q0.copy()
     y = {s: float(kin.tcp_pose(q, s).translation[1]) for s in spec.arms}
     for st in steps:
+        if st.relay is not None:
+            rl = st.relay
+            st.grab_s, st.place_s = rl.steps_s(move_s, at)
+            st.grab_strategy, st.place_strategy = "single", rl.how
+            at[rl.giver], at[rl.receiver] = rl.q_back, rl.q_place
+            y[rl.giver], y[rl.receiver] = rl.give_y, rl.place_y
+            continue
         grab = {j.arm: move_s(j.arm, at[j.arm], j.q_grasp) for j in st.jobs}
         place = {j.arm: j.transfer_s for j in st.jobs}
         st.grab_strategy = st.place_strategy = "single"
@@ -300,6 +309,12 @@ def greedy(model: Model, banned_jobs: set | None = None, banned_pairs: set | Non
                 taken.add(j.obj)
                 free.discard(j.target.label)
                 progress = True
+    relays = []  # what neither arm takes alone: the quickest relay of an object not taken yet
+    for rl in sorted(model.relays, key=lambda rl: (rl.duration_s, rl.key)):
+        if rl.target.label in free and rl.obj not in taken and rl.key not in banned_jobs:
+            relays.append(Step(None, None, relay=rl))
+            taken.add(rl.obj)
+            free.discard(rl.target.label)
     if free:
         return None
     n = max(len(lists["left"]), len(lists["right"]))
@@ -310,5 +325,5 @@ def greedy(model: Model, banned_jobs: set | None = None, banned_pairs: set | Non
             steps += [Step(jl, None), Step(None, jr)]
         else:
             steps.append(Step(jl, jr))
-    steps, home = evaluate(model, steps)
+    steps, home = evaluate(model, steps + relays)
     return Plan(steps, home, longer_arm_s([j for st in steps for j in st.jobs]), "greedy: nearest pairs first")
