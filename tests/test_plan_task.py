@@ -130,3 +130,51 @@ def test_a_solve_stopped_by_its_limit_is_not_read_as_no_assignment(monkeypatch):
     assert abs(slow[0] - default[0]) < 0.1 and slow[1] in ("FEASIBLE", "OPTIMAL")
     monkeypatch.setattr(solve, "LIMIT_SCALES", (1,))
     assert solve.lower_bound(model, 1, set()) is None  # what it did before: None, i.e. "no assignment"
+
+
+ACROSS_GOAL = ROOT / "examples" / "across_goal.yaml"
+
+
+def _runs(script: Path, tmp_path: Path) -> dict:
+    report = tmp_path / f"{script.stem}.json"
+    run = cli("run", str(script), "--report", str(report))
+    assert run.returncode == 0, run.stderr[-2000:]
+    rep = json.loads(report.read_text())
+    assert rep["success"] and rep["totals"]["collisions"] == 0
+    return rep
+
+
+def test_cubes_that_must_change_sides_go_the_way_the_model_predicts_shortest(tmp_path):
+    """cube_3 goes from the left side table to the right half of the table, where no one arm
+    reaches both: a hand-over or a put-down; cube_12 near the middle: the right arm carries it
+    across alone. Each way, chosen or forced, validates and runs; forced crossing is one message."""
+    out = tmp_path / "auto.task"
+    r = cli("plan-task", str(ACROSS_GOAL), "-o", str(out), "--explain")
+    assert r.returncode == 0, r.stderr
+    text = out.read_text()
+    assert "handover cube_3 from left to right\nplace right cube_3 at" in text
+    assert "it must change sides -- the left arm hands it over (handover" in text and "against put-down" in text
+    assert "grab right cube_12\nplace right cube_12 at" in text  # crossing: shorter than either relay here
+    assert "handover from the left hand to the right" in r.stdout
+    _runs(out, tmp_path)
+
+    down = tmp_path / "down.task"
+    r = cli("plan-task", str(ACROSS_GOAL), "-o", str(down), "--relay", "put-down")
+    assert r.returncode == 0, r.stderr
+    text = down.read_text()
+    assert "place left cube_3 at (" in text and "    left: home\n    right: grab cube_3\nplace right cube_3 at" in text
+    assert "grab right cube_12\nplace right cube_12 at (" in text and "    left: grab cube_12" in text  # cube_12 too: only that way
+    assert "--relay put-down: no other way weighed" in text
+    _runs(down, tmp_path)
+
+    r = cli("plan-task", str(ACROSS_GOAL), "-o", str(tmp_path / "cross.task"), "--relay", "crossing")
+    assert r.returncode == 1 and "cube_3: no arm can both grasp it where it stands" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_bench_relays_runs_every_way_and_the_choice_is_the_quickest(tmp_path):
+    js = tmp_path / "b.json"
+    r = cli("bench", "relays", "--goals", "2", "--seed", "1", "--json", str(js))
+    assert r.returncode == 0, r.stderr
+    assert "model's choice" in r.stdout and "crossing" in r.stdout and "put-down" in r.stdout
+    figures = json.loads(js.read_text())
+    assert figures["goals"] == 2 and figures["confirmed"] == 2  # seeded: the same goals every run

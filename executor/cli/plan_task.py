@@ -76,6 +76,11 @@ def explain(r) -> None:
     print(f"goal {r.goal.path}: {len(r.goal.objects)} objects may move; {len(model.jobs)} feasible jobs (object, arm, target)", file=out)
     print(f"{'pair':>4s}  {'left':24s} {'right':24s} {'grab model':>16s} {'place model':>17s}", file=out)
     for k, st in enumerate(plan.steps, start=1):
+        if st.relay is not None:
+            rl = st.relay
+            print(f"{k:4d}  {rl.obj} -> {rl.target.label}: {rl.how} from the {rl.giver} hand to the {rl.receiver} "
+                  f"{st.grab_s:5.1f} s grab, {st.place_s:5.1f} s the rest", file=out)  # fmt: skip
+            continue
         side = lambda j: f"{j.obj} -> {j.target.label}" if j else "-"  # noqa: E731
         print(f"{k:4d}  {side(st.left):24s} {side(st.right):24s} {st.grab_s:5.1f} s {st.grab_strategy:9s} {st.place_s:5.1f} s {st.place_strategy:10s}",
               file=out)  # fmt: skip
@@ -85,9 +90,12 @@ def explain(r) -> None:
             f"  step {p.step.index:3d} line {p.step.span.line:3d}: {p.step.describe():44s} {p.decision.strategy!s:10s} {t:5.2f} s", file=out
         )
     lb = plan.lower_bound_s
+    sums = {s: sum(j.duration_s for st in plan.steps for j in st.jobs if j.arm == s) for s in ("left", "right")}
+    for rl in (st.relay for st in plan.steps if st.relay is not None):
+        sums[rl.giver] += rl.giver_s
+        sums[rl.receiver] += rl.receiver_s
     print(f"lower bound (CP-SAT's bound on max(sum left, sum right) over every assignment): {lb:.1f} s; sum left "
-          f"{sum(j.duration_s for st in plan.steps for j in st.jobs if j.arm == 'left'):.1f} s, sum right "
-          f"{sum(j.duration_s for st in plan.steps for j in st.jobs if j.arm == 'right'):.1f} s", file=out)  # fmt: skip
+          f"{sums['left']:.1f} s, sum right {sums['right']:.1f} s", file=out)  # fmt: skip
     print(f"predicted motion {r.predicted_s:.1f} s: {r.predicted_s / lb - 1:+.0%} over the bound; the model's own sum "
           f"{plan.makespan_s:.1f} s ({plan.status})", file=out)  # fmt: skip
     for line in r.refused:

@@ -200,6 +200,10 @@ def _add_relays(model: Model, targets: dict[str, list[Target]], grasps: dict, ik
         elif not any(j.obj == obj for j in model.jobs):
             model.unreachable[obj] = ("no arm can both grasp it where it stands and put it at any of its targets"
                                       + ("" if relay == "auto" else f", and no {relay} brings it across"))  # fmt: skip
+    for rl in model.relays:  # what each was weighed against (the script's comment says it)
+        rl.others = {o.how: o.duration_s for o in model.relays if (o.obj, o.target.label) == (rl.obj, rl.target.label) and o is not rl}
+        rl.others.update({f"{j.arm} arm crossing": j.duration_s for j in model.jobs if (j.obj, j.target.label) == (rl.obj, rl.target.label)})
+        rl.forced = relay != "auto"
 
 
 def mover(spec: RobotSpec):

@@ -82,6 +82,8 @@ class Relay:
     duration_s: float = 0.0  # the model's sequence-free estimate (from the arms' reference configurations)
     giver_s: float = 0.0  # ... of which each arm moves (the lower bound counts these)
     receiver_s: float = 0.0
+    others: dict[str, float] = field(default_factory=dict)  # the other ways for this object and target: their estimates
+    forced: bool = False  # plan-task --relay: the only way the model was given
 
     @property
     def key(self) -> tuple[str, str, str]:

@@ -91,8 +91,12 @@ def _why(st: Step) -> str:
     if st.relay is not None:
         rl = st.relay
         way = "hands it over" if rl.how == "handover" else "puts it down in the middle for the other hand"
-        return (f"{rl.obj} -> {rl.target.label}: it must change sides -- the {rl.giver} arm {way} "
-                f"({rl.how}, {st.grab_s + st.place_s:.1f} s predicted; the model's choice over crossing and the other relay)")  # fmt: skip
+        if rl.forced:
+            against = f"--relay {rl.how}: no other way weighed"
+        else:
+            against = "against " + (", ".join(f"{k} {v:.1f} s" for k, v in sorted(rl.others.items())) or "no other way")
+            against += "" if any("crossing" in k for k in rl.others) else "; no arm reaches both alone"
+        return f"{rl.obj} -> {rl.target.label}: it must change sides -- the {rl.giver} arm {way} ({rl.how} {rl.duration_s:.1f} s in the model{'; ' if rl.forced else ' '}{against})"
     if not (st.left and st.right):
         (j,) = st.jobs
         return f"{j.obj} -> {j.target.label} ({j.arm}) alone: no partner job is left for the other arm"
