@@ -178,3 +178,17 @@ def test_bench_relays_runs_every_way_and_the_choice_is_the_quickest(tmp_path):
     assert "model's choice" in r.stdout and "crossing" in r.stdout and "put-down" in r.stdout
     figures = json.loads(js.read_text())
     assert figures["goals"] == 2 and figures["confirmed"] == 2  # seeded: the same goals every run
+
+
+def test_a_fill_that_needs_more_cubes_than_one_side_holds_hands_one_over(tmp_path):
+    """Two of the three slots lie on the right, but only one of the three cubes does: one of the
+    left arm's cubes must cross, and the model hands it over (shorter than a put-down here)."""
+    goal = tmp_path / "fill.yaml"
+    goal.write_text(f"scene: {ROOT / 'tasks/scenes/dlr_logo.yaml'}\nfill:\n"
+                    "  - {slots: [R1, R3, D1], objects: [cube_3, cube_9, cube_13]}\n")  # fmt: skip
+    out = tmp_path / "fill.task"
+    r = cli("plan-task", str(goal), "-o", str(out))
+    assert r.returncode == 0, r.stderr
+    text = out.read_text()
+    assert text.count("handover ") == 1 and "from left to right" in text
+    _runs(out, tmp_path)

@@ -183,17 +183,20 @@ def _add_relays(model: Model, targets: dict[str, list[Target]], grasps: dict, ik
     goal, spec = model.goal, model.spec
     ctx = R.Parts(spec, goal.scene, goal, model.kin, ik, model.checks, model.q0, ref, mover(spec), grasps)
     kinds = R.KINDS if relay == "auto" else (relay,)
+    # every object that has to change sides; every one that could, where the jobs alone leave a
+    # target uncovered (e.g. more slots only the right arm reaches than cubes it can take)
+    every = not _coverable(goal, model.jobs)
     for obj in goal.objects:
         got = R.sides(model.regions, goal.scene, obj, targets[obj])
         if got is None:
             continue
         giver, across = got
         labels = {t.label for t in across}
-        if any(j.obj == obj and j.target.label not in labels for j in model.jobs):
+        if not every and any(j.obj == obj and j.target.label not in labels for j in model.jobs):
             continue  # it can stay on its side
         found = R.relays(ctx, obj, giver, across, kinds)
         if relay != "auto":  # only that way: not carried across by one arm
-            model.jobs = [j for j in model.jobs if j.obj != obj]
+            model.jobs = [j for j in model.jobs if not (j.obj == obj and j.target.label in labels)]
         model.relays += found
         if found:
             model.unreachable.pop(obj, None)
@@ -204,6 +207,27 @@ def _add_relays(model: Model, targets: dict[str, list[Target]], grasps: dict, ik
         rl.others = {o.how: o.duration_s for o in model.relays if (o.obj, o.target.label) == (rl.obj, rl.target.label) and o is not rl}
         rl.others.update({f"{j.arm} arm crossing": j.duration_s for j in model.jobs if (j.obj, j.target.label) == (rl.obj, rl.target.label)})
         rl.forced = relay != "auto"
+
+
+def _coverable(goal: Goal, jobs) -> bool:
+    """Whether the jobs can cover every target with different objects (a bipartite matching,
+    augmenting paths; every `place` object only its own target)."""
+    options: dict[str, list[str]] = {}
+    for j in jobs:
+        if j.obj not in goal.place or goal.place[j.obj].label == j.target.label:
+            options.setdefault(j.target.label, []).append(j.obj)
+    owner: dict[str, str] = {}  # object -> the target it covers
+
+    def cover(t: str, seen: set) -> bool:
+        for o in options.get(t, []):
+            if o not in seen:
+                seen.add(o)
+                if o not in owner or cover(owner[o], seen):
+                    owner[o] = t
+                    return True
+        return False
+
+    return all(cover(t.label, set()) for t in goal.all_targets())
 
 
 def mover(spec: RobotSpec):
