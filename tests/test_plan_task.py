@@ -190,5 +190,5 @@ def test_a_fill_that_needs_more_cubes_than_one_side_holds_hands_one_over(tmp_pat
     r = cli("plan-task", str(goal), "-o", str(out))
     assert r.returncode == 0, r.stderr
     text = out.read_text()
-    assert text.count("handover ") == 1 and "from left to right" in text
+    assert text.count("\nhandover ") == 1 and "from left to right" in text
     _runs(out, tmp_path)
