@@ -78,10 +78,13 @@ class CheckerCache:
 POSES_WITH_SOLUTIONS = 4  # stop once this many goal poses have solutions
 
 
-def solve_goal(ik: dict[str, IKSolver], world: World, goal: ArmGoal, chk: CollisionChecker, *, k: int = 1) -> tuple[list[np.ndarray], bool]:
+def solve_goal(ik: dict[str, IKSolver], world: World, goal: ArmGoal, chk: CollisionChecker, *, k: int = 1,
+               reach: bool = True) -> tuple[list[np.ndarray], bool]:  # fmt: skip
     """Collision-free arm configurations for a goal (nearest first), and whether any IK existed.
 
-    ``chk`` checks the world before the step (both arms where they stand).
+    ``chk`` checks the world before the step (both arms where they stand). ``reach``: where
+    none is free, ask whether any pose is reachable at all (for the message; False: not asked,
+    the second value is then only whether a free one exists).
     """
     spec = world.spec
     idx = spec.indices(spec.arm(goal.side).group)
@@ -101,7 +104,7 @@ def solve_goal(ik: dict[str, IKSolver], world: World, goal: ArmGoal, chk: Collis
             if hits >= POSES_WITH_SOLUTIONS or goal.preference:
                 break  # poses in order of preference: the first that has a solution
     # none free: is any pose reachable at all (it collides) or none (out of reach)? Asked only then
-    any_ik = bool(sols) or any(ik[goal.side].solve(world.q, p.to_se3(), max_solutions=1).found for p in goal.poses)
+    any_ik = bool(sols) or (reach and any(ik[goal.side].solve(world.q, p.to_se3(), max_solutions=1).found for p in goal.poses))
     sols.sort(key=lambda s: float(np.linalg.norm(s - world.q[idx])))
     return sols[: max(k, 1) * 4], any_ik
 

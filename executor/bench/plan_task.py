@@ -2,9 +2,11 @@
 
 Each goal is made by this command: N cubes (10-30) at random points of a 0.12 m grid over the
 three tables of the DLR logo's scene (the main table and both side tables; a hand needs
-~0.09 m beside a cube), N slots at other random points, "fill every slot with the cubes". A goal that cannot be reached -- a cube or slot no arm reaches, or slots
-that only cubes of the other arm could fill (they would have to change hands, which
-plan-task does not plan yet) -- is drawn again, and the number of redraws is printed. Per goal: the CP-SAT script and the
+~0.09 m beside a cube; ``--scene``: another scene's supports, e.g. the dual Panda's table), N
+slots at other random points, "fill every slot with the cubes". A goal that cannot be reached
+-- a cube or slot no arm reaches, or no assignment covers every slot (plan-task hands cubes
+over or puts them down for the other hand where the slots need it) -- is drawn again, and the
+number of redraws is printed. Per goal: the CP-SAT script and the
 baseline's, each validated and run in the kinematic simulator; printed side by side:
 success, executed motion, the validated prediction against it, the lower bound and the gap,
 and planning time.
@@ -20,6 +22,7 @@ import numpy as np
 import yaml
 
 from executor.argtypes import PROJECT, positive_int
+from executor.errors import InputError
 
 HELP = "plan-task on seeded random goals of 10-30 cubes: CP-SAT against the nearest-pairs-first baseline, executed"
 SPACING_M = 0.12
@@ -30,8 +33,19 @@ AREAS = {  # x range, y range [m] of the grid on each table's top: where the DLR
 }
 
 
+DEFAULT_SCENE = PROJECT / "tasks" / "scenes" / "dlr_logo.yaml"
+EDGE_M = 0.10  # another scene's grid: over each support's top, this far inside its edges
+
+
 def add_arguments(p) -> None:
     p.add_argument("--goals", type=positive_int, default=20, help="random goals [default: 20]")
+    p.add_argument(
+        "--scene",
+        default=str(DEFAULT_SCENE),
+        help="the scene whose robot, start and supports the goals use (its own objects and slots are replaced); on another "
+        "scene than the default the grid covers every support's top, 0.10 m inside its edges, e.g. "
+        "tasks/scenes/panda/logo.yaml --min-cubes 4 --max-cubes 10 for the dual Panda at its scale [default: the DLR logo's scene]",
+    )
     p.add_argument("--min-cubes", type=positive_int, default=10, help="[default: 10]")
     p.add_argument(
         "--max-cubes",
@@ -41,30 +55,54 @@ def add_arguments(p) -> None:
     )
 
 
-def _grid(tables=AREAS) -> list[tuple[float, float]]:
+def _areas(scene_file: Path) -> dict:
+    """Where the grid lies on each support: AREAS for the default scene, else each support's
+    top (axis-aligned boxes) EDGE_M inside its edges."""
+    if Path(scene_file).resolve() == DEFAULT_SCENE.resolve():
+        return AREAS
+    from robots.scene import load_scene
+
+    out = {}
+    for sup in load_scene(scene_file).supports:
+        (x, y, _), (sx, sy) = sup.pose.position, sup.size[:2]
+        out[sup.name] = ((x - sx / 2 + EDGE_M, x + sx / 2 - EDGE_M), (y - sy / 2 + EDGE_M, y + sy / 2 - EDGE_M))
+    return out
+
+
+def _grid(areas=AREAS) -> list[tuple[float, float]]:
     pts = []
-    for (x0, x1), (y0, y1) in (AREAS[t] for t in tables):
+    for (x0, x1), (y0, y1) in areas.values():
         for x in np.arange(x0, x1 + 1e-9, SPACING_M):
             for y in np.arange(y0, y1 + 1e-9, SPACING_M):
                 pts.append((round(float(x), 3), round(float(y), 3)))
     return sorted(set(pts))
 
 
-def make_goal(folder: Path, k: int, n: int, rng: np.random.Generator) -> Path:
+def make_goal(folder: Path, k: int, n: int, rng: np.random.Generator, scene_file: Path = DEFAULT_SCENE) -> Path:
     """Goal k: a scene with n cubes and n slots at random grid points, and its goal file."""
-    base = yaml.safe_load((PROJECT / "tasks" / "scenes" / "dlr_logo.yaml").read_text())
-    pts = _grid()
+    base = yaml.safe_load(Path(scene_file).read_text())
+    pts = _grid(_areas(scene_file))
+    if 2 * n > len(pts):
+        raise InputError(f"{n} cubes need {2 * n} grid points; {scene_file} has {len(pts)}: ask for fewer (--max-cubes)")
+    z = _top(scene_file)
     pick = rng.permutation(len(pts))[: 2 * n]
     starts, targets = [pts[i] for i in pick[:n]], [pts[i] for i in pick[n:]]
     base.update(name=f"random_goal_{k}", description=f"plan-task bench goal {k}: {n} cubes")
-    base["objects"] = [{"name": f"cube_{i + 1}", "type": "cube", "pose": {"x": x, "y": y, "z": 0.766, "yaw": round(float(rng.uniform(0, 90)), 1)}}
+    base["objects"] = [{"name": f"cube_{i + 1}", "type": "cube", "pose": {"x": x, "y": y, "z": z, "yaw": round(float(rng.uniform(0, 90)), 1)}}
                        for i, (x, y) in enumerate(starts)]  # fmt: skip
-    base["slots"] = [{"name": f"S{i + 1}", "pose": {"x": x, "y": y, "z": 0.766}} for i, (x, y) in enumerate(targets)]
+    base["slots"] = [{"name": f"S{i + 1}", "pose": {"x": x, "y": y, "z": z}} for i, (x, y) in enumerate(targets)]
     scene = folder / f"goal_{k}_scene.yaml"
     scene.write_text(yaml.safe_dump(base, sort_keys=False))
     goal = folder / f"goal_{k}.yaml"
     goal.write_text(yaml.safe_dump({"scene": scene.name, "start": base.get("start"), "fill": [{"slots": "S*", "objects": "cube_*"}]}))
     return goal
+
+
+def _top(scene_file: Path) -> float:
+    """The supports' top (the goals' cubes stand on it)."""
+    from robots.scene import load_scene
+
+    return round(max(sup.top_z() for sup in load_scene(scene_file).supports), 4)
 
 
 def _run(script: Path) -> dict:
@@ -91,7 +129,7 @@ def run(args):
         for k in range(1, args.goals + 1):
             n = int(rng.integers(args.min_cubes, args.max_cubes + 1))
             for _attempt in range(6):
-                goal = make_goal(folder, k, n, rng)
+                goal = make_goal(folder, k, n, rng, Path(args.scene))
                 try:
                     planned = {
                         name: plan_task(goal, folder / f"goal_{k}_{name}.task", baseline=(name == "baseline"))
@@ -127,7 +165,7 @@ def _summary(rows: list[dict], args, redraws: int) -> dict:
     """The benchmark's table, one row per goal, and its figures."""
     figures: dict = {}
     done = [r for r in rows if not r["skipped"]]
-    print(f"plan-task benchmark: {len(done)} random goals of {args.min_cubes}-{args.max_cubes} cubes over the three tables (seed {args.seed or 1}); "
+    print(f"plan-task benchmark: {len(done)} random goals of {args.min_cubes}-{args.max_cubes} cubes on the supports of {Path(args.scene).name} (seed {args.seed or 1}); "
           f"executed in the kinematic simulator; {redraws} goals drawn again (a cube or slot out of reach, or cubes that would have to change hands)")  # fmt: skip
     print(f"  {'goal':>4s} {'cubes':>5s} | {'CP-SAT: ok':>10s} {'motion':>7s} {'pred.':>6s} {'err':>5s} {'bound':>6s} {'gap':>5s} {'plan':>6s} | "
           f"{'baseline: ok':>12s} {'motion':>7s} | {'CP-SAT vs baseline':>18s}")  # fmt: skip

@@ -251,7 +251,7 @@ def _grasp(spec, scene, kin, ik, checks, q0, near, obj: str, side: str, at=None)
         w.state.objects[obj] = at
     goal = ArmGoal(side, hand_grasp_poses(spec, o, w.state.objects[obj]), allowed=((obj, side),))
     chk = checks.get(w.state, wall=False, moving=[spec.arm(side).group], allowed=goal.allowed)
-    sols, _ = solve_goal(ik, w, goal, chk)
+    sols, _ = solve_goal(ik, w, goal, chk, reach=False)  # the model needs no message
     if not sols:
         return None
     q = w.q.copy()
@@ -265,7 +265,7 @@ def _place(spec, scene, ik, checks, q_full, obj: str, side: str, X, target: Targ
     w.state.attachments[side] = Attachment(obj, side, X)
     goal = ArmGoal(side, place_poses(scene.object(obj), X, target.pose), carried=obj)
     chk = checks.get(w.state, wall=False, moving=[spec.arm(side).group], allowed=())
-    sols, _ = solve_goal(ik, w, goal, chk)
+    sols, _ = solve_goal(ik, w, goal, chk, reach=False)  # the model needs no message
     return sols[0] if sols else None
 
 

@@ -268,9 +268,16 @@ CROSSED_PLACE_FACTOR = 1.5  # a crossed pair's place against its estimate, when 
 
 
 def solve(model: Model, seed: int = 1, banned_jobs: set | None = None, banned_pairs: set | None = None) -> Plan | None:
-    bound = lower_bound(model, seed, banned_jobs or set())
-    got = assign_and_pair(model, seed, banned_jobs or set(), banned_pairs or set()) if bound else None
-    if got is None:
+    """Stages 1-3. The two solves are independent: they run side by side (CP-SAT lets go of
+    Python's lock while it searches), each with its one worker and deterministic limit -- the
+    same answers as one after the other."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    with ThreadPoolExecutor(max_workers=1) as pool:
+        bounding = pool.submit(lower_bound, model, seed, banned_jobs or set())
+        got = assign_and_pair(model, seed, banned_jobs or set(), banned_pairs or set())
+        bound = bounding.result()
+    if got is None or bound is None:
         return None
     steps, status = got
     steps = uncrossed(model, steps, banned_jobs or set(), banned_pairs or set())
