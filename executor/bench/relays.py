@@ -1,6 +1,7 @@
 """plan-task's choice for objects that must change sides (issue 23), every way executed.
 
-Each goal is made by this command (seeded): in the DLR logo's scene without its cubes, one cube
+Each goal is made by this command (seeded): in the DLR logo's scene without its cubes (``--scene``:
+another, e.g. the dual Panda's), one cube
 on one arm's side (a point of a 0.12 m grid over the three tables, outside the shared band)
 whose target lies on the other arm's side, and one cube for each arm that stays on its side.
 The goal is planned four times -- ``--relay auto`` (the model's choice) and each way forced:
@@ -18,8 +19,8 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from executor.argtypes import PROJECT, positive_int
-from executor.bench.plan_task import _grid, _run
+from executor.argtypes import positive_int
+from executor.bench.plan_task import DEFAULT_SCENE, _areas, _grid, _run, _top
 
 HELP = "plan-task's choice between crossing, hand-over and put-down for objects that change sides: every way executed"
 WAYS = ("crossing", "handover", "put-down")
@@ -29,12 +30,15 @@ DRAWS = 8  # goals drawn until one plans with the model's choice
 
 def add_arguments(p) -> None:
     p.add_argument("--goals", type=positive_int, default=5, help="random goals [default: 5]")
+    p.add_argument("--scene", default=str(DEFAULT_SCENE), help="the scene whose robot, start and supports the goals use, as for "
+                   "bench plan-task (e.g. tasks/scenes/panda/logo.yaml) [default: the DLR logo's scene]")  # fmt: skip
 
 
-def make_goal(folder: Path, k: int, rng: np.random.Generator) -> Path:
+def make_goal(folder: Path, k: int, rng: np.random.Generator, scene_file: Path = DEFAULT_SCENE) -> Path:
     """Goal k: one cube across (start on one side, target on the other), one staying per side."""
-    base = yaml.safe_load((PROJECT / "tasks" / "scenes" / "dlr_logo.yaml").read_text())
-    pts = _grid()
+    base = yaml.safe_load(Path(scene_file).read_text())
+    pts = _grid(_areas(scene_file))
+    z = _top(scene_file)
     side = {s: [p for p in pts if sgn * p[1] > BAND_M] for s, sgn in (("left", 1), ("right", -1))}
     giver = "left" if rng.random() < 0.5 else "right"
     receiver = "right" if giver == "left" else "left"
@@ -43,10 +47,10 @@ def make_goal(folder: Path, k: int, rng: np.random.Generator) -> Path:
     stays = {s: (picks[s][1], picks[s][2]) for s in side}  # each arm's staying cube and its target
     cubes = [("cube_across", across)] + [(f"cube_{s}", stays[s][0]) for s in side]
     base.update(name=f"relay_goal_{k}", description=f"bench relays goal {k}: cube_across from the {giver} side to the {receiver} side")
-    base["objects"] = [{"name": n, "type": "cube", "pose": {"x": x, "y": y, "z": 0.766, "yaw": round(float(rng.uniform(0, 90)), 1)}}
+    base["objects"] = [{"name": n, "type": "cube", "pose": {"x": x, "y": y, "z": z, "yaw": round(float(rng.uniform(0, 90)), 1)}}
                        for n, (x, y) in cubes]  # fmt: skip
-    base["slots"] = [{"name": "across", "pose": {"x": across_to[0], "y": across_to[1], "z": 0.766}}] + [
-        {"name": f"stay_{s}", "pose": {"x": stays[s][1][0], "y": stays[s][1][1], "z": 0.766}} for s in side
+    base["slots"] = [{"name": "across", "pose": {"x": across_to[0], "y": across_to[1], "z": z}}] + [
+        {"name": f"stay_{s}", "pose": {"x": stays[s][1][0], "y": stays[s][1][1], "z": z}} for s in side
     ]
     scene = folder / f"relay_{k}_scene.yaml"
     scene.write_text(yaml.safe_dump(base, sort_keys=False))
@@ -75,7 +79,7 @@ def run(args):
         folder = Path(tmp)
         for k in range(1, args.goals + 1):
             for _ in range(DRAWS):
-                goal = make_goal(folder, k, rng)
+                goal = make_goal(folder, k, rng, Path(args.scene))
                 try:
                     auto = plan_task(goal, folder / f"relay_{k}_auto.task")
                     break
