@@ -20,8 +20,8 @@ import pinocchio as pin
 from planners import approach
 from planners.blend import MAX_DEVIATION_RAD, continuous_duration, distances_to_segment, time_continuous
 from planners.errors import InvalidRequestError
-from planners.ompl_backend import PLANNERS, plan_geometric
-from planners.request import COLLISION_BACKENDS, JointGoal, PlanRequest, PlanResult, PlanStatus, PoseGoal, Timings
+from planners.ompl_backend import PLANNERS, RRT_CONNECT_RANGE_RAD, GeometricResult, plan_geometric
+from planners.request import COLLISION_BACKENDS, SEARCHES, JointGoal, PlanRequest, PlanResult, PlanStatus, PoseGoal, Timings
 from planners.smoothing import segment_states, smooth
 from planners.timing import DEFAULT_DT, limit_violations, time_parameterize
 from planners.trajectory import Trajectory
@@ -122,6 +122,11 @@ class MotionPlanner:
             fast.polyline_free(q0, idx, np.array([q0[idx], q0[idx] + 0.01]), 0.005)
             arm = self.spec.indices(self.spec.arm(side).group)
             self._lifts_compiled(fast, q0, arm, [side], {side: arm}, q0[arm], q0[arm], (0.5,), 1, 0.02)
+            from planners import rrt_kernel  # the compiled search and smoother
+
+            a = q0[arm]
+            rrt_kernel.search(fast, arm, q0, a, [a], self.spec.lower[arm], self.spec.upper[arm], 0.5, 0.02, 0, time.perf_counter())
+            rrt_kernel.smoothed(fast, arm, q0, np.array([a, a, a]), self.spec.velocity[arm], 0.02, 0)
 
     # -- the request ------------------------------------------------------------------
     def plan(self, req: PlanRequest) -> PlanResult:
@@ -137,6 +142,11 @@ class MotionPlanner:
             raise InvalidRequestError(f"resolution must be positive, got {req.resolution_rad} rad")
         if req.collision not in COLLISION_BACKENDS:
             raise InvalidRequestError(f"unknown collision back-end {req.collision!r}; available: {', '.join(COLLISION_BACKENDS)}")
+        if req.search not in SEARCHES:
+            raise InvalidRequestError(f"unknown search {req.search!r}; available: {', '.join(SEARCHES)}")
+        if req.search == "compiled" and (req.planner, req.collision) != ("RRTConnect", "fast"):
+            raise InvalidRequestError(f"the compiled search is RRT-Connect on the fast collision core: planner 'RRTConnect' and "
+                                      f"collision 'fast', not {req.planner!r} and {req.collision!r}")  # fmt: skip
         idx = self._indices(req.groups)
         start_full = np.asarray(req.start, float)
         if start_full.shape != (self.spec.nq,):
@@ -252,34 +262,48 @@ class MotionPlanner:
             if remaining <= 0:
                 timings.planning_s += time.perf_counter() - t0
                 return self._fail(result, PlanStatus.TIMEOUT, f"deadline of {req.deadline_s:g} s reached before planning", checker)
-            geo = plan_geometric(
-                req.planner,
-                self.spec.lower[idx],
-                self.spec.upper[idx],
-                is_valid_search,
-                start,
-                goals,
-                resolution_rad=req.resolution_rad,
-                time_s=remaining,
-                seed=req.seed + attempt,
-                # a kept roadmap's edge validator would check another request's world: not with the fast core
-                roadmap_key=self._roadmap_key(req) if req.planner == "PRM" and req.collision == "coal" else None,
-                motion_free=segment_free if req.collision == "fast" else None,
-            )
+            compiled = req.search == "compiled" and ends is None
+            if compiled:
+                from planners import rrt_kernel
+
+                found, _ = rrt_kernel.search(checker, idx, np.asarray(req.start, float), start, goals, self.spec.lower[idx], self.spec.upper[idx],
+                                             RRT_CONNECT_RANGE_RAD, req.resolution_rad, req.seed + attempt, deadline)  # fmt: skip
+                geo = GeometricResult(found is not None, found if found is not None else np.empty((0, len(idx))), 0.0,
+                                      found is None, 0)  # fmt: skip
+            else:
+                geo = plan_geometric(
+                    req.planner,
+                    self.spec.lower[idx],
+                    self.spec.upper[idx],
+                    is_valid_search,
+                    start,
+                    goals,
+                    resolution_rad=req.resolution_rad,
+                    time_s=remaining,
+                    seed=req.seed + attempt,
+                    # a kept roadmap's edge validator would check another request's world: not with the fast core
+                    roadmap_key=self._roadmap_key(req) if req.planner == "PRM" and req.collision == "coal" else None,
+                    motion_free=segment_free if req.collision == "fast" else None,
+                )
             if not geo.solved:
                 timings.planning_s += time.perf_counter() - t0
                 st = PlanStatus.TIMEOUT if geo.timed_out else PlanStatus.FAILED
                 return self._fail(result, st, f"{req.planner} found no path within {remaining:.3g} s", checker)
             path = geo.path
             result.goal_index = int(np.argmin([np.linalg.norm(path[-1] - g) for g in goals]))
-            result.path_source = req.planner
+            result.path_source = req.planner + (" (compiled)" if compiled else "")
         timings.planning_s += time.perf_counter() - t0
         result.raw_waypoints = len(path)
 
         if req.smooth and len(path) > 2:
             t0 = time.perf_counter()
-            budget = min(SMOOTH_MAX_S, max(0.0, SMOOTH_SHARE * (deadline - t0)))
-            path = smooth(path, segment_free, req.seed + attempt, budget, self.spec.velocity[idx])
+            if req.search == "compiled" and ends is None:  # one compiled call, bounded by attempts
+                from planners import rrt_kernel
+
+                path = rrt_kernel.smoothed(checker, idx, np.asarray(req.start, float), path, self.spec.velocity[idx], req.resolution_rad, req.seed + attempt)
+            else:
+                budget = min(SMOOTH_MAX_S, max(0.0, SMOOTH_SHARE * (deadline - t0)))
+                path = smooth(path, segment_free, req.seed + attempt, budget, self.spec.velocity[idx])
             timings.smoothing_s += time.perf_counter() - t0
         if ends is not None:  # the straight departure and approach pieces, where they are
             k = result.goal_index

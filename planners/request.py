@@ -17,6 +17,7 @@ from planners.trajectory import Trajectory
 from robots.world import Pose, WorldState
 
 COLLISION_BACKENDS = ("coal", "fast")
+SEARCHES = ("ompl", "compiled")
 DEFAULT_RESOLUTION_RAD = math.radians(1.0)  # thesis 7.1: 1 deg of joint motion per check
 
 
@@ -80,6 +81,10 @@ class PlanRequest:
         approach_m: > 0: an allowed contact (a grab's object at the goal, a released one at the
             start) is kept to straight pieces of this length along the hand's approach axis at
             the ends; the search between them allows none (planners/approach.py).
+        search: "ompl" (the planner through OMPL) or "compiled" (RRT-Connect and the smoother
+            each in one compiled call beside the fast core's edge kernel, planners/rrt_kernel.py:
+            with ``planner`` RRTConnect and ``collision`` fast; a request with approach pieces
+            searches through OMPL).
     """
 
     groups: tuple[str, ...]
@@ -98,6 +103,7 @@ class PlanRequest:
     over_the_top: bool = True
     collision: str = "coal"
     approach_m: float = 0.0
+    search: str = "ompl"
 
 
 @dataclass

@@ -97,9 +97,10 @@ def add_arguments(p) -> None:
     p.add_argument(
         "--collision",
         default="coal",
-        choices=("coal", "fast", "both"),
+        choices=("coal", "fast", "both", "compiled", "fast+compiled"),
         help="collision back-end: coal (the reference), fast (the compiled core, whole edges per call), or both side by side "
-        "with the ratio [default: coal]",
+        "with the ratio; compiled: the fast core with RRT-Connect and the smoother compiled beside it (planners/rrt_kernel.py), "
+        "fast+compiled: those two side by side [default: coal]",
     )
 
 
@@ -130,7 +131,8 @@ def _req(ctx, args, case, groups, start, goal, state, *, wall, allowed, seed) ->
         planner=args.planner,
         seed=seed,
         over_the_top=not args.search_only,
-        collision=getattr(args, "backend", "coal"),
+        collision="fast" if getattr(args, "backend", "coal") == "compiled" else getattr(args, "backend", "coal"),
+        search="compiled" if getattr(args, "backend", "coal") == "compiled" else "ompl",
     )
 
 
@@ -509,12 +511,12 @@ def run(args):
     figures: dict[str, float] = {}
     thesis: dict[str, float] = {}
     rows, logs = [], []
-    backends = ["coal", "fast"] if args.collision == "both" else [args.collision]
+    backends = {"both": ["coal", "fast"], "fast+compiled": ["fast", "compiled"]}.get(args.collision, [args.collision])
     # every compiled kernel loaded before anything is timed (the corners' IK, and the fast core), per robot
     for case in {c.robot: c for c in reversed(chosen)}.values():
         ctx = ctx_for(case.robot)
         ctx.scene(case.scene)
-        ctx.planners[case.scene].warm_up("fast" if "fast" in backends else "coal")
+        ctx.planners[case.scene].warm_up("coal" if backends == ["coal"] else "fast")
     with Progress(len(chosen) * args.runs * len(backends), "planning benchmark") as bar:
         for case in chosen:
             ctx = ctx_for(case.robot)
@@ -528,7 +530,7 @@ def run(args):
                                           planner=args.planner, seed=args.seed, deadline_s=args.deadline or case.deadline_s,
                                           total_s=time.perf_counter() - t0, setup=f"{case.name}: {case.note or case.scene}; {backend}"))  # fmt: skip
                 statuses = stats.pop("_statuses")
-                prefix = f"{case.name}." if backend == "coal" else f"{case.name}.fast."
+                prefix = f"{case.name}." if backend == "coal" else f"{case.name}.{backend}."
                 for k, v in stats.items():
                     figures[f"{prefix}{k}"] = v
                 rows.append((case, stats, statuses, backend))
@@ -583,6 +585,12 @@ def _print_table(args, backends: list[str], rows: list, figures: dict[str, float
             print(
                 f"{'':26s} over the top (one or two corners above the middle, no search): {s['over_the_top_share']:.0%} of the solved runs"
             )
+        if backend == "compiled" and "fast" in by_case.get(case.name, {}):
+            c = by_case[case.name]["fast"]
+            r = c["median_plan_smooth_s"] / s["median_plan_smooth_s"] if s["median_plan_smooth_s"] > 0 else float("nan")
+            figures[f"{case.name}.compiled_vs_fast"] = r
+            print(f"{'':26s} compiled search vs OMPL's (both on the fast core): plan + smooth median {r:.2f}x as fast; success "
+                  f"{s['success_rate']:.0%} vs {c['success_rate']:.0%}; motion {s['median_duration_s']:.2f} s vs {c['median_duration_s']:.2f} s")  # fmt: skip
         if backend == "fast" and "coal" in by_case.get(case.name, {}):
             c = by_case[case.name]["coal"]
             r = c["median_plan_smooth_s"] / s["median_plan_smooth_s"] if s["median_plan_smooth_s"] > 0 else float("nan")
