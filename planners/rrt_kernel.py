@@ -7,7 +7,9 @@ and the smoother run where the edge kernel runs (robots/fast_edge.py, called dir
 one call for the search, one for the smoothing.
 
 * **Search** -- RRT-Connect (Kuffner & LaValle 2000, as OMPL's ``RRTConnect``): two trees,
-  from the start and from every goal; each iteration samples a state uniformly within the
+  from the start and from the goals (the next goal made a root whenever fewer than half
+  the goal tree's states are goals, as OMPL's does: the nearest goals first); each
+  iteration samples a state uniformly within the
   joint limits, extends the current tree towards it by at most ``range`` (the new edge
   checked whole, at the planning resolution), then grows the other tree towards the new
   state until it reaches it or is blocked, and swaps the trees. Nearest neighbours by a
@@ -83,20 +85,32 @@ def rrt_connect(start, goals, lower, upper, step, iterations, seed, q_full, reso
     cap = 1024
     nodes = (np.empty((cap, n)), np.empty((cap, n)))
     parents = (np.empty(cap, dtype=np.int64), np.empty(cap, dtype=np.int64))
-    na, nb = 1, goals.shape[0]
+    na, nb = 1, 0
     ta_nodes, ta_par = nodes[0], parents[0]
     tb_nodes, tb_par = nodes[1], parents[1]
     ta_nodes[0] = start
     ta_par[0] = -1
-    while tb_nodes.shape[0] < nb:
-        tb_nodes, tb_par = _grow(tb_nodes, tb_par, 0)
-    for g in range(nb):
-        tb_nodes[g] = goals[g]
-        tb_par[g] = -1
+    added = 0  # goals made roots of the goal tree so far (OMPL's rule: the next one whenever
+    # fewer than half the goal tree's states are goals -- the nearest goals first)
     a_is_start = True
     q = np.empty(n)
     new = np.empty(n)
     for it in range(iterations):
+        ng = nb if a_is_start else na  # the goal tree's size
+        if added < goals.shape[0] and (ng == 0 or added < ng // 2):
+            if a_is_start:
+                if nb == tb_nodes.shape[0]:
+                    tb_nodes, tb_par = _grow(tb_nodes, tb_par, nb)
+                tb_nodes[nb] = goals[added]
+                tb_par[nb] = -1
+                nb += 1
+            else:
+                if na == ta_nodes.shape[0]:
+                    ta_nodes, ta_par = _grow(ta_nodes, ta_par, na)
+                ta_nodes[na] = goals[added]
+                ta_par[na] = -1
+                na += 1
+            added += 1
         for j in range(n):
             q[j] = lower[j] + np.random.random() * (upper[j] - lower[j])
         # extend tree a towards the sample
