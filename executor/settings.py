@@ -29,7 +29,8 @@ class RunSettings:
     #: > 0: a hand touches what it does not hold (a grab's object, a released one) only on straight
     #: pieces this long at a motion's ends (planners/approach.py); physics runs use APPROACH_M
     approach_m: float = 0.0
+    search: str = "ompl"  # ompl | compiled: RRT-Connect and the smoother compiled beside the fast core (planners/rrt_kernel.py)
 
     def planning(self) -> PlanSettings:
         return PlanSettings(self.seed, self.strategy, self.planner, self.deadline_s, self.resolution_rad, self.timing, self.collision,
-                            self.approach_m)  # fmt: skip
+                            self.approach_m, self.search)  # fmt: skip

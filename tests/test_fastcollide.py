@@ -12,12 +12,16 @@ for the same seed and a motion coal finds free.
 
 from __future__ import annotations
 
+import dataclasses
+import itertools
 import math
+import time
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+from planners.errors import InvalidRequestError
 from planners.motion import MotionPlanner
 from planners.request import JointGoal, PlanRequest
 from planners.smoothing import segment_states
@@ -355,3 +359,83 @@ def test_aligned_boxes_deep_inside_each_other_collide_within_a_touch_tolerance()
         at = (centre[0] - s * off, centre[1] + c * off, 0.805)
         assert K._box_box(finger, at, (0.02, 0.02, 0.035), cube, centre, (0.03, 0.03, 0.03), 0.002) is expect, depth_m
         assert K._box_box(finger, at, (0.02, 0.02, 0.035), cube, centre, (0.03, 0.03, 0.03), 0.0)  # touching counts without a tolerance
+
+
+def test_the_compiled_search_and_smoother(spec, scenes):
+    """RRT-Connect and the smoother in one compiled call each (issue 24.3): the straight line
+    collides, the search finds a path anyway; the same seed gives the same path, every edge of
+    it (and of its smoothed form) is free for coal at the planning resolution, the smoother keeps
+    the ends and never makes the path's time cost worse; a request that cannot use it is refused."""
+    from planners import rrt_kernel, smoothing
+    from planners.smoothing import time_cost
+
+    scene = scenes["obstacles_case4"]
+    planner = MotionPlanner(spec, scene)
+    start = spec.configuration(scene.start)
+    idx = spec.indices("right_arm")
+    coal = CollisionChecker(spec, scene, scene.initial_state({}), wall=False, moving=["right_arm"])
+    fast = FastChecker(coal)
+    rng = np.random.default_rng(5)
+    res = math.radians(1.0)
+
+    def free(path) -> bool:
+        q = start.copy()
+        for p0, p1 in itertools.pairwise(path):
+            for st in segment_states(p0, p1, res):
+                q[idx] = st
+                if not coal.is_free(q):
+                    return False
+        return True
+
+    searched = 0
+    for _ in range(40):
+        q = start.copy()
+        q[idx] = np.clip(start[idx] + rng.normal(0.0, 1.0, len(idx)), spec.lower[idx], spec.upper[idx])
+        if not coal.is_free(q) or fast.edge_free(start, idx, start[idx], q[idx], res):
+            continue  # a free goal the straight line cannot reach
+        args = (fast, idx, start, start[idx], [q[idx]], spec.lower[idx], spec.upper[idx], 0.5, res, 7)
+        a, _ = rrt_kernel.search(*args, time.perf_counter() + 5.0)
+        b, _ = rrt_kernel.search(*args, time.perf_counter() + 5.0)
+        assert a is not None and np.array_equal(a, b)
+        assert np.array_equal(a[0], start[idx]) and np.array_equal(a[-1], q[idx]) and free(a)
+        s = rrt_kernel.smoothed(fast, idx, start, a, spec.velocity[idx], res, 7)
+        assert np.array_equal(s, rrt_kernel.smoothed(fast, idx, start, a, spec.velocity[idx], res, 7))
+        assert np.array_equal(s[0], a[0]) and np.array_equal(s[-1], a[-1]) and free(s)
+        assert time_cost(s, spec.velocity[idx]) <= time_cost(a, spec.velocity[idx]) + 1e-9
+        searched += 1
+        if searched == 4:
+            break
+    assert searched == 4
+    assert rrt_kernel.CORNER_COST_S == smoothing.CORNER_COST_S
+
+    req = PlanRequest(("right_arm",), start, JointGoal((tuple(q[idx]),)), scene.initial_state({}), seed=3, collision="fast",
+                      search="compiled", over_the_top=False)  # fmt: skip
+    got = planner.plan(req)
+    assert got.solved and got.path_source == "RRTConnect (compiled)" and np.array_equal(got.path, planner.plan(req).path)
+    for bad, match in ((dataclasses.replace(req, collision="coal"), "the compiled search is RRT-Connect on the fast collision core"),
+                       (dataclasses.replace(req, search="gpu"), "unknown search 'gpu'")):  # fmt: skip
+        with pytest.raises(InvalidRequestError, match=match):
+            planner.plan(bad)
+
+
+def test_a_task_runs_with_the_compiled_search(tmp_path):
+    """`run --search compiled`: the same seed gives the same run, every motion re-checked with coal; a
+    combination it cannot serve is one message."""
+    import json
+    import subprocess
+    import sys
+
+    root = Path(__file__).resolve().parent.parent
+    motions = []
+    for k in range(2):
+        report = tmp_path / f"r{k}.json"
+        r = subprocess.run([sys.executable, "-m", "executor.cli", "run", "tasks/crossing.task", "--search", "compiled", "--report", str(report)],
+                           cwd=root, capture_output=True, text=True, timeout=600)  # fmt: skip
+        assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
+        rep = json.loads(report.read_text())
+        assert rep["success"] and all(not s["collisions"] for s in rep["steps"])
+        motions.append([round(s["execution_s"], 9) for s in rep["steps"]])
+    assert motions[0] == motions[1]
+    r = subprocess.run([sys.executable, "-m", "executor.cli", "run", "tasks/crossing.task", "--search", "compiled", "--collision", "coal"],
+                       cwd=root, capture_output=True, text=True, timeout=600)  # fmt: skip
+    assert r.returncode == 2 and "needs --planner RRTConnect and --collision fast" in r.stderr and "Traceback" not in r.stderr

@@ -75,6 +75,14 @@ def add_parser(sub) -> None:
         "contact tolerance as coal) or coal (the reference); every executed motion is re-checked with coal by the "
         "simulator either way [default: fast]",
     )
+    p.add_argument(
+        "--search",
+        choices=["ompl", "compiled"],
+        default="ompl",
+        help="where the planner searches: ompl (the --planner through OMPL, its edges checked by the collision back-end) or "
+        "compiled (RRT-Connect and the smoother each in one compiled call beside the fast core: needs --planner RRTConnect "
+        "and --collision fast) [default: ompl]",
+    )
     _simulator_options(p)
     _output_options(p)
     p.set_defaults(handler=run)
@@ -155,6 +163,11 @@ def _run(args: argparse.Namespace) -> int:
         from executor.errors import UsageError
 
         raise UsageError("--deadline must be a positive number of seconds")
+    if args.search == "compiled" and (args.planner, args.collision) != ("RRTConnect", "fast"):
+        from executor.errors import UsageError
+
+        raise UsageError(f"--search compiled is RRT-Connect on the fast collision core: it needs --planner RRTConnect and --collision fast "
+                         f"(given {args.planner} and {args.collision})")  # fmt: skip
     check_output_paths(report=args.report, trajectory=args.trajectory, replay=args.replay, timeline=args.timeline)
     if args.export:
         check_output_dir("--export", args.export)
@@ -245,7 +258,7 @@ def _settings(args: argparse.Namespace) -> RunSettings:
                        resolution_rad=math.radians(args.resolution), record=bool(args.trajectory or args.replay or args.timeline),
                        verbose=args.verbose, plan_ahead=args.plan_ahead, timing=args.timing, collision=args.collision,
                        realtime=args.realtime, keep_motions=bool(args.export),
-                       approach_m=APPROACH_M if args.sim == "physics" else 0.0)  # fmt: skip
+                       approach_m=APPROACH_M if args.sim == "physics" else 0.0, search=args.search)  # fmt: skip
 
 
 def _write_outputs(args: argparse.Namespace, task, runner: Runner) -> tuple[int, Path | None, int]:

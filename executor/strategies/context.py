@@ -44,6 +44,7 @@ class PlanSettings:
     timing: str
     collision: str
     approach_m: float = 0.0  # > 0: allowed contacts only on straight pieces at a motion's ends (planners/approach.py)
+    search: str = "ompl"  # ompl | compiled (planners/rrt_kernel.py)
 
 
 class StepContext:
@@ -142,7 +143,7 @@ class StepContext:
         s = self.settings
         return PlanRequest(groups, world.q.copy(), goal, world.snapshot(), wall=wall, allowed=allowed, resolution_rad=s.resolution_rad,
                            deadline_s=deadline, planner=s.planner, seed=seed, timing=s.timing, collision=s.collision,
-                           approach_m=s.approach_m)  # fmt: skip
+                           approach_m=s.approach_m, search=s.search)  # fmt: skip
 
     # -- the workers ---------------------------------------------------------------------------------
     def plan(self, reqs: dict[str, PlanRequest], labels: dict[str, str] | None = None) -> dict[str, PlanResult]:
