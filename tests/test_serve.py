@@ -403,6 +403,18 @@ def test_plan_task_returns_a_script_that_validates(client):
     assert v.status_code == 200, v.text
 
 
+def test_plan_task_brings_an_object_across_the_way_asked(client):
+    """An object that must change sides: the model's choice, or the way the request forces (issue 23)."""
+    goal = "scene: scenes/dlr_logo.yaml\nplace:\n  cube_3: {at: [0.60, -0.35, 0.766, 0]}\n"
+    auto = client.post("/api/plan-task", json={"goal": goal}).json()
+    assert auto["relays"] == [{"object": "cube_3", "how": "handover", "from": "left", "to": "right", "target": "(0.6, -0.35, 0.766, 0)"}]
+    down = client.post("/api/plan-task", json={"goal": goal, "relay": "put-down"})
+    assert down.status_code == 200 and down.json()["relays"][0]["how"] == "put-down" and "place left cube_3 at (" in down.json()["script"]
+    assert client.post("/api/plan-task", json={"goal": goal, "relay": "crossing"}).status_code == 422  # no arm reaches both
+    bad = client.post("/api/plan-task", json={"goal": goal, "relay": "teleport"})
+    assert bad.status_code == 422 and "relay" in bad.text
+
+
 def test_plan_task_refuses_a_goal_it_cannot_reach_and_a_scene_outside_the_root(client):
     r = client.post("/api/plan-task", json={"goal": "scene: scenes/crossing.yaml\nplace:\n  cube_99: x\n"})
     assert r.status_code == 422 and "unknown object 'cube_99'" in r.json()["error"]

@@ -53,6 +53,7 @@ class PlanTaskBody(_Body):
     goal: str = Field(max_length=MAX_BODY_BYTES)  # the goal file's text (YAML)
     path: str = "goal.yaml"  # where it stands, relative to the root (its scene is relative to it)
     out: str = "planned.task"  # where the script would stand (its scene line is relative to it)
+    relay: Literal["auto", "crossing", "handover", "put-down"] = "auto"  # how an object that must change sides gets there
 
 
 class OperationBody(_Body):
@@ -205,7 +206,7 @@ def _runs(app: FastAPI, service: RobotService) -> None:
         from executor.taskplan.goal import GoalError
 
         try:
-            return await run_in_threadpool(service.plan_task, body.goal, body.path, body.out)
+            return await run_in_threadpool(service.plan_task, body.goal, body.path, body.out, body.relay)
         except GoalError as exc:
             return _error(422, str(exc))
 

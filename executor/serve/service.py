@@ -203,9 +203,10 @@ class RobotService:
         )
 
     # -- plan-task -------------------------------------------------------------------------------
-    def plan_task(self, goal: str, path: str, out: str) -> dict:
+    def plan_task(self, goal: str, path: str, out: str, relay: str = "auto") -> dict:
         """A goal (YAML text, as if it were the file at ``path``) planned into a script for ``out``
-        (both relative to the root); GoalError (422) when it cannot be reached."""
+        (both relative to the root); GoalError (422) when it cannot be reached. ``relay``: as
+        plan-task's --relay (how an object that must change sides gets there)."""
         from executor.load import robot_outside
         from executor.taskplan.goal import load_goal
         from executor.taskplan.script import plan_task
@@ -214,9 +215,11 @@ class RobotService:
         why = robot_outside(load_goal(full, goal, self.root).scene.robot, self.root)
         if why:
             raise Conflict(why)
-        r = plan_task(full, script, text=goal, root=self.root)
+        r = plan_task(full, script, text=goal, root=self.root, relay=relay)
+        relays = [{"object": st.relay.obj, "how": st.relay.how, "from": st.relay.giver, "to": st.relay.receiver, "target": st.relay.target.label}
+                  for st in r.plan.steps if st.relay is not None]  # fmt: skip
         return {"script": r.text, "path": out, "steps": len(r.predictions), "strategies": r.strategies(), "predicted_motion_s": r.predicted_s,
-                "lower_bound_s": r.plan.lower_bound_s, "planning_s": r.timings["total_s"], "rounds": r.rounds}  # fmt: skip
+                "lower_bound_s": r.plan.lower_bound_s, "planning_s": r.timings["total_s"], "rounds": r.rounds, "relays": relays}  # fmt: skip
 
     # -- validation and submission ------------------------------------------------------------
     def validate(self, script: str, path: str, from_world: bool = False) -> Validation:
