@@ -177,12 +177,13 @@ def _set_up(qa, q_full, F, N, B, PF, PN):
 _set_up = njit(cache=True)(_set_up)  # pragma: no mutate
 
 
-def edge_free(qa, qb, q_full, resolution, F, N, B, PF, PN):
+def edge_free(qa, qb, q_full, resolution, F, N, B, PF, PN, skip_start=False):
     """Every state of the edge qa -> qb free: n + 1 states, n = ceil(|qb - qa| / resolution), the
     Euclidean length as OMPL's motion validator and planners.smoothing.segment_states measure it,
     so that both back-ends check the very same states (at least 1; a single state when
     resolution <= 0), in bisection order, stopping at the first collision. qa, qb: values of the
-    plan's columns of pinocchio's q (the rest from q_full)."""
+    plan's columns of pinocchio's q (the rest from q_full). ``skip_start``: qa is known free (the
+    end of the edge before it, in a polyline) and is not checked again."""
     jtype, jaxis = _i1(N, I_JTYPE), _f3(F, N, F_JAXIS)
     G, grid, cells, items, stamp, token = _world(F, N)
     lo, hi, tmp, checked, last = _f3(F, N, F_LO), _f3(F, N, F_HI), _f33(F, N, F_TMP), _i1(N, I_CHECKED), _i1(N, I_LAST)
@@ -225,6 +226,8 @@ def edge_free(qa, qb, q_full, resolution, F, N, B, PF, PN):
 
     steps = K.bisection_order(n_steps)
     for st in range(steps.shape[0]):
+        if skip_start and steps[st] == 0 and n_steps > 0:
+            continue
         u = steps[st] / n_steps if n_steps > 0 else 0.0
         checked[0] += 1
         for k in range(na):  # the anchors, parents first
@@ -314,11 +317,13 @@ edge_free = njit(cache=True)(edge_free)  # pragma: no mutate
 
 def polyline_free(P, q_full, resolution, F, N, B, PF, PN):
     """The first k with the edge P[k - 1] -> P[k] colliding at the resolution (0: P[0] itself
-    collides), or -1 when the whole polyline is free."""
+    collides), or -1 when the whole polyline is free. Each vertex is checked once: an edge's
+    start is the end of the edge before it, found free there (a trajectory's samples, closer
+    than the resolution, were each checked twice: half the states)."""
     if not edge_free(P[0], P[0], q_full, 0.0, F, N, B, PF, PN):
         return 0
     for k in range(1, P.shape[0]):
-        if not edge_free(P[k - 1], P[k], q_full, resolution, F, N, B, PF, PN):
+        if not edge_free(P[k - 1], P[k], q_full, resolution, F, N, B, PF, PN, True):
             return k
     return -1
 

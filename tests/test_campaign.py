@@ -201,7 +201,10 @@ def test_a_worker_killed_mid_run_is_retried_and_counted_once(tmp_path, ray_addre
 
 
 def test_ctrl_c_then_a_restart_runs_no_run_twice(tmp_path, ray_address):
-    spec = spec_file(tmp_path, "name: interrupted\ntasks: [TASKS/crossing.task]\nseeds: {from: 1, count: 6}\n")
+    # 20 runs: the campaign sees Ctrl-C within half a second (its wait's timeout), and six runs
+    # of crossing.task on two workers once finished inside that -- the interrupt came too late
+    n = 20
+    spec = spec_file(tmp_path, f"name: interrupted\ntasks: [TASKS/crossing.task]\nseeds: {{from: 1, count: {n}}}\n")
     db = tmp_path / "r.sqlite"
     proc = popen("campaign", str(spec), "--db", str(db), "--address", ray_address)
     _wait(lambda: len(rows(db)) >= 2, 200, proc)
@@ -210,12 +213,12 @@ def test_ctrl_c_then_a_restart_runs_no_run_twice(tmp_path, ray_address):
     assert proc.returncode == 130, err
     assert "interrupted" in err and "The same command continues where it stopped" in err and "Traceback" not in err
     before = {r["key"]: r["finished_at"] for r in rows(db)}
-    assert 2 <= len(before) < 6
+    assert 2 <= len(before) < n
     r = cli("campaign", str(spec), "--db", str(db), "--address", ray_address)
     assert r.returncode == 0, r.stderr
-    assert f"{6 - len(before)} runs to do ({len(before)} of 6 already in" in r.stdout
+    assert f"{n - len(before)} runs to do ({len(before)} of {n} already in" in r.stdout
     after = {x["key"]: x["finished_at"] for x in rows(db)}
-    assert len(after) == 6 and all(after[k] == v for k, v in before.items())
+    assert len(after) == n and all(after[k] == v for k, v in before.items())
 
 
 def test_bench_thesis_runs_every_table_and_states_its_findings(tmp_path, ray_address):

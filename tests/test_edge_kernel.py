@@ -251,8 +251,8 @@ def test_prismatic_fingers_close_onto_a_cube_where_coal_says(scenes):
 
 
 def test_the_states_counted_are_the_states_checked(world):
-    """polyline_free checks P[0] once, then each edge's states; a still arm in collision ends
-    an edge after one count."""
+    """polyline_free checks P[0] once, then each edge's states but its start (the end of the
+    edge before: each vertex once); a still arm in collision ends an edge after one count."""
     spec, coal, fast, q0, idx = world
     a = q0[idx]
     d = np.zeros(len(idx))
@@ -260,7 +260,10 @@ def test_the_states_counted_are_the_states_checked(world):
     P = np.array([a, a + 0.05 * d, a + 0.13 * d])
     n0 = fast.n_checks
     assert fast.polyline_free(q0, idx, P, RES) == -1
-    assert fast.n_checks - n0 == 1 + (math.ceil(0.05 / RES) + 1) + (math.ceil(0.08 / RES) + 1)
+    assert fast.n_checks - n0 == 1 + math.ceil(0.05 / RES) + math.ceil(0.08 / RES)
+    dense = a + np.outer(np.linspace(0.0, 0.1, 40), d)  # a trajectory's samples, closer than the resolution: each one state
+    n0 = fast.n_checks
+    assert fast.polyline_free(q0, idx, dense, RES) == -1 and fast.n_checks - n0 == 40
     right = spec.indices("right_arm")
     _, dr, t = _into_collision(spec, coal, q0, right, seed=5)
     bad = q0.copy()
