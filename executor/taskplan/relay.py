@@ -73,7 +73,7 @@ class Relay:
     target: Target
     q_grasp: np.ndarray  # the giver's arm at the grasp
     q_give: np.ndarray  # ... where it lets go (the meeting; the put-down at the spot)
-    q_back: np.ndarray  # ... once it has let go (hand-over: backed off; put-down: as at q_give)
+    q_back: np.ndarray  # ... once it has let go (hand-over: backed off; put-down: home, out of the band)
     q_take: np.ndarray  # the receiver's arm where it takes the object
     q_place: np.ndarray  # ... at the target
     spot: Pose | None  # put-down: where the object waits
@@ -101,8 +101,8 @@ class Relay:
         take = move_s(r, at[r], self.q_take)
         if self.how == "handover":  # both arms to the meeting in one joint motion, the giver backs off
             rest = max(carry, take) + move_s(g, self.q_give, self.q_back)
-        else:  # put down, then the receiver comes while the giver leaves the band
-            rest = carry + take
+        else:  # put down, then the receiver comes while the giver goes home (one move_both)
+            rest = carry + max(take, move_s(g, self.q_give, self.q_back))
         return grab, rest + move_s(r, self.q_take, self.q_place)
 
 
@@ -174,7 +174,7 @@ def relays(ctx: Parts, obj: str, giver: str, targets: list[Target], kinds) -> li
             ref = {s: ctx.ref[s][spec.indices(spec.arm(s).group)] for s in spec.arms}
             grab, rest = r.steps_s(ctx.move_s, ref)
             r.duration_s = grab + rest
-            r.giver_s = grab + ctx.move_s(giver, r.q_grasp, q_give)
+            r.giver_s = grab + ctx.move_s(giver, r.q_grasp, q_give) + (ctx.move_s(giver, q_give, q_back) if how == "put-down" else 0.0)
             r.receiver_s = ctx.move_s(receiver, ref[receiver], q_take) + ctx.move_s(receiver, q_take, q_place)
             out.append(r)
     return out
@@ -212,6 +212,6 @@ def _put_down(ctx: Parts, obj: str, giver: str, receiver: str, q_full: np.ndarra
         if took is None:
             continue
         q_take_full, X_r = took
-        q_take_full[gidx] = ctx.q0[gidx]  # the giver has left the band (the script's `home` beside the receiver's grab)
-        return q_give, q_give, q_take_full[spec.indices(spec.arm(receiver).group)].copy(), q_take_full, X_r, spot
+        q_take_full[gidx] = ctx.q0[gidx]  # the giver has gone home (the script's `home` beside the receiver's grab)
+        return q_give, ctx.q0[gidx].copy(), q_take_full[spec.indices(spec.arm(receiver).group)].copy(), q_take_full, X_r, spot
     return None

@@ -169,7 +169,9 @@ def assign_and_pair(model: Model, seed: int, banned_jobs: set, banned_pairs: set
         m.Add(sum(partners) <= z[arm, t])
         single[arm, t] = _ms(j.duration_s + (BAND_EXIT_S if model.in_band(j) else 0.0)) * (z[arm, t] - sum(partners))
     extra = sum(_ms(j.duration_s - typical[j.arm, j.target.label].duration_s) * x[i] for i, j in enumerate(jobs))
-    alone = sum(_ms(rl.duration_s) * r[k] for k, rl in enumerate(relays))  # a relay's steps run alone
+    # a relay's steps run alone; after a hand-over the giver stands in the band (backed off), as
+    # after a crossing: the next step is not parallel either (a put-down's giver goes home)
+    alone = sum(_ms(rl.duration_s + (BAND_EXIT_S if rl.how == "handover" else 0.0)) * r[k] for k, rl in enumerate(relays))
     m.Minimize(sum(cost[k] * v for k, v in y.items()) + sum(single.values()) + extra + alone)
     solver, status = _solved(m, seed, MAX_DETERMINISTIC_S)
     if status not in (cp_model.OPTIMAL, cp_model.FEASIBLE):
