@@ -284,7 +284,34 @@ def solve(model: Model, seed: int = 1, banned_jobs: set | None = None, banned_pa
     steps, status = got
     steps = uncrossed(model, steps, banned_jobs or set(), banned_pairs or set())
     steps, home = order(model, steps)
+    steps, home = best_ways(model, steps, home, banned_jobs or set())
     return Plan(steps, home, bound[0], f"lower bound {bound[1]}, assignment and pairing {status}")
+
+
+def best_ways(model: Model, steps: list[Step], home: float, banned_jobs: set) -> tuple[list[Step], float]:
+    """Each object that changes sides the way that makes the whole plan shortest by the
+    sequence-aware estimate (``evaluate``: every arm from where it stands), not the solver's
+    sequence-free one: a hand-over's receiver comes from where its last place left it, not from
+    the model's reference (the dual Panda's hand-overs ran 1.5x shorter than that estimate)."""
+    if not model.relays:
+        return steps, home
+    ways: dict[tuple[str, str], list[Step]] = {}
+    for rl in model.relays:
+        if rl.key not in banned_jobs:
+            ways.setdefault((rl.obj, rl.target.label), []).append(Step(None, None, relay=rl))
+    for j in model.jobs:
+        if (j.obj, j.target.label) in ways and j.key not in banned_jobs:
+            ways[j.obj, j.target.label].append(Step(j, None) if j.arm == "left" else Step(None, j))
+    best = sum(st.grab_s + st.place_s for st in steps) + home
+    for k, st in enumerate(list(steps)):
+        one = st.relay or (st.jobs[0] if len(st.jobs) == 1 else None)
+        for alt in ways.get((one.obj, one.target.label), []) if one is not None else []:
+            trial = [*steps[:k], Step(alt.left, alt.right, relay=alt.relay), *steps[k + 1 :]]
+            trial, h = evaluate(model, trial)
+            total = sum(x.grab_s + x.place_s for x in trial) + h
+            if total < best - 1e-9:
+                steps, home, best = trial, h, total
+    return evaluate(model, steps)
 
 
 def greedy(model: Model, banned_jobs: set | None = None, banned_pairs: set | None = None) -> Plan | None:
