@@ -14,6 +14,7 @@ step is sequential and takes the sum.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -207,6 +208,16 @@ def _add_relays(model: Model, targets: dict[str, list[Target]], grasps: dict, ik
         rl.others = {o.how: o.duration_s for o in model.relays if (o.obj, o.target.label) == (rl.obj, rl.target.label) and o is not rl}
         rl.others.update({f"{j.arm} arm crossing": j.duration_s for j in model.jobs if (j.obj, j.target.label) == (rl.obj, rl.target.label)})
         rl.forced = relay != "auto"
+
+
+def restricted(model: Model, way: str) -> Model:
+    """The model with every object that changes sides going only ``way`` (crossing: no relays;
+    handover, put-down: only those, and none of those objects carried across by one arm)."""
+    across = {(rl.obj, rl.target.label) for rl in model.relays}
+    if way == "crossing":
+        return dataclasses.replace(model, relays=[])
+    return dataclasses.replace(model, relays=[rl for rl in model.relays if rl.how == way],
+                               jobs=[j for j in model.jobs if (j.obj, j.target.label) not in across])  # fmt: skip
 
 
 def _coverable(goal: Goal, jobs) -> bool:

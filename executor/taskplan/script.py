@@ -18,7 +18,8 @@ from pathlib import Path
 import numpy as np
 
 from executor.taskplan.goal import Goal, GoalError, load_goal
-from executor.taskplan.model import Model, build
+from executor.taskplan.model import Model, build, restricted
+from executor.taskplan.relay import KINDS
 from executor.taskplan.solve import Plan, Step, greedy, solve
 
 MAX_ROUNDS = 8
@@ -127,13 +128,20 @@ def plan_task(goal_path: str | Path, out: str | Path, *, seed: int = 1, baseline
         if obj in goal.place or sum(len(s) for s, _ in goal.fill) > len(goal.objects) - len(model.unreachable):
             raise GoalError(f"{goal.path}: {obj}: {why}")
     out = Path(out)
-    makers = {"CP-SAT": lambda bj, bp: solve(model, seed, bj, bp), "baseline": lambda bj, bp: greedy(model, bj, bp)}
+    makers = {"CP-SAT": (model, lambda bj, bp: solve(model, seed, bj, bp)), "baseline": (model, lambda bj, bp: greedy(model, bj, bp))}
     if not compare:
         makers = {k: v for k, v in makers.items() if (k == "baseline") == baseline}
+    if relay == "auto" and model.relays and not baseline:
+        # objects that change sides: every way validated too, the one predicted to move least
+        # written (the solver's estimate is sequence-free: a hand-over's meeting depends on
+        # where the arms stand, which validation knows)
+        for way in ("crossing", *KINDS):
+            m = restricted(model, way)
+            makers[f"{way} only"] = (m, lambda bj, bp, m=m: solve(m, seed, bj, bp))
     results, problems = {}, {}
-    for name, make in makers.items():
+    for name, (m, make) in makers.items():
         try:
-            results[name] = _validated(goal, model, make, out, str(goal_path), timings)
+            results[name] = _validated(goal, m, make, out, str(goal_path), timings)
         except GoalError as exc:
             problems[name] = exc
     if not results:
