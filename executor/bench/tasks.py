@@ -46,6 +46,12 @@ def add_arguments(p) -> None:
         help="run each task and strategy N times: planning is then the median (wall-clock time on a shared "
         "machine is noisy), its range printed beside it; the same seed must give the same motion [default: 1]",
     )
+    p.add_argument(
+        "--search",
+        choices=("ompl", "compiled"),
+        default="ompl",
+        help="the planner's search: OMPL's RRT-Connect, or RRT-Connect and the smoother compiled beside the fast core [default: ompl]",
+    )
 
 
 def run(args):
@@ -71,7 +77,7 @@ def run(args):
             task = load_task(PROJECT / "tasks" / f"{t}.task")
             for s in strategies:
                 key = f"{t}.{s}"
-                report, tot, spread = _repeated(task, RunSettings(seed=seed, strategy=s), args.repeat, key, bar)
+                report, tot, spread = _repeated(task, RunSettings(seed=seed, strategy=s, search=args.search), args.repeat, key, bar)
                 figures[f"{key}.planning_min_s"], figures[f"{key}.planning_max_s"] = spread
                 figures[f"{key}.success"] = float(report.success)
                 figures[f"{key}.steps_done"] = float(len(report.steps))

@@ -77,7 +77,7 @@ class Relay:
     q_take: np.ndarray  # the receiver's arm where it takes the object
     q_place: np.ndarray  # ... at the target
     spot: Pose | None  # put-down: where the object waits
-    give_y: float  # the giver's TCP y where it lets go, the receiver's at the target [m]
+    back_y: float  # the giver's TCP y once it has let go, the receiver's at the target [m]
     place_y: float
     duration_s: float = 0.0  # the model's sequence-free estimate (from the arms' reference configurations)
     giver_s: float = 0.0  # ... of which each arm moves (the lower bound counts these)
@@ -167,10 +167,10 @@ def relays(ctx: Parts, obj: str, giver: str, targets: list[Target], kinds) -> li
                 continue
             qp = w_taken.copy()
             qp[ridx] = q_place
-            qg = q_full.copy()
-            qg[gidx] = q_give
+            qb = q_full.copy()
+            qb[gidx] = q_back
             r = Relay(obj, how, giver, receiver, t, q_full[gidx].copy(), q_give, q_back, q_take, q_place, spot,
-                      float(ctx.kin.tcp_pose(qg, giver).translation[1]), float(ctx.kin.tcp_pose(qp, receiver).translation[1]))  # fmt: skip
+                      float(ctx.kin.tcp_pose(qb, giver).translation[1]), float(ctx.kin.tcp_pose(qp, receiver).translation[1]))  # fmt: skip
             ref = {s: ctx.ref[s][spec.indices(spec.arm(s).group)] for s in spec.arms}
             grab, rest = r.steps_s(ctx.move_s, ref)
             r.duration_s = grab + rest

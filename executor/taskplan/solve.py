@@ -225,7 +225,7 @@ def evaluate(model: Model, steps: list[Step]) -> tuple[list[Step], float]:
             st.grab_s, st.place_s = rl.steps_s(move_s, at)
             st.grab_strategy, st.place_strategy = "single", rl.how
             at[rl.giver], at[rl.receiver] = rl.q_back, rl.q_place
-            y[rl.giver], y[rl.receiver] = rl.give_y, rl.place_y
+            y[rl.giver], y[rl.receiver] = rl.back_y, rl.place_y
             continue
         grab = {j.arm: move_s(j.arm, at[j.arm], j.q_grasp) for j in st.jobs}
         place = {j.arm: j.transfer_s for j in st.jobs}
@@ -292,7 +292,8 @@ def best_ways(model: Model, steps: list[Step], home: float, banned_jobs: set) ->
     """Each object that changes sides the way that makes the whole plan shortest by the
     sequence-aware estimate (``evaluate``: every arm from where it stands), not the solver's
     sequence-free one: a hand-over's receiver comes from where its last place left it, not from
-    the model's reference (the dual Panda's hand-overs ran 1.5x shorter than that estimate)."""
+    the model's reference (on the dual Panda's relay goals the sequence-free estimate of a
+    hand-over was up to twice the validated one)."""
     if not model.relays:
         return steps, home
     ways: dict[tuple[str, str], list[Step]] = {}
