@@ -166,7 +166,7 @@ def _summary(rows: list[dict], args, redraws: int) -> dict:
     figures: dict = {}
     done = [r for r in rows if not r["skipped"]]
     print(f"plan-task benchmark: {len(done)} random goals of {args.min_cubes}-{args.max_cubes} cubes on the supports of {Path(args.scene).name} (seed {args.seed or 1}); "
-          f"executed in the kinematic simulator; {redraws} goals drawn again (a cube or slot out of reach, or cubes that would have to change hands)")  # fmt: skip
+          f"executed in the kinematic simulator; {redraws} goals drawn again (a cube or slot out of reach, or no assignment covering every slot)")  # fmt: skip
     print(f"  {'goal':>4s} {'cubes':>5s} | {'CP-SAT: ok':>10s} {'motion':>7s} {'pred.':>6s} {'err':>5s} {'bound':>6s} {'gap':>5s} {'plan':>6s} | "
           f"{'baseline: ok':>12s} {'motion':>7s} | {'CP-SAT vs baseline':>18s}")  # fmt: skip
     for r in rows:
