@@ -23,9 +23,12 @@ def cli(*args: str, timeout: float = 400) -> subprocess.CompletedProcess:
 
 
 def popen(*args: str) -> subprocess.Popen:
+    # Ctrl-C as at a terminal: a suite started in the background (``make test &``) hands its
+    # children SIGINT ignored, and Python then installs no KeyboardInterrupt handler
     return subprocess.Popen(
-        [sys.executable, "-m", "executor.cli", *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=ROOT
-    )
+        [sys.executable, "-m", "executor.cli", *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=ROOT,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )  # fmt: skip
 
 
 def rows(db: Path) -> list[dict]:
@@ -201,9 +204,8 @@ def test_a_worker_killed_mid_run_is_retried_and_counted_once(tmp_path, ray_addre
 
 
 def test_ctrl_c_then_a_restart_runs_no_run_twice(tmp_path, ray_address):
-    # 20 runs: the campaign sees Ctrl-C within half a second (its wait's timeout), and six runs
-    # of crossing.task on two workers once finished inside that -- the interrupt came too late
-    n = 20
+    n = 10  # the campaign sees Ctrl-C within half a second (its wait's timeout): eight runs take longer
+
     spec = spec_file(tmp_path, f"name: interrupted\ntasks: [TASKS/crossing.task]\nseeds: {{from: 1, count: {n}}}\n")
     db = tmp_path / "r.sqlite"
     proc = popen("campaign", str(spec), "--db", str(db), "--address", ray_address)
