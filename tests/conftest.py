@@ -37,3 +37,18 @@ def ray_address():
         yield ray.get_runtime_context().gcs_address
     finally:
         ray.shutdown()
+
+
+@pytest.fixture(autouse=True)
+def _sigint_kept():
+    """No test leaves the suite's process with another SIGINT handler: a test that did handed
+    SIGINT ignored on to every later subprocess (test_campaign's Ctrl-C test then ran a
+    campaign to its end). Restored, and the test that changed it fails naming it."""
+    import signal
+
+    before = signal.getsignal(signal.SIGINT)
+    yield
+    after = signal.getsignal(signal.SIGINT)
+    if after is not before:
+        signal.signal(signal.SIGINT, before)
+        pytest.fail(f"the test left SIGINT's handler as {after!r} (was {before!r})")
