@@ -122,7 +122,7 @@ class MotionPlanner:
             fast.polyline_free(q0, idx, np.array([q0[idx], q0[idx] + 0.01]), 0.005)
             arm = self.spec.indices(self.spec.arm(side).group)
             self._lifts_compiled(fast, q0, arm, [side], {side: arm}, q0[arm], q0[arm], (0.5,), 1, 0.02)
-            from planners import rrt_kernel  # the compiled search and smoother
+            from planners import rrt_kernel  # the compiled search and smoother (numba: imported where used)
 
             a = q0[arm]
             rrt_kernel.search(fast, arm, q0, a, [a], self.spec.lower[arm], self.spec.upper[arm], 0.5, 0.02, 0, time.perf_counter())
@@ -238,6 +238,9 @@ class MotionPlanner:
         t0 = time.perf_counter()
         path = None
         motion_goals, motion_free = goals, segment_free
+        compiled = req.search == "compiled" and ends is None  # search and smoothing in one compiled call each
+        if compiled:
+            from planners import rrt_kernel
         if ends is not None:
             start, goals = ends.start, ends.goals
             is_valid_search, segment_free = search
@@ -262,10 +265,7 @@ class MotionPlanner:
             if remaining <= 0:
                 timings.planning_s += time.perf_counter() - t0
                 return self._fail(result, PlanStatus.TIMEOUT, f"deadline of {req.deadline_s:g} s reached before planning", checker)
-            compiled = req.search == "compiled" and ends is None
             if compiled:
-                from planners import rrt_kernel
-
                 found, _ = rrt_kernel.search(checker, idx, np.asarray(req.start, float), start, goals, self.spec.lower[idx], self.spec.upper[idx],
                                              RRT_CONNECT_RANGE_RAD, req.resolution_rad, req.seed + attempt, deadline)  # fmt: skip
                 geo = GeometricResult(found is not None, found if found is not None else np.empty((0, len(idx))), 0.0,
@@ -297,9 +297,7 @@ class MotionPlanner:
 
         if req.smooth and len(path) > 2:
             t0 = time.perf_counter()
-            if req.search == "compiled" and ends is None:  # one compiled call, bounded by attempts
-                from planners import rrt_kernel
-
+            if compiled:  # bounded by attempts
                 path = rrt_kernel.smoothed(checker, idx, np.asarray(req.start, float), path, self.spec.velocity[idx], req.resolution_rad, req.seed + attempt)
             else:
                 budget = min(SMOOTH_MAX_S, max(0.0, SMOOTH_SHARE * (deadline - t0)))

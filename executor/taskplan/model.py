@@ -142,6 +142,7 @@ def build(goal: Goal, relay: str = "auto") -> Model:
     # IK solution nearest the arm's current configuration); the first place each arm found
     # stands for them all, the start until then
     ref = {side: q0.copy() for side in spec.arms}
+    move_s = mover(spec)
     grasps: dict[tuple[str, str], tuple] = {}  # (object, arm) -> its grasp (the relays start with it too)
     for obj in goal.objects:
         found = False
@@ -164,9 +165,8 @@ def build(goal: Goal, relay: str = "auto") -> Model:
                 if not any(j.arm == side for j in jobs):
                     ref[side] = qp_full
                 found = True
-                jobs.append(Job(obj, side, target, q_full[idx].copy(), q_place,
-                                spec.motion_over_bound * rest_to_rest_s(q_full[idx] - ref[side][idx], spec.velocity[idx], spec.acceleration[idx]),
-                                spec.motion_over_bound * rest_to_rest_s(q_place - q_full[idx], spec.velocity[idx], spec.acceleration[idx]),
+                jobs.append(Job(obj, side, target, q_full[idx].copy(), q_place, move_s(side, ref[side][idx], q_full[idx]),
+                                move_s(side, q_full[idx], q_place),
                                 float(kin.tcp_pose(q_full, side).translation[1]), float(kin.tcp_pose(qp_full, side).translation[1])))  # fmt: skip
         if not found:
             unreachable[obj] = "no arm can both grasp it where it stands and put it at any of its targets"

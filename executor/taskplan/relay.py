@@ -155,6 +155,7 @@ def relays(ctx: Parts, obj: str, giver: str, targets: list[Target], kinds) -> li
         return []
     q_full, X = grasp[0].copy(), grasp[1]
     q_full[ridx] = ctx.ref[receiver][ridx]
+    ref = {s: ctx.ref[s][spec.indices(spec.arm(s).group)] for s in spec.arms}  # the model's sequence-free start of each arm
     out = []
     for how in kinds:
         took = _handover(ctx, obj, giver, receiver, q_full, X) if how == "handover" else _put_down(ctx, obj, giver, receiver, q_full, X, targets)
@@ -171,7 +172,6 @@ def relays(ctx: Parts, obj: str, giver: str, targets: list[Target], kinds) -> li
             qb[gidx] = q_back
             r = Relay(obj, how, giver, receiver, t, q_full[gidx].copy(), q_give, q_back, q_take, q_place, spot,
                       float(ctx.kin.tcp_pose(qb, giver).translation[1]), float(ctx.kin.tcp_pose(qp, receiver).translation[1]))  # fmt: skip
-            ref = {s: ctx.ref[s][spec.indices(spec.arm(s).group)] for s in spec.arms}
             grab, rest = r.steps_s(ctx.move_s, ref)
             r.duration_s = grab + rest
             r.giver_s = grab + ctx.move_s(giver, r.q_grasp, q_give) + (ctx.move_s(giver, q_give, q_back) if how == "put-down" else 0.0)

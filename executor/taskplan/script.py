@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from executor.taskplan.goal import Goal, GoalError, load_goal
-from executor.taskplan.model import Model, build, restricted
+from executor.taskplan.model import Model, build, mover, restricted
 from executor.taskplan.relay import KINDS
 from executor.taskplan.solve import Plan, Step, greedy, solve
 
@@ -209,9 +209,8 @@ def predicted_motion(task, predictions) -> list[float]:
     """Per step of a validated script, its predicted motion: the timing's rest-to-rest bound
     from where each arm stands to the goal validation chose for it (times the robot's motion_over_bound),
     the longer arm's for a parallel or joint step, both in turn for a sequential one."""
-    from executor.bench.motion import rest_to_rest_s
-
     spec = task.spec
+    move_s = mover(spec)
     idx = {s: spec.indices(spec.arm(s).group) for s in spec.arms}
     q0 = spec.configuration(task.graph.start or task.scene.start)
     at = {s: q0[idx[s]].copy() for s in spec.arms}
@@ -221,9 +220,7 @@ def predicted_motion(task, predictions) -> list[float]:
         for side, goal in (p.goals or {}).items():
             if goal is None or side not in at or len(goal) != len(at[side]):
                 continue
-            times[side] = spec.motion_over_bound * rest_to_rest_s(
-                np.asarray(goal) - at[side], spec.velocity[idx[side]], spec.acceleration[idx[side]]
-            )
+            times[side] = move_s(side, at[side], np.asarray(goal))
             at[side] = np.asarray(goal, dtype=float).copy()
         out.append(sum(times.values()) if str(p.decision.strategy) == "sequential" else max(times.values(), default=0.0))
     return out
