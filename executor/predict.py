@@ -62,12 +62,13 @@ class CheckerCache:
         self.built = 0
 
     def get(self, state: WorldState, *, wall: bool, moving: list[str], allowed, absent: frozenset[str] = frozenset(),
-            padding: float | None = None) -> CollisionChecker:  # fmt: skip
-        key = (wall, tuple(moving), absent, padding)
+            padding: float | None = None, ignore: frozenset[str] = frozenset()) -> CollisionChecker:  # fmt: skip
+        """``absent``: arms left out (CollisionChecker's); ``ignore``: objects left out of the world."""
+        key = (wall, tuple(moving), absent, padding, ignore)
         chk = self._models.get(key)
         if chk is None:
             chk = self._models[key] = CollisionChecker(
-                self.spec, self.scene, state, wall=wall, moving=moving, allowed=allowed, absent=absent, padding=padding
+                self.spec, self.scene, state, wall=wall, moving=moving, allowed=allowed, absent=absent, padding=padding, ignore=ignore
             )
             self.built += 1
         else:

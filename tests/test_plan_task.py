@@ -192,3 +192,68 @@ def test_a_fill_that_needs_more_cubes_than_one_side_holds_hands_one_over(tmp_pat
     text = out.read_text()
     assert text.count("\nhandover ") == 1 and "from left to right" in text
     _runs(out, tmp_path)
+
+
+def _goal(tmp_path, body: str) -> Path:
+    goal = tmp_path / "goal.yaml"
+    goal.write_text(f"scene: {ROOT / 'tasks/scenes/dlr_logo.yaml'}\n{body}")
+    return goal
+
+
+CUBE_1_START, CUBE_3_START = "[0.156, 0.675, 0.766]", "[0.292, 0.617, 0.766]"  # tasks/scenes/dlr_logo.yaml
+
+
+def test_a_target_where_another_cube_stands_waits_for_it_to_leave(tmp_path):
+    """cube_1 goes where cube_3 stands at the start, cube_3 to D1: cube_3 leaves first, never in
+    the same step as cube_1 arrives; the script runs."""
+    goal = _goal(tmp_path, f"place:\n  cube_1: {{at: {CUBE_3_START}}}\n  cube_3: D1\n")
+    out = tmp_path / "o.task"
+    r = cli("plan-task", str(goal), "-o", str(out))
+    assert r.returncode == 0, r.stderr
+    text = out.read_text()
+    assert "(after cube_3 has left (0.292, 0.617, 0.766, 0): it stood there at the start)" in text
+    code = [line for line in text.splitlines() if not line.startswith("#")]
+    assert max(k for k, line in enumerate(code) if "cube_3" in line) < min(k for k, line in enumerate(code) if "cube_1" in line)
+    _runs(out, tmp_path)
+
+
+def test_a_cube_that_stands_on_its_target_already_stays(tmp_path):
+    goal = _goal(tmp_path, f"place:\n  cube_1: {{at: {CUBE_1_START}}}\n  cube_3: D1\n")
+    out = tmp_path / "o.task"
+    r = cli("plan-task", str(goal), "-o", str(out))
+    assert r.returncode == 0, r.stderr
+    text = out.read_text()
+    assert "# already in place at the start: cube_1 at (0.156, 0.675, 0.766, 0)" in text and "grab left cube_1" not in text
+    assert "cube_1" not in "\n".join(line for line in text.splitlines() if not line.startswith("#"))
+
+
+@pytest.mark.parametrize(
+    ("body", "expected"),
+    [
+        (f"place:\n  cube_1: {{at: {CUBE_3_START}}}\n", "goal.yaml:3:11: (0.292, 0.617, 0.766, 0) is taken by cube_3, which stands there"),
+        (f"place:\n  cube_1: {{at: {CUBE_3_START}}}\n  cube_3: {{at: {CUBE_1_START}}}\n", "goal.yaml:3:3: cube_1 and cube_3 stand on each other's targets"),
+        (f"place:\n  cube_1: {{at: {CUBE_1_START}}}\n", "nothing to do: every target holds one of its objects at the start already"),
+    ],
+)
+def test_targets_taken_at_the_start_that_cannot_be_planned_are_one_message(tmp_path, body, expected):
+    r = cli("plan-task", str(_goal(tmp_path, body)), "-o", str(tmp_path / "o.task"))
+    assert r.returncode == 1 and expected in r.stderr and len(r.stderr.strip().splitlines()) == 1, r.stderr
+
+
+def test_steps_that_wait_for_each_other_are_found_and_ordered():
+    from executor.taskplan.goal import Target
+    from executor.taskplan.model import Job
+    from executor.taskplan.solve import Step, find_cycle, topological
+    from robots.world import Pose
+
+    def job(obj, arm, target, occupant=None):
+        return Job(obj, arm, Target(Pose(), target, target, occupant), None, None, 0.0, 0.0, 0.0, 0.0)
+
+    a = Step(job("a", "left", "T1", occupant="b"), None)  # a goes where b stands
+    b = Step(None, job("b", "right", "T2", occupant="c"))  # b goes where c stands
+    c = Step(job("c", "left", "T3"), None)
+    assert find_cycle([a, b, c]) is None
+    assert [s for s in topological([a, b, c])] == [c, b, a]
+    ring = Step(None, job("c", "right", "T3", occupant="a"))  # ... and c where a stands
+    assert sorted(find_cycle([a, b, ring])) == [0, 1, 2]
+    assert find_cycle([Step(job("a", "left", "T1", occupant="b"), job("b", "right", "T2"))]) == [0]  # one pair

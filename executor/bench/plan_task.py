@@ -1,15 +1,17 @@
 """plan-task on seeded random goals (issue 23): CP-SAT against the nearest-pairs-first baseline.
 
-Each goal is made by this command: N cubes (10-30) at random points of a 0.12 m grid over the
-three tables of the DLR logo's scene (the main table and both side tables; a hand needs
-~0.09 m beside a cube; ``--scene``: another scene's supports, e.g. the dual Panda's table), N
-slots at other random points, "fill every slot with the cubes". A goal that cannot be reached
--- a cube or slot no arm reaches, or no assignment covers every slot (plan-task hands cubes
+Each goal is made by this command: N cubes (10-40) of two colours at random points of a 0.12 m
+grid over the three tables of the DLR logo's scene (the main table and both side tables; a
+hand needs ~0.09 m beside a cube; ``--scene``: another scene's supports, e.g. the dual Panda's
+table), N slots (as many per colour as its cubes) at other random points -- where the 60 points
+do not hold 2 N, the rest of the slots lie where cubes of the other colour stand, which must
+then leave first --, "fill each colour's slots with its cubes". A goal that cannot be reached
+-- a cube or slot no arm reaches, or no assignment covering every slot (plan-task hands cubes
 over or puts them down for the other hand where the slots need it) -- is drawn again, and the
-number of redraws is printed. Per goal: the CP-SAT script and the
-baseline's, each validated and run in the kinematic simulator; printed side by side:
-success, executed motion, the validated prediction against it, the lower bound and the gap,
-and planning time.
+number of redraws is printed. Per goal: the CP-SAT script and the baseline's, each validated
+and run in the kinematic simulator (a baseline that finds no script that validates is said so
+and left out of the comparison); printed side by side: success, executed motion, the validated
+prediction against it, the lower bound and the gap, and planning time.
 """
 
 from __future__ import annotations
@@ -24,7 +26,7 @@ import yaml
 from executor.argtypes import PROJECT, positive_int
 from executor.errors import InputError
 
-HELP = "plan-task on seeded random goals of 10-30 cubes: CP-SAT against the nearest-pairs-first baseline, executed"
+HELP = "plan-task on seeded random goals of 10-40 cubes in two colours: CP-SAT against the nearest-pairs-first baseline, executed"
 SPACING_M = 0.12
 AREAS = {  # x range, y range [m] of the grid on each table's top: where the DLR logo's cubes and slots lie
     "table": ((0.50, 0.86), (-0.52, 0.52)),  # (the side tables' parts beside the main table's corners left out)
@@ -50,8 +52,9 @@ def add_arguments(p) -> None:
     p.add_argument(
         "--max-cubes",
         type=positive_int,
-        default=30,
-        help="[default: 30: the reachable 0.12 m grid of these tables has 60 points for the starts and the slots; the issue's 40 needs 80]",
+        default=40,
+        help="[default: 40: the reachable 0.12 m grid of these tables has 60 points; beyond 30 cubes some slots lie where "
+        "cubes of the other colour stand at the start, which must leave first]",
     )
 
 
@@ -79,22 +82,40 @@ def _grid(areas=AREAS) -> list[tuple[float, float]]:
 
 
 def make_goal(folder: Path, k: int, n: int, rng: np.random.Generator, scene_file: Path = DEFAULT_SCENE) -> Path:
-    """Goal k: a scene with n cubes and n slots at random grid points, and its goal file."""
+    """Goal k: n cubes of two colours (red_*, blue_*, every other one) at random grid points and
+    n slots (R*, B*: as many of each colour as its cubes), "fill each colour's slots with its
+    cubes". The slots lie at the other grid points; where there are fewer than n of those, the
+    rest lie where cubes of the other colour stand at the start -- the goal's order then
+    matters: such a cube must leave before its spot's new cube arrives."""
     base = yaml.safe_load(Path(scene_file).read_text())
     pts = _grid(_areas(scene_file))
-    if 2 * n > len(pts):
-        raise InputError(f"{n} cubes need {2 * n} grid points; {scene_file} has {len(pts)}: ask for fewer (--max-cubes)")
+    overlap = max(0, 2 * n - len(pts))
+    if n > len(pts) or (overlap + 1) // 2 > n // 2:
+        raise InputError(f"{n} cubes on {len(pts)} grid points of {scene_file}: ask for fewer (--max-cubes)")
     z = _top(scene_file)
-    pick = rng.permutation(len(pts))[: 2 * n]
-    starts, targets = [pts[i] for i in pick[:n]], [pts[i] for i in pick[n:]]
-    base.update(name=f"random_goal_{k}", description=f"plan-task bench goal {k}: {n} cubes")
-    base["objects"] = [{"name": f"cube_{i + 1}", "type": "cube", "pose": {"x": x, "y": y, "z": z, "yaw": round(float(rng.uniform(0, 90)), 1)}}
-                       for i, (x, y) in enumerate(starts)]  # fmt: skip
-    base["slots"] = [{"name": f"S{i + 1}", "pose": {"x": x, "y": y, "z": z}} for i, (x, y) in enumerate(targets)]
+    pick = rng.permutation(len(pts))
+    starts, free = [pts[i] for i in pick[:n]], [pts[i] for i in pick[n : 2 * n]]
+    colour = ["red" if i % 2 == 0 else "blue" for i in range(n)]
+    slots = [("blue" if colour[i] == "red" else "red", starts[i]) for i in range(overlap)]  # on a cube of the other colour
+    for c in ("red", "blue"):
+        slots += [(c, None)] * (colour.count(c) - sum(sc == c for sc, _ in slots))
+    slots[overlap:] = [(c, free[i]) for i, (c, _) in enumerate(slots[overlap:])]
+    base.update(name=f"random_goal_{k}", description=f"plan-task bench goal {k}: {n} cubes, each colour to its slots")
+    names = {"red": 0, "blue": 0}
+    base["objects"] = []
+    for c, (x, y) in zip(colour, starts, strict=True):
+        names[c] += 1
+        base["objects"].append({"name": f"{c}_{names[c]}", "type": "cube", "pose": {"x": x, "y": y, "z": z, "yaw": round(float(rng.uniform(0, 90)), 1)}})
+    names = {"red": 0, "blue": 0}
+    base["slots"] = []
+    for c, (x, y) in slots:
+        names[c] += 1
+        base["slots"].append({"name": f"{c[0].upper()}{names[c]}", "pose": {"x": x, "y": y, "z": z}})
     scene = folder / f"goal_{k}_scene.yaml"
     scene.write_text(yaml.safe_dump(base, sort_keys=False))
     goal = folder / f"goal_{k}.yaml"
-    goal.write_text(yaml.safe_dump({"scene": scene.name, "start": base.get("start"), "fill": [{"slots": "S*", "objects": "cube_*"}]}))
+    fill = [{"slots": "R*", "objects": "red_*"}, {"slots": "B*", "objects": "blue_*"}]
+    goal.write_text(yaml.safe_dump({"scene": scene.name, "start": base.get("start"), "fill": fill}))
     return goal
 
 
@@ -131,21 +152,26 @@ def run(args):
             for _attempt in range(6):
                 goal = make_goal(folder, k, n, rng, Path(args.scene))
                 try:
-                    planned = {
-                        name: plan_task(goal, folder / f"goal_{k}_{name}.task", baseline=(name == "baseline"))
-                        for name in ("CP-SAT", "baseline")
-                    }
-                    break
+                    planned = {"CP-SAT": plan_task(goal, folder / f"goal_{k}_CP-SAT.task")}
                 except GoalError as exc:
                     if "no arm" not in str(exc) and "no assignment reaches" not in str(exc):
                         raise
                     redraws += 1
+                    continue
+                try:  # the baseline may find no script that validates where CP-SAT did: its row says so
+                    planned["baseline"] = plan_task(goal, folder / f"goal_{k}_baseline.task", baseline=True)
+                except GoalError as exc:
+                    planned["baseline"] = str(exc).split(": ", 1)[-1]
+                break
             else:
                 rows.append({"goal": k, "cubes": n, "skipped": True})
                 bar.advance(note=f"goal {k} skipped")
                 continue
             row = {"goal": k, "cubes": n, "skipped": False}
             for name, r in planned.items():
+                if isinstance(r, str):
+                    row[name] = {"failed": r}
+                    continue
                 script = folder / f"goal_{k}_{name}.task"
                 script.write_text(r.text)
                 ran = _run(script)
@@ -176,19 +202,24 @@ def _summary(rows: list[dict], args, redraws: int) -> dict:
         c, b = r["CP-SAT"], r["baseline"]
         err = c["predicted_s"] / c["motion_s"] - 1 if c["motion_s"] else float("nan")
         gap = c["motion_s"] / c["bound_s"] - 1 if c["bound_s"] else float("nan")
-        print(f"  {r['goal']:4d} {r['cubes']:5d} | {'yes' if c['success'] else 'NO':>10s} {c['motion_s']:6.1f}s {c['predicted_s']:5.1f}s {err:+5.0%} "
-              f"{c['bound_s']:5.1f}s {gap:+5.0%} {c['plan_s']:5.1f}s | {'yes' if b['success'] else 'NO':>12s} {b['motion_s']:6.1f}s | "
-              f"{c['motion_s'] / b['motion_s'] - 1:+17.0%}")  # fmt: skip
+        line = (f"  {r['goal']:4d} {r['cubes']:5d} | {'yes' if c['success'] else 'NO':>10s} {c['motion_s']:6.1f}s {c['predicted_s']:5.1f}s {err:+5.0%} "
+                f"{c['bound_s']:5.1f}s {gap:+5.0%} {c['plan_s']:5.1f}s | ")  # fmt: skip
+        if "failed" in b:
+            print(line + f"no script: {b['failed']}")
+        else:
+            print(line + f"{'yes' if b['success'] else 'NO':>12s} {b['motion_s']:6.1f}s | {c['motion_s'] / b['motion_s'] - 1:+17.0%}")
     if done:
         c = [r["CP-SAT"] for r in done]
-        b = [r["baseline"] for r in done]
+        pairs = [(r["CP-SAT"], r["baseline"]) for r in done if "failed" not in r["baseline"]]
         ok = sum(x["success"] and x["collisions"] == 0 for x in c)
         within15 = sum(abs(x["predicted_s"] / x["motion_s"] - 1) <= 0.15 for x in c if x["motion_s"])
         within10 = sum(x["motion_s"] <= 1.10 * x["bound_s"] for x in c)
-        shorter = statistics.fmean(1 - x["motion_s"] / y["motion_s"] for x, y in zip(c, b, strict=True) if y["motion_s"])
+        shorter = statistics.fmean(1 - x["motion_s"] / y["motion_s"] for x, y in pairs if y["motion_s"]) if pairs else float("nan")
+        figures["baseline_without_script"] = len(done) - len(pairs)
         figures.update(goals=len(done), success=ok, predicted_within_15=within15, within_10_of_bound=within10, mean_shorter_than_baseline=shorter,
                        plan_s_median=statistics.median(x["plan_s"] for x in c))  # fmt: skip
         print(f"  CP-SAT: {ok} of {len(done)} validated and ran to success with 0 collisions; prediction within 15 % of the executed motion on "
               f"{within15}; within 10 % of the lower bound on {within10} (the issue asks >= 80 %); on average {shorter:+.1%} shorter than the "
-              f"baseline (asks >= 15 %); planning median {figures['plan_s_median']:.1f} s")  # fmt: skip
+              f"baseline on the {len(pairs)} goals it wrote a script for (asks >= 15 %; it found none that validates on "
+              f"{len(done) - len(pairs)}); planning median {figures['plan_s_median']:.1f} s")  # fmt: skip
     return figures

@@ -12,12 +12,14 @@ fill:                                 # slots filled by objects the planner choo
 
 from __future__ import annotations
 
+import dataclasses
 import fnmatch
 import math
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy as np
 import yaml
 
 from dsl.confine import outside
@@ -38,6 +40,7 @@ class Target:
     pose: Pose
     label: str
     slot: str | None = None
+    occupant: str | None = None  # an object of the goal standing there at the start: it must leave first
 
 
 @dataclass
@@ -48,6 +51,7 @@ class Goal:
     start: str | None
     place: dict[str, Target] = field(default_factory=dict)  # object -> target
     fill: list[tuple[list[Target], list[str]]] = field(default_factory=list)  # (slots, the objects that may fill them)
+    already: dict[str, str] = field(default_factory=dict)  # target -> the object that stands there at the start and may stay
 
     @property
     def objects(self) -> list[str]:
@@ -133,6 +137,9 @@ def load_goal(path: str | Path, text: str | None = None, root: Path | None = Non
         goal.fill.append(([Target(scene.slot(s).pose, s, s) for s in slots], objs))
     if not goal.place and not goal.fill:
         raise at.error("nothing to do: give place (objects to targets) or fill (slots to fill)")
+    _occupied(goal, at, place_node, fill_node)
+    if not goal.place and not goal.fill:
+        raise at.error(f"nothing to do: every target holds one of its objects at the start already ({_short(sorted(goal.already, key=_natural))})")
     pool = {o for _, objs in goal.fill for o in objs}
     need = sum(len(slots) for slots, _ in goal.fill)
     if need > len(pool):
@@ -141,6 +148,60 @@ def load_goal(path: str | Path, text: str | None = None, root: Path | None = Non
         if len(slots) > len(objs):
             raise at.error(f"{len(slots)} slots ({_short([s.label for s in slots])}) but {len(objs)} objects that may fill them", fill_node)
     return goal
+
+
+def _occupied(goal: Goal, at: _At, place_node, fill_node) -> None:
+    """Targets where an object stands at the start: one that may stay there stays (the target
+    counts as done, ``goal.already``); another of the goal's objects makes the target wait for
+    it to leave (``Target.occupant``: the plan moves it away first); any other object is an error."""
+    scene = goal.scene
+    reach = max((scene.object(o).type.footprint_radius for o in goal.objects), default=0.0)
+
+    def standing(t: Target) -> str | None:
+        for name, o in scene.objects.items():
+            d = np.subtract(o.pose.position, t.pose.position)
+            if abs(d[2]) < 0.5 * reach + 0.02 and math.hypot(d[0], d[1]) < o.type.footprint_radius + reach:
+                return name
+        return None
+
+    stays: set[str] = set()
+    for name, t in list(goal.place.items()):
+        if standing(t) == name:
+            goal.already[t.label] = name
+            stays.add(name)
+            del goal.place[name]
+    for k, (slots, objs) in enumerate(goal.fill):
+        for s in list(slots):
+            o = standing(s)
+            if o is not None and o in objs and o not in goal.place and o not in stays:
+                goal.already[s.label] = o
+                stays.add(o)
+                slots.remove(s)
+    goal.fill = [(slots, [o for o in objs if o not in stays]) for slots, objs in goal.fill]
+    moving = set(goal.objects)
+    for name, t in goal.place.items():
+        goal.place[name] = _clear(t, standing(t), moving, at, _child(place_node, name)[1])
+    for name in goal.place:  # objects that stand on each other's targets: each would wait for the other
+        ring, o = [name], goal.place[name].occupant
+        while o in goal.place and o not in ring:
+            ring.append(o)
+            o = goal.place[o].occupant
+        if o == name and len(ring) > 1:
+            raise at.error(f"{' and '.join(ring)} stand on each other's targets: each would have to leave before the other arrives "
+                           f"(plan-task does not put one aside first; give one of them another target)", _child(place_node, name)[0])  # fmt: skip
+    for k, (slots, objs) in enumerate(goal.fill):
+        node = fill_node.value[k] if fill_node is not None else None
+        slots[:] = [_clear(s, standing(s), moving, at, node) for s in slots]
+    goal.fill = [(slots, objs) for slots, objs in goal.fill if slots]
+
+
+def _clear(t: Target, occupant: str | None, moving: set[str], at: _At, node) -> Target:
+    if occupant is None:
+        return t
+    if occupant not in moving:
+        raise at.error(f"{t.label} is taken by {occupant}, which stands there at the start and which the goal does not move "
+                       f"(give it a target under place, or add it to a fill entry's objects)", node)  # fmt: skip
+    return dataclasses.replace(t, occupant=occupant)
 
 
 def _natural(name: str):

@@ -109,9 +109,10 @@ class Model:
         for j in (left, right):
             q[spec.indices(spec.arm(j.arm).group)] = j.q_grasp if phase == "grab" else j.q_place
         if phase == "place":
-            for j in (left, right):
+            for j in (left, right):  # (the checker keeps them where they stood at the start, away from the targets)
                 w.state.objects.pop(j.obj, None)
-            chk = self.checks.get(w.state, wall=False, moving=list(spec.arm_groups), allowed=(), absent=frozenset({left.obj, right.obj}))
+            gone = frozenset({left.target.occupant, right.target.occupant} - {None})  # they have left the targets by then
+            chk = self.checks.get(w.state, wall=False, moving=list(spec.arm_groups), allowed=(), ignore=gone)
         else:
             chk = self.checks.get(w.state, wall=False, moving=list(spec.arm_groups), allowed=((left.obj, "left"), (right.obj, "right")))
         return bool(chk.is_free(q))
@@ -274,8 +275,9 @@ def _place(spec, scene, ik, checks, q_full, obj: str, side: str, X, target: Targ
     """The arm's configuration putting ``obj`` (held with ``X``) at ``target``, or None."""
     w = World(spec, scene, q_full)
     w.state.attachments[side] = Attachment(obj, side, X)
+    gone = frozenset({target.occupant} - {None})  # it has left the target by then
     goal = ArmGoal(side, place_poses(scene.object(obj), X, target.pose), carried=obj)
-    chk = checks.get(w.state, wall=False, moving=[spec.arm(side).group], allowed=())
+    chk = checks.get(w.state, wall=False, moving=[spec.arm(side).group], allowed=(), ignore=gone)
     sols, _ = solve_goal(ik, w, goal, chk, reach=False)  # the model needs no message
     return sols[0] if sols else None
 

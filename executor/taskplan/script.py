@@ -17,10 +17,10 @@ from pathlib import Path
 
 import numpy as np
 
-from executor.taskplan.goal import Goal, GoalError, load_goal
+from executor.taskplan.goal import Goal, GoalError, _natural, load_goal
 from executor.taskplan.model import Model, build, mover, restricted
 from executor.taskplan.relay import KINDS
-from executor.taskplan.solve import Plan, Step, greedy, solve
+from executor.taskplan.solve import Plan, Step, greedy, moves, solve
 
 MAX_ROUNDS = 8
 
@@ -57,9 +57,13 @@ def write(goal: Goal, plan: Plan, out: Path, *, source: str) -> str:
     ]
     if goal.start:
         lines.append(f"start {goal.start}")
+    if goal.already:
+        lines.append("# already in place at the start: " + ", ".join(f"{o} at {t}" for t, o in sorted(goal.already.items(), key=lambda kv: _natural(kv[0]))))
     for k, st in enumerate(plan.steps, start=1):
         lines.append("")
         lines.append(f"# {k}: {_why(st)}")
+        if waits := [f"{t.occupant} has left {t.label}" for _, t in moves(st) if t.occupant is not None]:
+            lines.append(f"#    (after {' and '.join(waits)}: {'it' if len(waits) == 1 else 'each'} stood there at the start)")
         if st.relay is not None:
             lines += _relay_lines(st)
         elif st.left and st.right:
@@ -247,4 +251,7 @@ def _unfilled(model: Model, banned: set) -> str:
     for o, t in goal.place.items():
         if not any(j.obj == o and j.target.label == t.label for j in model.jobs if j.key not in banned):
             return f"no arm can put {o} at {t.label}"
+    for t in goal.all_targets():
+        if t.occupant is not None and not any(j.obj == t.occupant for j in [*model.jobs, *model.relays] if j.key not in banned):
+            return f"{t.occupant} stands on {t.label} at the start and must leave it first, but no arm can take it to any of its targets"
     return "the reachable jobs cannot cover every slot with different objects"

@@ -30,6 +30,7 @@ NOT_PARALLEL_FACTOR = 1.1
 #: ... and the step after it, which starts with an arm in the shared band, runs joint instead of
 #: parallel: 1.8 s longer than predicted on the DLR logo (step 10 of an early plan: 4.07 s vs 2.3 s)
 BAND_EXIT_S = 1.8
+MAX_CYCLE_CUTS = 20  # steps that would wait for each other (objects standing on each other's targets): cut, solved again
 MAX_DETERMINISTIC_S = 0.5  # CP-SAT's deterministic time limit of the assignment and pairing (one worker: the same answer every time)
 BOUND_DETERMINISTIC_S = 0.2  # ... and of the lower bound
 LIMIT_SCALES = (1, 4, 16)  # a solve that stops knowing nothing (UNKNOWN) goes on to 4x, then 16x its limit
@@ -129,6 +130,9 @@ def _assignment(model: Model, banned_jobs: set):
         m.Add(sum(v for v, j in by_obj.get(o, []) if j.target.label == t.label) == 1)
     for got in by_obj.values():
         m.Add(sum(v for v, _ in got) <= 1)
+    for t in model.goal.all_targets():  # what stands on a target leaves it
+        if t.occupant is not None:
+            m.Add(sum(v for v, _ in by_obj.get(t.occupant, [])) == 1)
     return m, jobs, x, relays, r
 
 
@@ -168,23 +172,92 @@ def assign_and_pair(model: Model, seed: int, banned_jobs: set, banned_pairs: set
         partners = [v for (tl, tr), v in y.items() if (tl if arm == "left" else tr) == t]
         m.Add(sum(partners) <= z[arm, t])
         single[arm, t] = _ms(j.duration_s + (BAND_EXIT_S if model.in_band(j) else 0.0)) * (z[arm, t] - sum(partners))
+    stands_on = {t.occupant: t.label for t in model.goal.all_targets() if t.occupant is not None}
+    for i, j in enumerate(jobs):  # a pair cannot put one object where the other stood: it must have left before
+        if j.obj in stands_on:
+            v = y.get((stands_on[j.obj], j.target.label) if j.arm == "right" else (j.target.label, stands_on[j.obj]))
+            if v is not None:
+                m.AddBoolOr([v.Not(), x[i].Not()])
     extra = sum(_ms(j.duration_s - typical[j.arm, j.target.label].duration_s) * x[i] for i, j in enumerate(jobs))
     # a relay's steps run alone; after a hand-over the giver stands in the band (backed off), as
     # after a crossing: the next step is not parallel either (a put-down's giver goes home)
     alone = sum(_ms(rl.duration_s + (BAND_EXIT_S if rl.how == "handover" else 0.0)) * r[k] for k, rl in enumerate(relays))
     m.Minimize(sum(cost[k] * v for k, v in y.items()) + sum(single.values()) + extra + alone)
-    solver, status = _solved(m, seed, MAX_DETERMINISTIC_S)
-    if status not in (cp_model.OPTIMAL, cp_model.FEASIBLE):
+    for _cut in range(MAX_CYCLE_CUTS + 1):
+        solver, status = _solved(m, seed, MAX_DETERMINISTIC_S)
+        if status not in (cp_model.OPTIMAL, cp_model.FEASIBLE):
+            return None
+        chosen = {(j.arm, j.target.label): (i, j) for i, j in enumerate(jobs) if solver.Value(x[i])}
+        steps, used, why = [], set(), []
+        for (tl, tr), v in y.items():
+            if solver.Value(v):
+                steps.append(Step(chosen["left", tl][1], chosen["right", tr][1]))
+                why.append([v, x[chosen["left", tl][0]], x[chosen["right", tr][0]]])
+                used |= {("left", tl), ("right", tr)}
+        for k, (i, j) in sorted(chosen.items()):
+            if k not in used:
+                steps.append(Step(j, None) if j.arm == "left" else Step(None, j))
+                why.append([x[i]])
+        for k, rl in enumerate(relays):
+            if solver.Value(r[k]):
+                steps.append(Step(None, None, relay=rl))
+                why.append([r[k]])
+        cycle = find_cycle(steps)
+        if cycle is None:
+            return steps, solver.StatusName(status)
+        # the steps of a cycle wait for each other: not all of these choices again
+        involved = [v for k in cycle for v in why[k]]
+        m.Add(sum(involved) <= len(involved) - 1)
+    return None
+
+
+def moves(st: Step) -> list[tuple[str, object]]:
+    """(object, target) of each object a step moves."""
+    return [(st.relay.obj, st.relay.target)] if st.relay is not None else [(j.obj, j.target) for j in st.jobs]
+
+
+def predecessors(steps: list[Step]) -> list[set[int]]:
+    """Per step, the steps that must come before it: those that move away an object standing on
+    one of its targets (a step of its own when it moves that object itself: a pair that cannot be)."""
+    mover_of = {obj: k for k, st in enumerate(steps) for obj, _ in moves(st)}
+    return [{mover_of[t.occupant] for _, t in moves(st) if t.occupant in mover_of} for st in steps]
+
+
+def find_cycle(steps: list[Step]) -> list[int] | None:
+    """Steps that wait for each other (a cycle of ``predecessors``), or None."""
+    pred = predecessors(steps)
+    state = [0] * len(steps)  # 0 new, 1 on the path, 2 done
+    path: list[int] = []
+
+    def visit(k: int) -> list[int] | None:
+        state[k] = 1
+        path.append(k)
+        for p in sorted(pred[k]):
+            if state[p] == 1:
+                return path[path.index(p) :]
+            if state[p] == 0 and (got := visit(p)) is not None:
+                return got
+        state[k] = 2
+        path.pop()
         return None
-    chosen = {(j.arm, j.target.label): j for i, j in enumerate(jobs) if solver.Value(x[i])}
-    steps, used = [], set()
-    for (tl, tr), v in y.items():
-        if solver.Value(v):
-            steps.append(Step(chosen["left", tl], chosen["right", tr]))
-            used |= {("left", tl), ("right", tr)}
-    steps += [Step(j, None) if j.arm == "left" else Step(None, j) for k, j in sorted(chosen.items()) if k not in used]
-    steps += [Step(None, None, relay=rl) for k, rl in enumerate(relays) if solver.Value(r[k])]
-    return steps, solver.StatusName(status)
+
+    for k in range(len(steps)):
+        if state[k] == 0 and (got := visit(k)) is not None:
+            return got
+    return None
+
+
+def topological(steps: list[Step]) -> list[Step]:
+    """``steps`` in their order where no step must wait for a later one; else each step as soon
+    as what it waits for has gone before (the order's own ranking among those ready)."""
+    pred = predecessors(steps)
+    done: set[int] = set()
+    out = []
+    while len(out) < len(steps):
+        k = next(k for k in range(len(steps)) if k not in done and pred[k] <= done)
+        done.add(k)
+        out.append(steps[k])
+    return out
 
 
 def _mover(model: Model):
@@ -208,7 +281,7 @@ def order(model: Model, steps: list[Step]) -> tuple[list[Step], float]:
     out = []
     for band in (False, True):  # a relay passes through the band
         out += sorted((s for s in steps if (s.relay is not None or any(model.in_band(j) for j in s.jobs)) == band), key=far)
-    return evaluate(model, out)
+    return evaluate(model, topological(out))
 
 
 def evaluate(model: Model, steps: list[Step]) -> tuple[list[Step], float]:
@@ -260,8 +333,9 @@ def uncrossed(model: Model, steps: list[Step], banned_jobs: set, banned_pairs: s
             if l2 and r2 and (l2.target.label, r2.target.label) not in banned_pairs:
                 now = model.step_s(left, right, "grab")[0] + CROSSED_PLACE_FACTOR * model.step_s(left, right, "place")[0]
                 then = sum(model.step_s(l2, r2, ph)[0] for ph in ("grab", "place"))
-                if then <= now:
-                    st = Step(l2, r2)
+                swapped = Step(l2, r2)
+                if then <= now and find_cycle([*out, swapped, *steps[len(out) + 1 :]]) is None:
+                    st = swapped
         out.append(st)
     return out
 
@@ -334,17 +408,33 @@ def greedy(model: Model, banned_jobs: set | None = None, banned_pairs: set | Non
     free = {t for t in reach if any(t == s.label for slots, _ in goal.fill for s in slots) or t in {x.label for x in goal.place.values()}}
     taken: set[str] = set()
     lists: dict[str, list[Job]] = {"left": [], "right": []}
+    leaves = {t.occupant for t in goal.all_targets() if t.occupant is not None}  # what stands on a target goes first
+    first: dict[str, set[str]] = {}  # object -> the objects that must leave before it arrives
+
+    def waits(obj: str, target) -> bool:
+        """Taking ``obj`` to ``target`` would make two objects wait for each other."""
+        todo, seen = [obj], set()
+        while todo:
+            o = todo.pop()
+            if o == target.occupant:
+                return True
+            seen.add(o)
+            todo += [p for p, before in first.items() if o in before and p not in seen]
+        return False
+
     progress = True
     while free and progress:
         progress = False
         for side in ("left", "right"):
             options = [j for j in model.jobs if j.arm == side and j.obj not in taken and j.target.label in free and j.key not in banned_jobs
-                       and (j.obj not in goal.place or goal.place[j.obj].label == j.target.label)]  # fmt: skip
+                       and (j.obj not in goal.place or goal.place[j.obj].label == j.target.label) and not waits(j.obj, j.target)]  # fmt: skip
             if options:
-                j = min(options, key=lambda j: (len(reach[j.target.label]) > 1, dist(j.obj), _natural(j.target.label)))
+                j = min(options, key=lambda j: (j.obj not in leaves, len(reach[j.target.label]) > 1, dist(j.obj), _natural(j.target.label)))
                 lists[side].append(j)
                 taken.add(j.obj)
                 free.discard(j.target.label)
+                if j.target.occupant is not None:
+                    first.setdefault(j.obj, set()).add(j.target.occupant)
                 progress = True
     relays = []  # what neither arm takes alone: the quickest relay of an object not taken yet
     for rl in sorted(model.relays, key=lambda rl: (rl.duration_s, rl.key)):
@@ -352,7 +442,7 @@ def greedy(model: Model, banned_jobs: set | None = None, banned_pairs: set | Non
             relays.append(Step(None, None, relay=rl))
             taken.add(rl.obj)
             free.discard(rl.target.label)
-    if free:
+    if free or leaves - taken:
         return None
     n = max(len(lists["left"]), len(lists["right"]))
     steps = []
@@ -362,5 +452,12 @@ def greedy(model: Model, banned_jobs: set | None = None, banned_pairs: set | Non
             steps += [Step(jl, None), Step(None, jr)]
         else:
             steps.append(Step(jl, jr))
-    steps, home = evaluate(model, steps + relays)
+    steps += relays
+    while (cycle := find_cycle(steps)) is not None:  # pairs that wait for each other: apart (the objects' order has no cycle)
+        k = next((k for k in cycle if steps[k].left and steps[k].right), None)
+        if k is None:  # relays that wait for each other
+            return None
+        st = steps[k]
+        steps[k : k + 1] = [Step(st.left, None), Step(None, st.right)]
+    steps, home = evaluate(model, topological(steps))
     return Plan(steps, home, longer_arm_s([j for st in steps for j in st.jobs]), "greedy: nearest pairs first")
