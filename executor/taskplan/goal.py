@@ -170,7 +170,7 @@ def _occupied(goal: Goal, at: _At, place_node, fill_node) -> None:
             goal.already[t.label] = name
             stays.add(name)
             del goal.place[name]
-    for k, (slots, objs) in enumerate(goal.fill):
+    for slots, objs in goal.fill:
         for s in list(slots):
             o = standing(s)
             if o is not None and o in objs and o not in goal.place and o not in stays:
@@ -189,7 +189,7 @@ def _occupied(goal: Goal, at: _At, place_node, fill_node) -> None:
         if o == name and len(ring) > 1:
             raise at.error(f"{' and '.join(ring)} stand on each other's targets: each would have to leave before the other arrives "
                            f"(plan-task does not put one aside first; give one of them another target)", _child(place_node, name)[0])  # fmt: skip
-    for k, (slots, objs) in enumerate(goal.fill):
+    for k, (slots, _) in enumerate(goal.fill):
         node = fill_node.value[k] if fill_node is not None else None
         slots[:] = [_clear(s, standing(s), moving, at, node) for s in slots]
     goal.fill = [(slots, objs) for slots, objs in goal.fill if slots]
