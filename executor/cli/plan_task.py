@@ -19,6 +19,10 @@ goal file:
   fill:                                # slots filled by objects the planner chooses
     - {slots: "D*", objects: "cube_*"}     # globs, as in the language
     - {slots: [L1, L2, R1], type: cube}
+
+A target where an object stands at the start: an object that may fill it stays there; another
+of the goal's objects is moved away before anything arrives there (the order keeps that); an
+object the goal does not move is an error.
 """
 
 from __future__ import annotations
@@ -82,8 +86,9 @@ def explain(r) -> None:
                   f"{st.grab_s:5.1f} s grab, {st.place_s:5.1f} s the rest", file=out)  # fmt: skip
             continue
         side = lambda j: f"{j.obj} -> {j.target.label}" if j else "-"  # noqa: E731
-        print(f"{k:4d}  {side(st.left):24s} {side(st.right):24s} {st.grab_s:5.1f} s {st.grab_strategy:9s} {st.place_s:5.1f} s {st.place_strategy:10s}",
-              file=out)  # fmt: skip
+        waits = ", ".join(f"after {j.target.occupant} left {j.target.label}" for j in st.jobs if j.target.occupant)
+        print(f"{k:4d}  {side(st.left):24s} {side(st.right):24s} {st.grab_s:5.1f} s {st.grab_strategy:9s} {st.place_s:5.1f} s {st.place_strategy:10s}"
+              + (f" ({waits})" if waits else ""), file=out)  # fmt: skip
     print("validated, step by step (strategy as validate predicts it, motion from its goal configurations):", file=out)
     for p, t in zip(r.predictions, r.per_step_s, strict=True):
         print(
