@@ -49,6 +49,7 @@ def add_arguments(p) -> None:
         "tasks/scenes/panda/logo.yaml --min-cubes 4 --max-cubes 10 for the dual Panda at its scale [default: the DLR logo's scene]",
     )
     p.add_argument("--min-cubes", type=positive_int, default=10, help="[default: 10]")
+    p.add_argument("--keep", metavar="DIR", help="write the goals, their scenes and both scripts of each into DIR (kept) instead of a temporary folder")
     p.add_argument(
         "--max-cubes",
         type=positive_int,
@@ -133,8 +134,9 @@ def _run(script: Path) -> dict:
 
     report = Runner(load_task(script), RunSettings(seed=1)).run()
     t = report.totals()
+    problem = next((f"line {s.line}: {s.message}" for s in report.steps if s.status != "ok"), "")
     return {"success": report.success, "motion_s": t["execution_s"], "collisions": t["collisions"],
-            "parallel": t["by_strategy"]["parallel"]["steps"], "steps": len(report.steps)}  # fmt: skip
+            "parallel": t["by_strategy"]["parallel"]["steps"], "steps": len(report.steps), "problem": problem}  # fmt: skip
 
 
 def run(args):
@@ -146,7 +148,8 @@ def run(args):
     rows = []
     redraws = 0
     with tempfile.TemporaryDirectory(prefix="bimanual-plantask-") as tmp, Progress(args.goals, "plan-task benchmark") as bar:
-        folder = Path(tmp)
+        folder = Path(args.keep or tmp)
+        folder.mkdir(parents=True, exist_ok=True)
         for k in range(1, args.goals + 1):
             n = int(rng.integers(args.min_cubes, args.max_cubes + 1))
             for _attempt in range(6):
@@ -208,6 +211,9 @@ def _summary(rows: list[dict], args, redraws: int) -> dict:
             print(line + f"no script: {b['failed']}")
         else:
             print(line + f"{'yes' if b['success'] else 'NO':>12s} {b['motion_s']:6.1f}s | {c['motion_s'] / b['motion_s'] - 1:+17.0%}")
+        for name, x in (("CP-SAT", c), ("baseline", b)):
+            if x.get("problem"):
+                print(f"{'':13s}{name}'s run stopped at {x['problem'][:160]}")
     if done:
         c = [r["CP-SAT"] for r in done]
         pairs = [(r["CP-SAT"], r["baseline"]) for r in done if "failed" not in r["baseline"]]

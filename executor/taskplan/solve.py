@@ -405,7 +405,7 @@ def greedy(model: Model, banned_jobs: set | None = None, banned_pairs: set | Non
     def dist(o: str) -> float:
         return float(np.linalg.norm(np.array(goal.scene.object(o).pose.position[:2]) - centre))
 
-    free = {t for t in reach if any(t == s.label for slots, _ in goal.fill for s in slots) or t in {x.label for x in goal.place.values()}}
+    free = {t.label for t in goal.all_targets()}
     taken: set[str] = set()
     lists: dict[str, list[Job]] = {"left": [], "right": []}
     leaves = {t.occupant for t in goal.all_targets() if t.occupant is not None}  # what stands on a target goes first
@@ -422,23 +422,28 @@ def greedy(model: Model, banned_jobs: set | None = None, banned_pairs: set | Non
             todo += [p for p, before in first.items() if o in before and p not in seen]
         return False
 
+    fits = lambda j: j.key not in banned_jobs and (j.obj not in goal.place or goal.place[j.obj].label == j.target.label)  # noqa: E731
+    cover = _Cover([(j.obj, j.target.label) for j in [*model.jobs, *model.relays] if fits(j)], free)
+    if cover.owner is None:
+        return None
     progress = True
     while free and progress:
         progress = False
         for side in ("left", "right"):
-            options = [j for j in model.jobs if j.arm == side and j.obj not in taken and j.target.label in free and j.key not in banned_jobs
-                       and (j.obj not in goal.place or goal.place[j.obj].label == j.target.label) and not waits(j.obj, j.target)]  # fmt: skip
-            if options:
-                j = min(options, key=lambda j: (j.obj not in leaves, len(reach[j.target.label]) > 1, dist(j.obj), _natural(j.target.label)))
-                lists[side].append(j)
-                taken.add(j.obj)
-                free.discard(j.target.label)
-                if j.target.occupant is not None:
-                    first.setdefault(j.obj, set()).add(j.target.occupant)
-                progress = True
+            options = [j for j in model.jobs if j.arm == side and j.obj not in taken and j.target.label in free and fits(j) and not waits(j.obj, j.target)]
+            # nearest first, of the jobs that leave every other target a way to be filled
+            for j in sorted(options, key=lambda j: (j.obj not in leaves, len(reach.get(j.target.label, ())) > 1, dist(j.obj), _natural(j.target.label))):
+                if cover.take(j.obj, j.target.label):
+                    lists[side].append(j)
+                    taken.add(j.obj)
+                    free.discard(j.target.label)
+                    if j.target.occupant is not None:
+                        first.setdefault(j.obj, set()).add(j.target.occupant)
+                    progress = True
+                    break
     relays = []  # what neither arm takes alone: the quickest relay of an object not taken yet
     for rl in sorted(model.relays, key=lambda rl: (rl.duration_s, rl.key)):
-        if rl.target.label in free and rl.obj not in taken and rl.key not in banned_jobs:
+        if rl.target.label in free and rl.obj not in taken and fits(rl) and cover.take(rl.obj, rl.target.label):
             relays.append(Step(None, None, relay=rl))
             taken.add(rl.obj)
             free.discard(rl.target.label)
@@ -461,3 +466,35 @@ def greedy(model: Model, banned_jobs: set | None = None, banned_pairs: set | Non
         steps[k : k + 1] = [Step(st.left, None), Step(None, st.right)]
     steps, home = evaluate(model, topological(steps))
     return Plan(steps, home, longer_arm_s([j for st in steps for j in st.jobs]), "greedy: nearest pairs first")
+
+
+class _Cover:
+    """A matching of ``targets`` to different objects over ``ways`` (object, target), kept while
+    the baseline takes jobs: ``take`` commits one only where every target left keeps an object."""
+
+    def __init__(self, ways: list[tuple[str, str]], targets: set[str]) -> None:
+        self.options: dict[str, list[str]] = {}
+        for o, t in ways:
+            self.options.setdefault(t, []).append(o)
+        self.gone: set[str] = set()  # objects taken
+        owner: dict[str, str] = {}  # object -> the target it covers
+        self.owner = owner if all(self._augment(t, owner, set()) for t in sorted(targets)) else None
+
+    def _augment(self, t: str, owner: dict, seen: set) -> bool:
+        for o in self.options.get(t, []):
+            if o not in seen and o not in self.gone:
+                seen.add(o)
+                if o not in owner or self._augment(owner[o], owner, seen):
+                    owner[o] = t
+                    return True
+        return False
+
+    def take(self, obj: str, t: str) -> bool:
+        owner = {o: tt for o, tt in self.owner.items() if tt != t}  # t is filled now
+        before = owner.pop(obj, None)
+        self.gone.add(obj)
+        if before is not None and not self._augment(before, owner, set()):  # obj covered another target: it needs another object
+            self.gone.discard(obj)
+            return False
+        self.owner = owner
+        return True
