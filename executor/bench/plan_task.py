@@ -216,16 +216,19 @@ def _summary(rows: list[dict], args, redraws: int) -> dict:
                 print(f"{'':13s}{name}'s run stopped at {x['problem'][:160]}")
     if done:
         c = [r["CP-SAT"] for r in done]
-        pairs = [(r["CP-SAT"], r["baseline"]) for r in done if "failed" not in r["baseline"]]
+        # compared where both ran to success: a run that stopped early moved less
+        pairs = [(r["CP-SAT"], r["baseline"]) for r in done if "failed" not in r["baseline"] and r["baseline"]["success"] and r["CP-SAT"]["success"]]
         ok = sum(x["success"] and x["collisions"] == 0 for x in c)
         within15 = sum(abs(x["predicted_s"] / x["motion_s"] - 1) <= 0.15 for x in c if x["motion_s"])
         within10 = sum(x["motion_s"] <= 1.10 * x["bound_s"] for x in c)
         shorter = statistics.fmean(1 - x["motion_s"] / y["motion_s"] for x, y in pairs if y["motion_s"]) if pairs else float("nan")
-        figures["baseline_without_script"] = len(done) - len(pairs)
+        figures["baseline_without_script"] = sum("failed" in r["baseline"] for r in done)
+        figures["baseline_run_failed"] = sum("failed" not in r["baseline"] and not r["baseline"]["success"] for r in done)
         figures.update(goals=len(done), success=ok, predicted_within_15=within15, within_10_of_bound=within10, mean_shorter_than_baseline=shorter,
                        plan_s_median=statistics.median(x["plan_s"] for x in c))  # fmt: skip
         print(f"  CP-SAT: {ok} of {len(done)} validated and ran to success with 0 collisions; prediction within 15 % of the executed motion on "
               f"{within15}; within 10 % of the lower bound on {within10} (the issue asks >= 80 %); on average {shorter:+.1%} shorter than the "
-              f"baseline on the {len(pairs)} goals it wrote a script for (asks >= 15 %; it found none that validates on "
-              f"{len(done) - len(pairs)}); planning median {figures['plan_s_median']:.1f} s")  # fmt: skip
+              f"baseline on the {len(pairs)} goals where both ran to success (asks >= 15 %; the baseline found no script that validates on "
+              f"{figures['baseline_without_script']}, its run stopped on {figures['baseline_run_failed']}); planning median "
+              f"{figures['plan_s_median']:.1f} s")  # fmt: skip
     return figures

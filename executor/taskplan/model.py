@@ -94,6 +94,11 @@ class Model:
             return "parallel"
         return "joint" if self.combined_free(left, right, phase) else "sequential"
 
+    def ends_in_band(self, job: Job) -> bool:
+        """The empty hand stands inside the shared band after the job's place: the step after it
+        cannot be parallel (a place in the band only with the object's footprint leaves it outside)."""
+        return not self.regions.disjoint(job.arm, job.place_y, 0.0)
+
     def in_band(self, job: Job) -> bool:
         """The job's grasp or place lies in the shared band: its steps cannot be parallel."""
         radius = self.goal.scene.object(job.obj).type.footprint_radius

@@ -162,16 +162,17 @@ def assign_and_pair(model: Model, seed: int, banned_jobs: set, banned_pairs: set
                 continue
             g, gs = model.step_s(jl, jr, "grab")
             p, ps = model.step_s(jl, jr, "place")
-            shared = gs != "parallel" or ps != "parallel"  # it leaves an arm in the band: the next step is not parallel either
+            shared = gs != "parallel" or ps != "parallel"
+            stays = model.ends_in_band(jl) or model.ends_in_band(jr)  # it leaves an arm in the band: the next step is not parallel either
             y[tl, tr] = m.NewBoolVar(f"y{tl}_{tr}")
-            cost[tl, tr] = _ms((g + p) * (NOT_PARALLEL_FACTOR if shared else 1.0) + (BAND_EXIT_S if shared else 0.0))
+            cost[tl, tr] = _ms((g + p) * (NOT_PARALLEL_FACTOR if shared else 1.0) + (BAND_EXIT_S if stays else 0.0))
             m.AddImplication(y[tl, tr], z["left", tl])
             m.AddImplication(y[tl, tr], z["right", tr])
     single = {}
     for (arm, t), j in typical.items():
         partners = [v for (tl, tr), v in y.items() if (tl if arm == "left" else tr) == t]
         m.Add(sum(partners) <= z[arm, t])
-        single[arm, t] = _ms(j.duration_s + (BAND_EXIT_S if model.in_band(j) else 0.0)) * (z[arm, t] - sum(partners))
+        single[arm, t] = _ms(j.duration_s + (BAND_EXIT_S if model.ends_in_band(j) else 0.0)) * (z[arm, t] - sum(partners))
     stands_on = {t.occupant: t.label for t in model.goal.all_targets() if t.occupant is not None}
     for i, j in enumerate(jobs):  # a pair cannot put one object where the other stood: it must have left before
         if j.obj in stands_on:
