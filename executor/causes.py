@@ -53,7 +53,7 @@ def explain(
         at = q.copy()
         at[idx] = goal.configuration
         name = f"the start configuration '{start_name}'" if op.kind is OpKind.HOME else f"configuration '{op.configuration}'"
-        return Failure(f"{op.describe()}: {name} collides: {_pairs(chk.contacts(at))}", _obstacle_hint(side, chk, at, last_act))
+        return Failure(f"{op.describe()}: {name} collides: {named_contacts(chk.contacts(at))}", _obstacle_hint(side, chk, at, last_act))
     tried = (f"tried: {'; '.join(goal.preference)}",) if goal.preference else ()
     if not any_ik:
         return Failure(f"{op.describe()}: out of reach: no IK solution", _reach_hint(op, goal, q, ik, chk), tried)
@@ -64,10 +64,10 @@ def explain(
     at[idx] = sol
     contacts = chk.contacts(at)
     hint = _obstacle_hint(side, chk, at, last_act)
-    return Failure(f"{op.describe()}: every IK solution collides; the nearest: {_pairs(contacts)}", hint, tried)
+    return Failure(f"{op.describe()}: every IK solution collides; the nearest: {named_contacts(contacts)}", hint, tried)
 
 
-def _pairs(contacts: list[Contact]) -> str:
+def named_contacts(contacts: list[Contact]) -> str:
     if not contacts:
         return "no contact at its nearest solution (the others collide)"
     more = len(contacts) - CONTACTS_NAMED

@@ -17,7 +17,7 @@ import numpy as np
 
 from dsl.errors import Diagnostic
 from dsl.graph import Op, OpGraph, OpKind, Step
-from executor.causes import explain
+from executor.causes import explain, named_contacts
 from executor.classify import ArmSituation, Decision, Strategy, classify
 from executor.goals import ArmGoal, arm_goal, carried_radius, target_pose
 from executor.regions import regions_for
@@ -123,6 +123,7 @@ class SequentialPlan:
     plan_world: World  # after the first arm's operation (it stands at its goal)
     second_world: World  # the first arm at its retreat, its object where it will be
     second_goal: ArmGoal
+    retreat_blocked: str = ""  # no free retreat pose, and back where it started collides: what with (the run would fail there)
 
 
 def sequential_plan(
@@ -161,11 +162,17 @@ def sequential_plan(
     chk = checkers.get(plan_world.state, wall=False, moving=[spec.arm(a.arm).group], allowed=retreat_allowed)
     found, _ = solve_goal(ik, plan_world, retreat_goal, chk, k=1)
     retreat_q = found[0] if found else world.q[spec.indices(spec.arm(a.arm).group)].copy()  # none: back to where it started
+    blocked = ""
+    if not found:  # ... holding what it just took, where another object may stand by now
+        back = plan_world.q.copy()
+        back[spec.indices(spec.arm(a.arm).group)] = retreat_q
+        if not chk.is_free(back):
+            blocked = named_contacts(chk.contacts(back))
     b_world = plan_world.fork()
     b_world.released.pop(a.arm, None)
     b_world.q[spec.indices(spec.arm(a.arm).group)] = retreat_q
     b_goal = arm_goal(b, spec, scene, b_world.state, b_world.q, start_q, kin, regions)
-    return SequentialPlan(a, b, a_q, retreat_q, retreat_goal, retreat_allowed, plan_world, b_world, b_goal)
+    return SequentialPlan(a, b, a_q, retreat_q, retreat_goal, retreat_allowed, plan_world, b_world, b_goal, blocked)
 
 
 def decide(
@@ -406,6 +413,11 @@ class _Predictor:
     def _sequential(self, step: Step, seq: SequentialPlan, decision: Decision, chosen) -> StepPrediction:
         """The second arm's goal in the world where the first stands at its retreat; the world follows both."""
         spec, w2 = self.spec, seq.second_world
+        if seq.retreat_blocked:
+            self.diags.append(Diagnostic(seq.first.span, f"{seq.first.describe()}: the {seq.first.arm} arm goes first (sequential), then finds no "
+                                         f"free retreat out of the shared band, and back where it started it collides: {seq.retreat_blocked}",
+                                         "pair this with another operation, or give the other arm this step alone"))  # fmt: skip
+            return StepPrediction(step, decision, chosen, False)
         b_chk = self.checkers.get(w2.state, wall=False, moving=[spec.arm(seq.second.arm).group],
                                   allowed=seq.second_goal.allowed + w2.contact_allowances())  # fmt: skip
         found, any_ik = solve_goal(self.ik, w2, seq.second_goal, b_chk, k=1)
