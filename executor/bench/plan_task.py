@@ -49,6 +49,9 @@ def add_arguments(p) -> None:
         "tasks/scenes/panda/logo.yaml --min-cubes 4 --max-cubes 10 for the dual Panda at its scale [default: the DLR logo's scene]",
     )
     p.add_argument("--min-cubes", type=positive_int, default=10, help="[default: 10]")
+    p.add_argument("--colours", type=int, choices=(1, 2), default=2,
+                   help="2: red and blue cubes, each colour to its own slots (beyond 30 cubes some slots lie on cubes of the other "
+                   "colour); 1: any cube to any slot, as before 2026-12-22 (at most 30 cubes here) [default: 2]")  # fmt: skip
     p.add_argument("--keep", metavar="DIR", help="write the goals, their scenes and both scripts of each into DIR (kept) instead of a temporary folder")
     p.add_argument(
         "--max-cubes",
@@ -82,40 +85,45 @@ def _grid(areas=AREAS) -> list[tuple[float, float]]:
     return sorted(set(pts))
 
 
-def make_goal(folder: Path, k: int, n: int, rng: np.random.Generator, scene_file: Path = DEFAULT_SCENE) -> Path:
+PREFIX = {"red": "R", "blue": "B", "cube": "S"}  # a colour's cubes and its slots' names
+
+
+def make_goal(folder: Path, k: int, n: int, rng: np.random.Generator, scene_file: Path = DEFAULT_SCENE, colours: int = 2) -> Path:
     """Goal k: n cubes of two colours (red_*, blue_*, every other one) at random grid points and
     n slots (R*, B*: as many of each colour as its cubes), "fill each colour's slots with its
     cubes". The slots lie at the other grid points; where there are fewer than n of those, the
     rest lie where cubes of the other colour stand at the start -- the goal's order then
-    matters: such a cube must leave before its spot's new cube arrives."""
+    matters: such a cube must leave before its spot's new cube arrives. ``colours`` 1: cube_*
+    into S* (any cube to any slot; the slots never where a cube stands)."""
     base = yaml.safe_load(Path(scene_file).read_text())
     pts = _grid(_areas(scene_file))
     overlap = max(0, 2 * n - len(pts))
-    if n > len(pts) or (overlap + 1) // 2 > n // 2:
-        raise InputError(f"{n} cubes on {len(pts)} grid points of {scene_file}: ask for fewer (--max-cubes)")
+    if n > len(pts) or (overlap + 1) // 2 > n // 2 or (overlap and colours == 1):
+        raise InputError(f"{n} cubes in {colours} colour(s) on {len(pts)} grid points of {scene_file}: ask for fewer (--max-cubes)")
     z = _top(scene_file)
     pick = rng.permutation(len(pts))
     starts, free = [pts[i] for i in pick[:n]], [pts[i] for i in pick[n : 2 * n]]
-    colour = ["red" if i % 2 == 0 else "blue" for i in range(n)]
+    names = ("red", "blue") if colours == 2 else ("cube",)
+    colour = [names[i % len(names)] for i in range(n)]
     slots = [("blue" if colour[i] == "red" else "red", starts[i]) for i in range(overlap)]  # on a cube of the other colour
-    for c in ("red", "blue"):
+    for c in names:
         slots += [(c, None)] * (colour.count(c) - sum(sc == c for sc, _ in slots))
     slots[overlap:] = [(c, free[i]) for i, (c, _) in enumerate(slots[overlap:])]
-    base.update(name=f"random_goal_{k}", description=f"plan-task bench goal {k}: {n} cubes, each colour to its slots")
-    names = {"red": 0, "blue": 0}
+    base.update(name=f"random_goal_{k}", description=f"plan-task bench goal {k}: {n} cubes" + (", each colour to its slots" if colours == 2 else ""))
+    count = dict.fromkeys(names, 0)
     base["objects"] = []
     for c, (x, y) in zip(colour, starts, strict=True):
-        names[c] += 1
-        base["objects"].append({"name": f"{c}_{names[c]}", "type": "cube", "pose": {"x": x, "y": y, "z": z, "yaw": round(float(rng.uniform(0, 90)), 1)}})
-    names = {"red": 0, "blue": 0}
+        count[c] += 1
+        base["objects"].append({"name": f"{c}_{count[c]}", "type": "cube", "pose": {"x": x, "y": y, "z": z, "yaw": round(float(rng.uniform(0, 90)), 1)}})
+    count = dict.fromkeys(names, 0)
     base["slots"] = []
     for c, (x, y) in slots:
-        names[c] += 1
-        base["slots"].append({"name": f"{c[0].upper()}{names[c]}", "pose": {"x": x, "y": y, "z": z}})
+        count[c] += 1
+        base["slots"].append({"name": f"{PREFIX[c]}{count[c]}", "pose": {"x": x, "y": y, "z": z}})
     scene = folder / f"goal_{k}_scene.yaml"
     scene.write_text(yaml.safe_dump(base, sort_keys=False))
     goal = folder / f"goal_{k}.yaml"
-    fill = [{"slots": "R*", "objects": "red_*"}, {"slots": "B*", "objects": "blue_*"}]
+    fill = [{"slots": f"{PREFIX[c]}*", "objects": f"{c}_*"} for c in names]
     goal.write_text(yaml.safe_dump({"scene": scene.name, "start": base.get("start"), "fill": fill}))
     return goal
 
@@ -153,7 +161,7 @@ def run(args):
         for k in range(1, args.goals + 1):
             n = int(rng.integers(args.min_cubes, args.max_cubes + 1))
             for _attempt in range(6):
-                goal = make_goal(folder, k, n, rng, Path(args.scene))
+                goal = make_goal(folder, k, n, rng, Path(args.scene), args.colours)
                 try:
                     planned = {"CP-SAT": plan_task(goal, folder / f"goal_{k}_CP-SAT.task")}
                 except GoalError as exc:
@@ -194,7 +202,7 @@ def _summary(rows: list[dict], args, redraws: int) -> dict:
     """The benchmark's table, one row per goal, and its figures."""
     figures: dict = {}
     done = [r for r in rows if not r["skipped"]]
-    print(f"plan-task benchmark: {len(done)} random goals of {args.min_cubes}-{args.max_cubes} cubes on the supports of {Path(args.scene).name} (seed {args.seed or 1}); "
+    print(f"plan-task benchmark: {len(done)} random goals of {args.min_cubes}-{args.max_cubes} cubes in {args.colours} colour(s) on the supports of {Path(args.scene).name} (seed {args.seed or 1}); "
           f"executed in the kinematic simulator; {redraws} goals drawn again (a cube or slot out of reach, or no assignment covering every slot)")  # fmt: skip
     print(f"  {'goal':>4s} {'cubes':>5s} | {'CP-SAT: ok':>10s} {'motion':>7s} {'pred.':>6s} {'err':>5s} {'bound':>6s} {'gap':>5s} {'plan':>6s} | "
           f"{'baseline: ok':>12s} {'motion':>7s} | {'CP-SAT vs baseline':>18s}")  # fmt: skip
