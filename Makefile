@@ -59,7 +59,7 @@ test: pyc browser
 	$(BIN)/ruff check .
 	$(BIN)/python -m pytest; rc=$$?; if [ $$rc -eq 5 ]; then echo "pytest collected no tests" >&2; exit 1; fi; exit $$rc
 
-# The figures quoted in the README (about 50 minutes on 2 cores: bench thesis --runs 100 takes ~10, bench plan-task ~8, bench relays ~6), its pictures and docs/THESIS.md.
+# The figures quoted in the README (about an hour on 2 cores: bench thesis --runs 100 takes ~10, bench plan-task ~13 (10-40 cubes) and ~8 (one colour), bench relays ~6), its pictures and docs/THESIS.md.
 bench: pyc browser
 	$(BIN)/bimanual bench ik --json bench_ik.json
 	$(BIN)/bimanual bench ik --robot panda_dual --json bench_ik_panda.json
@@ -77,6 +77,8 @@ bench: pyc browser
 	$(BIN)/bimanual bench thesis --runs 100 --markdown docs/THESIS.md --json bench_thesis.json
 	$(BIN)/bimanual bench plan-task --json bench_plan_task.json
 	$(BIN)/bimanual bench plan-task --seed 1 --scene tasks/scenes/panda/logo.yaml --min-cubes 4 --max-cubes 10 --json bench_plan_task_panda.json
+	$(BIN)/bimanual bench plan-task --seed 1 --colours 1 --max-cubes 30 --json bench_plan_task_one_colour.json
+	$(BIN)/bimanual bench plan-task --seed 1 --colours 1 --scene tasks/scenes/panda/logo.yaml --min-cubes 4 --max-cubes 10 --json bench_plan_task_panda_one_colour.json
 	$(BIN)/bimanual bench relays --seed 1 --goals 10 --json bench_relays.json
 	$(BIN)/bimanual bench relays --seed 1 --goals 10 --scene tasks/scenes/panda/logo.yaml --json bench_relays_panda.json
 	$(BIN)/bimanual bench planning --runs 20 --collision fast+compiled --cases one_arm_table,obstacles_case1,obstacles_case2,obstacles_case3,obstacles_case4,shelf,cubes_14dof_transfer --json bench_planning_compiled.json
