@@ -11,7 +11,12 @@ fixed seed and a deterministic time limit.
    where they must be sequential, more where an arm ends in the shared band (the next step
    cannot be parallel) -- a job without a partner runs alone; minimise the sum.
 3. Order: the pairs in the order that makes each next transit shortest from where the arms
-   stand (nearest first); the predicted durations follow the arms from step to step.
+   stand (nearest first), each after the steps that move away what stands on its targets; the
+   predicted durations follow the arms from step to step.
+
+An object standing on a target at the start must move (stage 1 and 2), never in the pair that
+fills its spot, and steps that would wait for each other in a ring are cut from stage 2's
+model, which is solved again.
 """
 
 from __future__ import annotations
@@ -271,7 +276,8 @@ def order(model: Model, steps: list[Step]) -> tuple[list[Step], float]:
     """Stage 3: the pairs that can run in parallel first (an arm that ends a step inside the
     shared band makes the next step non-parallel too), the others after them; within each,
     the farthest targets first -- an object put down near the robot first would stand in the
-    way of the hand carrying the next one past it (the precedence of 23.2)."""
+    way of the hand carrying the next one past it (the precedence of 23.2); a step whose target
+    another object stands on comes after the step that moves that one away (``topological``)."""
     spec, kin = model.spec, model.kin
     mount = {s: kin.frame_pose(model.q0, spec.arm(s).mount).translation[:2] for s in spec.arms}
 
