@@ -227,24 +227,42 @@ def restricted(model: Model, way: str) -> Model:
 
 
 def _coverable(goal: Goal, jobs) -> bool:
-    """Whether the jobs can cover every target with different objects (a bipartite matching,
-    augmenting paths; every `place` object only its own target)."""
-    options: dict[str, list[str]] = {}
-    for j in jobs:
-        if j.obj not in goal.place or goal.place[j.obj].label == j.target.label:
-            options.setdefault(j.target.label, []).append(j.obj)
-    owner: dict[str, str] = {}  # object -> the target it covers
+    """Whether the jobs can cover every target with different objects (every `place` object only its own target)."""
+    ways = [(j.obj, j.target.label) for j in jobs if j.obj not in goal.place or goal.place[j.obj].label == j.target.label]
+    return Cover(ways, {t.label for t in goal.all_targets()}).owner is not None
 
-    def cover(t: str, seen: set) -> bool:
-        for o in options.get(t, []):
-            if o not in seen:
+
+class Cover:
+    """A matching of ``targets`` to different objects over ``ways`` (object, target): augmenting
+    paths; ``owner`` None where none covers them all. The baseline keeps it while it takes jobs:
+    ``take`` commits one only where every target left keeps an object."""
+
+    def __init__(self, ways: list[tuple[str, str]], targets: set[str]) -> None:
+        self.options: dict[str, list[str]] = {}
+        for o, t in ways:
+            self.options.setdefault(t, []).append(o)
+        self.gone: set[str] = set()  # objects taken
+        owner: dict[str, str] = {}  # object -> the target it covers
+        self.owner = owner if all(self._augment(t, owner, set()) for t in sorted(targets)) else None
+
+    def _augment(self, t: str, owner: dict, seen: set) -> bool:
+        for o in self.options.get(t, []):
+            if o not in seen and o not in self.gone:
                 seen.add(o)
-                if o not in owner or cover(owner[o], seen):
+                if o not in owner or self._augment(owner[o], owner, seen):
                     owner[o] = t
                     return True
         return False
 
-    return all(cover(t.label, set()) for t in goal.all_targets())
+    def take(self, obj: str, t: str) -> bool:
+        owner = {o: tt for o, tt in self.owner.items() if tt != t}  # t is filled now
+        before = owner.pop(obj, None)
+        self.gone.add(obj)
+        if before is not None and not self._augment(before, owner, set()):  # obj covered another target: it needs another object
+            self.gone.discard(obj)
+            return False
+        self.owner = owner
+        return True
 
 
 def mover(spec: RobotSpec):

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from executor.taskplan.goal import _natural
-from executor.taskplan.model import Job, Model, longer_arm_s, mover
+from executor.taskplan.model import Cover, Job, Model, longer_arm_s, mover
 from executor.taskplan.relay import Relay
 
 #: a pair whose steps cannot run in parallel costs this much more in the pairing: its joint
@@ -430,7 +430,7 @@ def greedy(model: Model, banned_jobs: set | None = None, banned_pairs: set | Non
         return False
 
     fits = lambda j: j.key not in banned_jobs and (j.obj not in goal.place or goal.place[j.obj].label == j.target.label)  # noqa: E731
-    cover = _Cover([(j.obj, j.target.label) for j in [*model.jobs, *model.relays] if fits(j)], free)
+    cover = Cover([(j.obj, j.target.label) for j in [*model.jobs, *model.relays] if fits(j)], free)
     if cover.owner is None:
         return None
     progress = True
@@ -474,34 +474,3 @@ def greedy(model: Model, banned_jobs: set | None = None, banned_pairs: set | Non
     steps, home = evaluate(model, topological(steps))
     return Plan(steps, home, longer_arm_s([j for st in steps for j in st.jobs]), "greedy: nearest pairs first")
 
-
-class _Cover:
-    """A matching of ``targets`` to different objects over ``ways`` (object, target), kept while
-    the baseline takes jobs: ``take`` commits one only where every target left keeps an object."""
-
-    def __init__(self, ways: list[tuple[str, str]], targets: set[str]) -> None:
-        self.options: dict[str, list[str]] = {}
-        for o, t in ways:
-            self.options.setdefault(t, []).append(o)
-        self.gone: set[str] = set()  # objects taken
-        owner: dict[str, str] = {}  # object -> the target it covers
-        self.owner = owner if all(self._augment(t, owner, set()) for t in sorted(targets)) else None
-
-    def _augment(self, t: str, owner: dict, seen: set) -> bool:
-        for o in self.options.get(t, []):
-            if o not in seen and o not in self.gone:
-                seen.add(o)
-                if o not in owner or self._augment(owner[o], owner, seen):
-                    owner[o] = t
-                    return True
-        return False
-
-    def take(self, obj: str, t: str) -> bool:
-        owner = {o: tt for o, tt in self.owner.items() if tt != t}  # t is filled now
-        before = owner.pop(obj, None)
-        self.gone.add(obj)
-        if before is not None and not self._augment(before, owner, set()):  # obj covered another target: it needs another object
-            self.gone.discard(obj)
-            return False
-        self.owner = owner
-        return True
