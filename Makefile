@@ -22,10 +22,17 @@ $(AOT): $(STAMP) robots/srs_kernel.py robots/srs_aot.py
 	$(BIN)/python -m robots.srs_aot
 	@touch $(AOT)
 
+# The fast core's SIMD lanes (robots/lanes.c, issue 24) built for this processor: edges are
+# then checked 8 states at a time. Without a C compiler this only warns; edges go state by state.
+LANES_LIB := $(VENV)/.lanes
+$(LANES_LIB): $(STAMP) robots/lanes.c robots/fast_lanes.py
+	$(BIN)/python -m robots.fast_lanes
+	@touch $(LANES_LIB)
+
 # numba's cache of a compiled function is checked against that function's own file only: a
 # kernel that calls another module's (fast_edge -> fast_kernel, lift_kernel -> fast_edge and
 # dls_kernel) would keep running the old callee. When any kernel changes, every cached one goes.
-KERNELS := robots/fast_kernel.py robots/fast_edge.py robots/dls_kernel.py robots/srs_kernel.py planners/lift_kernel.py
+KERNELS := robots/fast_kernel.py robots/fast_edge.py robots/fast_lanes.py robots/dls_kernel.py robots/srs_kernel.py planners/lift_kernel.py
 NUMBA_STAMP := $(VENV)/.kernels
 $(NUMBA_STAMP): $(STAMP) $(KERNELS)
 	@find robots planners \( -name '*.nbi' -o -name '*.nbc' \) -delete
@@ -33,7 +40,7 @@ $(NUMBA_STAMP): $(STAMP) $(KERNELS)
 
 # Byte-code of our own modules, written once here: where PYTHONDONTWRITEBYTECODE is set
 # every command would otherwise compile them anew (~40 ms of each start-up).
-pyc: $(AOT) $(NUMBA_STAMP)
+pyc: $(AOT) $(NUMBA_STAMP) $(LANES_LIB)
 	@$(BIN)/python -m compileall -q dsl executor planners robots
 
 # The main job: the DLR logo task of thesis 6.3, validated, planned, executed, reported,

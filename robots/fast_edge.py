@@ -20,21 +20,25 @@ from __future__ import annotations
 import math
 
 from robots import fast_kernel as K
+from robots import fast_lanes as FL
 from robots.dls_kernel import _rotation as _rot
 from robots.jit import njit
 
 # world slots: floats
 (F_JR, F_JP, F_JAXIS, F_GR, F_GP, F_G, F_GRID, F_OR, F_OP, F_LO, F_HI, F_TMP) = range(12)
 # world slots: integers
-(I_PARENTS, I_JTYPE, I_JQ, I_GJOINT, I_MOVING, I_MMPAIRS, I_CELLS, I_ITEMS, I_STAMP, I_TOKEN, I_CHECKED, I_LAST) = range(12, 24)
-WORLD = (12, 24)  # a world pack: float slots, all slots
-# plan slots: floats
-(P_PRER, P_PREP, P_AR, P_AP, P_RELR, P_RELP, P_GLO, P_GHI, P_TLO, P_THI, P_FIXQ) = range(11)
+(I_PARENTS, I_JTYPE, I_JQ, I_GJOINT, I_MOVING, I_MMPAIRS, I_CELLS, I_ITEMS, I_STAMP, I_TOKEN, I_CHECKED, I_LAST, I_LANES) = range(12, 25)
+WORLD = (12, 25)  # a world pack: float slots, all slots
+# I_LANES: [1: edges of MIN_STATES states or more go through robots/fast_lanes.py; 0: state by state]
+# plan slots: floats (P_L .. P_LA: the lanes' rows, robots/fast_lanes.py)
+(P_PRER, P_PREP, P_AR, P_AP, P_RELR, P_RELP, P_GLO, P_GHI, P_TLO, P_THI, P_FIXQ, P_L, P_LB, P_LT, P_LA) = range(15)
 # plan slots: integers
 (Q_COLS, Q_ANC_JOINT, Q_ANC_COL, Q_ANC_PAR, Q_GRP_START, Q_GRP_ITEMS, Q_TREE_START, Q_TREE_ITEMS, Q_ONCE, Q_GP, Q_GP_START, Q_GP_ITEMS,
- Q_STILL, Q_FIXED, Q_STATE) = range(11, 26)  # fmt: skip
-PLAN = (11, 26)  # a plan pack: float slots, all slots
-# Q_STATE: [the plan's id, 1 when its set-up is current, 1 when what it checks once is free]
+ Q_STILL, Q_FIXED, Q_STATE, Q_SLOT) = range(15, 31)  # fmt: skip
+PLAN = (15, 31)  # a plan pack: float slots, all slots
+# Q_STATE: [the plan's id, 1 when its set-up is current, 1 when what it checks once is free,
+#           1 when the still geometries' lane rows are current]
+# Q_SLOT: each geometry's lane row (the grouped ones in grp_items' order, then the still ones; -1: static)
 
 # The edge kernel (_set_up, edge_free, polyline_free) is compiled by a call after each
 # definition rather than by a decorator: mutmut leaves decorated functions alone, and `make
@@ -84,6 +88,12 @@ def _empty(lo, hi, k):
     for a in range(3):
         lo[k, a] = math.inf
         hi[k, a] = -math.inf
+
+
+@njit(cache=True)
+def _fl(F, N, s, cols):
+    o, n = N[2 * s], N[2 * s + 1]
+    return F[o : o + cols * FL.LANES * n].reshape((n, cols, FL.LANES))
 
 
 @njit(cache=True)
@@ -177,37 +187,11 @@ def _set_up(qa, q_full, F, N, B, PF, PN):
 _set_up = njit(cache=True)(_set_up)  # pragma: no mutate
 
 
-def edge_free(qa, qb, q_full, resolution, F, N, B, PF, PN, skip_start=False):
-    """Every state of the edge qa -> qb free: n + 1 states, n = ceil(|qb - qa| / resolution), the
-    Euclidean length as OMPL's motion validator and planners.smoothing.segment_states measure it,
-    so that both back-ends check the very same states (at least 1; a single state when
-    resolution <= 0), in bisection order, stopping at the first collision. qa, qb: values of the
-    plan's columns of pinocchio's q (the rest from q_full). ``skip_start``: qa is known free (the
-    end of the edge before it, in a polyline) and is not checked again."""
-    jtype, jaxis = _i1(N, I_JTYPE), _f3(F, N, F_JAXIS)
-    G, grid, cells, items, stamp, token = _world(F, N)
-    lo, hi, tmp, checked, last = _f3(F, N, F_LO), _f3(F, N, F_HI), _f33(F, N, F_TMP), _i1(N, I_CHECKED), _i1(N, I_LAST)
-    m = G.shape[0]
-    active = B.reshape((m, m))
-    cols, anc_joint, anc_col, anc_par = _i1(PN, Q_COLS), _i1(PN, Q_ANC_JOINT), _i1(PN, Q_ANC_COL), _i1(PN, Q_ANC_PAR)
-    grp_start, grp_items, tree_start, tree_items = _i1(PN, Q_GRP_START), _i1(PN, Q_GRP_ITEMS), _i1(PN, Q_TREE_START), _i1(PN, Q_TREE_ITEMS)
-    gpairs, gp_start, gp_items = _i2(PN, Q_GP), _i1(PN, Q_GP_START), _i2(PN, Q_GP_ITEMS)
-    preR, prep, aR, ap = _f33(PF, PN, P_PRER), _f3(PF, PN, P_PREP), _f33(PF, PN, P_AR), _f3(PF, PN, P_AP)
-    relR, relp = _f33(PF, PN, P_RELR), _f3(PF, PN, P_RELP)
-    glo, ghi, tlo, thi = _f3(PF, PN, P_GLO), _f3(PF, PN, P_GHI), _f3(PF, PN, P_TLO), _f3(PF, PN, P_THI)
-    fixed, fixq, state = _i1(PN, Q_FIXED), _f1(PF, PN, P_FIXQ), _i1(PN, Q_STATE)
-    na, nt = anc_joint.shape[0], tree_start.shape[0] - 1
-    rot = tmp[2]
-    base = tmp[3]
-    vec = tmp[5, 0]
-
-    span = 0.0
-    for i in range(cols.shape[0]):
-        span += (qb[i] - qa[i]) ** 2
-    n_steps = 0 if resolution <= 0.0 else max(1, math.ceil(math.sqrt(span) / resolution))
-
-    # The set-up depends only on the joints the edge does not move: done again only when they
-    # changed or another plan used the world's scratch since.
+@njit(cache=True)
+def _ready(qa, q_full, F, N, B, PF, PN):
+    """The plan's set-up current (done again only when the joints the edge does not move
+    changed or another plan used the world's scratch since) and free."""
+    fixed, fixq, state, last = _i1(PN, Q_FIXED), _f1(PF, PN, P_FIXQ), _i1(PN, Q_STATE), _i1(N, I_LAST)
     current = last[0] == state[0] and state[1] == 1
     if current:
         for x in range(fixed.shape[0]):
@@ -220,9 +204,56 @@ def edge_free(qa, qb, q_full, resolution, F, N, B, PF, PN, skip_start=False):
         last[0] = state[0]
         state[1] = 1
         state[2] = 1 if _set_up(qa, q_full, F, N, B, PF, PN) else 0
-    if state[2] == 0:
+        state[3] = 0
+    return state[2] == 1
+
+
+def edge_free(qa, qb, q_full, resolution, F, N, B, PF, PN, skip_start=False):
+    """Every state of the edge qa -> qb free: n + 1 states, n = ceil(|qb - qa| / resolution), the
+    Euclidean length as OMPL's motion validator and planners.smoothing.segment_states measure it,
+    so that both back-ends check the very same states (at least 1; a single state when
+    resolution <= 0), in bisection order, stopping at the first collision. qa, qb: values of the
+    plan's columns of pinocchio's q (the rest from q_full). ``skip_start``: qa is known free (the
+    end of the edge before it, in a polyline) and is not checked again."""
+    jtype, jaxis = _i1(N, I_JTYPE), _f3(F, N, F_JAXIS)
+    G, grid, cells, items, stamp, token = _world(F, N)
+    lo, hi, tmp, checked = _f3(F, N, F_LO), _f3(F, N, F_HI), _f33(F, N, F_TMP), _i1(N, I_CHECKED)
+    m = G.shape[0]
+    active = B.reshape((m, m))
+    cols, anc_joint, anc_col, anc_par = _i1(PN, Q_COLS), _i1(PN, Q_ANC_JOINT), _i1(PN, Q_ANC_COL), _i1(PN, Q_ANC_PAR)
+    grp_start, grp_items, tree_start, tree_items = _i1(PN, Q_GRP_START), _i1(PN, Q_GRP_ITEMS), _i1(PN, Q_TREE_START), _i1(PN, Q_TREE_ITEMS)
+    gpairs, gp_start, gp_items = _i2(PN, Q_GP), _i1(PN, Q_GP_START), _i2(PN, Q_GP_ITEMS)
+    preR, prep, aR, ap = _f33(PF, PN, P_PRER), _f3(PF, PN, P_PREP), _f33(PF, PN, P_AR), _f3(PF, PN, P_AP)
+    relR, relp = _f33(PF, PN, P_RELR), _f3(PF, PN, P_RELP)
+    glo, ghi, tlo, thi = _f3(PF, PN, P_GLO), _f3(PF, PN, P_GHI), _f3(PF, PN, P_TLO), _f3(PF, PN, P_THI)
+    state = _i1(PN, Q_STATE)
+    na, nt = anc_joint.shape[0], tree_start.shape[0] - 1
+    rot = tmp[2]
+    base = tmp[3]
+    vec = tmp[5, 0]
+
+    span = 0.0
+    for i in range(cols.shape[0]):
+        span += (qb[i] - qa[i]) ** 2
+    n_steps = 0 if resolution <= 0.0 else max(1, math.ceil(math.sqrt(span) / resolution))
+
+    if not _ready(qa, q_full, F, N, B, PF, PN):
         checked[0] += 1
         return False
+    if n_steps + 1 >= FL.MIN_STATES and _i1(N, I_LANES)[0] != 0:  # robots/fast_lanes.py
+        L, LB = _fl(PF, PN, P_L, FL.L_COLS), _fl(PF, PN, P_LB, 6)
+        if state[3] == 0:
+            FL.fill_still(G, lo, hi, _i1(PN, Q_STILL), grp_start[na], L, LB, glo, ghi, na)
+            state[3] = 1
+        free, n = FL.edge_lanes(
+            qa, qb, n_steps, skip_start, jtype, jaxis, G, lo, hi, grid, cells, items, stamp, token, active,
+            anc_joint, anc_col, anc_par, grp_start, grp_items, tree_start, tree_items, gpairs, gp_start, gp_items,
+            preR, prep, relR, relp, _i1(PN, Q_SLOT), L, LB, _fl(PF, PN, P_LT, 6), _fl(PF, PN, P_LA, 12),
+        )  # fmt: skip
+        checked[0] += n
+        if free >= 0:
+            return free == 1
+        # more candidates than a batch holds (a dense clutter): state by state from the start
 
     steps = K.bisection_order(n_steps)
     for st in range(steps.shape[0]):

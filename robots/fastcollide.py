@@ -24,6 +24,7 @@ import numpy as np
 
 from robots import fast_edge as FE
 from robots import fast_kernel as K
+from robots import fast_lanes as FL
 from robots.collision import TOUCH_TOLERANCE_M, CollisionChecker
 
 _REVOLUTE = {"JointModelRX": (1.0, 0.0, 0.0), "JointModelRY": (0.0, 1.0, 0.0), "JointModelRZ": (0.0, 0.0, 1.0)}
@@ -76,8 +77,9 @@ def _chain(model) -> _Chain:
 class FastChecker:
     """The fast twin of a coal :class:`CollisionChecker` (call :meth:`refresh` after it retargets)."""
 
-    def __init__(self, checker: CollisionChecker) -> None:
+    def __init__(self, checker: CollisionChecker, lanes: bool = True) -> None:
         self.ref = checker
+        self._lanes = lanes and FL.AVAILABLE  # without the built library: state by state
         self.chain = _chain(checker.model)
         mj = checker._moving_joints  # is_free's columns: the joints the checker's groups move (None: all)
         names = checker.spec.joint_names
@@ -159,7 +161,8 @@ class FastChecker:
         self.F, self.N = _pack(
             [c.R, c.p, c.axis, self.gR, self.gp, self.G, self.grid, np.zeros((nj, 3, 3)), np.zeros((nj, 3)), self.lo, self.hi, np.zeros((8, 3, 3))],
             [c.parents, c.type, c.q, self.gjoint, self.moving.astype(np.int64), self.mm_pairs, self.cells, self.items,
-             np.zeros(m, dtype=np.int64), np.zeros(1, dtype=np.int64), np.zeros(1, dtype=np.int64), np.zeros(1, dtype=np.int64)],
+             np.zeros(m, dtype=np.int64), np.zeros(1, dtype=np.int64), np.zeros(1, dtype=np.int64), np.zeros(1, dtype=np.int64),
+             np.array([int(self._lanes)], dtype=np.int64)],
             FE.WORLD,
         )  # fmt: skip
         self.B = np.ascontiguousarray(self.active_pair.astype(np.uint8).ravel())
@@ -241,15 +244,21 @@ class FastChecker:
         pairs2 = lambda rows: np.array(rows, dtype=np.int64).reshape(-1, 2)  # noqa: E731
         z33, z3 = np.zeros((na, 3, 3)), np.zeros((na, 3))
         fixed = np.array([v for v in range(self.ref.model.nq) if v not in col_of], dtype=np.int64)
+        still = np.flatnonzero(grp == na)
+        slot = np.full(m, -1, dtype=np.int64)  # each geometry's lane row (robots/fast_lanes.py)
+        grouped = np.concatenate([*members, still]).astype(np.int64)
+        slot[grouped] = np.arange(len(grouped))
+        lanes = lambda n, cols: np.zeros((n, cols, FL.LANES))  # noqa: E731
         return _pack(
             [z33, z3, z33, z3, np.zeros((m, 3, 3)), np.zeros((m, 3)), np.zeros((na + 1, 3)), np.zeros((na + 1, 3)),
-             np.zeros((len(roots), 3)), np.zeros((len(roots), 3)), np.zeros(len(fixed))],
+             np.zeros((len(roots), 3)), np.zeros((len(roots), 3)), np.zeros(len(fixed)),
+             lanes(len(grouped), FL.L_COLS), lanes(na + 1, 6), lanes(len(roots), 6), lanes(na, 12)],
             [np.asarray(cols, dtype=np.int64), np.array(anchors, dtype=np.int64), np.array([col_of[int(c.q[j])] for j in anchors], dtype=np.int64),
              np.array(anc_par, dtype=np.int64), np.cumsum([0] + [len(x) for x in members]).astype(np.int64),
              np.concatenate([*members, np.zeros(0, dtype=np.int64)]).astype(np.int64), tree_start.astype(np.int64),
              np.array(tree_items, dtype=np.int64), pairs2(once), pairs2(keys), np.cumsum([0] + [len(between[k]) for k in keys]).astype(np.int64),
-             pairs2([p for k in keys for p in between[k]]), np.flatnonzero(grp == na).astype(np.int64), fixed,
-             np.zeros(3, dtype=np.int64)],
+             pairs2([p for k in keys for p in between[k]]), still.astype(np.int64), fixed,
+             np.zeros(4, dtype=np.int64), slot],
             FE.PLAN,
         )  # fmt: skip
 
@@ -268,9 +277,21 @@ class FastChecker:
                 template = self._templates[tkey] = self._plan(cols)
             PF, PN = template[0].copy(), template[1].copy()
             o = PN[2 * FE.Q_STATE]
-            PN[o : o + 3] = (next(_PLAN_IDS), 0, 0)  # its own id, not set up
+            PN[o : o + 4] = (next(_PLAN_IDS), 0, 0, 0)  # its own id, not set up
             plan = self._plans[key] = (PF, PN)
         return plan
+
+    @property
+    def lanes(self) -> bool:
+        """Edges of robots/fast_lanes.MIN_STATES states or more go through the SIMD lanes (the
+        default where the lanes library is built); False: every state through the scalar
+        kernel -- the same verdicts."""
+        return self._lanes
+
+    @lanes.setter
+    def lanes(self, value: bool) -> None:
+        self._lanes = bool(value) and FL.AVAILABLE
+        self.N[self.N[2 * FE.I_LANES]] = int(self._lanes)
 
     @property
     def n_checks(self) -> int:

@@ -17,7 +17,7 @@ from pathlib import Path
 
 _HERE = Path(__file__).resolve().parent
 SOURCES = (
-    *(_HERE / name for name in ("fast_kernel.py", "fast_edge.py", "dls_kernel.py", "srs_kernel.py", "jit.py")),
+    *(_HERE / name for name in ("fast_kernel.py", "fast_edge.py", "fast_lanes.py", "dls_kernel.py", "srs_kernel.py", "jit.py")),
     _HERE.parent / "planners" / "lift_kernel.py",
     _HERE.parent / "planners" / "rrt_kernel.py",
 )

@@ -1,4 +1,5 @@
-"""The fast core's edge kernel (robots/fast_edge.py: edge_free, its set-up, polyline_free)
+"""The fast core's edge kernel (robots/fast_edge.py: edge_free, its set-up, polyline_free; and
+robots/fast_lanes.py, the same edges in SIMD lanes)
 against coal state by state, on edges built to collide exactly where a bug would look away:
 only at the last state, only at the first, only inside, in a still arm, inside one rigid
 body. Small enough to run with numba's JIT off, as `make mutation` runs it."""
@@ -19,13 +20,14 @@ from robots.world import Attachment, Pose
 RES = math.radians(2.0)
 
 
-@pytest.fixture(scope="module")
-def world(spec, scenes):
+@pytest.fixture(scope="module", params=[True, False], ids=["lanes", "state-by-state"])
+def world(spec, scenes, request):
+    """Both kernels: an edge's states in SIMD lanes (robots/fast_lanes.py, the default) and one by one."""
     scene = scenes["crossing"]
     coal = CollisionChecker(spec, scene, scene.initial_state({}), wall=False, moving=list(spec.arm_groups))
     q0 = spec.configuration("cubes_5_2")
     assert coal.is_free(q0)
-    return spec, coal, FastChecker(coal), q0, spec.indices("left_arm")
+    return spec, coal, FastChecker(coal, lanes=request.param), q0, spec.indices("left_arm")
 
 
 def _coal_free(coal, q0, idx, a, b, res=RES) -> bool:
