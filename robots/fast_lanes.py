@@ -80,6 +80,19 @@ def build() -> Path:
     return out
 
 
+def vector_instructions() -> tuple[int, int] | None:
+    """(packed AVX double instructions on ymm registers, scalar double ones) in the built
+    library's machine code, by objdump; None without the library or objdump."""
+    import re
+    import shutil
+
+    path = library_path()
+    if not path.is_file() or shutil.which("objdump") is None:
+        return None
+    text = subprocess.run(["objdump", "-d", "--no-show-raw-insn", str(path)], capture_output=True, text=True, check=False).stdout
+    return len(re.findall(r"\bv\w+pd\s+[^\n]*%ymm", text)), len(re.findall(r"\bv\w+sd\s", text))
+
+
 def _load() -> bool:
     """Make SYMBOL known to numba's linker: the library's, or (without a build) a function that
     answers -2 -- never called then, since FastChecker keeps lanes off, but the kernels that

@@ -98,18 +98,31 @@ def run(args):
     )
     scenes = [(scene.name, scene), *generated]
     print(f"along random edges (1 deg resolution, {args.edges} edges of both arms, the median of {args.repeats}):")
+    from robots import fast_lanes
+
     for name, sc in scenes:
-        coal_rate, fast_rate, agree = edge_rates(spec, sc, args.edges, args.repeats, args.seed)
+        rates, agree = edge_rates(spec, sc, args.edges, args.repeats, args.seed)
         key = "edges" if sc is scene else f"edges_{len(sc.objects)}"
-        figures[f"{key}_coal_states_per_s"], figures[f"{key}_fast_states_per_s"] = coal_rate, fast_rate
-        print(f"  {name:24s} coal {coal_rate:9,.0f} states/s   fast {fast_rate:9,.0f} states/s   {fast_rate / coal_rate:5.1f}x   "
-              f"(same verdict on {agree:.0%} of the edges)")  # fmt: skip
+        figures[f"{key}_coal_states_per_s"], figures[f"{key}_fast_states_per_s"] = rates["coal"], rates["fast"]
+        line = f"  {name:24s} coal {rates['coal']:9,.0f}   fast state by state {rates['scalar']:9,.0f}"
+        if "lanes" in rates:
+            figures[f"{key}_scalar_states_per_s"] = rates["scalar"]
+            figures[f"{key}_lanes_over_scalar"] = rates["lanes"] / rates["scalar"]
+            line += f"   in SIMD lanes {rates['lanes']:10,.0f} ({rates['lanes'] / rates['scalar']:.1f}x state by state)"
+        print(f"{line}   states/s; fast {rates['fast'] / rates['coal']:5.1f}x coal (same verdict on {agree:.0%} of the edges)")
     base = figures["edges_fast_states_per_s"]
     for key in sorted(k for k in figures if k.startswith("edges_") and k.endswith("_fast_states_per_s") and k[6].isdigit()):
         n = key.split("_")[1]
         figures[f"edges_{n}_fast_slowdown"] = base / figures[key]
         print(f"  fast core with {n} cubes: {figures[f'edges_{n}_fast_slowdown']:.2f}x slower than in {scene.name}")
-    print("  target (issue 14): >= 500,000 states/s with the fast core in the 22-cube scene; at 210 objects at most 2x slower than at 22")
+    asm = fast_lanes.vector_instructions()
+    if not fast_lanes.AVAILABLE:
+        print("  SIMD lanes: not built (make builds robots/lanes.c; it needs a C compiler): every edge state by state")
+    elif asm is not None:
+        figures["lanes_packed_instructions"], figures["lanes_scalar_instructions"] = asm
+        print(f"  the lanes library's machine code: {asm[0]} packed AVX double instructions (ymm), {asm[1]} scalar ones (objdump -d)")
+    print("  targets: issue 14, >= 500,000 states/s with the fast core in the 22-cube scene, at 210 objects at most 2x slower;"
+          " issue 24, >= 5,000,000 states/s, flat within 1.5x from 22 to 210")  # fmt: skip
     return figures, {}
 
 
@@ -151,9 +164,11 @@ def generated_scene(base, n: int, seed: int):
     return dataclasses.replace(base, objects=MappingProxyType(objects), slots=MappingProxyType({}))
 
 
-def edge_rates(spec, scene, n_edges: int, repeats: int, seed: int) -> tuple[float, float, float]:
-    """States per second along the same random edges with coal and with the fast core, and the
-    share of edges both judge alike (the fast one may only add collisions, never miss one)."""
+def edge_rates(spec, scene, n_edges: int, repeats: int, seed: int) -> tuple[dict[str, float], float]:
+    """States per second along the same random edges with coal, the fast core state by state
+    ("scalar") and in SIMD lanes ("lanes", where built), "fast" the fast core as it runs; and
+    the share of edges coal and the fast core judge alike (the fast one may only add
+    collisions, never miss one). The two fast kernels must agree on every edge."""
     from planners.smoothing import segment_states
     from robots.fastcollide import FastChecker
 
@@ -171,7 +186,6 @@ def edge_rates(spec, scene, n_edges: int, repeats: int, seed: int) -> tuple[floa
         b = np.clip(a[idx] + rng.normal(0.0, 0.3, len(idx)), spec.lower[idx], spec.upper[idx])
         edges.append((a, b))
     res = np.radians(1.0)
-    fast.edge_free(edges[0][0], idx, edges[0][0][idx], edges[0][1], res)  # compile or load the kernel first
 
     def coal_edges():
         verdicts, states = [], 0
@@ -188,22 +202,32 @@ def edge_rates(spec, scene, n_edges: int, repeats: int, seed: int) -> tuple[floa
             verdicts.append(ok)
         return verdicts, states
 
-    def fast_edges():
-        fast.n_checks = 0
-        verdicts = [fast.edge_free(a, idx, a[idx], b, res) for a, b in edges]
-        return verdicts, fast.n_checks
+    def fast_edges(lanes):
+        def check():
+            fast.lanes = lanes
+            fast.n_checks = 0
+            verdicts = [fast.edge_free(a, idx, a[idx], b, res) for a, b in edges]
+            return verdicts, fast.n_checks
 
+        return check
+
+    kernels = [("coal", coal_edges), ("scalar", fast_edges(False))] + ([("lanes", fast_edges(True))] if fast.lanes else [])
     rates = {}
     verdicts = {}
-    for name, fn in (("coal", coal_edges), ("fast", fast_edges)):
+    for name, fn in kernels:
+        fn()  # compile or load the kernel first
         rs = []
         for _ in range(repeats):
             t0 = time.perf_counter()
             verdicts[name], states = fn()
             rs.append(states / (time.perf_counter() - t0))
         rates[name] = float(np.median(rs))
-    missed = sum(f and not c for f, c in zip(verdicts["fast"], verdicts["coal"], strict=True))
+    fast_name = kernels[-1][0]
+    rates["fast"] = rates[fast_name]
+    if fast_name == "lanes" and verdicts["lanes"] != verdicts["scalar"]:
+        raise AssertionError("the SIMD lanes and the state-by-state kernel judged some edge differently")
+    missed = sum(f and not c for f, c in zip(verdicts[fast_name], verdicts["coal"], strict=True))
     if missed:
         raise AssertionError(f"the fast core found {missed} edges free that coal finds colliding")
-    agree = float(np.mean([f == c for f, c in zip(verdicts["fast"], verdicts["coal"], strict=True)]))
-    return rates["coal"], rates["fast"], agree
+    agree = float(np.mean([f == c for f, c in zip(verdicts[fast_name], verdicts["coal"], strict=True)]))
+    return rates, agree
