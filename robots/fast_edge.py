@@ -29,7 +29,8 @@ from robots.jit import njit
 # world slots: integers
 (I_PARENTS, I_JTYPE, I_JQ, I_GJOINT, I_MOVING, I_MMPAIRS, I_CELLS, I_ITEMS, I_STAMP, I_TOKEN, I_CHECKED, I_LAST, I_LANES) = range(12, 25)
 WORLD = (12, 25)  # a world pack: float slots, all slots
-# I_LANES: [1: edges of MIN_STATES states or more go through robots/fast_lanes.py; 0: state by state]
+# I_LANES: [1: edges of MIN_STATES states or more go through robots/fast_lanes.py, 0: state by state;
+#           the candidates a batch may write]
 # plan slots: floats (P_L .. P_LA: the lanes' rows, robots/fast_lanes.py)
 (P_PRER, P_PREP, P_AR, P_AP, P_RELR, P_RELP, P_GLO, P_GHI, P_TLO, P_THI, P_FIXQ, P_L, P_LB, P_LT, P_LA) = range(15)
 # plan slots: integers
@@ -240,7 +241,8 @@ def edge_free(qa, qb, q_full, resolution, F, N, B, PF, PN, skip_start=False):
     if not _ready(qa, q_full, F, N, B, PF, PN):
         checked[0] += 1
         return False
-    if n_steps + 1 >= FL.MIN_STATES and _i1(N, I_LANES)[0] != 0:  # robots/fast_lanes.py
+    lanes = _i1(N, I_LANES)
+    if n_steps + 1 >= FL.MIN_STATES and lanes[0] != 0:  # robots/fast_lanes.py
         L, LB = _fl(PF, PN, P_L, FL.L_COLS), _fl(PF, PN, P_LB, 6)
         if state[3] == 0:
             FL.fill_still(G, lo, hi, _i1(PN, Q_STILL), grp_start[na], L, LB, glo, ghi, na)
@@ -248,7 +250,7 @@ def edge_free(qa, qb, q_full, resolution, F, N, B, PF, PN, skip_start=False):
         free, n = FL.edge_lanes(
             qa, qb, n_steps, skip_start, jtype, jaxis, G, lo, hi, grid, cells, items, stamp, token, active,
             anc_joint, anc_col, anc_par, grp_start, grp_items, tree_start, tree_items, gpairs, gp_start, gp_items,
-            preR, prep, relR, relp, _i1(PN, Q_SLOT), L, LB, _fl(PF, PN, P_LT, 6), _fl(PF, PN, P_LA, 12),
+            preR, prep, relR, relp, _i1(PN, Q_SLOT), L, LB, _fl(PF, PN, P_LT, 6), _fl(PF, PN, P_LA, 12), lanes[1],
         )  # fmt: skip
         checked[0] += n
         if free >= 0:

@@ -28,7 +28,8 @@ its batch: a colliding edge may count up to LANES - 1 states more than the scala
 whole edge.
 
 Without the library (no C compiler, or built for another source or processor) every edge goes
-state by state, as before: :data:`AVAILABLE` says which; ``FastChecker`` keeps lanes off then.
+state by state, as before: :data:`AVAILABLE` says which; ``FastChecker`` keeps lanes off then,
+and where BIMANUAL_LANES=0 is set (:data:`ENABLED`).
 """
 
 from __future__ import annotations
@@ -49,7 +50,7 @@ from robots.jit import njit
 
 LANES = 8  # states a batch (robots/lanes.c's LANES): two AVX2 registers of doubles per row
 MIN_STATES = 4  # an edge of fewer states goes state by state
-CANDIDATES = 4096  # (pair, lanes) candidates a batch may write; more: the edge goes state by state
+CANDIDATES = 512  # (pair, lanes) candidates a batch may write by default; more: the edge goes state by state
 L_P, L_COLS = 9, 18  # a geometry's lane rows: rotation 0-8, position 9-11, box low 12-14, high 15-17
 
 HERE = Path(__file__).resolve().parent
@@ -112,6 +113,8 @@ def _load() -> bool:
 
 _NOT_BUILT = ctypes.CFUNCTYPE(ctypes.c_int64)(lambda: -2)
 AVAILABLE = _load()
+#: FastChecker's default: the lanes where built, unless BIMANUAL_LANES=0 (to compare, or to rule them out)
+ENABLED = AVAILABLE and os.environ.get("BIMANUAL_LANES", "1") != "0"
 
 _f8 = types.CPointer(types.float64)
 _i8 = types.CPointer(types.int64)
@@ -146,9 +149,9 @@ def fill_still(G, lo, hi, still, n_grouped, L, LB, glo, ghi, na):
 def edge_lanes(
     qa, qb, n_steps, skip_start, jtype, jaxis, G, lo, hi, grid, cells, items, stamp, token, active,
     anc_joint, anc_col, anc_par, grp_start, grp_items, tree_start, tree_items, gpairs, gp_start, gp_items,
-    preR, prep, relR, relp, slot, L, LB, LT, LA,
+    preR, prep, relR, relp, slot, L, LB, LT, LA, cap,
 ):  # fmt: skip
-    """(1 free / 0 colliding / -1 too many candidates: check it state by state, states computed)
+    """(1 free / 0 colliding / -1 more than ``cap`` candidates in a batch: check it state by state, states computed)
     for the edge qa -> qb's n_steps + 1 states, LANES at a time in bisection order (the plan's
     set-up done and free; still rows in L and LB filled)."""
     steps = K.bisection_order(n_steps)
@@ -157,7 +160,7 @@ def edge_lanes(
     a = np.ascontiguousarray(qa)
     b = np.ascontiguousarray(qb)
     u = np.empty(LANES)
-    cand = np.empty(3 * CANDIDATES, dtype=np.int64)
+    cand = np.empty(3 * cap, dtype=np.int64)
     m = G.shape[0]
     count = steps.shape[0]
     checked = 0
@@ -172,7 +175,7 @@ def edge_lanes(
             L.ctypes, LB.ctypes, LT.ctypes, LA.ctypes, tree_start.shape[0] - 1, tree_start.ctypes, tree_items.ctypes,
             gpairs.shape[0], gpairs.ctypes, gp_start.ctypes, gp_items.ctypes, slot.ctypes, lo.ctypes, hi.ctypes,
             cells.ctypes, items.ctypes, items.shape[0], grid.ctypes, stamp.ctypes, token.ctypes, active.ctypes, m,
-            cand.ctypes, CANDIDATES,
+            cand.ctypes, cap,
         )  # fmt: skip
         if n < 0:
             return -1, checked

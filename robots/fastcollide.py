@@ -77,9 +77,10 @@ def _chain(model) -> _Chain:
 class FastChecker:
     """The fast twin of a coal :class:`CollisionChecker` (call :meth:`refresh` after it retargets)."""
 
-    def __init__(self, checker: CollisionChecker, lanes: bool = True) -> None:
+    def __init__(self, checker: CollisionChecker, lanes: bool | None = None) -> None:
         self.ref = checker
-        self._lanes = lanes and FL.AVAILABLE  # without the built library: state by state
+        self._lanes = FL.ENABLED if lanes is None else (lanes and FL.AVAILABLE)  # without the built library: state by state
+        self._candidates = FL.CANDIDATES
         self.chain = _chain(checker.model)
         mj = checker._moving_joints  # is_free's columns: the joints the checker's groups move (None: all)
         names = checker.spec.joint_names
@@ -162,7 +163,7 @@ class FastChecker:
             [c.R, c.p, c.axis, self.gR, self.gp, self.G, self.grid, np.zeros((nj, 3, 3)), np.zeros((nj, 3)), self.lo, self.hi, np.zeros((8, 3, 3))],
             [c.parents, c.type, c.q, self.gjoint, self.moving.astype(np.int64), self.mm_pairs, self.cells, self.items,
              np.zeros(m, dtype=np.int64), np.zeros(1, dtype=np.int64), np.zeros(1, dtype=np.int64), np.zeros(1, dtype=np.int64),
-             np.array([int(self._lanes)], dtype=np.int64)],
+             np.array([int(self._lanes), self._candidates], dtype=np.int64)],
             FE.WORLD,
         )  # fmt: skip
         self.B = np.ascontiguousarray(self.active_pair.astype(np.uint8).ravel())
@@ -292,6 +293,16 @@ class FastChecker:
     def lanes(self, value: bool) -> None:
         self._lanes = bool(value) and FL.AVAILABLE
         self.N[self.N[2 * FE.I_LANES]] = int(self._lanes)
+
+    @property
+    def lane_candidates(self) -> int:
+        """The (pair, lanes) candidates a batch of lanes may hold; past them the edge goes state by state."""
+        return self._candidates
+
+    @lane_candidates.setter
+    def lane_candidates(self, value: int) -> None:
+        self._candidates = int(value)
+        self.N[self.N[2 * FE.I_LANES] + 1] = self._candidates
 
     @property
     def n_checks(self) -> int:
