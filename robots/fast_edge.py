@@ -241,26 +241,28 @@ def edge_free(qa, qb, q_full, resolution, F, N, B, PF, PN, skip_start=False):
     if not _ready(qa, q_full, F, N, B, PF, PN):
         checked[0] += 1
         return False
+    # the first state (the edge's end: bisection order) alone, the rest in SIMD lanes where they
+    # are on (robots/fast_lanes.py): an edge whose end collides costs one state, not a batch
     lanes = _i1(N, I_LANES)
-    if n_steps + 1 >= FL.MIN_STATES and lanes[0] != 0:  # robots/fast_lanes.py
-        L, LB = _fl(PF, PN, P_L, FL.L_COLS), _fl(PF, PN, P_LB, 6)
-        if state[3] == 0:
-            FL.fill_still(G, lo, hi, _i1(PN, Q_STILL), grp_start[na], L, LB, glo, ghi, na)
-            state[3] = 1
-        free, n = FL.edge_lanes(
-            qa, qb, n_steps, skip_start, jtype, jaxis, G, lo, hi, grid, cells, items, stamp, token, active,
-            anc_joint, anc_col, anc_par, grp_start, grp_items, tree_start, tree_items, gpairs, gp_start, gp_items,
-            preR, prep, relR, relp, _i1(PN, Q_SLOT), L, LB, _fl(PF, PN, P_LT, 6), _fl(PF, PN, P_LA, 12), lanes[1],
-        )  # fmt: skip
-        checked[0] += n
-        if free >= 0:
-            return free == 1
-        # more candidates than a batch holds (a dense clutter): state by state from the start
-
+    go_lanes = n_steps + 1 >= FL.MIN_STATES and lanes[0] != 0
     steps = K.bisection_order(n_steps)
     for st in range(steps.shape[0]):
         if skip_start and steps[st] == 0 and n_steps > 0:
             continue
+        if go_lanes and st > 0:
+            L, LB = _fl(PF, PN, P_L, FL.L_COLS), _fl(PF, PN, P_LB, 6)
+            if state[3] == 0:
+                FL.fill_still(G, lo, hi, _i1(PN, Q_STILL), grp_start[na], L, LB, glo, ghi, na)
+                state[3] = 1
+            free, n = FL.edge_lanes(
+                qa, qb, steps[st:], n_steps, skip_start, jtype, jaxis, G, lo, hi, grid, cells, items, stamp, token, active,
+                anc_joint, anc_col, anc_par, grp_start, grp_items, tree_start, tree_items, gpairs, gp_start, gp_items,
+                preR, prep, relR, relp, _i1(PN, Q_SLOT), L, LB, _fl(PF, PN, P_LT, 6), _fl(PF, PN, P_LA, 12), lanes[1],
+            )  # fmt: skip
+            checked[0] += n
+            if free >= 0:
+                return free == 1
+            go_lanes = False  # more candidates than a batch holds (a dense clutter): on state by state
         u = steps[st] / n_steps if n_steps > 0 else 0.0
         checked[0] += 1
         for k in range(na):  # the anchors, parents first

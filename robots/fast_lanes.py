@@ -23,9 +23,9 @@ unless a collision ends the edge), each pose by the same arithmetic in the same 
 within 2.3e-16 of libm's (tests/test_fast_lanes.py), the boxes grown by 1e-9 m so that the
 last bit can only add a candidate, never spare one. A collision ends the edge at the end of
 its batch: a colliding edge may count up to LANES - 1 states more than the scalar kernel
-(``checked`` counts the states computed). The order: the edge's states in bisection order
-(ends first, then ever finer halves), LANES at a time -- the first batch spreads over the
-whole edge.
+(``checked`` counts the states computed). The order: the edge's end alone (state by state:
+an edge whose end collides costs one state), then the others in bisection order (ever finer
+halves), LANES at a time -- the first batch spreads over the whole edge.
 
 Without the library (no C compiler, or built for another source or processor) every edge goes
 state by state, as before: :data:`AVAILABLE` says which; ``FastChecker`` keeps lanes off then,
@@ -147,16 +147,16 @@ def fill_still(G, lo, hi, still, n_grouped, L, LB, glo, ghi, na):
 
 @njit(cache=True)
 def edge_lanes(
-    qa, qb, n_steps, skip_start, jtype, jaxis, G, lo, hi, grid, cells, items, stamp, token, active,
+    qa, qb, steps, n_steps, skip_start, jtype, jaxis, G, lo, hi, grid, cells, items, stamp, token, active,
     anc_joint, anc_col, anc_par, grp_start, grp_items, tree_start, tree_items, gpairs, gp_start, gp_items,
     preR, prep, relR, relp, slot, L, LB, LT, LA, cap,
 ):  # fmt: skip
-    """(1 free / 0 colliding / -1 more than ``cap`` candidates in a batch: check it state by state, states computed)
-    for the edge qa -> qb's n_steps + 1 states, LANES at a time in bisection order (the plan's
-    set-up done and free; still rows in L and LB filled)."""
-    steps = K.bisection_order(n_steps)
-    if skip_start and n_steps > 0:  # state 0 comes second in bisection order: drop it
-        steps = np.concatenate((steps[:1], steps[2:]))
+    """(1 free / 0 colliding / -1 more than ``cap`` candidates in a batch: check them state by
+    state, states computed) for the states ``steps`` (of n_steps, in that order; 0 left out where
+    ``skip_start``) of the edge qa -> qb, LANES at a time (the plan's set-up done and free;
+    still rows in L and LB filled)."""
+    if skip_start:
+        steps = steps[steps != 0]
     a = np.ascontiguousarray(qa)
     b = np.ascontiguousarray(qb)
     u = np.empty(LANES)
