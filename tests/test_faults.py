@@ -23,7 +23,7 @@ from executor.settings import RunSettings
 from executor.worker import WorkerError, WorkerHandle
 
 ROOT = Path(__file__).resolve().parent.parent
-RUNS = 20
+RUNS = 12  # kills from start-up to the end of the run (20 took 56 s of the suite; 12 land as many kinds)
 
 
 def _key(report):

@@ -173,11 +173,13 @@ def test_cubes_that_must_change_sides_go_the_way_the_model_predicts_shortest(tmp
 
 def test_bench_relays_runs_every_way_and_the_choice_is_the_quickest(tmp_path):
     js = tmp_path / "b.json"
-    r = cli("bench", "relays", "--goals", "3", "--seed", "1", "--scene", "tasks/scenes/panda/logo.yaml", "--json", str(js))
+    # one seeded goal (its crossing confirmed; a hand-over it finds infeasible): 7 s where three
+    # goals took 47 s of the suite; the hand-over chosen and run: test_a_fill_that_needs_more_cubes...
+    r = cli("bench", "relays", "--goals", "1", "--seed", "1", "--scene", "tasks/scenes/panda/logo.yaml", "--json", str(js))
     assert r.returncode == 0, r.stderr
-    assert "model's choice" in r.stdout and "crossing" in r.stdout and "put-down" in r.stdout
+    assert "model's choice" in r.stdout and "crossing" in r.stdout and "put-down" in r.stdout and "handover" in r.stdout
     figures = json.loads(js.read_text())
-    assert figures["goals"] == 3 and figures["confirmed"] == 3  # seeded: the same goals every run (crossing, put-down, hand-over)
+    assert figures["goals"] == 1 and figures["confirmed"] == 1
 
 
 def test_a_fill_that_needs_more_cubes_than_one_side_holds_hands_one_over(tmp_path):
