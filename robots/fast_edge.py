@@ -19,6 +19,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from robots import fast_kernel as K
 from robots import fast_lanes as FL
 from robots.dls_kernel import _rotation as _rot
@@ -189,6 +191,58 @@ _set_up = njit(cache=True)(_set_up)  # pragma: no mutate
 
 
 @njit(cache=True)
+def _lanes(Q, F, N, B, PF, PN):
+    """The first row of Q (states: values of the plan's columns) that collides, -1 when none
+    does, -2 when a batch had more candidates than it holds: robots/fast_lanes.py, LANES
+    states at a time (the plan's set-up current and free)."""
+    jtype, jaxis = _i1(N, I_JTYPE), _f3(F, N, F_JAXIS)
+    G, grid, cells, items, stamp, token = _world(F, N)
+    lo, hi, checked, lanes = _f3(F, N, F_LO), _f3(F, N, F_HI), _i1(N, I_CHECKED), _i1(N, I_LANES)
+    m = G.shape[0]
+    anc_joint, anc_col, anc_par = _i1(PN, Q_ANC_JOINT), _i1(PN, Q_ANC_COL), _i1(PN, Q_ANC_PAR)
+    grp_start, grp_items, tree_start, tree_items = _i1(PN, Q_GRP_START), _i1(PN, Q_GRP_ITEMS), _i1(PN, Q_TREE_START), _i1(PN, Q_TREE_ITEMS)
+    gpairs, gp_start, gp_items = _i2(PN, Q_GP), _i1(PN, Q_GP_START), _i2(PN, Q_GP_ITEMS)
+    preR, prep, relR, relp = _f33(PF, PN, P_PRER), _f3(PF, PN, P_PREP), _f33(PF, PN, P_RELR), _f3(PF, PN, P_RELP)
+    glo, ghi, state = _f3(PF, PN, P_GLO), _f3(PF, PN, P_GHI), _i1(PN, Q_STATE)
+    L, LB = _fl(PF, PN, P_L, FL.L_COLS), _fl(PF, PN, P_LB, 6)
+    na = anc_joint.shape[0]
+    if state[3] == 0:
+        FL.fill_still(G, lo, hi, _i1(PN, Q_STILL), grp_start[na], L, LB, glo, ghi, na)
+        state[3] = 1
+    k, n = FL.first_colliding(
+        Q, jtype, jaxis, G, lo, hi, grid, cells, items, stamp, token, B.reshape((m, m)),
+        anc_joint, anc_col, anc_par, grp_start, grp_items, tree_start, tree_items, gpairs, gp_start, gp_items,
+        preR, prep, relR, relp, _i1(PN, Q_SLOT), L, LB, _fl(PF, PN, P_LT, 6), _fl(PF, PN, P_LA, 12), lanes[1],
+    )  # fmt: skip
+    checked[0] += n
+    return k
+
+
+@njit(cache=True)
+def _polyline_states(P, resolution):
+    """Every state polyline_free checks after P[0], as rows, and the edge each belongs to:
+    each edge's states but its start, in bisection order."""
+    counts = np.empty(P.shape[0], dtype=np.int64)
+    total = 0
+    for k in range(1, P.shape[0]):
+        span = 0.0
+        for i in range(P.shape[1]):
+            span += (P[k, i] - P[k - 1, i]) ** 2
+        counts[k] = max(1, math.ceil(math.sqrt(span) / resolution))
+        total += counts[k]
+    Q = np.empty((total, P.shape[1]))
+    edge = np.empty(total, dtype=np.int64)
+    r = 0
+    for k in range(1, P.shape[0]):
+        steps = K.bisection_order(counts[k])
+        rows = FL.edge_states(P[k - 1], P[k], steps[steps != 0], counts[k])
+        Q[r : r + rows.shape[0]] = rows
+        edge[r : r + rows.shape[0]] = k
+        r += rows.shape[0]
+    return Q, edge
+
+
+@njit(cache=True)
 def _ready(qa, q_full, F, N, B, PF, PN):
     """The plan's set-up current (done again only when the joints the edge does not move
     changed or another plan used the world's scratch since) and free."""
@@ -227,7 +281,6 @@ def edge_free(qa, qb, q_full, resolution, F, N, B, PF, PN, skip_start=False):
     preR, prep, aR, ap = _f33(PF, PN, P_PRER), _f3(PF, PN, P_PREP), _f33(PF, PN, P_AR), _f3(PF, PN, P_AP)
     relR, relp = _f33(PF, PN, P_RELR), _f3(PF, PN, P_RELP)
     glo, ghi, tlo, thi = _f3(PF, PN, P_GLO), _f3(PF, PN, P_GHI), _f3(PF, PN, P_TLO), _f3(PF, PN, P_THI)
-    state = _i1(PN, Q_STATE)
     na, nt = anc_joint.shape[0], tree_start.shape[0] - 1
     rot = tmp[2]
     base = tmp[3]
@@ -250,18 +303,12 @@ def edge_free(qa, qb, q_full, resolution, F, N, B, PF, PN, skip_start=False):
         if skip_start and steps[st] == 0 and n_steps > 0:
             continue
         if go_lanes and st > 0:
-            L, LB = _fl(PF, PN, P_L, FL.L_COLS), _fl(PF, PN, P_LB, 6)
-            if state[3] == 0:
-                FL.fill_still(G, lo, hi, _i1(PN, Q_STILL), grp_start[na], L, LB, glo, ghi, na)
-                state[3] = 1
-            free, n = FL.edge_lanes(
-                qa, qb, steps[st:], n_steps, skip_start, jtype, jaxis, G, lo, hi, grid, cells, items, stamp, token, active,
-                anc_joint, anc_col, anc_par, grp_start, grp_items, tree_start, tree_items, gpairs, gp_start, gp_items,
-                preR, prep, relR, relp, _i1(PN, Q_SLOT), L, LB, _fl(PF, PN, P_LT, 6), _fl(PF, PN, P_LA, 12), lanes[1],
-            )  # fmt: skip
-            checked[0] += n
-            if free >= 0:
-                return free == 1
+            rest = steps[st:]
+            if skip_start:
+                rest = rest[rest != 0]
+            k = _lanes(FL.edge_states(qa, qb, rest, n_steps), F, N, B, PF, PN)
+            if k != -2:
+                return k == -1
             go_lanes = False  # more candidates than a batch holds (a dense clutter): on state by state
         u = steps[st] / n_steps if n_steps > 0 else 0.0
         checked[0] += 1
@@ -354,9 +401,15 @@ def polyline_free(P, q_full, resolution, F, N, B, PF, PN):
     """The first k with the edge P[k - 1] -> P[k] colliding at the resolution (0: P[0] itself
     collides), or -1 when the whole polyline is free. Each vertex is checked once: an edge's
     start is the end of the edge before it, found free there (a trajectory's samples, closer
-    than the resolution, were each checked twice: half the states)."""
+    than the resolution, were each checked twice: half the states). Where the lanes are on,
+    the states after P[0] go through them, LANES at a time across the edges."""
     if not edge_free(P[0], P[0], q_full, 0.0, F, N, B, PF, PN):
         return 0
+    if _i1(N, I_LANES)[0] != 0 and resolution > 0.0 and P.shape[0] > FL.MIN_STATES:  # the rest in SIMD lanes
+        Q, edge = _polyline_states(P, resolution)
+        k = _lanes(Q, F, N, B, PF, PN)
+        if k != -2:
+            return -1 if k == -1 else edge[k]
     for k in range(1, P.shape[0]):
         if not edge_free(P[k - 1], P[k], q_full, resolution, F, N, B, PF, PN, True):
             return k

@@ -121,7 +121,7 @@ _i8 = types.CPointer(types.int64)
 _batch = types.ExternalFunction(
     SYMBOL,
     types.int64(
-        _f8, _f8, _f8, types.int64, _i8, _i8, _i8, _i8, _f8, _f8, _f8, _i8, _i8, _f8, _f8, _f8, _f8, _f8, _f8, _f8,
+        _f8, types.int64, _i8, _i8, _i8, _i8, _f8, _f8, _f8, _i8, _i8, _f8, _f8, _f8, _f8, _f8, _f8, _f8,
         types.int64, _i8, _i8, types.int64, _i8, _i8, _i8, _i8, _f8, _f8, _i8, _i8, types.int64, _f8, _i8, _i8,
         types.CPointer(types.uint8), types.int64, _i8, types.int64,
     ),
@@ -146,50 +146,64 @@ def fill_still(G, lo, hi, still, n_grouped, L, LB, glo, ghi, na):
 
 
 @njit(cache=True)
-def edge_lanes(
-    qa, qb, steps, n_steps, skip_start, jtype, jaxis, G, lo, hi, grid, cells, items, stamp, token, active,
+def first_colliding(
+    Q, jtype, jaxis, G, lo, hi, grid, cells, items, stamp, token, active,
     anc_joint, anc_col, anc_par, grp_start, grp_items, tree_start, tree_items, gpairs, gp_start, gp_items,
     preR, prep, relR, relp, slot, L, LB, LT, LA, cap,
 ):  # fmt: skip
-    """(1 free / 0 colliding / -1 more than ``cap`` candidates in a batch: check them state by
-    state, states computed) for the states ``steps`` (of n_steps, in that order; 0 left out where
-    ``skip_start``) of the edge qa -> qb, LANES at a time (the plan's set-up done and free;
-    still rows in L and LB filled)."""
-    if skip_start:
-        steps = steps[steps != 0]
-    a = np.ascontiguousarray(qa)
-    b = np.ascontiguousarray(qb)
-    u = np.empty(LANES)
+    """(the first row of Q that collides, -1 none, -2 more than ``cap`` candidates in a batch:
+    check them state by state; states computed). Q: states (rows: the plan's columns), LANES at
+    a time; the plan's set-up done and free, the still rows in L and LB filled. Every lane of a
+    batch is decided, so the first colliding row is the first of the first batch that has one."""
+    n, ncols = Q.shape
+    Qm = np.empty((ncols, LANES))
     cand = np.empty(3 * cap, dtype=np.int64)
     m = G.shape[0]
-    count = steps.shape[0]
     checked = 0
-    for b0 in range(0, count, LANES):
-        nl = min(LANES, count - b0)
+    for b0 in range(0, n, LANES):
+        nl = min(LANES, n - b0)
         for lane in range(LANES):  # a short last batch repeats its first state
-            u[lane] = steps[b0 + lane if lane < nl else b0] / n_steps
+            r = b0 + lane if lane < nl else b0
+            for i in range(ncols):
+                Qm[i, lane] = Q[r, i]
         checked += nl
-        n = _batch(
-            u.ctypes, a.ctypes, b.ctypes, anc_joint.shape[0], anc_joint.ctypes, anc_col.ctypes, anc_par.ctypes, jtype.ctypes,
+        k = _batch(
+            Qm.ctypes, anc_joint.shape[0], anc_joint.ctypes, anc_col.ctypes, anc_par.ctypes, jtype.ctypes,
             jaxis.ctypes, preR.ctypes, prep.ctypes, grp_start.ctypes, grp_items.ctypes, G.ctypes, relR.ctypes, relp.ctypes,
             L.ctypes, LB.ctypes, LT.ctypes, LA.ctypes, tree_start.shape[0] - 1, tree_start.ctypes, tree_items.ctypes,
             gpairs.shape[0], gpairs.ctypes, gp_start.ctypes, gp_items.ctypes, slot.ctypes, lo.ctypes, hi.ctypes,
             cells.ctypes, items.ctypes, items.shape[0], grid.ctypes, stamp.ctypes, token.ctypes, active.ctypes, m,
             cand.ctypes, cap,
         )  # fmt: skip
-        if n < 0:
-            return -1, checked
-        for i in range(n):
-            e, h, bits = cand[3 * i], cand[3 * i + 1], cand[3 * i + 2]
-            for lane in range(LANES):
+        if k < 0:
+            return -2, checked
+        best = nl
+        for x in range(k):
+            e, h, bits = cand[3 * x], cand[3 * x + 1], cand[3 * x + 2]
+            for lane in range(best):
                 if (bits >> lane) & 1:
                     for c in range(L_P + 3):
                         G[e, c] = L[slot[e], c, lane]
                         if slot[h] >= 0:
                             G[h, c] = L[slot[h], c, lane]
                     if K._exact(G, e, h):
-                        return 0, checked
-    return 1, checked
+                        best = lane
+                        break
+        if best < nl:
+            return b0 + best, checked
+    return -1, checked
+
+
+@njit(cache=True)
+def edge_states(qa, qb, steps, n_steps):
+    """The states ``steps`` (of n_steps) of the edge qa -> qb as rows, by the state-by-state
+    kernel's arithmetic (u = step / n_steps; qa + u (qb - qa))."""
+    Q = np.empty((steps.shape[0], qa.shape[0]))
+    for r in range(steps.shape[0]):
+        u = steps[r] / n_steps
+        for i in range(qa.shape[0]):
+            Q[r, i] = qa[i] + u * (qb[i] - qa[i])
+    return Q
 
 
 def main() -> int:

@@ -72,8 +72,9 @@ static inline int axis_index(const double *a) {
 }
 
 /* Every anchor's world pose in every lane (LA: na x 12 rows of LANES: rotation, position),
- * parents first, as fast_edge.edge_free computes it state by state. */
-static void anchors(const double *restrict u, const double *restrict qa, const double *restrict qb, int64_t na,
+ * parents first, as fast_edge.edge_free computes it state by state; Q: the lanes' values of
+ * the plan's columns (column-major: Q[i * LANES + lane]). */
+static void anchors(const double *restrict Q, int64_t na,
                     const int64_t *restrict anc_joint, const int64_t *restrict anc_col, const int64_t *restrict anc_par,
                     const int64_t *restrict jtype, const double *restrict jaxis, const double *restrict preR,
                     const double *restrict prep, lane_t *restrict LA) {
@@ -82,7 +83,7 @@ static void anchors(const double *restrict u, const double *restrict qa, const d
         const int64_t j = anc_joint[k], A = anc_par[k], i = anc_col[k];
         const double *pR = preR + 9 * k, *pp = prep + 3 * k, *ax = jaxis + 3 * j;
         lane_t *restrict out = LA + 12 * k;
-        SIMD for (int l = 0; l < LANES; l++) v[l] = qa[i] + u[l] * (qb[i] - qa[i]);
+        SIMD for (int l = 0; l < LANES; l++) v[l] = Q[i * LANES + l];
         if (A < 0) {
             for (int e = 0; e < 9; e++)
                 SIMD for (int l = 0; l < LANES; l++) b[e][l] = pR[e];
@@ -239,13 +240,13 @@ static inline int emit(cands_t *cd, int64_t e, int64_t h, const int64_t *mask) {
     return 1;
 }
 
-/* The batch of LANES states at parameters u along qa -> qb: poses into L, LB (LT, the trees'
+/* The batch of LANES states Q (the plan's columns, column-major): poses into L, LB (LT, the trees'
  * boxes), then the broad phase -- bodies against bodies, the trees against the large static
  * bodies, each body against the small ones in the grid cells its boxes cover -- writing each
  * pair of geometries whose boxes overlap in some lane, with those lanes as bits, to cand.
  * Returns the number of candidates, or -1 when more than cap were found (the caller checks
  * the batch state by state). */
-int64_t bm_lanes_batch(const double *u, const double *qa, const double *qb, int64_t na, const int64_t *anc_joint,
+int64_t bm_lanes_batch(const double *Q, int64_t na, const int64_t *anc_joint,
                        const int64_t *anc_col, const int64_t *anc_par, const int64_t *jtype, const double *jaxis,
                        const double *preR, const double *prep, const int64_t *grp_start, const int64_t *grp_items,
                        const double *G, const double *relR, const double *relp, double *L_, double *LB_, double *LT_,
@@ -255,7 +256,7 @@ int64_t bm_lanes_batch(const double *u, const double *qa, const double *qb, int6
                        const double *grid, int64_t *stamp, int64_t *token, const uint8_t *active, int64_t m,
                        int64_t *cand, int64_t cap) {
     lane_t *L = (lane_t *)L_, *LB = (lane_t *)LB_, *LT = (lane_t *)LT_, *LA = (lane_t *)LA_;
-    anchors(u, qa, qb, na, anc_joint, anc_col, anc_par, jtype, jaxis, preR, prep, LA);
+    anchors(Q, na, anc_joint, anc_col, anc_par, jtype, jaxis, preR, prep, LA);
     geometries(na, grp_start, grp_items, G, relR, relp, LA, L, LB);
     for (int64_t t = 0; t < nt; t++) {
         lane_t *T = LT + 6 * t;

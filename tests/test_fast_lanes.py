@@ -12,7 +12,6 @@ import subprocess
 import sys
 
 import numpy as np
-import pytest
 
 from executor.bench.collision import generated_scene
 from planners.smoothing import segment_states
@@ -129,3 +128,25 @@ def test_a_missing_library_leaves_the_lanes_off(monkeypatch, spec, scenes):
     assert not fast.lanes
     fast.lanes = True
     assert not fast.lanes
+
+
+def test_a_polyline_in_lanes_names_the_same_first_colliding_edge(spec, scenes):
+    """Trajectory-like polylines (samples closer than the resolution, and longer edges) over
+    random edges: the lanes, across the edges, name the same first colliding edge as state by state."""
+    scene = scenes["cubes_22"]
+    coal = CollisionChecker(spec, scene, scene.initial_state({}), wall=False, moving=list(spec.arm_groups))
+    fast = FastChecker(coal)
+    q0 = spec.configuration(scene.start)
+    idx = np.concatenate([spec.indices(g) for g in spec.arm_groups])
+    rng = np.random.default_rng(6)
+    answers = []
+    for a, b in _edges(spec, coal, q0, idx, 80, seed=6, step=0.6):
+        t = np.sort(np.concatenate([[0.0, 1.0], rng.uniform(0.0, 1.0, int(rng.integers(3, 60)))]))
+        P = a[idx] + np.outer(t, b - a[idx])
+        got = {}
+        for lanes in (True, False):
+            fast.lanes = lanes
+            got[lanes] = fast.polyline_free(a, idx, P, RES)
+        assert got[True] == got[False]
+        answers.append(got[True])
+    assert any(k == -1 for k in answers) and any(k > 0 for k in answers)
