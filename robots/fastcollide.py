@@ -328,7 +328,9 @@ class FastChecker:
         PF, PN = self._plan_for(idx)
         full = self.ref._pin_q(q_full)
         return bool(
-            FE.edge_free(np.asarray(qa, dtype=float), np.asarray(qb, dtype=float), full, float(resolution), self.F, self.N, self.B, PF, PN)
+            # skip_start given: numba dispatches a call that leaves out a default argument through
+            # Python (2.3 us a call more, measured: most of a one-state check's 6 us)
+            FE.edge_free(np.asarray(qa, dtype=float), np.asarray(qb, dtype=float), full, float(resolution), self.F, self.N, self.B, PF, PN, False)
         )
 
     def polyline_free(self, q_full: np.ndarray, idx: np.ndarray, P: np.ndarray, resolution: float) -> int:
