@@ -62,14 +62,17 @@ def _coal_free(coal, a, idx, b) -> bool:
     return True
 
 
-def _agree(spec, scene, groups, n_edges, seed, robot_q=None):
+def _world(spec, scene, groups):
+    """coal's checker of the scene (both arms moving), its fast twin, the start, the columns of ``groups``."""
+    coal = CollisionChecker(spec, scene, scene.initial_state({}), wall=False, moving=list(spec.arm_groups))
+    return coal, FastChecker(coal), spec.configuration(scene.start), np.concatenate([spec.indices(g) for g in groups])
+
+
+def _agree(spec, scene, groups, n_edges, seed):
     """Random edges: the lanes and the state-by-state kernel give every edge the same verdict,
     and neither calls an edge free that coal finds colliding."""
-    coal = CollisionChecker(spec, scene, scene.initial_state({}), wall=False, moving=list(spec.arm_groups))
-    fast = FastChecker(coal)
+    coal, fast, q0, idx = _world(spec, scene, groups)
     assert fast.lanes
-    q0 = spec.configuration(scene.start) if robot_q is None else robot_q
-    idx = np.concatenate([spec.indices(g) for g in groups])
     edges = _edges(spec, coal, q0, idx, n_edges, seed)
     verdicts = {}
     for lanes in (True, False):
@@ -101,11 +104,7 @@ def test_lanes_agree_on_the_dual_panda_with_its_prismatic_fingers():
 
 
 def test_a_batch_with_more_candidates_than_it_holds_goes_state_by_state(spec, scenes):
-    scene = scenes["cubes_22"]
-    coal = CollisionChecker(spec, scene, scene.initial_state({}), wall=False, moving=list(spec.arm_groups))
-    fast = FastChecker(coal)
-    q0 = spec.configuration(scene.start)
-    idx = np.concatenate([spec.indices(g) for g in spec.arm_groups])
+    coal, fast, q0, idx = _world(spec, scenes["cubes_22"], spec.arm_groups)
     edges = _edges(spec, coal, q0, idx, 60, seed=5)
     fast.lanes = False
     expected = [fast.edge_free(a, idx, a[idx], b, RES) for a, b in edges]
@@ -123,8 +122,8 @@ def test_without_the_library_or_with_bimanual_lanes_0_every_edge_goes_state_by_s
 
 def test_a_missing_library_leaves_the_lanes_off(monkeypatch, spec, scenes):
     monkeypatch.setattr(fast_lanes, "AVAILABLE", False)
-    scene = scenes["cubes_22"]
-    fast = FastChecker(CollisionChecker(spec, scene, scene.initial_state({}), wall=False, moving=list(spec.arm_groups)), lanes=True)
+    coal, _, _, _ = _world(spec, scenes["cubes_22"], spec.arm_groups)
+    fast = FastChecker(coal, lanes=True)
     assert not fast.lanes
     fast.lanes = True
     assert not fast.lanes
@@ -133,11 +132,7 @@ def test_a_missing_library_leaves_the_lanes_off(monkeypatch, spec, scenes):
 def test_a_polyline_in_lanes_names_the_same_first_colliding_edge(spec, scenes):
     """Trajectory-like polylines (samples closer than the resolution, and longer edges) over
     random edges: the lanes, across the edges, name the same first colliding edge as state by state."""
-    scene = scenes["cubes_22"]
-    coal = CollisionChecker(spec, scene, scene.initial_state({}), wall=False, moving=list(spec.arm_groups))
-    fast = FastChecker(coal)
-    q0 = spec.configuration(scene.start)
-    idx = np.concatenate([spec.indices(g) for g in spec.arm_groups])
+    coal, fast, q0, idx = _world(spec, scenes["cubes_22"], spec.arm_groups)
     rng = np.random.default_rng(6)
     answers = []
     for a, b in _edges(spec, coal, q0, idx, 80, seed=6, step=0.6):
