@@ -26,7 +26,7 @@ import pinocchio as pin
 
 from robots.checks import Checker, load_yaml
 from robots.errors import InputFileError, Problem, UnknownNameError
-from robots.spec import DEFAULT_ROBOT
+from robots.spec import DEFAULT_ROBOT, robot_wall
 from robots.world import Pose, WorldState
 
 REST_TOLERANCE_M = 0.002  # an object's bottom within 2 mm of a support's top rests on it
@@ -360,17 +360,19 @@ def load_scene(path: str | Path) -> Scene:
         if name and pose:
             slots[name] = Slot(name, pose)
 
-    wall = DEFAULT_WALL
+    robot = c.string(top.get("robot", DEFAULT_ROBOT), "robot") or DEFAULT_ROBOT
+    # the wall between the robot's arms (its profile's; Justin's, the thesis', for a robot without one)
+    own = robot_wall(robot)
+    wall = VirtualWall(own[0], own[1], enabled=False) if own else DEFAULT_WALL
     if "wall" in top:
         w = c.mapping(top["wall"], "wall", optional=("enabled", "center", "size"))
         if w is not None:
-            center = c.numbers(w.get("center", list(DEFAULT_WALL.center)), "wall.center", length=3)
-            size = c.numbers(w.get("size", list(DEFAULT_WALL.size)), "wall.size", length=3, positive=True)
+            center = c.numbers(w.get("center", list(wall.center)), "wall.center", length=3)
+            size = c.numbers(w.get("size", list(wall.size)), "wall.size", length=3, positive=True)
             enabled = c.boolean(w.get("enabled", True), "wall.enabled")
             if center and size and enabled is not None:
                 wall = VirtualWall(tuple(center), tuple(size), enabled)  # type: ignore[arg-type]
 
-    robot = c.string(top.get("robot", DEFAULT_ROBOT), "robot") or DEFAULT_ROBOT
     start = c.string(top.get("start", "cubes_5_2"), "start") or "cubes_5_2"
     notes = top.get("notes") or []
     scene = Scene(

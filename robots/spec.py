@@ -117,6 +117,9 @@ class RobotSpec:
     #: ``limits.motion_over_bound``: what our continuous timing spends over the rest-to-rest bound
     #: on this robot's tasks (bench motion) -- plan-task's time model multiplies the bound by it
     motion_over_bound: float = 1.0
+    #: ``limits.band_exit_s``: what plan-task's pairing charges a step that leaves an empty hand in the
+    #: shared band -- the step after it cannot run in parallel (0: nothing charged)
+    band_exit_s: float = 0.0
 
     @property
     def nq(self) -> int:
@@ -254,6 +257,32 @@ def _file_key(path) -> tuple | None:
     return (str(Path(path).resolve()), st.st_mtime_ns, st.st_size)
 
 
+def robot_wall(robot: str) -> tuple[tuple[float, ...], tuple[float, ...]] | None:
+    """The virtual wall between the robot's arms -- its profile's ``collision.wall`` (center,
+    size [m]) -- for a scene that states none; None where the robot or its wall is not known.
+    Read from the profile alone (a scene is loaded before its robot's URDF)."""
+    path = ROBOTS_DIR / robot / "profile.yaml"
+    if not path.is_file():
+        return None
+    raw = load_yaml(path)
+    col = raw.get("collision") if isinstance(raw, dict) else None
+    if not isinstance(col, dict) or "wall" not in col:
+        return None
+    c = Checker(str(path))
+    got = _wall(c, col["wall"])
+    c.raise_if_any()
+    return got
+
+
+def _wall(c: Checker, w) -> tuple[tuple[float, ...], tuple[float, ...]] | None:
+    w = c.mapping(w, "collision.wall", required=("center", "size"))
+    if w is None:
+        return None
+    center = c.numbers(w.get("center"), "collision.wall.center", length=3)
+    size = c.numbers(w.get("size"), "collision.wall.size", length=3, positive=True)
+    return (tuple(center), tuple(size)) if center and size else None
+
+
 def _from_profile(path: Path) -> RobotSpec:
     raw = load_yaml(path)
     c = Checker(str(path))
@@ -327,11 +356,13 @@ def _from_profile(path: Path) -> RobotSpec:
         gain = c.number(cp["gain"], f"couplings[{k}].gain")
         couplings.append(Coupling(cp["joint"], tuple(cp["sources"] or ()), gain or 0.0))
 
-    lim = c.mapping(top["limits"], "limits", required=("acceleration_rad_s2", "jerk_rad_s3"), optional=("motion_over_bound",))
+    lim = c.mapping(top["limits"], "limits", required=("acceleration_rad_s2", "jerk_rad_s3"), optional=("motion_over_bound", "band_exit_s"))
     acc = _per_joint(c, c.get(lim, "acceleration_rad_s2"), "limits.acceleration_rad_s2", joints, groups) if lim else None
     jerk = _per_joint(c, c.get(lim, "jerk_rad_s3"), "limits.jerk_rad_s3", joints, groups) if lim else None
 
-    col = c.mapping(top["collision"], "collision", required=("padding_m",), optional=("cylinders_as_capsules", "disabled_pairs"))
+    col = c.mapping(top["collision"], "collision", required=("padding_m",), optional=("cylinders_as_capsules", "disabled_pairs", "wall"))
+    if col and "wall" in col:
+        _wall(c, col["wall"])  # read by scenes (robot_wall); its problems reported with the rest
     padding = c.number(c.get(col, "padding_m"), "collision.padding_m", low=0.0, high=0.1) if col else None
     capsules = bool(c.get(col, "cylinders_as_capsules", False)) if col else False
     links = {f.name for f in model.frames if f.type == pin.FrameType.BODY}
@@ -392,6 +423,7 @@ def _from_profile(path: Path) -> RobotSpec:
         grasp_yaw_steps=MappingProxyType(_per_type(c, top.get("grasp_yaw_step_deg"), "grasp_yaw_step_deg", 1.0, 360.0)),
         physics=_physics(c, top.get("physics"), joints, groups, prismatic),
         motion_over_bound=float(c.number(lim.get("motion_over_bound", 1.0), "limits.motion_over_bound") or 1.0) if lim else 1.0,
+        band_exit_s=float(c.number(lim.get("band_exit_s", 0.0), "limits.band_exit_s", low=0.0) or 0.0) if lim else 0.0,
     )
     # Coupled joints are derived, so a configuration only has to give its sources;
     # a given value that disagrees with the coupling is an error (checked below).

@@ -259,3 +259,30 @@ def test_steps_that_wait_for_each_other_are_found_and_ordered():
     ring = Step(None, job("c", "right", "T3", occupant="a"))  # ... and c where a stands
     assert sorted(find_cycle([a, b, ring])) == [0, 1, 2]
     assert find_cycle([Step(job("a", "left", "T1", occupant="b"), job("b", "right", "T2"))]) == [0]  # one pair
+
+
+def test_when_validation_refused_the_last_ways_the_message_says_so_not_no_arm(tmp_path, monkeypatch):
+    """A goal whose every way validation refuses in turn: the solver then has no assignment left,
+    and the message names validation's refusal as the cause -- it used to say "no arm can put
+    cube_1 at D1", which a user reads as out of reach (bench plan-task's baseline said so of
+    goals whose CP-SAT script ran). Validation here refuses every draft's first step (the real
+    model, solver and bans)."""
+    import executor.predict as P
+    from dsl.ast import Span
+    from dsl.errors import Diagnostic
+    from executor.taskplan.goal import GoalError
+    from executor.taskplan.script import plan_task
+
+    real = P.predict
+
+    def refusing(graph, spec, scene, **kw):
+        predictions, diags = real(graph, spec, scene, **kw)
+        line = graph.steps[0].span.line
+        return predictions, [*diags, Diagnostic(Span("o.task", line, 1, line, 2), "the hand would hit the shelf")]
+
+    monkeypatch.setattr(P, "predict", refusing)
+    with pytest.raises(GoalError) as exc:
+        plan_task(_goal(tmp_path, "place:\n  cube_1: D1\n"), tmp_path / "o.task")
+    msg = str(exc.value)
+    assert "validation refused every assignment left (an earlier draft's line" in msg and "the hand would hit the shelf" in msg, msg
+    assert "no assignment reaches every target" not in msg

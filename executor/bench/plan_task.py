@@ -95,7 +95,7 @@ def make_goal(folder: Path, k: int, n: int, rng: np.random.Generator, scene_file
     rest lie where cubes of the other colour stand at the start -- the goal's order then
     matters: such a cube must leave before its spot's new cube arrives. ``colours`` 1: cube_*
     into S* (any cube to any slot; the slots never where a cube stands)."""
-    base = yaml.safe_load(Path(scene_file).read_text())
+    base = _base(scene_file)
     pts = _grid(_areas(scene_file))
     overlap = max(0, 2 * n - len(pts))
     if n > len(pts) or (overlap + 1) // 2 > n // 2 or (overlap and colours == 1):
@@ -128,6 +128,16 @@ def make_goal(folder: Path, k: int, n: int, rng: np.random.Generator, scene_file
     return goal
 
 
+def _base(scene_file: Path) -> dict:
+    """The scene a goal's scene is made from, with the robot's own virtual wall: the thesis
+    scenes keep the thesis' 0.65 x 0.7 m wall on the table, which an arm reaching high can pass
+    over (robots/<robot>/profile.yaml, collision.wall)."""
+    base = yaml.safe_load(Path(scene_file).read_text())
+    if isinstance(base.get("wall"), dict):
+        base["wall"] = {k: v for k, v in base["wall"].items() if k not in ("center", "size")}
+    return base
+
+
 def _top(scene_file: Path) -> float:
     """The supports' top (the goals' cubes stand on it)."""
     from robots.scene import load_scene
@@ -152,20 +162,22 @@ def run(args):
     from executor.taskplan.goal import GoalError
     from executor.taskplan.script import plan_task
 
-    rng = np.random.default_rng(args.seed or 1)
     rows = []
     redraws = 0
     with tempfile.TemporaryDirectory(prefix="bimanual-plantask-") as tmp, Progress(args.goals, "plan-task benchmark") as bar:
         folder = Path(args.keep or tmp)
         folder.mkdir(parents=True, exist_ok=True)
         for k in range(1, args.goals + 1):
+            # goal k's own stream: the same goals whatever the planner did with the ones before
+            # (a redraw used to shift every later goal, so two variants compared other goals)
+            rng = np.random.default_rng([args.seed or 1, k])
             n = int(rng.integers(args.min_cubes, args.max_cubes + 1))
             for _attempt in range(6):
                 goal = make_goal(folder, k, n, rng, Path(args.scene), args.colours)
                 try:
                     planned = {"CP-SAT": plan_task(goal, folder / f"goal_{k}_CP-SAT.task")}
                 except GoalError as exc:
-                    if "no arm" not in str(exc) and "no assignment reaches" not in str(exc):
+                    if not any(why in str(exc) for why in ("no arm", "no assignment", "no plan:")):
                         raise
                     redraws += 1
                     continue

@@ -20,7 +20,7 @@ import numpy as np
 import yaml
 
 from executor.argtypes import positive_int
-from executor.bench.plan_task import DEFAULT_SCENE, _areas, _grid, _run, _top
+from executor.bench.plan_task import DEFAULT_SCENE, _areas, _base, _grid, _run, _top
 
 HELP = "plan-task's choice between crossing, hand-over and put-down for objects that change sides: every way executed"
 WAYS = ("crossing", "handover", "put-down")
@@ -36,7 +36,7 @@ def add_arguments(p) -> None:
 
 def make_goal(folder: Path, k: int, rng: np.random.Generator, scene_file: Path = DEFAULT_SCENE) -> Path:
     """Goal k: one cube across (start on one side, target on the other), one staying per side."""
-    base = yaml.safe_load(Path(scene_file).read_text())
+    base = _base(scene_file)
     pts = _grid(_areas(scene_file))
     z = _top(scene_file)
     side = {s: [p for p in pts if sgn * p[1] > BAND_M] for s, sgn in (("left", 1), ("right", -1))}
@@ -73,11 +73,13 @@ def run(args):
     from executor.taskplan.goal import GoalError
     from executor.taskplan.script import plan_task
 
-    rng = np.random.default_rng(args.seed or 1)
     rows = []
     with tempfile.TemporaryDirectory(prefix="bimanual-relays-") as tmp, Progress(args.goals, "relay benchmark") as bar:
         folder = Path(tmp)
         for k in range(1, args.goals + 1):
+            # goal k's own stream: the same goals whatever the planner did with the ones before
+            # (a redraw used to shift every later goal, so two variants compared other goals)
+            rng = np.random.default_rng([args.seed or 1, k])
             for _ in range(DRAWS):
                 goal = make_goal(folder, k, rng, Path(args.scene))
                 try:

@@ -20,7 +20,7 @@ import numpy as np
 from executor.taskplan.goal import Goal, GoalError, _natural, load_goal
 from executor.taskplan.model import Model, build, mover, restricted
 from executor.taskplan.relay import KINDS
-from executor.taskplan.solve import Plan, Step, greedy, moves, solve
+from executor.taskplan.solve import Plan, Step, Unplannable, greedy, moves, solve
 
 MAX_ROUNDS = 8
 
@@ -175,8 +175,14 @@ def _validated(goal: Goal, model: Model, make, out: Path, source: str, timings: 
     refused: list[str] = []
     for rounds in range(1, MAX_ROUNDS + 1):
         t1 = time.perf_counter()
-        plan = make(banned_jobs, banned_pairs)
+        try:
+            plan = make(banned_jobs, banned_pairs)
+        except Unplannable as exc:
+            why = f" (validation had refused {_refusals(refused)})" if refused else ""
+            raise GoalError(f"{goal.path}: no plan: {exc}{why}") from None
         timings["solve_s"] = timings.get("solve_s", 0.0) + time.perf_counter() - t1
+        if plan is None and refused:  # what validation refused took the last ways away: say so, not "no arm"
+            raise GoalError(f"{goal.path}: validation refused every assignment left ({_refusals(refused)}); without the refused steps, {_unfilled(model, banned_jobs)}")
         if plan is None:
             raise GoalError(f"{goal.path}: no assignment reaches every target: " + _unfilled(model, banned_jobs))
         text = write(goal, plan, out, source=source)
@@ -196,6 +202,12 @@ def _validated(goal: Goal, model: Model, make, out: Path, source: str, timings: 
             _ban(plan.steps[k], before, banned_jobs, banned_pairs)
         refused += [f"line {d.span.line}: {d.message}" for d in errors]
     raise GoalError(f"{goal.path}: validation still refuses the script after {MAX_ROUNDS} rounds: {refused[-1]}")
+
+
+def _refusals(refused: list[str]) -> str:
+    """What validation refused in the rounds before, for a message that ends the search."""
+    more = f"; and {len(refused) - 1} more" if len(refused) > 1 else ""
+    return f"an earlier draft's {refused[0]}{more}"
 
 
 def _ban(st: Step, before: set, banned_jobs: set, banned_pairs: set) -> None:

@@ -32,9 +32,8 @@ from executor.taskplan.relay import Relay
 #: a pair whose steps cannot run in parallel costs this much more in the pairing: its joint
 #: steps ran 1.1x their prediction where parallel ones ran 1.0x (DLR logo, measured)
 NOT_PARALLEL_FACTOR = 1.1
-#: ... and the step after it, which starts with an arm in the shared band, runs joint instead of
-#: parallel: 1.8 s longer than predicted on the DLR logo (step 10 of an early plan: 4.07 s vs 2.3 s)
-BAND_EXIT_S = 1.8
+#: ... and the step after one that leaves an empty hand in the shared band runs joint instead of
+#: parallel: the robot's ``band_exit_s`` (robots/<robot>/profile.yaml) is added to such a step
 MAX_CYCLE_CUTS = 20  # steps that would wait for each other (objects standing on each other's targets): cut, solved again
 MAX_DETERMINISTIC_S = 0.5  # CP-SAT's deterministic time limit of the assignment and pairing (one worker: the same answer every time)
 BOUND_DETERMINISTIC_S = 0.2  # ... and of the lower bound
@@ -54,6 +53,11 @@ class Step:
     @property
     def jobs(self) -> list[Job]:
         return [j for j in (self.left, self.right) if j is not None]
+
+
+class Unplannable(Exception):
+    """The model has no plan for a reason other than reach (which ``None`` from a solve means):
+    the message says which."""
 
 
 @dataclass
@@ -154,6 +158,7 @@ def assign_and_pair(model: Model, seed: int, banned_jobs: set, banned_pairs: set
         k = (j.arm, j.target.label)
         if k not in typical or j.duration_s < typical[k].duration_s:
             typical[k] = j
+    band_exit = model.spec.band_exit_s
     z = {}  # (arm, target) -> the arm puts something there
     for arm, t in typical:
         z[arm, t] = m.NewBoolVar(f"z{arm}{t}")
@@ -170,14 +175,14 @@ def assign_and_pair(model: Model, seed: int, banned_jobs: set, banned_pairs: set
             shared = gs != "parallel" or ps != "parallel"
             stays = model.ends_in_band(jl) or model.ends_in_band(jr)  # it leaves an arm in the band: the next step is not parallel either
             y[tl, tr] = m.NewBoolVar(f"y{tl}_{tr}")
-            cost[tl, tr] = _ms((g + p) * (NOT_PARALLEL_FACTOR if shared else 1.0) + (BAND_EXIT_S if stays else 0.0))
+            cost[tl, tr] = _ms((g + p) * (NOT_PARALLEL_FACTOR if shared else 1.0) + (band_exit if stays else 0.0))
             m.AddImplication(y[tl, tr], z["left", tl])
             m.AddImplication(y[tl, tr], z["right", tr])
     single = {}
     for (arm, t), j in typical.items():
         partners = [v for (tl, tr), v in y.items() if (tl if arm == "left" else tr) == t]
         m.Add(sum(partners) <= z[arm, t])
-        single[arm, t] = _ms(j.duration_s + (BAND_EXIT_S if model.ends_in_band(j) else 0.0)) * (z[arm, t] - sum(partners))
+        single[arm, t] = _ms(j.duration_s + (band_exit if model.ends_in_band(j) else 0.0)) * (z[arm, t] - sum(partners))
     stands_on = {t.occupant: t.label for t in model.goal.all_targets() if t.occupant is not None}
     for i, j in enumerate(jobs):  # a pair cannot put one object where the other stood: it must have left before
         if j.obj in stands_on:
@@ -187,7 +192,7 @@ def assign_and_pair(model: Model, seed: int, banned_jobs: set, banned_pairs: set
     extra = sum(_ms(j.duration_s - typical[j.arm, j.target.label].duration_s) * x[i] for i, j in enumerate(jobs))
     # a relay's steps run alone; after a hand-over the giver stands in the band (backed off), as
     # after a crossing: the next step is not parallel either (a put-down's giver goes home)
-    alone = sum(_ms(rl.duration_s + (BAND_EXIT_S if rl.how == "handover" else 0.0)) * r[k] for k, rl in enumerate(relays))
+    alone = sum(_ms(rl.duration_s + (band_exit if rl.how == "handover" else 0.0)) * r[k] for k, rl in enumerate(relays))
     m.Minimize(sum(cost[k] * v for k, v in y.items()) + sum(single.values()) + extra + alone)
     for _cut in range(MAX_CYCLE_CUTS + 1):
         solver, status = _solved(m, seed, MAX_DETERMINISTIC_S)
@@ -214,7 +219,10 @@ def assign_and_pair(model: Model, seed: int, banned_jobs: set, banned_pairs: set
         # the steps of a cycle wait for each other: not all of these choices again
         involved = [v for k in cycle for v in why[k]]
         m.Add(sum(involved) <= len(involved) - 1)
-    return None
+    raise Unplannable(
+        f"every assignment the solver found in {MAX_CYCLE_CUTS + 1} tries had steps that wait for each other in a ring "
+        "(objects standing on each other's targets, each to leave before the other arrives)"
+    )
 
 
 def moves(st: Step) -> list[tuple[str, object]]:
@@ -467,8 +475,8 @@ def greedy(model: Model, banned_jobs: set | None = None, banned_pairs: set | Non
     steps += relays
     while (cycle := find_cycle(steps)) is not None:  # pairs that wait for each other: apart (the objects' order has no cycle)
         k = next((k for k in cycle if steps[k].left and steps[k].right), None)
-        if k is None:  # relays that wait for each other
-            return None
+        if k is None:
+            raise Unplannable("the objects that change sides would wait for each other in a ring (each standing on another's target)")
         st = steps[k]
         steps[k : k + 1] = [Step(st.left, None), Step(None, st.right)]
     steps, home = evaluate(model, topological(steps))

@@ -54,8 +54,18 @@ limits:
   # [OURS] executed motion of tasks/dlr_logo.task over its rest-to-rest bound with the continuous timing
   # (bimanual bench motion, 2026-12-18): plan-task's time model multiplies the bound by it
   motion_over_bound: 1.43
+  # [OURS] plan-task's pairing charges a step that leaves an empty hand in the shared band this much:
+  # the step after it runs joint, not parallel -- 1.8 s longer than predicted on the DLR logo (step 10
+  # of an early plan: 4.07 s against 2.3 s)
+  band_exit_s: 1.8
 
 collision:
+  # The virtual wall between the arms, for scenes that state none: parallel steps plan each arm with
+  # it, so it spans the mid-plane wherever the arms reach (their links over random configurations:
+  # x -0.74..1.34, z 0.58..2.55 m). The thesis' wall (5.2.1.1: 0.65 x 0.004 x 0.7 m on the table,
+  # x 0.35..1.05, z 0.77..1.42), which tasks/scenes/dlr_logo.yaml and cubes_22.yaml keep, can be
+  # passed over: of the random configurations free of it, 8 % have a link across the mid-plane.
+  wall: {center: [0.30, 0.0, 1.55], size: [2.20, 0.004, 2.10]}
   # Our counterpart of the thesis' hulls scaled by 1.2 (A.1): a 0.065 m LWR link
   # radius scaled by 1.2 grows by 0.013 m; we add 0.01 m to every body.
   padding_m: 0.01

@@ -44,8 +44,19 @@ limits:
   # [OURS] executed motion of tasks/panda/logo.task over its rest-to-rest bound with the continuous timing
   # (bimanual bench motion, 2026-12-18): plan-task's time model multiplies the bound by it
   motion_over_bound: 1.15
+  # [OURS] plan-task's pairing charges a step that leaves an empty hand in the shared band this much
+  # (the step after it cannot run in parallel): Justin's 1.8 s. Scaled to the Panda's ~3x shorter
+  # motions (0.6 s) the pairing was no better on bench plan-task's 20 Panda goals (the same goals
+  # side by side, 2026-12-22: 10.7 % shorter than the baseline against 11.7 %; 4 goals ran longer, 3 shorter)
+  band_exit_s: 1.8
 
 collision:
+  # The virtual wall between the arms, for scenes that state none: the mid-plane wherever the two
+  # arms can meet -- each reaches 0.855 m from its shoulder (link 2, 1.13 m up, bases 0.30 m either
+  # side), behind its base as well as over the table: x -0.95..0.95, z 0.20..2.10 [m]. (Justin's
+  # thesis wall, x 0.35..1.05, z 0.77..1.42, left the elbows -- 0.17 m behind the bases at `ready`
+  # -- free to meet: a parallel `home` of a plan-task script collided left_link4 <-> right_link4.)
+  wall: {center: [0.0, 0.0, 1.15], size: [1.90, 0.004, 1.90]}
   padding_m: 0.01
   cylinders_as_capsules: true
   # The links carry Franka's coarse self-collision capsules (generate_urdf.py, [SC]); as in the
