@@ -61,6 +61,10 @@ BAD_GOALS = [
     ("scene: ../../tasks/scenes/nope.yaml\nfill: []\n", "goal.yaml:1:8: no scene"),
     ("scene: ../../tasks/scenes/dlr_logo.yaml\nplace:\n  cube_1: {at: [3.0, 0.0, 0.766]}\n", "cube_1: no arm can both grasp it"),
     ("scene: ../../tasks/scenes/dlr_logo.yaml\nplace:\n  cube_1: D1\n  cube_2: D1\n", "slot D1 is filled twice"),
+    # a tray is carried with both hands: said before any planning (the written script did not parse)
+    ("scene: ../../tasks/scenes/tray.yaml\nplace:\n  tray_1: tray_spot\n", "goal.yaml:3:3: tray_1 (a tray) is carried with both hands, which plan-task does not plan"),
+    # the tray stands on one of the two slots: one slot is left over, not "taken by tray_1" (it was)
+    ("scene: ../../tasks/scenes/tray.yaml\nfill:\n  - {slots: '*', objects: '*'}\n", "1 slot to fill but only 0 objects may fill them (tray_1 stands on tray_home already)"),
 ]
 
 
@@ -217,6 +221,18 @@ def test_a_target_where_another_cube_stands_waits_for_it_to_leave(tmp_path):
     code = [line for line in text.splitlines() if not line.startswith("#")]
     assert max(k for k, line in enumerate(code) if "cube_3" in line) < min(k for k, line in enumerate(code) if "cube_1" in line)
     _runs(out, tmp_path)
+
+
+def test_an_object_beside_its_target_is_moved_there_not_taken_for_in_place(tmp_path):
+    """"In place" is within 2 cm of the target; a cube 4 cm beside it is moved (its footprint
+    overlaps the target, but it leaves as it is taken). The tray, 0.35 m from its slot, was
+    "in place already" (its footprint reaches that far) and the goal "nothing to do"."""
+    x, y, z = (float(v) for v in CUBE_1_START.strip("[]").split(","))
+    goal = _goal(tmp_path, f"place:\n  cube_1: {{at: [{x + 0.04}, {y}, {z}]}}\n")
+    out = tmp_path / "o.task"
+    r = cli("plan-task", str(goal), "-o", str(out))
+    assert r.returncode == 0, r.stderr
+    assert "grab left cube_1" in out.read_text() or "grab right cube_1" in out.read_text()
 
 
 def test_a_cube_that_stands_on_its_target_already_stays(tmp_path):

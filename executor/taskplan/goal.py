@@ -138,16 +138,29 @@ def load_goal(path: str | Path, text: str | None = None, root: Path | None = Non
     if not goal.place and not goal.fill:
         raise at.error("nothing to do: give place (objects to targets) or fill (slots to fill)")
     _occupied(goal, at, place_node, fill_node)
-    if not goal.place and not goal.fill:
+    for o in goal.objects:  # what plan-task cannot carry: said before any planning
+        if scene.object(o).type.hands == 2:
+            node = _child(place_node, o)[0] if o in goal.place else fill_node
+            raise at.error(f"{o} (a {scene.object(o).type.name}) is carried with both hands, which plan-task does not plan: "
+                           f"write its steps yourself (grab_both {o}, place_both {o} at ...) and leave it out of the goal", node)  # fmt: skip
+    return goal
+
+
+def _enough(goal: Goal, at: _At, fill_node) -> None:
+    """As many objects as slots, per fill entry and in all, once what is in place already stays."""
+    if not goal.place and not any(slots for slots, _ in goal.fill):
         raise at.error(f"nothing to do: every target holds one of its objects at the start already ({_short(sorted(goal.already, key=_natural))})")
+    stay = f" ({_short([f'{o} stands on {t} already' for t, o in sorted(goal.already.items())])})" if goal.already else ""
     pool = {o for _, objs in goal.fill for o in objs}
     need = sum(len(slots) for slots, _ in goal.fill)
     if need > len(pool):
-        raise at.error(f"{need} slots to fill but only {len(pool)} objects may fill them", fill_node)
+        raise at.error(f"{_n(need, 'slot')} to fill but only {_n(len(pool), 'object')} may fill them{stay}", fill_node)
     for slots, objs in goal.fill:
         if len(slots) > len(objs):
-            raise at.error(f"{len(slots)} slots ({_short([s.label for s in slots])}) but {len(objs)} objects that may fill them", fill_node)
-    return goal
+            raise at.error(f"{_n(len(slots), 'slot')} ({_short([s.label for s in slots])}) but {_n(len(objs), 'object')} that may fill them{stay}", fill_node)
+
+
+IN_PLACE_M = 0.02  # an object this close to its target (horizontally) stands on it already and stays
 
 
 def _occupied(goal: Goal, at: _At, place_node, fill_node) -> None:
@@ -157,30 +170,34 @@ def _occupied(goal: Goal, at: _At, place_node, fill_node) -> None:
     scene = goal.scene
     reach = max((scene.object(o).type.footprint_radius for o in goal.objects), default=0.0)
 
-    def standing(t: Target) -> str | None:
+    def standing(t: Target, within: float | None = None) -> str | None:
+        """The object whose footprint overlaps what is put on t (``within``: the object whose
+        position is within that distance of t's: it stands on t)."""
         for name, o in scene.objects.items():
             d = np.subtract(o.pose.position, t.pose.position)
-            if abs(d[2]) < 0.5 * reach + 0.02 and math.hypot(d[0], d[1]) < o.type.footprint_radius + reach:
+            if abs(d[2]) < 0.5 * reach + 0.02 and math.hypot(d[0], d[1]) < (o.type.footprint_radius + reach if within is None else within):
                 return name
         return None
 
     stays: set[str] = set()
     for name, t in list(goal.place.items()):
-        if standing(t) == name:
+        if standing(t, IN_PLACE_M) == name:
             goal.already[t.label] = name
             stays.add(name)
             del goal.place[name]
     for slots, objs in goal.fill:
         for s in list(slots):
-            o = standing(s)
+            o = standing(s, IN_PLACE_M)
             if o is not None and o in objs and o not in goal.place and o not in stays:
                 goal.already[s.label] = o
                 stays.add(o)
                 slots.remove(s)
     goal.fill = [(slots, [o for o in objs if o not in stays]) for slots, objs in goal.fill]
+    _enough(goal, at, fill_node)  # before what stands in the way: a slot left over is the first thing to say
     moving = set(goal.objects)
-    for name, t in goal.place.items():
-        goal.place[name] = _clear(t, standing(t), moving, at, _child(place_node, name)[1])
+    for name, t in goal.place.items():  # (an object beside its own target leaves it as it is taken: no wait)
+        occupant = standing(t)
+        goal.place[name] = _clear(t, None if occupant == name else occupant, moving, goal.already, at, _child(place_node, name)[1])
     for name in goal.place:  # objects that stand on each other's targets: each would wait for the other
         ring, o = [name], goal.place[name].occupant
         while o in goal.place and o not in ring:
@@ -191,13 +208,17 @@ def _occupied(goal: Goal, at: _At, place_node, fill_node) -> None:
                            f"(plan-task does not put one aside first; give one of them another target)", _child(place_node, name)[0])  # fmt: skip
     for k, (slots, _) in enumerate(goal.fill):
         node = fill_node.value[k] if fill_node is not None else None
-        slots[:] = [_clear(s, standing(s), moving, at, node) for s in slots]
+        slots[:] = [_clear(s, standing(s), moving, goal.already, at, node) for s in slots]
     goal.fill = [(slots, objs) for slots, objs in goal.fill if slots]
 
 
-def _clear(t: Target, occupant: str | None, moving: set[str], at: _At, node) -> Target:
+def _clear(t: Target, occupant: str | None, moving: set[str], already: dict[str, str], at: _At, node) -> Target:
     if occupant is None:
         return t
+    if occupant in already.values():
+        home = next(k for k, o in already.items() if o == occupant)
+        raise at.error(f"{t.label} lies where {occupant} stands, which stays on {home} (in place already): what is put on "
+                       f"{t.label} would stand on it", node)  # fmt: skip
     if occupant not in moving:
         raise at.error(f"{t.label} is taken by {occupant}, which stands there at the start and which the goal does not move "
                        f"(give it a target under place, or add it to a fill entry's objects)", node)  # fmt: skip
@@ -206,6 +227,10 @@ def _clear(t: Target, occupant: str | None, moving: set[str], at: _At, node) -> 
 
 def _natural(name: str):
     return [int(t) if t.isdigit() else t for t in re.split(r"(\d+)", name)]
+
+
+def _n(k: int, thing: str) -> str:
+    return f"{k} {thing}" + ("" if k == 1 else "s")
 
 
 def _short(names: list[str]) -> str:

@@ -51,7 +51,7 @@ def write(goal: Goal, plan: Plan, out: Path, *, source: str) -> str:
     """The task script of ``plan``; paths relative to ``out``'s folder."""
     scene = os.path.relpath(goal.scene.file, out.resolve().parent)
     lines = [
-        f"# Written by `bimanual plan-task {source}`: {len(plan.steps)} pairs of jobs; predicted motion {PREDICTED_MARK}",
+        f"# Written by `bimanual plan-task {source}`: {len(plan.steps)} step{'' if len(plan.steps) == 1 else 's'} (each a pair of jobs, one job or a relay); predicted motion {PREDICTED_MARK}",
         f"# (the model's {plan.makespan_s:.1f} s; its lower bound {plan.lower_bound_s:.1f} s: no assignment of its jobs is shorter; {plan.status}).",
         f'scene "{scene}"',
     ]
@@ -62,7 +62,7 @@ def write(goal: Goal, plan: Plan, out: Path, *, source: str) -> str:
     for k, st in enumerate(plan.steps, start=1):
         lines.append("")
         lines.append(f"# {k}: {_why(st)}")
-        if waits := [f"{t.occupant} has left {t.label}" for _, t in moves(st) if t.occupant is not None]:
+        if waits := [f"{t.occupant} has left {t.label}" for obj, t in moves(st) if t.occupant not in (None, obj)]:
             lines.append(f"#    (after {' and '.join(waits)}: {'it' if len(waits) == 1 else 'each'} stood there at the start)")
         if st.relay is not None:
             lines += _relay_lines(st)

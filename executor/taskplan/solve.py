@@ -234,7 +234,7 @@ def predecessors(steps: list[Step]) -> list[set[int]]:
     """Per step, the steps that must come before it: those that move away an object standing on
     one of its targets (a step of its own when it moves that object itself: a pair that cannot be)."""
     mover_of = {obj: k for k, st in enumerate(steps) for obj, _ in moves(st)}
-    return [{mover_of[t.occupant] for _, t in moves(st) if t.occupant in mover_of} for st in steps]
+    return [{mover_of[t.occupant] for obj, t in moves(st) if t.occupant in mover_of and t.occupant != obj} for st in steps]
 
 
 def find_cycle(steps: list[Step]) -> list[int] | None:
@@ -431,7 +431,7 @@ def greedy(model: Model, banned_jobs: set | None = None, banned_pairs: set | Non
         todo, seen = [obj], set()
         while todo:
             o = todo.pop()
-            if o == target.occupant:
+            if o == target.occupant and o != obj:  # (an object beside its own target leaves it as it is taken)
                 return True
             seen.add(o)
             todo += [p for p, before in first.items() if o in before and p not in seen]
