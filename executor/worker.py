@@ -25,6 +25,7 @@ import signal
 import threading
 import time
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 from planners.request import PlanRequest, PlanResult, PlanStatus
@@ -92,7 +93,14 @@ class Slept:
     pass
 
 
+# A worker's start loads the robot, the scene and -- with a cold cache, on a loaded machine, for
+# minutes -- compiles the kernels: it counts as hung only once it has used no CPU for
+# STARTUP_IDLE_S (read from /proc; a fixed STARTUP_TIMEOUT_S where there is none), and at most
+# STARTUP_LIMIT_S in all. (A fixed 120 s made two benchmarks that started at once on a cold cache
+# restart their workers, which then compiled again from the start.)
 STARTUP_TIMEOUT_S = 120.0
+STARTUP_IDLE_S = 20.0
+STARTUP_LIMIT_S = 900.0
 GRACE_S = 2.0  # beyond a request's deadline before a worker counts as hung
 
 
@@ -163,6 +171,15 @@ class PlanAnswer:
     restarted: bool = False
 
 
+def _cpu_s(pid: int) -> float | None:
+    """The CPU time [s] process ``pid`` has used (user + system; Linux's /proc), None where unknown."""
+    try:
+        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+        return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+    except (OSError, IndexError, ValueError):
+        return None
+
+
 class WorkerError(RuntimeError):
     """A worker died or hung, and restarting it did not help; the message says what happened."""
 
@@ -223,13 +240,30 @@ class WorkerHandle:
 
     def _await_ready(self) -> None:
         try:
-            if not self.conn.poll(STARTUP_TIMEOUT_S):
-                raise WorkerError(f"planner worker {self.name} did not start within {STARTUP_TIMEOUT_S:.0f} s")
+            self._await_start()
             msg = self.conn.recv()
         except (EOFError, OSError) as exc:
             raise WorkerError(f"planner worker {self.name} died while starting ({type(exc).__name__})") from None
         if not isinstance(msg, Ready):
             raise WorkerError(f"planner worker {self.name} failed to start: {msg}")
+
+    def _await_start(self) -> None:
+        """Until the worker's first message: WorkerError once it has worked on nothing (no CPU
+        time) for STARTUP_IDLE_S, or STARTUP_LIMIT_S have gone by."""
+        t0 = busy_at = time.monotonic()
+        used = _cpu_s(self.proc.pid)
+        while not self.conn.poll(1.0):
+            now = time.monotonic()
+            if used is None:  # no /proc: the fixed limit
+                if now - t0 > STARTUP_TIMEOUT_S:
+                    raise WorkerError(f"planner worker {self.name} did not start within {STARTUP_TIMEOUT_S:.0f} s")
+                continue
+            if (cpu := _cpu_s(self.proc.pid)) is not None and cpu > used:
+                used, busy_at = cpu, now
+            if now - busy_at > STARTUP_IDLE_S:
+                raise WorkerError(f"planner worker {self.name} did not start: it used no CPU for {STARTUP_IDLE_S:.0f} s ({now - t0:.0f} s after it was started)")
+            if now - t0 > STARTUP_LIMIT_S:
+                raise WorkerError(f"planner worker {self.name} did not start within {STARTUP_LIMIT_S:.0f} s")
 
     def start(self) -> None:
         """Start the process (and re-synchronise it); retried up to MAX_ATTEMPTS times."""

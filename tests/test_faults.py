@@ -97,3 +97,27 @@ def test_a_worker_that_never_starts_is_one_clear_error(tmp_path):
     w = WorkerHandle("left", str(tmp_path / "missing.yaml"), start=False)
     with pytest.raises(WorkerError, match="could not be started in 3 attempts"):
         w.start()
+
+
+def test_a_slow_start_that_works_is_waited_for_and_a_stopped_one_is_restarted(spec, scenes, monkeypatch):
+    """A start counts as hung only once the worker uses no CPU (a cold cache compiles for minutes
+    on a loaded machine; a fixed 120 s limit restarted such workers, which compiled again). Here
+    with the limits shrunk: a real worker whose start (loading the robot and the scene, ~1-3 s of
+    CPU) outlasts the 0.5 s fixed limit is not restarted; one stopped (SIGSTOP) as it starts
+    is, after the idle limit."""
+    import executor.worker as W
+
+    monkeypatch.setattr(W, "STARTUP_IDLE_S", 2.0)
+    monkeypatch.setattr(W, "STARTUP_TIMEOUT_S", 0.5)  # (the fixed limit, used only without /proc)
+    scene = scenes["crossing"]
+    busy = WorkerHandle("left", scene.file)
+    try:
+        assert busy.restarts == 0
+    finally:
+        busy.stop()
+    stopped = WorkerHandle("right", scene.file, start=False)
+    stopped._launch()
+    os.kill(stopped.proc.pid, signal.SIGSTOP)
+    with pytest.raises(WorkerError, match="used no CPU for 2 s"):
+        stopped._await_start()
+    stopped.kill()
