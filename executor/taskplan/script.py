@@ -48,8 +48,10 @@ class Result:
 
 
 def write(goal: Goal, plan: Plan, out: Path, *, source: str) -> str:
-    """The task script of ``plan``; paths relative to ``out``'s folder."""
-    scene = os.path.relpath(goal.scene.file, out.resolve().parent)
+    """The task script of ``plan``; the scene's path relative to ``out``'s folder (absolute where
+    the two share no folder but the root: ../../../work/... says nothing a reader can use)."""
+    here, there = out.resolve().parent, Path(goal.scene.file).resolve()
+    scene = str(there) if os.path.commonpath([here, there]) == here.anchor else os.path.relpath(there, here)
     lines = [
         f"# Written by `bimanual plan-task {source}`: {len(plan.steps)} step{'' if len(plan.steps) == 1 else 's'} (each a pair of jobs, one job or a relay); predicted motion {PREDICTED_MARK}",
         f"# (the model's {plan.makespan_s:.1f} s; its lower bound {plan.lower_bound_s:.1f} s: no assignment of its jobs is shorter; {plan.status}).",
