@@ -116,7 +116,7 @@ class Model:
         if phase == "place":
             for j in (left, right):  # (the checker keeps them where they stood at the start, away from the targets)
                 w.state.objects.pop(j.obj, None)
-            gone = frozenset({left.target.occupant, right.target.occupant} - {None})  # they have left the targets by then
+            gone = frozenset({left.target.occupant, right.target.occupant} - {None, left.obj, right.obj})  # they have left the targets by then
             chk = self.checks.get(w.state, wall=False, moving=list(spec.arm_groups), allowed=(), ignore=gone)
         else:
             chk = self.checks.get(w.state, wall=False, moving=list(spec.arm_groups), allowed=((left.obj, "left"), (right.obj, "right")))
@@ -298,7 +298,7 @@ def _place(spec, scene, ik, checks, q_full, obj: str, side: str, X, target: Targ
     """The arm's configuration putting ``obj`` (held with ``X``) at ``target``, or None."""
     w = World(spec, scene, q_full)
     w.state.attachments[side] = Attachment(obj, side, X)
-    gone = frozenset({target.occupant} - {None})  # it has left the target by then
+    gone = frozenset({target.occupant} - {None, obj})  # it has left the target by then (unless it is obj, which is carried)
     goal = ArmGoal(side, place_poses(scene.object(obj), X, target.pose), carried=obj)
     chk = checks.get(w.state, wall=False, moving=[spec.arm(side).group], allowed=(), ignore=gone)
     sols, _ = solve_goal(ik, w, goal, chk, reach=False)  # the model needs no message
