@@ -177,7 +177,7 @@ def run(args):
                 try:
                     planned = {"CP-SAT": plan_task(goal, folder / f"goal_{k}_CP-SAT.task")}
                 except GoalError as exc:
-                    if not any(why in str(exc) for why in ("no arm", "no assignment", "no plan:")):
+                    if not any(why in str(exc) for why in ("no arm", "no assignment", "no plan:", "validation refused every assignment")):
                         raise
                     redraws += 1
                     continue
