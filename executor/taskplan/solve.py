@@ -83,6 +83,11 @@ def _solver(seed: int, limit_s: float | None = None):
     s.parameters.num_workers = 1
     s.parameters.random_seed = seed
     s.parameters.max_deterministic_time = limit_s or MAX_DETERMINISTIC_S
+    # the full linear relaxation (every constraint's LP, cuts): the assignment-and-pairing model's
+    # bound then meets its best solution -- the DLR logo's proven OPTIMAL in 0.3 s of wall time,
+    # where the default relaxation (level 1) left the bound at half the objective and stopped
+    # FEASIBLE at the limit after 2.1 s, still improving
+    s.parameters.linearization_level = 2
     return s
 
 
@@ -213,16 +218,39 @@ def assign_and_pair(model: Model, seed: int, banned_jobs: set, banned_pairs: set
             if solver.Value(r[k]):
                 steps.append(Step(None, None, relay=rl))
                 why.append([r[k]])
-        cycle = find_cycle(steps)
+        cycle = _split_rings(model, steps, why)
         if cycle is None:
             return steps, solver.StatusName(status)
-        # the steps of a cycle wait for each other: not all of these choices again
+        # single jobs that wait for each other whatever the pairing: not all of these choices again
         involved = [v for k in cycle for v in why[k]]
         m.Add(sum(involved) <= len(involved) - 1)
     raise Unplannable(
         f"every assignment the solver found in {MAX_CYCLE_CUTS + 1} tries had steps that wait for each other in a ring "
         "(objects standing on each other's targets, each to leave before the other arrives)"
     )
+
+
+def _split_rings(model: Model, steps: list[Step], why: list[list]) -> list[int] | None:
+    """Steps that wait for each other in a ring through a pair (each of its two jobs waits for
+    another step, which waits for the pair's other job): the pair whose two jobs alone cost least
+    over it runs as two steps, until no ring is left -- as the baseline does. (A cut and a new
+    solve instead took more than 20 solves on dense goals, each optimum another ring.) Returns
+    a ring left among single jobs and relays (the objects' own order), or None; ``steps`` and
+    ``why`` are changed in place."""
+    while (cycle := find_cycle(steps)) is not None:
+        pairs = [k for k in cycle if steps[k].left and steps[k].right]
+        if not pairs:
+            return cycle
+
+        def loss(k: int) -> float:
+            jl, jr = steps[k].left, steps[k].right
+            return jl.duration_s + jr.duration_s - sum(model.step_s(jl, jr, phase)[0] for phase in ("grab", "place"))
+
+        k = min(pairs, key=lambda k: (loss(k), k))
+        st, (_, xl, xr) = steps[k], why[k]
+        steps[k : k + 1] = [Step(st.left, None), Step(None, st.right)]
+        why[k : k + 1] = [[xl], [xr]]
+    return None
 
 
 def moves(st: Step) -> list[tuple[str, object]]:
