@@ -22,7 +22,8 @@ goal file:
 
 A target where an object stands at the start: an object that may fill it stays there; another
 of the goal's objects is moved away before anything arrives there (the order keeps that); an
-object the goal does not move is an error.
+object the goal does not move is an error. (In place: within 2 cm of the target.) An object
+carried with both hands (a tray) is not planned: write its steps in the script yourself.
 """
 
 from __future__ import annotations
