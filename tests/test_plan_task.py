@@ -302,3 +302,31 @@ def test_when_validation_refused_the_last_ways_the_message_says_so_not_no_arm(tm
     msg = str(exc.value)
     assert "validation refused every assignment left (an earlier draft's line" in msg and "the hand would hit the shelf" in msg, msg
     assert "no assignment reaches every target" not in msg
+
+
+def test_a_ring_through_a_pair_runs_that_pair_as_two_steps():
+    """A pair whose left job goes where c stands, while c goes where the pair's right object
+    stands: the pair and c's step wait for each other. Split, the pair's jobs are two steps and
+    the ring is gone (c after the right job, the left job after c); a ring of single jobs is left
+    to the solver. The DLR logo goal's own model and jobs, the targets' occupants set by hand."""
+    import dataclasses
+
+    from executor.taskplan.goal import load_goal
+    from executor.taskplan.model import build
+    from executor.taskplan.solve import Step, _split_rings, find_cycle, topological
+
+    model = build(load_goal(LOGO_GOAL))
+    left = next(j for j in model.jobs if j.arm == "left")
+    right = next(j for j in model.jobs if j.arm == "right" and j.obj != left.obj and j.target.label != left.target.label)
+    c = next(j for j in model.jobs if j.obj not in (left.obj, right.obj) and j.target.label not in (left.target.label, right.target.label))
+    a = dataclasses.replace(left, target=dataclasses.replace(left.target, occupant=c.obj))  # a goes where c stands
+    c = dataclasses.replace(c, target=dataclasses.replace(c.target, occupant=right.obj))  # c goes where b stands
+    steps = [Step(a, right), Step(c, None) if c.arm == "left" else Step(None, c)]
+    why = [["y", "xa", "xb"], ["xc"]]
+    assert find_cycle(steps) is not None
+    assert _split_rings(model, steps, why) is None
+    assert len(steps) == 3 and all(len(st.jobs) == 1 for st in steps) and why == [["xa"], ["xb"], ["xc"]]
+    assert [st.jobs[0].obj for st in topological(steps)] == [right.obj, c.obj, a.obj]
+    ring = [Step(dataclasses.replace(a, target=dataclasses.replace(a.target, occupant=c.obj)), None),
+            Step(None, dataclasses.replace(c, arm="right", target=dataclasses.replace(c.target, occupant=a.obj)))]  # fmt: skip
+    assert sorted(_split_rings(model, ring, [["xa"], ["xc"]])) == [0, 1]  # single jobs: the solver's to cut
