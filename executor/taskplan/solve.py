@@ -15,8 +15,8 @@ fixed seed and a deterministic time limit.
    predicted durations follow the arms from step to step.
 
 An object standing on a target at the start must move (stage 1 and 2), never in the pair that
-fills its spot, and steps that would wait for each other in a ring are cut from stage 2's
-model, which is solved again.
+fills its spot; steps that would wait for each other in a ring through a pair run that pair as
+two steps, and a ring of single jobs is cut from stage 2's model, which is solved again.
 """
 
 from __future__ import annotations
