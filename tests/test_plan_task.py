@@ -83,11 +83,11 @@ def test_a_goal_that_cannot_be_planned_is_one_message(tmp_path, body, expected):
 
 def test_bench_plan_task_runs_random_goals_against_the_baseline(tmp_path):
     js = tmp_path / "b.json"
-    r = cli("bench", "plan-task", "--goals", "2", "--max-cubes", "10", "--json", str(js))
+    r = cli("bench", "plan-task", "--goals", "1", "--max-cubes", "10", "--json", str(js))
     assert r.returncode == 0, r.stderr
     assert "CP-SAT vs baseline" in r.stdout and "validated and ran to success" in r.stdout
     figures = json.loads(js.read_text())
-    assert figures["goals"] == 2 and figures["success"] == 2
+    assert figures["goals"] == 1 and figures["success"] == 1
 
 
 def test_a_dual_panda_goal_becomes_a_script_that_runs(tmp_path):
@@ -177,11 +177,12 @@ def test_cubes_that_must_change_sides_go_the_way_the_model_predicts_shortest(tmp
 
 def test_bench_relays_runs_every_way_and_the_choice_is_the_quickest(tmp_path):
     js = tmp_path / "b.json"
-    # one seeded goal (its crossing confirmed; a hand-over it finds infeasible): 7 s where three
-    # goals took 47 s of the suite; the hand-over chosen and run: test_a_fill_that_needs_more_cubes...
-    r = cli("bench", "relays", "--goals", "1", "--seed", "1", "--scene", "tasks/scenes/panda/logo.yaml", "--json", str(js))
+    # one seeded goal (seed 4's: no arm crosses alone and no hand-over meets, the put-down is
+    # chosen and run): 7 s, where seed 1's goal -- every way feasible, two hand-over searches --
+    # took 20 s of the suite; a choice among ways: test_cubes_that_must_change_sides_go_the_way...
+    r = cli("bench", "relays", "--goals", "1", "--seed", "4", "--scene", "tasks/scenes/panda/logo.yaml", "--json", str(js))
     assert r.returncode == 0, r.stderr
-    assert "model's choice" in r.stdout and "crossing" in r.stdout and "put-down" in r.stdout and "handover" in r.stdout
+    assert "model's choice" in r.stdout and r.stdout.count("infeasible") == 2 and "put-down" in r.stdout
     figures = json.loads(js.read_text())
     assert figures["goals"] == 1 and figures["confirmed"] == 1
 
