@@ -262,16 +262,22 @@ def robot_wall(robot: str) -> tuple[tuple[float, ...], tuple[float, ...]] | None
     size [m]) -- for a scene that states none; None where the robot or its wall is not known.
     Read from the profile alone (a scene is loaded before its robot's URDF)."""
     path = ROBOTS_DIR / robot / "profile.yaml"
-    if not path.is_file():
+    key = _file_key(path)
+    if key is None:
         return None
-    raw = load_yaml(path)
-    col = raw.get("collision") if isinstance(raw, dict) else None
-    if not isinstance(col, dict) or "wall" not in col:
-        return None
-    c = Checker(str(path))
-    got = _wall(c, col["wall"])
-    c.raise_if_any()
-    return got
+    if key not in _WALLS:  # read once per profile as it stands (1.8 ms: a fifth of a scene's load)
+        raw = load_yaml(path)
+        col = raw.get("collision") if isinstance(raw, dict) else None
+        got = None
+        if isinstance(col, dict) and "wall" in col:
+            c = Checker(str(path))
+            got = _wall(c, col["wall"])
+            c.raise_if_any()
+        _WALLS[key] = got
+    return _WALLS[key]
+
+
+_WALLS: dict[tuple, tuple | None] = {}
 
 
 def _wall(c: Checker, w) -> tuple[tuple[float, ...], tuple[float, ...]] | None:
