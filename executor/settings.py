@@ -10,6 +10,9 @@ import math
 from executor.strategies.context import PlanSettings
 
 DEFAULT_DEADLINE_S = 5.0
+#: a motion the search plans (it detours): searched this many times, the shortest timed motion
+#: kept -- the DLR logo's detouring steps varied by up to 1.4x between seeds (2026-12-22)
+DEFAULT_SEARCHES = 3
 
 
 @dataclasses.dataclass(frozen=True)
@@ -30,7 +33,8 @@ class RunSettings:
     #: pieces this long at a motion's ends (planners/approach.py); physics runs use APPROACH_M
     approach_m: float = 0.0
     search: str = "ompl"  # ompl | compiled: RRT-Connect and the smoother compiled beside the fast core (planners/rrt_kernel.py)
+    searches: int = DEFAULT_SEARCHES  # a motion the search plans: the shortest of this many searches (PlanRequest.searches)
 
     def planning(self) -> PlanSettings:
         return PlanSettings(self.seed, self.strategy, self.planner, self.deadline_s, self.resolution_rad, self.timing, self.collision,
-                            self.approach_m, self.search)  # fmt: skip
+                            self.approach_m, self.search, self.searches)  # fmt: skip

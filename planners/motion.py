@@ -23,7 +23,7 @@ from planners.errors import InvalidRequestError
 from planners.ompl_backend import PLANNERS, RRT_CONNECT_RANGE_RAD, GeometricResult, plan_geometric
 from planners.request import COLLISION_BACKENDS, SEARCHES, JointGoal, PlanRequest, PlanResult, PlanStatus, PoseGoal, Timings
 from planners.smoothing import segment_states, smooth
-from planners.timing import DEFAULT_DT, limit_violations, time_parameterize
+from planners.timing import DEFAULT_DT, limit_violations, rest_to_rest_s, time_parameterize
 from planners.trajectory import Trajectory
 from robots.collision import CollisionChecker
 from robots.ik import IKSolver
@@ -57,6 +57,7 @@ SMOOTH_MAX_S = 1.0
 #: closer to an obstacle than either; the other half of the margin absorbs that.
 EXECUTION_PADDING_SHARE = 0.5
 VERIFY_ATTEMPTS = 3
+NEAR_BOUND = 1.25  # PlanRequest.searches: no further search once the timed motion is within this of the straight line's bound
 
 
 class MotionPlanner:
@@ -225,6 +226,9 @@ class MotionPlanner:
                 result.collision_checks = checker.n_checks
                 if attempt:
                     result.message = f"solved on attempt {attempt + 1} (earlier paths failed verification)"
+                if result.path_source not in ("straight line", "over the top"):
+                    self._search_again(req, result, timings, goals, start, idx, is_valid, segment_free, deadline, checker, ends, search)
+                    result.collision_checks = checker.n_checks
                 return result
             if time.perf_counter() >= deadline:
                 break
@@ -330,6 +334,28 @@ class MotionPlanner:
         problems += self._verify_collisions(req, idx, path, traj, segment_free, tolerance)
         timings.timing_s += time.perf_counter() - t0
         return path, traj, problems
+
+    def _search_again(self, req, result, timings, goals, start, idx, is_valid, segment_free, deadline, checker, ends, search) -> None:
+        """``PlanRequest.searches``: more searches, each with its own seed, smoothed, timed and
+        verified as the first; ``result`` takes the shortest timed motion. No more once the best is
+        within NEAR_BOUND of the straight line's rest-to-rest time from start to its end."""
+        result.searches = 1
+        bound = rest_to_rest_s(result.path[-1] - result.path[0], self.spec.velocity[idx], self.spec.acceleration[idx])
+        for k in range(1, req.searches):
+            if result.trajectory.duration <= NEAR_BOUND * bound or time.perf_counter() >= deadline:
+                return
+            trial = PlanResult(PlanStatus.FAILED, req.groups, timings=timings)
+            outcome = self._attempt(req, trial, timings, goals, start, idx, is_valid, segment_free, deadline, checker,
+                                    VERIFY_ATTEMPTS + k, ends, search)  # fmt: skip
+            if isinstance(outcome, PlanResult):  # no path before the deadline
+                continue
+            path, traj, problems = outcome
+            result.searches += 1
+            if problems or traj.duration >= result.trajectory.duration:
+                continue
+            for name in ("goal_index", "straight_line", "path_source", "raw_waypoints", "corners", "corner_stops", "max_deviation_rad"):
+                setattr(result, name, getattr(trial, name))
+            result.path, result.trajectory = path, traj
 
     def _approach_ends(self, req: PlanRequest, idx: np.ndarray, start_full: np.ndarray, start: np.ndarray, goals, segment_free, checker, holding):
         """The search's ends and its collision tests without the allowed contacts (planners/approach.py).

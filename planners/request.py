@@ -85,6 +85,11 @@ class PlanRequest:
             each in one compiled call beside the fast core's edge kernel, planners/rrt_kernel.py:
             with ``planner`` RRTConnect and ``collision`` fast; a request with approach pieces
             searches through OMPL).
+        searches: where the path comes from the search (neither the straight line nor over the
+            top), search this many times in all, each with its own seed, smoothed and timed, and
+            keep the shortest timed motion -- unless the first is within ``NEAR_BOUND`` of the
+            straight line's rest-to-rest time to its goal already. A search the deadline cuts
+            short is left out.
     """
 
     groups: tuple[str, ...]
@@ -104,6 +109,7 @@ class PlanRequest:
     collision: str = "coal"
     approach_m: float = 0.0
     search: str = "ompl"
+    searches: int = 1
 
 
 @dataclass
@@ -141,6 +147,7 @@ class PlanResult:
     corners: int = 0  #: interior corners of the timed path
     corner_stops: int = 0  #: corners the arm stops at (all of them with segments timing)
     max_deviation_rad: float = 0.0  #: largest distance of the timed motion from the path
+    searches: int = 0  #: searches run (PlanRequest.searches): 0 where the straight line or over the top solved it
 
     @property
     def solved(self) -> bool:

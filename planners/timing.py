@@ -55,6 +55,14 @@ def time_parameterize(
     return Trajectory.from_pieces(segments, joint_names, path[-1], dt)  # Ruckig ends within ~1e-15; pinned to the path
 
 
+def rest_to_rest_s(distance: np.ndarray, v: np.ndarray, a: np.ndarray) -> float:
+    """The slowest joint's time-optimal rest-to-rest time for these distances (trapezoid or triangle)."""
+    d = np.abs(distance)
+    tri = d < v * v / a
+    t = np.where(tri, 2.0 * np.sqrt(d / a), d / v + v / a)
+    return float(np.max(t)) if len(t) else 0.0
+
+
 def limit_violations(traj: Trajectory, max_velocity, max_acceleration, max_jerk) -> list[str]:
     """Every velocity / acceleration / jerk limit the sampled trajectory breaks, derived from its
     positions (planners.verify), and whether it ends at rest."""

@@ -7,8 +7,8 @@ import json
 import numpy as np
 import pytest
 
-from executor.bench.motion import rest_to_rest_s
 from executor.cli import main
+from planners.timing import rest_to_rest_s
 
 
 def test_rest_to_rest_lower_bound():

@@ -342,3 +342,23 @@ def test_rrtconnect_restarts_are_counted_not_timed(spec, scenes, monkeypatch):
     assert runs[0].solved and runs[0].restarts > 0
     assert runs[0].restarts == runs[1].restarts
     np.testing.assert_array_equal(runs[0].path, runs[1].path)
+
+
+def test_more_searches_keep_the_shortest_timed_motion(spec, scenes, obstacles):
+    """PlanRequest.searches: the search runs again with its own seeds and the shortest timed
+    motion is kept -- never longer than the first search's, shorter on some seeds, the same
+    result for the same seed; a straight line is not searched again."""
+    scene = scenes["obstacles_case4"]
+    durations = {}
+    for seed in (2, 3, 4):
+        one, more, again = (obstacles.plan(_teabox_request(spec, scene, seed=seed, over_the_top=False, collision="fast", searches=n))
+                            for n in (1, 4, 4))  # fmt: skip
+        assert one.solved and more.solved and one.searches == 1 and 1 < more.searches <= 4
+        _check_result(spec, scene, _teabox_request(spec, scene, seed=seed), more)
+        np.testing.assert_array_equal(more.path, again.path)
+        durations[seed] = (one.trajectory.duration, more.trajectory.duration)
+    assert all(b <= a for a, b in durations.values()) and any(b < 0.95 * a for a, b in durations.values()), durations
+    q0 = spec.configuration(scene.start)
+    near = JointGoal((tuple(q0[spec.indices("right_arm")] + 0.05),))
+    res = obstacles.plan(PlanRequest(("right_arm",), q0, near, scene.initial_state({}), collision="fast", searches=4))
+    assert res.solved and res.straight_line and res.searches == 0

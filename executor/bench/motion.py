@@ -24,6 +24,7 @@ from executor.load import load_task
 from executor.progress import Progress
 from executor.runner import Runner
 from executor.settings import RunSettings
+from planners.timing import rest_to_rest_s
 
 HELP = "motion time of every task against a rest-to-rest lower bound, per task and per strategy"
 
@@ -47,14 +48,6 @@ class _Recorder:
     def end(self, rep) -> None:
         if self.runner is not None:
             self.ends[rep.index] = self.runner.world.q.copy()
-
-
-def rest_to_rest_s(distance: np.ndarray, v: np.ndarray, a: np.ndarray) -> float:
-    """The slowest joint's time-optimal rest-to-rest time for these distances (trapezoid or triangle)."""
-    d = np.abs(distance)
-    tri = d < v * v / a
-    t = np.where(tri, 2.0 * np.sqrt(d / a), d / v + v / a)
-    return float(np.max(t)) if len(t) else 0.0
 
 
 TIMINGS = ("segments", "continuous")

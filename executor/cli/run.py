@@ -20,7 +20,7 @@ from collections import Counter
 from pathlib import Path
 
 from dsl.errors import DSLError
-from executor.argtypes import positive_float
+from executor.argtypes import positive_float, positive_int
 from executor.classify import Strategy
 from executor.errors import Terminated, check_output_dir, check_output_paths, exit_code_of, handle_sigterm
 from executor.load import load_task, with_source
@@ -30,7 +30,7 @@ from executor.regions import regions_for
 from executor.report import RunReport
 from executor.report_text import physics_lines, step_table, two_hands_lines
 from executor.runner import Runner
-from executor.settings import DEFAULT_DEADLINE_S, RunSettings
+from executor.settings import DEFAULT_DEADLINE_S, DEFAULT_SEARCHES, RunSettings
 from executor.view import trajectory
 from planners.approach import APPROACH_M
 from planners.ompl_backend import PLANNERS
@@ -82,6 +82,14 @@ def add_parser(sub) -> None:
         help="where the planner searches: ompl (the --planner through OMPL, its edges checked by the collision back-end) or "
         "compiled (RRT-Connect and the smoother each in one compiled call beside the fast core: needs --planner RRTConnect "
         "and --collision fast) [default: ompl]",
+    )
+    p.add_argument(
+        "--searches",
+        type=positive_int,
+        default=DEFAULT_SEARCHES,
+        help="a motion that needs the search (the straight line and the over-the-top paths collide) is searched this many "
+        "times, each with its own seed, and the shortest timed motion runs -- unless the first is within 25 %% of the "
+        f"straight line's time already; 1: the first path found [default: {DEFAULT_SEARCHES}]",
     )
     _simulator_options(p)
     _output_options(p)
@@ -258,7 +266,8 @@ def _settings(args: argparse.Namespace) -> RunSettings:
                        resolution_rad=math.radians(args.resolution), record=bool(args.trajectory or args.replay or args.timeline),
                        verbose=args.verbose, plan_ahead=args.plan_ahead, timing=args.timing, collision=args.collision,
                        realtime=args.realtime, keep_motions=bool(args.export),
-                       approach_m=APPROACH_M if args.sim == "physics" else 0.0, search=args.search)  # fmt: skip
+                       approach_m=APPROACH_M if args.sim == "physics" else 0.0, search=args.search,
+                       searches=args.searches)  # fmt: skip
 
 
 def _write_outputs(args: argparse.Namespace, task, runner: Runner) -> tuple[int, Path | None, int]:

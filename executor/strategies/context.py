@@ -45,6 +45,7 @@ class PlanSettings:
     collision: str
     approach_m: float = 0.0  # > 0: allowed contacts only on straight pieces at a motion's ends (planners/approach.py)
     search: str = "ompl"  # ompl | compiled (planners/rrt_kernel.py)
+    searches: int = 1  # PlanRequest.searches
 
 
 class StepContext:
@@ -143,7 +144,7 @@ class StepContext:
         s = self.settings
         return PlanRequest(groups, world.q.copy(), goal, world.snapshot(), wall=wall, allowed=allowed, resolution_rad=s.resolution_rad,
                            deadline_s=deadline, planner=s.planner, seed=seed, timing=s.timing, collision=s.collision,
-                           approach_m=s.approach_m, search=s.search)  # fmt: skip
+                           approach_m=s.approach_m, search=s.search, searches=s.searches)  # fmt: skip
 
     # -- the workers ---------------------------------------------------------------------------------
     def plan(self, reqs: dict[str, PlanRequest], labels: dict[str, str] | None = None) -> dict[str, PlanResult]:

@@ -19,12 +19,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from executor.bench.motion import rest_to_rest_s
 from executor.goals import ArmGoal
 from executor.predict import CheckerCache, solve_goal
 from executor.regions import regions_for
 from executor.taskplan.goal import Goal, Target
 from executor.world import World
+from planners.timing import rest_to_rest_s
 from robots.grasping import hand_grasp_poses, place_poses, tcp_T_object
 from robots.ik import IKSolver
 from robots.kinematics import Kinematics
