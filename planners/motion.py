@@ -337,7 +337,8 @@ class MotionPlanner:
 
     def _search_again(self, req, result, timings, goals, start, idx, is_valid, segment_free, deadline, checker, ends, search) -> None:
         """``PlanRequest.searches``: more searches, each with its own seed, smoothed, timed and
-        verified as the first; ``result`` takes the shortest timed motion. No more once the best is
+        verified as the first; ``result`` takes the shortest timed motion that ends where the first
+        does (the same goal configuration: what comes after it starts there). No more once the best is
         within NEAR_BOUND of the straight line's rest-to-rest time from start to its end."""
         result.searches = 1
         bound = rest_to_rest_s(result.path[-1] - result.path[0], self.spec.velocity[idx], self.spec.acceleration[idx])
@@ -351,8 +352,8 @@ class MotionPlanner:
                 continue
             path, traj, problems = outcome
             result.searches += 1
-            if problems or traj.duration >= result.trajectory.duration:
-                continue
+            if problems or traj.duration >= result.trajectory.duration or np.max(np.abs(path[-1] - result.path[-1])) > 1e-9:
+                continue  # (another goal configuration: the next motions would start elsewhere -- a shorter motion here, longer ones after it)
             for name in ("goal_index", "straight_line", "path_source", "raw_waypoints", "corners", "corner_stops", "max_deviation_rad"):
                 setattr(result, name, getattr(trial, name))
             result.path, result.trajectory = path, traj

@@ -87,7 +87,7 @@ class PlanRequest:
             searches through OMPL).
         searches: where the path comes from the search (neither the straight line nor over the
             top), search this many times in all, each with its own seed, smoothed and timed, and
-            keep the shortest timed motion -- unless the first is within ``NEAR_BOUND`` of the
+            keep the shortest timed motion to the first one's goal configuration -- unless the first is within ``NEAR_BOUND`` of the
             straight line's rest-to-rest time to its goal already. A search the deadline cuts
             short is left out.
     """
