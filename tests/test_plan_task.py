@@ -88,6 +88,10 @@ def test_bench_plan_task_runs_random_goals_against_the_baseline(tmp_path):
     assert "CP-SAT vs baseline" in r.stdout and "validated and ran to success" in r.stdout
     figures = json.loads(js.read_text())
     assert figures["goals"] == 1 and figures["success"] == 1
+    # how each kind of step ran against its prediction: the figures a profile's step_over_model is set from
+    assert "executed / predicted motion per kind of step" in r.stdout
+    ratios = {k: v for k, v in figures.items() if k.startswith("executed_over_predicted_")}
+    assert "executed_over_predicted_parallel_grab" in ratios and all(0.3 < v < 3.0 for v in ratios.values()), ratios
 
 
 def test_a_dual_panda_goal_becomes_a_script_that_runs(tmp_path):

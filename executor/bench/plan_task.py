@@ -145,16 +145,26 @@ def _top(scene_file: Path) -> float:
     return round(max(sup.top_z() for sup in load_scene(scene_file).supports), 4)
 
 
-def _run(script: Path) -> dict:
+def _run(script: Path, planned) -> dict:
+    """Run the script; with, per kind of step (its validated strategy and its operation), the
+    validated prediction's motion and the executed one summed over the steps that ran."""
     from executor.load import load_task
     from executor.runner import Runner
     from executor.settings import RunSettings
+    from executor.taskplan.script import step_kind
 
     report = Runner(load_task(script), RunSettings(seed=1)).run()
     t = report.totals()
     problem = next((f"line {s.line}: {s.message}" for s in report.steps if s.status != "ok"), "")
+    kinds: dict[str, list[float]] = {}
+    for s in report.steps:
+        if s.status == "ok" and s.index < len(planned.predictions):
+            got = kinds.setdefault(step_kind(planned.predictions[s.index]), [0.0, 0.0, 0])
+            got[0] += planned.per_step_s[s.index]
+            got[1] += s.execution_s
+            got[2] += 1
     return {"success": report.success, "motion_s": t["execution_s"], "collisions": t["collisions"],
-            "parallel": t["by_strategy"]["parallel"]["steps"], "steps": len(report.steps), "problem": problem}  # fmt: skip
+            "parallel": t["by_strategy"]["parallel"]["steps"], "steps": len(report.steps), "problem": problem, "kinds": kinds}  # fmt: skip
 
 
 def run(args):
@@ -197,7 +207,7 @@ def run(args):
                     continue
                 script = folder / f"goal_{k}_{name}.task"
                 script.write_text(r.text)
-                ran = _run(script)
+                ran = _run(script, r)
                 row[name] = {
                     **ran,
                     "predicted_s": r.predicted_s,
@@ -251,4 +261,22 @@ def _summary(rows: list[dict], args, redraws: int) -> dict:
               f"baseline on the {len(pairs)} goals where both ran to success (asks >= 15 %; the baseline found no script that validates on "
               f"{figures['baseline_without_script']}, its run stopped on {figures['baseline_run_failed']}); planning median "
               f"{figures['plan_s_median']:.1f} s")  # fmt: skip
+        _kinds(done, figures)
     return figures
+
+
+def _kinds(done: list[dict], figures: dict) -> None:
+    """How each kind of step ran against its validated prediction, over both planners' runs: where
+    the model errs (2026-12-22, Justin: joint places 1.3x, homes 0.8x, parallel grabs 0.9x --
+    scaling each kind by its ratio made the goals' totals no better: 17 of 20 within 15 % on other
+    goals than those it was measured on, against 20 without)."""
+    total: dict[str, list[float]] = {}
+    for r in done:
+        for x in (r["CP-SAT"], r["baseline"]):
+            for kind, (pred, ran, n) in x.get("kinds", {}).items():
+                got = total.setdefault(kind, [0.0, 0.0, 0])
+                got[0], got[1], got[2] = got[0] + pred, got[1] + ran, got[2] + n
+    if not total:
+        return
+    print("  executed / predicted motion per kind of step (strategy and operation, both planners' runs; steps in brackets): " + ", ".join(f"{k} {ran / pred:.2f} ({n})" for k, (pred, ran, n) in sorted(total.items()) if pred > 0))  # fmt: skip
+    figures.update({f"executed_over_predicted_{k.replace(' ', '_')}": ran / pred for k, (pred, ran, n) in total.items() if pred > 0})

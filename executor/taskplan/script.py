@@ -223,6 +223,15 @@ def _ban(st: Step, before: set, banned_jobs: set, banned_pairs: set) -> None:
         banned_jobs.update(j.key for j in st.jobs)
 
 
+def step_kind(pred) -> str:
+    """A validated step's kind for the motion model: its strategy and what it does, e.g. "joint place"."""
+    from dsl.graph import OpKind
+
+    kinds = {op.kind for op in pred.step.ops}
+    what = "grab" if OpKind.GRAB in kinds else "place" if OpKind.PLACE in kinds else "move" if kinds & {OpKind.MOVE, OpKind.HOME} else "two hands"
+    return f"{pred.decision.strategy} {what}"
+
+
 def predicted_motion(task, predictions) -> list[float]:
     """Per step of a validated script, its predicted motion: the timing's rest-to-rest bound
     from where each arm stands to the goal validation chose for it (times the robot's motion_over_bound),
