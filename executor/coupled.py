@@ -149,8 +149,10 @@ class CoupledPlanner:
         # transfer's checker pointed at the back-off's world for the next receiver solution)
         self.back_off_checkers = type(checkers)(spec, scene)
         self.close_padding = spec.padding_m * EXECUTION_PADDING_SHARE  # a close meeting's: the simulator's
+        self._ik_memo: dict = {}
 
     def plan(self, world: World, step: Step, then: Pose | None = None) -> Coupled:
+        self._ik_memo: dict = {}  # IK answers within this step's search (its poses and seeds, exactly)
         kind = coupled_kind(step)
         if kind == "handover":
             give = next(o for o in step.ops if o.kind is OpKind.GIVE)
@@ -166,7 +168,13 @@ class CoupledPlanner:
         return self.checkers.get(state, wall=False, moving=list(self.spec.arm_groups), allowed=tuple(allowed), padding=padding)
 
     def _solve(self, q: np.ndarray, side: str, T: pin.SE3, free=None) -> list[np.ndarray]:
-        return list(self.ik[side].solve(q, T, collision_free=free, max_solutions=IK_PER_POSE).solutions)
+        if free is not None:
+            return list(self.ik[side].solve(q, T, collision_free=free, max_solutions=IK_PER_POSE).solutions)
+        key = (side, T.homogeneous.tobytes(), q.tobytes())
+        got = self._ik_memo.get(key)
+        if got is None:
+            got = self._ik_memo[key] = list(self.ik[side].solve(q, T, max_solutions=IK_PER_POSE).solutions)
+        return got
 
     def _with(self, q: np.ndarray, side: str, arm_q: np.ndarray) -> np.ndarray:
         out = q.copy()
@@ -212,6 +220,7 @@ class CoupledPlanner:
             where = "({:.2f}, {:.2f}, {:.2f}) m".format(*at[:3])
             raise CoupledError(f"the meeting point {where} lies inside {inside}: {obj} would overlap it there",
                                f"choose a point in free space, {obj} clear of {inside}, or leave `at` out")  # fmt: skip
+        self._ik_memo = {}  # (the close search below asks again much of what the first asked)
         found = self._handover(world, obj, giver, receiver, at, close=False)
         if isinstance(found, Coupled):
             return found

@@ -8,7 +8,6 @@ JSON round-trips are lossless (floats are written with ``repr``).
 
 from __future__ import annotations
 
-import copy
 import json
 import math
 from dataclasses import dataclass, field
@@ -73,7 +72,10 @@ class WorldState:
     attachments: dict[str, Attachment] = field(default_factory=dict)  # by side
 
     def copy(self) -> WorldState:
-        return copy.deepcopy(self)
+        """An independent copy. Poses and attachments are frozen (tuples of floats): the dicts are
+        copied, their values shared -- the same as a deep copy, 40x faster (a hand-over's search
+        copies a world per candidate: 1.4 s of the dual Panda's 4.5 s validation of one, deep)."""
+        return WorldState(dict(self.joints), dict(self.objects), dict(self.attachments))
 
     def q(self, joint_names: tuple[str, ...]) -> np.ndarray:
         return np.array([self.joints[j] for j in joint_names])

@@ -100,7 +100,7 @@ def run(args):
                     row["ways"][way] = {"error": str(exc).split(": ", 1)[-1]}
                     continue
                 script.write_text(r.text)
-                row["ways"][way] = {**_run(script), "predicted_s": r.predicted_s}
+                row["ways"][way] = {**_run(script, r), "predicted_s": r.predicted_s}
             rows.append(row)
             bar.advance(note=f"goal {k}: {row['chosen']}")
     return _summary(rows), {}
