@@ -69,6 +69,11 @@ TURN_RADIUS_M = 0.3  # one radian of the object's turn counts as this many metre
 CARRY_SLOWDOWNS = (1.0, 0.6, 0.36, 0.2, 0.1)
 CHAIN_TOLERANCE = (0.001, math.radians(0.5))  # the hands' relative pose: 1 mm and 0.5 deg
 IK_PER_POSE = 3
+#: a hand-over's first search (the planning padding between the hands) gives up once this many
+#: meetings held by both hands all left the giver no way out: the close search follows. The dual
+#: Panda's first search never found one (0 of 17-38 such meetings on each of 8 hand-overs, 1.9 s
+#: each, 2026-12-22); Justin's finds one at its first or second
+STUCK_BACK_OFFS = 8
 FOLLOW_ITERATIONS = 12
 FOLLOW_DAMPING = 1e-4
 NULL_GAIN = 0.3  # self-motion away from the joints' limits [rad per metre of the object's path, per unit gradient]
@@ -170,7 +175,11 @@ class CoupledPlanner:
     def _solve(self, q: np.ndarray, side: str, T: pin.SE3, free=None) -> list[np.ndarray]:
         if free is not None:
             return list(self.ik[side].solve(q, T, collision_free=free, max_solutions=IK_PER_POSE).solutions)
-        key = (side, T.homogeneous.tobytes(), q.tobytes())
+        seen = q.copy()  # the other arm's joints do not move this arm's chain: the giver's two solutions ask the same
+        for other, idx in self.arm_idx.items():
+            if other != side:
+                seen[idx] = 0.0
+        key = (side, T.homogeneous.tobytes(), seen.tobytes())
         got = self._ik_memo.get(key)
         if got is None:
             got = self._ik_memo[key] = list(self.ik[side].solve(q, T, max_solutions=IK_PER_POSE).solutions)
@@ -283,6 +292,8 @@ class CoupledPlanner:
                         counts["receiver_free"] += 1
                         back = self._back_off(world, state, obj, giver, q2, close)
                         if back is None:  # the giving hand could not leave: another grasp
+                            if not close and counts["receiver_free"] >= STUCK_BACK_OFFS and not counts["backs_off"]:
+                                return tried, counts  # the hands are too close for the planning padding anywhere: the close search
                             continue
                         counts["backs_off"] += 1
                         where = "({:.2f}, {:.2f}, {:.2f}) m".format(*(P_new * otype.center_offset()).translation)
