@@ -225,6 +225,11 @@ def test_second_arm_sets_off_while_the_first_retreats_when_that_is_free(crossing
         motions = [t for i, t in rep.motions if i == s.index and "_arm" in t.joint_names[0]]  # the hands' own motions aside
         assert len(motions) == 2  # the first arm's way there; then its retreat and the second arm, at once
         assert {j.split("_arm")[0] for j in motions[1].joint_names} == {"left", "right"}
+    # more searches never lose an overlap one search had: where the second arm's shortest path
+    # crosses the retreat, its first path runs (Justin's crossing: 6.70 s instead of 7.23 s)
+    one = Runner(task, RunSettings(seed=1, strategy="sequential", searches=1)).run()
+    assert {s.index for s in one.steps if "sets off while" in s.reason} <= {s.index for s in overlapped}
+    assert sum(s.execution_s for s in report.steps) <= sum(s.execution_s for s in one.steps) + 1e-9
     # the check itself: standing still is free, a hand driven into the table is not
     import pinocchio as pin
 

@@ -47,9 +47,6 @@ def plan(ctx: StepContext, step: Step, goals, rep: StepReport) -> list:
     rr, plan_r = ctx.plan_one(a.arm, req_r, f"{a.arm} retreat")
     rep.planning_s_by_arm = {a.arm: plan_a + plan_r, b.arm: plan_b}
     rep.planning_s = max(plan_a + plan_r, plan_b)
-    rep.path_length_rad = ra.path_length_rad + rr.path_length_rad + rb.path_length_rad
-    rep.add_paths(ra, rr, rb)
-    rep.collision_checks = ra.collision_checks + rr.collision_checks + rb.collision_checks
     rep.reason += f"; {a.arm} arm first (shorter reach), then retreats to y = {ctx.tcp_y(seq.retreat_q, a.arm):+.2f} m"
     # while one arm moves, the other may rest against the object it is about to take or has
     # just let go of. B sets off while A retreats when the two motions together are free
@@ -57,7 +54,24 @@ def plan(ctx: StepContext, step: Step, goals, rep: StepReport) -> list:
     # at its retreat, not against A on its way there.
     allowed = req_a.allowed + req_b.allowed + req_r.allowed
     together = rr.trajectory.merge(rb.trajectory)
-    if _free_together(ctx, seq.plan_world, together, allowed):
+    free = _free_together(ctx, seq.plan_world, together, allowed)
+    if not free and req_b.searches > 1 and rb.searches > 1:
+        # B's shortest of its searches crosses A's retreat: its first path (the same search
+        # again) may not -- run at once, the pair is over sooner than one after the other
+        try:
+            first, plan_f = ctx.plan_one(b.arm, dataclasses.replace(req_b, searches=1), f"{b.arm} (its first path)")
+        except StepFailed:
+            first = None
+        if first is not None:
+            rep.planning_s_by_arm[b.arm] += plan_f
+            rep.planning_s = max(rep.planning_s_by_arm.values())
+            merged = rr.trajectory.merge(first.trajectory)
+            if merged.duration < rr.trajectory.duration + rb.trajectory.duration and _free_together(ctx, seq.plan_world, merged, allowed):
+                rb, together, free = first, merged, True
+    rep.path_length_rad = ra.path_length_rad + rr.path_length_rad + rb.path_length_rad
+    rep.add_paths(ra, rr, rb)
+    rep.collision_checks = ra.collision_checks + rr.collision_checks + rb.collision_checks
+    if free:
         rep.reason += f"; the {b.arm} arm sets off while the {a.arm} arm retreats (checked together)"
         last = [Move(together, allowed)]
     else:
