@@ -157,7 +157,7 @@ class CoupledPlanner:
         self._ik_memo: dict = {}
 
     def plan(self, world: World, step: Step, then: Pose | None = None) -> Coupled:
-        self._ik_memo: dict = {}  # IK answers within this step's search (its poses and seeds, exactly)
+        self._ik_memo = {}  # IK answers within one step's search (its poses and seeds, exactly)
         kind = coupled_kind(step)
         if kind == "handover":
             give = next(o for o in step.ops if o.kind is OpKind.GIVE)
