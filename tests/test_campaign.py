@@ -129,10 +129,19 @@ BAD_SPECS = [
     ("name: x\ncases: [one_arm_table, shelff]\n", "spec.yaml:2:24: unknown case 'shelff'"),
     ("name: x\ntasks: [TASKS/crossing.task]\nseeds: {from: 1}\n", "spec.yaml:3:8: seeds is a list"),
     ("name: x\ntasks: [TASKS/crossing.task]\ndeadline_s: [1, -2]\n", "spec.yaml:3:17: deadline_s: -2 is not a positive number"),
+    ("name: x\ntasks: [TASKS/crossing.task]\nsearches: [1, 0]\n", "spec.yaml:3:15: searches: unknown value 0"),
     ("name: x\ntasks: [TASKS/crossing.task\n", "spec.yaml:3:1: not valid YAML"),
     ("tasks: [TASKS/crossing.task]\n", "the campaign needs a name"),
     ("name: x\nseeds: [1]\n", "nothing to run"),
 ]
+
+
+def test_a_spec_option_defaults_to_the_run_s():
+    from executor.campaign.spec import OPTIONS
+    from executor.settings import DEFAULT_SEARCHES, RunSettings
+
+    assert OPTIONS["searches"].default == DEFAULT_SEARCHES == RunSettings().searches
+    assert OPTIONS["timing"].default == RunSettings().timing and OPTIONS["collision"].default == RunSettings().collision
 
 
 @pytest.mark.parametrize(("body", "expected"), BAD_SPECS)

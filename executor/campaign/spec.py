@@ -54,6 +54,7 @@ OPTIONS: dict[str, Option] = {
     "resolution_deg": Option(("task", "case"), 1.0, number=True, help="collision-check resolution [deg]"),
     "timing": Option(("task",), "continuous", ("continuous", "segments")),
     "collision": Option(("task", "case"), "fast", ("fast", "coal")),
+    "searches": Option(("task",), 3, tuple(range(1, 11)), help="as run --searches: a detouring motion searched this many times, the shortest run"),
     "sim": Option(("task",), "kinematic", ("kinematic", "physics")),
     "compensate": Option(("task",), True, (True, False), help="with sim physics: gravity compensation"),
     "over_the_top": Option(("case",), True, (True, False), help="false: the OMPL planner alone (bench planning --search-only)"),
