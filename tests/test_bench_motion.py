@@ -30,3 +30,7 @@ def test_no_task_moves_faster_than_its_lower_bound(tmp_path):
     # blending the corners never makes this task slower, and stays within its bound
     assert f["crossing.continuous.motion_s"] < f["crossing.segments.motion_s"]
     assert 0.0 <= f["crossing.continuous.max_deviation_rad"] <= 0.15
+    # one search per motion, as before the default of three: never shorter
+    one = tmp_path / "one.json"
+    assert main(["bench", "motion", "--tasks", "crossing", "--searches", "1", "--json", str(one)]) == 0
+    assert f["crossing.continuous.motion_s"] <= json.loads(one.read_text())["crossing.continuous.motion_s"]

@@ -20,10 +20,11 @@ import math
 import numpy as np
 
 from executor.argtypes import PROJECT
+from executor.bench import add_searches
 from executor.load import load_task
 from executor.progress import Progress
 from executor.runner import Runner
-from executor.settings import RunSettings
+from executor.settings import DEFAULT_SEARCHES, RunSettings
 from planners.timing import rest_to_rest_s
 
 HELP = "motion time of every task against a rest-to-rest lower bound, per task and per strategy"
@@ -31,6 +32,7 @@ HELP = "motion time of every task against a rest-to-rest lower bound, per task a
 
 def add_arguments(p) -> None:
     p.add_argument("--tasks", default="", help="comma-separated task names under tasks/ [default: all]")
+    add_searches(p)
 
 
 class _Recorder:
@@ -53,10 +55,10 @@ class _Recorder:
 TIMINGS = ("segments", "continuous")
 
 
-def _run_task(name: str, seed: int, timing: str):
+def _run_task(name: str, seed: int, timing: str, searches: int = DEFAULT_SEARCHES):
     task = load_task(PROJECT / "tasks" / f"{name}.task")
     rec = _Recorder()
-    runner = Runner(task, RunSettings(seed=seed, timing=timing), on_step=rec.end, on_event=rec.event)
+    runner = Runner(task, RunSettings(seed=seed, timing=timing, searches=searches), on_step=rec.end, on_event=rec.event)
     rec.runner = runner
     report = runner.run()
     row = {"success": report.success, "motion": 0.0, "bound": 0.0, "corners": 0, "stops": 0, "deviation": 0.0, "by": {}}
@@ -83,10 +85,10 @@ def run(args):
     with Progress(len(names) * len(TIMINGS), "motion benchmark") as bar:
         for name in names:
             for timing in TIMINGS:
-                rows[(name, timing)] = _run_task(name, seed, timing)
+                rows[(name, timing)] = _run_task(name, seed, timing, args.searches)
                 bar.advance(note=f"{name} {timing}")
     ratio = lambda m, b: m / b if b > 0 else math.nan  # noqa: E731
-    print(f"motion benchmark, seed {seed}: motion time of each task against the rest-to-rest lower bound")
+    print(f"motion benchmark, seed {seed}, {args.searches} search(es) per detouring motion: motion time of each task against the rest-to-rest lower bound")
     print(f"  {'task':12s} {'result':8s} {'bound [s]':>9s} {'segments [s]':>12s} {'ratio':>6s} {'continuous [s]':>14s} {'ratio':>6s} "
           f"{'gain':>6s} {'corners':>7s} {'stops':>5s} {'max dev [rad]':>13s}")  # fmt: skip
     for name in [*names, "all"]:

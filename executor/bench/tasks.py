@@ -9,6 +9,7 @@ A forced strategy that cannot work (crossed targets behind the wall) fails hones
 from __future__ import annotations
 
 from executor.argtypes import PROJECT
+from executor.bench import add_searches
 from executor.load import load_task
 from executor.progress import Progress
 from executor.runner import Runner
@@ -52,6 +53,7 @@ def add_arguments(p) -> None:
         default="ompl",
         help="the planner's search: OMPL's RRT-Connect, or RRT-Connect and the smoother compiled beside the fast core [default: ompl]",
     )
+    add_searches(p)
 
 
 def run(args):
@@ -77,7 +79,7 @@ def run(args):
             task = load_task(PROJECT / "tasks" / f"{t}.task")
             for s in strategies:
                 key = f"{t}.{s}"
-                report, tot, spread = _repeated(task, RunSettings(seed=seed, strategy=s, search=args.search), args.repeat, key, bar)
+                report, tot, spread = _repeated(task, RunSettings(seed=seed, strategy=s, search=args.search, searches=args.searches), args.repeat, key, bar)
                 figures[f"{key}.planning_min_s"], figures[f"{key}.planning_max_s"] = spread
                 figures[f"{key}.success"] = float(report.success)
                 figures[f"{key}.steps_done"] = float(len(report.steps))
