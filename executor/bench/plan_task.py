@@ -24,6 +24,7 @@ import numpy as np
 import yaml
 
 from executor.argtypes import PROJECT, positive_int
+from executor.bench import add_searches
 from executor.errors import InputError
 
 HELP = "plan-task on seeded random goals of 10-40 cubes in two colours: CP-SAT against the nearest-pairs-first baseline, executed"
@@ -41,6 +42,7 @@ EDGE_M = 0.10  # another scene's grid: over each support's top, this far inside 
 
 def add_arguments(p) -> None:
     p.add_argument("--goals", type=positive_int, default=20, help="random goals [default: 20]")
+    add_searches(p)
     p.add_argument(
         "--scene",
         default=str(DEFAULT_SCENE),
@@ -145,7 +147,7 @@ def _top(scene_file: Path) -> float:
     return round(max(sup.top_z() for sup in load_scene(scene_file).supports), 4)
 
 
-def _run(script: Path, planned) -> dict:
+def _run(script: Path, planned, searches: int) -> dict:
     """Run the script; with, per kind of step (its validated strategy and its operation), the
     validated prediction's motion and the executed one summed over the steps that ran."""
     from executor.load import load_task
@@ -153,7 +155,7 @@ def _run(script: Path, planned) -> dict:
     from executor.settings import RunSettings
     from executor.taskplan.script import step_kind
 
-    report = Runner(load_task(script), RunSettings(seed=1)).run()
+    report = Runner(load_task(script), RunSettings(seed=1, searches=searches)).run()
     t = report.totals()
     problem = next((f"line {s.line}: {s.message}" for s in report.steps if s.status != "ok"), "")
     kinds: dict[str, list[float]] = {}
@@ -207,7 +209,7 @@ def run(args):
                     continue
                 script = folder / f"goal_{k}_{name}.task"
                 script.write_text(r.text)
-                ran = _run(script, r)
+                ran = _run(script, r, args.searches)
                 row[name] = {
                     **ran,
                     "predicted_s": r.predicted_s,

@@ -20,6 +20,7 @@ import numpy as np
 import yaml
 
 from executor.argtypes import positive_int
+from executor.bench import add_searches
 from executor.bench.plan_task import DEFAULT_SCENE, _areas, _base, _grid, _run, _top
 
 HELP = "plan-task's choice between crossing, hand-over and put-down for objects that change sides: every way executed"
@@ -30,6 +31,7 @@ DRAWS = 8  # goals drawn until one plans with the model's choice
 
 def add_arguments(p) -> None:
     p.add_argument("--goals", type=positive_int, default=5, help="random goals [default: 5]")
+    add_searches(p)
     p.add_argument("--scene", default=str(DEFAULT_SCENE), help="the scene whose robot, start and supports the goals use, as for "
                    "bench plan-task (e.g. tasks/scenes/panda/logo.yaml) [default: the DLR logo's scene]")  # fmt: skip
 
@@ -100,7 +102,7 @@ def run(args):
                     row["ways"][way] = {"error": str(exc).split(": ", 1)[-1]}
                     continue
                 script.write_text(r.text)
-                row["ways"][way] = {**_run(script, r), "predicted_s": r.predicted_s}
+                row["ways"][way] = {**_run(script, r, args.searches), "predicted_s": r.predicted_s}
             rows.append(row)
             bar.advance(note=f"goal {k}: {row['chosen']}")
     return _summary(rows), {}
