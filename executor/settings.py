@@ -13,6 +13,10 @@ DEFAULT_DEADLINE_S = 5.0
 #: a motion the search plans (it detours): searched this many times, the shortest timed motion
 #: kept -- the DLR logo's detouring steps varied by up to 1.4x between seeds (2026-12-22)
 DEFAULT_SEARCHES = 3
+#: ... in physics (runs with straight approach pieces) once: with three, the DLR logo's physics
+#: run on seed 2 ended its last place with the fingers of both hands touching, and the final
+#: `home` could not start; seed 1 placed 21 of 22 cubes within 3 deg instead of 22 (2026-12-22)
+PHYSICS_SEARCHES = 1
 
 
 @dataclasses.dataclass(frozen=True)
@@ -33,8 +37,14 @@ class RunSettings:
     #: pieces this long at a motion's ends (planners/approach.py); physics runs use APPROACH_M
     approach_m: float = 0.0
     search: str = "ompl"  # ompl | compiled: RRT-Connect and the smoother compiled beside the fast core (planners/rrt_kernel.py)
-    searches: int = DEFAULT_SEARCHES  # a motion the search plans: the shortest of this many searches (PlanRequest.searches)
+    #: a motion the search plans: the shortest of this many searches (PlanRequest.searches); None:
+    #: DEFAULT_SEARCHES, PHYSICS_SEARCHES where a hand touches only on straight pieces (physics)
+    searches: int | None = None
 
     def planning(self) -> PlanSettings:
         return PlanSettings(self.seed, self.strategy, self.planner, self.deadline_s, self.resolution_rad, self.timing, self.collision,
-                            self.approach_m, self.search, self.searches)  # fmt: skip
+                            self.approach_m, self.search, self.searches_used)  # fmt: skip
+
+    @property
+    def searches_used(self) -> int:
+        return self.searches or (PHYSICS_SEARCHES if self.approach_m > 0 else DEFAULT_SEARCHES)

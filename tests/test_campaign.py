@@ -138,9 +138,10 @@ BAD_SPECS = [
 
 def test_a_spec_option_defaults_to_the_run_s():
     from executor.campaign.spec import OPTIONS
-    from executor.settings import DEFAULT_SEARCHES, RunSettings
+    from executor.settings import DEFAULT_SEARCHES, PHYSICS_SEARCHES, RunSettings
 
-    assert OPTIONS["searches"].default == DEFAULT_SEARCHES == RunSettings().searches
+    assert OPTIONS["searches"].default is None and RunSettings().planning().searches == DEFAULT_SEARCHES
+    assert RunSettings(approach_m=0.05).planning().searches == PHYSICS_SEARCHES and RunSettings(searches=2).planning().searches == 2
     assert OPTIONS["timing"].default == RunSettings().timing and OPTIONS["collision"].default == RunSettings().collision
 
 

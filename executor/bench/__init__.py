@@ -19,5 +19,5 @@ def add_searches(p) -> None:
     from executor.argtypes import positive_int
     from executor.settings import DEFAULT_SEARCHES
 
-    p.add_argument("--searches", type=positive_int, default=DEFAULT_SEARCHES,
+    p.add_argument("--searches", type=positive_int, default=None,
                    help=f"as run --searches: a detouring motion searched this many times, the shortest run [default: {DEFAULT_SEARCHES}]")  # fmt: skip

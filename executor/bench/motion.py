@@ -55,7 +55,7 @@ class _Recorder:
 TIMINGS = ("segments", "continuous")
 
 
-def _run_task(name: str, seed: int, timing: str, searches: int = DEFAULT_SEARCHES):
+def _run_task(name: str, seed: int, timing: str, searches: int | None = None):
     task = load_task(PROJECT / "tasks" / f"{name}.task")
     rec = _Recorder()
     runner = Runner(task, RunSettings(seed=seed, timing=timing, searches=searches), on_step=rec.end, on_event=rec.event)
@@ -88,7 +88,7 @@ def run(args):
                 rows[(name, timing)] = _run_task(name, seed, timing, args.searches)
                 bar.advance(note=f"{name} {timing}")
     ratio = lambda m, b: m / b if b > 0 else math.nan  # noqa: E731
-    print(f"motion benchmark, seed {seed}, {args.searches} search(es) per detouring motion: motion time of each task against the rest-to-rest lower bound")
+    print(f"motion benchmark, seed {seed}, {args.searches or DEFAULT_SEARCHES} search(es) per detouring motion: motion time of each task against the rest-to-rest lower bound")
     print(f"  {'task':12s} {'result':8s} {'bound [s]':>9s} {'segments [s]':>12s} {'ratio':>6s} {'continuous [s]':>14s} {'ratio':>6s} "
           f"{'gain':>6s} {'corners':>7s} {'stops':>5s} {'max dev [rad]':>13s}")  # fmt: skip
     for name in [*names, "all"]:

@@ -58,7 +58,7 @@ def _task(run: dict, time_limit_s: float) -> dict:
     from executor.load import load_task
     from executor.predict import predict
     from executor.runner import Runner
-    from executor.settings import DEFAULT_DEADLINE_S, DEFAULT_SEARCHES, RunSettings
+    from executor.settings import DEFAULT_DEADLINE_S, RunSettings
     from planners.approach import APPROACH_M
 
     physics = run["sim"] == "physics"
@@ -75,7 +75,7 @@ def _task(run: dict, time_limit_s: float) -> dict:
     resolution = math.radians(run["resolution_deg"])
     settings = RunSettings(seed=run["seed"], strategy=run["strategy"], planner=run["planner"], deadline_s=run["deadline_s"] or DEFAULT_DEADLINE_S,
                            resolution_rad=resolution, timing=run["timing"], collision=run["collision"], keep_motions=True,
-                           approach_m=APPROACH_M if physics else 0.0, searches=int(run.get("searches", DEFAULT_SEARCHES)))  # fmt: skip
+                           approach_m=APPROACH_M if physics else 0.0, searches=run.get("searches") and int(run["searches"]))  # fmt: skip
     sim = None
     if physics:
         from executor.physics import PhysicsSimulator

@@ -30,7 +30,7 @@ from executor.regions import regions_for
 from executor.report import RunReport
 from executor.report_text import physics_lines, step_table, two_hands_lines
 from executor.runner import Runner
-from executor.settings import DEFAULT_DEADLINE_S, DEFAULT_SEARCHES, RunSettings
+from executor.settings import DEFAULT_DEADLINE_S, DEFAULT_SEARCHES, PHYSICS_SEARCHES, RunSettings
 from executor.view import trajectory
 from planners.approach import APPROACH_M
 from planners.ompl_backend import PLANNERS
@@ -86,10 +86,10 @@ def add_parser(sub) -> None:
     p.add_argument(
         "--searches",
         type=positive_int,
-        default=DEFAULT_SEARCHES,
+        default=None,
         help="a motion that needs the search (the straight line and the over-the-top paths collide) is searched this many "
         "times, each with its own seed, and the shortest timed motion runs -- unless the first is within 25 %% of the "
-        f"straight line's time already; 1: the first path found [default: {DEFAULT_SEARCHES}]",
+        f"straight line's time already; 1: the first path found [default: {DEFAULT_SEARCHES}; {PHYSICS_SEARCHES} with --sim physics]",
     )
     _simulator_options(p)
     _output_options(p)
