@@ -642,7 +642,7 @@ class MotionPlanner:
             # grids (up to 80x the cost) only for the poses that had none, and only if too few
             poses = req.goal.poses[side]
             sols, missed = self._ik[side].nearest(
-                start_full, [p.to_se3() for p in poses], collision_free=arm_checker.is_free, per_target=IK_PER_POSE, total=2 * IK_PER_POSE * widen
+                start_full, poses, collision_free=arm_checker.is_free, per_target=IK_PER_POSE, total=2 * IK_PER_POSE * widen
             )
             if len(sols) < 2 * IK_PER_POSE * widen:
                 for pose in (poses[k] for k in missed):
@@ -660,13 +660,16 @@ class MotionPlanner:
             per_group.append(sols[: 2 * IK_PER_POSE * widen])
         start = start_full[idx]
         q = start_full.copy()
-        # the combinations nearest the start first, checked until MAX_GOALS are free
-        combos = [np.concatenate(c) for c in itertools.product(*per_group)]
+        # the combinations nearest the start first (itertools.product's order), checked until
+        # MAX_GOALS are free
+        arrays = [np.array(g) for g in per_group]
+        picks = np.meshgrid(*(np.arange(len(a)) for a in arrays), indexing="ij")
+        combos = np.concatenate([a[k.ravel()] for a, k in zip(arrays, picks, strict=True)], axis=1)
         goals = []
-        for k in np.argsort([float(np.linalg.norm(g - start)) for g in combos], kind="stable"):
+        for k in np.argsort(np.sqrt(np.sum((combos - start) ** 2, axis=1)), kind="stable"):
             q[idx] = combos[k]
             if len(per_group) == 1 or checker.is_free(q):
-                goals.append(combos[k])
+                goals.append(combos[k].copy())
                 if len(goals) == MAX_GOALS * widen:
                     break
         if not goals:

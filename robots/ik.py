@@ -19,7 +19,7 @@ from __future__ import annotations
 import functools
 import itertools
 import logging
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -28,6 +28,7 @@ import pinocchio as pin
 from robots.kinematics import Kinematics
 from robots.spec import RobotSpec
 from robots.srs_aot import load as _load_kernel
+from robots.world import Pose
 
 log = logging.getLogger(__name__)
 
@@ -115,12 +116,19 @@ class SRSSolver:
 
     def solve_local(self, target: pin.SE3, n_psi: int) -> tuple[np.ndarray, int]:
         """All exact in-limit solutions for a TCP pose in the mount frame -> (k, 7)."""
-        out = np.empty((8 * n_psi, 7))
+        sols, _ = self.solve_many(target.rotation[None], target.translation[None], n_psi)
+        return sols, 8 * n_psi
+
+    def solve_many(self, R: np.ndarray, p: np.ndarray, n_psi: int) -> tuple[np.ndarray, np.ndarray]:
+        """``solve_local`` for many TCP poses (rotations (n, 3, 3), positions (n, 3), mount
+        frame) in one call: (solutions, the pose of each), pose after pose as one by one."""
+        out = np.empty((8 * n_psi * len(R), 7))
+        owner = np.empty(len(out), dtype=np.int64)
         n = srs_solve(
-            self.axes, self.S, self.u0, self.f0, self.w_local, self.X_7_tcp.rotation, self.X_7_tcp.translation,
-            self.R7_0, self.lower, self.upper, np.ascontiguousarray(target.rotation), np.ascontiguousarray(target.translation), n_psi, out,
+            self.axes, self.S, self.u0, self.f0, self.w_local, self.X_7_tcp.rotation, self.X_7_tcp.translation, self.R7_0,
+            self.lower, self.upper, np.ascontiguousarray(R, dtype=float), np.ascontiguousarray(p, dtype=float), n_psi, out, owner,
         )  # fmt: skip
-        return out[:n], 8 * n_psi
+        return out[:n], owner[:n]
 
 
 _AXES = {"JointModelRX": (1.0, 0.0, 0.0), "JointModelRY": (0.0, 1.0, 0.0), "JointModelRZ": (0.0, 0.0, 1.0)}
@@ -282,7 +290,7 @@ class IKSolver:
     def nearest(
         self,
         q_full: np.ndarray,
-        targets: list[pin.SE3],
+        targets: Sequence[pin.SE3] | Sequence[Pose],
         *,
         collision_free: Callable[[np.ndarray], bool],
         per_target: int,
@@ -294,18 +302,26 @@ class IKSolver:
         checks: every target's candidates first, then checked nearest first until enough.
 
         Returns (solutions nearest first, the targets with no free solution; that list is
-        complete when fewer than ``total`` were found, as every candidate was checked then)."""
+        complete when fewer than ``total`` were found, as every candidate was checked then).
+        ``targets``: world poses, as pinocchio transforms or :class:`Pose` (the analytical
+        solver takes them all in one call)."""
         q_seed = q_full[self.idx]
         if self.srs is not None:
+            if all(isinstance(t, Pose) for t in targets):
+                R, p = Pose.stack(targets)
+            else:
+                R, p = np.array([t.rotation for t in targets]).reshape(-1, 3, 3), np.array([t.translation for t in targets]).reshape(-1, 3)
             mount = self.kin.frame_pose(q_full, self.arm.mount)
-            per = [self.srs.solve_local(mount.actInv(t), PSI_GRIDS[0])[0] for t in targets]
+            Rm = mount.rotation  # the poses in the mount frame: Rm^T R, Rm^T (p - pm)
+            sols, target = self.srs.solve_many(np.einsum("ji,njk->nik", Rm, R), (p - mount.translation) @ Rm, PSI_GRIDS[0])
         else:
-            per = [self.dls.solve(q_full, t, np.random.default_rng(0))[0] for t in targets]
+            se3 = [t.to_se3() if isinstance(t, Pose) else t for t in targets]
+            per = [self.dls.solve(q_full, t, np.random.default_rng(0))[0] for t in se3]
+            sols = np.concatenate([s for s in per if len(s)]) if any(len(s) for s in per) else np.empty((0, len(self.idx)))
+            target = np.concatenate([np.full(len(s), k, dtype=np.int64) for k, s in enumerate(per)] + [np.empty(0, np.int64)])
         kept: list[np.ndarray] = []
         count = [0] * len(targets)
-        if any(len(p) for p in per):
-            sols = np.concatenate([p for p in per if len(p)])
-            target = np.concatenate([np.full(len(p), k) for k, p in enumerate(per) if len(p)])
+        if len(sols):
             d = np.linalg.norm(sols - q_seed, axis=1)
             q = q_full.copy()
             for i in np.lexsort((target, d)):  # nearest first; ties by target, then the solver's order
@@ -326,19 +342,6 @@ def warm_up() -> None:
     z = np.zeros(3)
     eye = np.eye(3)
     axes = np.array([[0, 0, 1.0], [0, 1.0, 0], [0, 0, 1.0], [1.0, 0, 0], [0, 0, 1.0], [0, 1.0, 0], [1.0, 0, 0]])
-    srs_solve(
-        axes,
-        z,
-        np.array([0, 0, 0.4]),
-        np.array([0, 0, 0.39]),
-        z,
-        eye,
-        z,
-        eye,
-        -np.ones(7),
-        np.ones(7),
-        eye,
-        np.array([0, 0, 0.7]),
-        2,
-        np.empty((16, 7)),
-    )
+    u0, f0 = np.array([0, 0, 0.4]), np.array([0, 0, 0.39])
+    target = np.array([[0, 0, 0.7]])
+    srs_solve(axes, z, u0, f0, z, eye, z, eye, -np.ones(7), np.ones(7), eye[None], target, 2, np.empty((16, 7)), np.empty(16, np.int64))

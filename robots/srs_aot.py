@@ -27,8 +27,8 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 KERNEL = HERE / "srs_kernel.py"
-# axes, S, u0, f0, w_local, Xr, Xp, R7_0, lower, upper, Rt, pt, n_psi, out -> count
-SIGNATURE = "i8(f8[:,:], f8[:], f8[:], f8[:], f8[:], f8[:,:], f8[:], f8[:,:], f8[:], f8[:], f8[:,:], f8[:], i8, f8[:,:])"
+# axes, S, u0, f0, w_local, Xr, Xp, R7_0, lower, upper, Rts, pts, n_psi, out, owner -> count
+SIGNATURE = "i8(f8[:,:], f8[:], f8[:], f8[:], f8[:], f8[:,:], f8[:], f8[:,:], f8[:], f8[:], f8[:,:,:], f8[:,:], i8, f8[:,:], i8[:])"
 FORCE_JIT = "BIMANUAL_IK_JIT"  # set to 1: always use the JIT kernel (tests compare the two)
 
 

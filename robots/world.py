@@ -40,6 +40,19 @@ class Pose:
         x, y, z, w = self.quaternion
         return pin.SE3(pin.Quaternion(w, x, y, z).normalized().matrix(), np.array(self.position))
 
+    @staticmethod
+    def stack(poses) -> tuple[np.ndarray, np.ndarray]:
+        """The rotations (n, 3, 3) and positions (n, 3) of many poses at once: ``to_se3``'s
+        matrices (the quaternions normalised) without a pinocchio object per pose."""
+        q = np.array([p.quaternion for p in poses], float).reshape(-1, 4)
+        q /= np.linalg.norm(q, axis=1, keepdims=True)
+        x, y, z, w = q.T
+        R = np.empty((len(q), 3, 3))
+        R[:, 0, 0], R[:, 0, 1], R[:, 0, 2] = 1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)
+        R[:, 1, 0], R[:, 1, 1], R[:, 1, 2] = 2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)
+        R[:, 2, 0], R[:, 2, 1], R[:, 2, 2] = 2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)
+        return R, np.array([p.position for p in poses], float).reshape(-1, 3)
+
     @property
     def yaw(self) -> float:
         """Rotation about z [rad] (meaningful for poses upright on a support)."""

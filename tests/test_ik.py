@@ -119,9 +119,10 @@ def test_ahead_of_time_kernel_equals_the_jit_kernel(spec):
     for t in targets:
         local = mount.actInv(t)
         args = (s.axes, s.S, s.u0, s.f0, s.w_local, s.X_7_tcp.rotation, s.X_7_tcp.translation, s.R7_0, s.lower, s.upper,
-                np.ascontiguousarray(local.rotation), np.ascontiguousarray(local.translation), 360)  # fmt: skip
+                local.rotation[None].copy(), local.translation[None].copy(), 360)  # fmt: skip
         out_a, out_j = np.empty((2880, 7)), np.empty((2880, 7))
-        n_a, n_j = aot(*args, out_a), srs_kernel.srs_solve(*args, out_j)
+        owner = np.empty(2880, np.int64)
+        n_a, n_j = aot(*args, out_a, owner), srs_kernel.srs_solve(*args, out_j, owner)
         assert n_a == n_j
         np.testing.assert_array_equal(out_a[:n_a], out_j[:n_j])
 
