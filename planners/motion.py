@@ -58,6 +58,12 @@ SMOOTH_MAX_S = 1.0
 EXECUTION_PADDING_SHARE = 0.5
 VERIFY_ATTEMPTS = 3
 NEAR_BOUND = 1.25  # PlanRequest.searches: no further search once the timed motion is within this of the straight line's bound
+#: A start inside the robot's padding but clear of it at the execution padding (a robot whose
+#: measured pose is a few millimetres off the planned one, as physics measures it) first moves
+#: out of it: to the first state clear of the padding at these distances [rad], towards the
+#: nearest goals, then in ESCAPE_DIRECTIONS seeded random directions
+ESCAPE_RADII_RAD = (0.02, 0.05, 0.1, 0.2)
+ESCAPE_DIRECTIONS = 32
 
 
 class MotionPlanner:
@@ -183,17 +189,27 @@ class MotionPlanner:
                 "start outside the joint limits: " + "; ".join(self.spec.limit_violations(start_full)),
                 checker,
             )
+        escape = None  # the start inside the padding, not in contact: its first segment moves out
         if not is_valid(start):
             q[idx] = start
-            return self._fail(
-                result, PlanStatus.START_IN_COLLISION, "start in collision: " + ", ".join(map(str, checker.contacts(q)[:4])), checker
-            )
+            contacts = ", ".join(map(str, checker.contacts(q)[:4]))
+            exec_free = self._execution_segment_free(req, idx)
+            if not exec_free(start, start):
+                return self._fail(result, PlanStatus.START_IN_COLLISION, "start in collision: " + contacts, checker)
+            escape = (start, exec_free, contacts)
 
         t0 = time.perf_counter()
         goals, status, message = self._goal_set(req, idx, start_full, checker)
         timings.ik_s = time.perf_counter() - t0
         if status is not None:
             return self._fail(result, status, message, checker)
+        if escape is not None:
+            start = self._out_of_padding(req, idx, start, goals, is_valid, escape[1])
+            if start is None:
+                return self._fail(result, PlanStatus.START_IN_COLLISION, f"start within the robot's padding ({escape[2]}) and no state "
+                                  f"within {ESCAPE_RADII_RAD[-1]:g} rad clear of it to move out to", checker)  # fmt: skip
+            start_full = start_full.copy()
+            start_full[idx] = start
         ends, search = None, None
         holding = [s for s in req.state.attachments if self.spec.arm(s).group in req.groups]
         if req.approach_m > 0 and (req.allowed or holding):  # touch what the hands do not hold only on straight pieces at the ends
@@ -217,7 +233,8 @@ class MotionPlanner:
         # two checked states) is planned again with the next seed while time remains.
         problems: list[str] = []
         for attempt in range(VERIFY_ATTEMPTS):
-            outcome = self._attempt(req, result, timings, goals, start, idx, is_valid, segment_free, deadline, checker, attempt, ends, search)
+            outcome = self._attempt(req, result, timings, goals, start, idx, is_valid, segment_free, deadline, checker, attempt, ends, search,
+                                    escape)  # fmt: skip
             if isinstance(outcome, PlanResult):
                 return outcome
             path, traj, problems = outcome
@@ -227,7 +244,7 @@ class MotionPlanner:
                 if attempt:
                     result.message = f"solved on attempt {attempt + 1} (earlier paths failed verification)"
                 if result.path_source not in ("straight line", "over the top"):
-                    self._search_again(req, result, timings, goals, start, idx, is_valid, segment_free, deadline, checker, ends, search)
+                    self._search_again(req, result, timings, goals, start, idx, is_valid, segment_free, deadline, checker, ends, search, escape)
                     result.collision_checks = checker.n_checks
                 return result
             if time.perf_counter() >= deadline:
@@ -235,10 +252,13 @@ class MotionPlanner:
         result.path = path
         return self._fail(result, PlanStatus.FAILED, "verification failed: " + "; ".join(problems), checker)
 
-    def _attempt(self, req, result, timings, goals, start, idx, is_valid, segment_free, deadline, checker, attempt, ends=None, search=None):
+    def _attempt(self, req, result, timings, goals, start, idx, is_valid, segment_free, deadline, checker, attempt, ends=None, search=None,
+                 escape=None):  # fmt: skip
         """One plan -> smooth -> time -> verify pass: (path, trajectory, problems) or a failed result.
         ``ends``, ``search``: the search runs between approach and departure poses with no
-        allowed contacts (planners/approach.py), the straight pieces join it to start and goal."""
+        allowed contacts (planners/approach.py), the straight pieces join it to start and goal.
+        ``escape``: (the request's start, its segment test at the execution padding, -): the path
+        planned from ``start`` (out of the padding) begins with the segment from there."""
         t0 = time.perf_counter()
         path = None
         motion_goals, motion_free = goals, segment_free
@@ -312,6 +332,9 @@ class MotionPlanner:
             path, result.goal_index = ends.join(path, motion_goals, k), ends.goal_of[k]
             result.straight_line = result.straight_line and len(path) == 2
         segment_free = motion_free
+        if escape is not None:
+            path = np.vstack([escape[0], path])
+            result.straight_line = False
 
         t0 = time.perf_counter()
         names, limits = (
@@ -331,11 +354,11 @@ class MotionPlanner:
             result.corners = result.corner_stops = max(0, len(path) - 2)
             result.max_deviation_rad, tolerance = 0.0, 1e-6
         problems = limit_violations(traj, *limits)
-        problems += self._verify_collisions(req, idx, path, traj, segment_free, tolerance)
+        problems += self._verify_collisions(req, idx, path, traj, segment_free, tolerance, escape[1] if escape is not None else None)
         timings.timing_s += time.perf_counter() - t0
         return path, traj, problems
 
-    def _search_again(self, req, result, timings, goals, start, idx, is_valid, segment_free, deadline, checker, ends, search) -> None:
+    def _search_again(self, req, result, timings, goals, start, idx, is_valid, segment_free, deadline, checker, ends, search, escape) -> None:
         """``PlanRequest.searches``: more searches, each with its own seed, smoothed, timed and
         verified as the first; ``result`` takes the shortest timed motion that ends where the first
         does (the same goal configuration: what comes after it starts there). No more once the best is
@@ -347,7 +370,7 @@ class MotionPlanner:
                 return
             trial = PlanResult(PlanStatus.FAILED, req.groups, timings=timings)
             outcome = self._attempt(req, trial, timings, goals, start, idx, is_valid, segment_free, deadline, checker,
-                                    VERIFY_ATTEMPTS + k, ends, search)  # fmt: skip
+                                    VERIFY_ATTEMPTS + k, ends, search, escape)  # fmt: skip
             if isinstance(outcome, PlanResult):  # no path before the deadline
                 continue
             path, traj, problems = outcome
@@ -551,15 +574,16 @@ class MotionPlanner:
         return int(used), [out[i].copy() for i in range(found)]
 
     def _verify_collisions(
-        self, req: PlanRequest, idx: np.ndarray, path: np.ndarray, traj: Trajectory, segment_free, tolerance: float
+        self, req: PlanRequest, idx: np.ndarray, path: np.ndarray, traj: Trajectory, segment_free, tolerance: float, first_free=None
     ) -> list[str]:
-        """The timed motion stays within ``tolerance`` of the checked path, and both are collision-free."""
+        """The timed motion stays within ``tolerance`` of the checked path, and both are collision-free.
+        ``first_free``: the first segment's test instead of ``segment_free`` (out of the padding)."""
         out = []
         dev = float(np.max(_distances_to_path(traj.positions, path), initial=0.0))
         if dev > tolerance * (1 + 1e-9):
             out.append(f"timed trajectory leaves the path by {dev:.2e} rad (at most {tolerance:.2e})")
         for k in range(len(path) - 1):
-            if not segment_free(path[k], path[k + 1]):
+            if not (first_free if k == 0 and first_free is not None else segment_free)(path[k], path[k + 1]):
                 out.append(f"path segment {k} collides at the resolution")
         execution = self.checker(req, padding=self.spec.padding_m * EXECUTION_PADDING_SHARE)
         q = np.asarray(req.start, float).copy()
@@ -587,6 +611,39 @@ class MotionPlanner:
             for s in segment_states(P[k - 1], P[k], resolution_rad):
                 if not is_valid(s):
                     return float(traj.times[k])
+        return None
+
+    def _execution_segment_free(self, req: PlanRequest, idx: np.ndarray):
+        """A segment test (arm vectors a -> b, the rest of the robot at the request's start) at the
+        execution padding: what the simulator checks a motion with."""
+        execution = self.checker(req, padding=self.spec.padding_m * EXECUTION_PADDING_SHARE)
+        q = np.asarray(req.start, float).copy()
+        if req.collision == "fast":
+            fast = _fast(execution)
+            return lambda a, b: bool(fast.edge_free(q, idx, a, b, req.resolution_rad))
+
+        def free(a, b) -> bool:
+            for x in segment_states(a, b, req.resolution_rad):
+                q[idx] = x
+                if not execution.is_free(q):
+                    return False
+            return True
+
+        return free
+
+    def _out_of_padding(self, req: PlanRequest, idx: np.ndarray, start: np.ndarray, goals, is_valid, exec_free) -> np.ndarray | None:
+        """The first state clear of the padding at ESCAPE_RADII_RAD from a start inside it (towards
+        the nearest goals first, then in seeded random directions) whose segment from the start is
+        free at the execution padding; None if there is none."""
+        rng = np.random.default_rng(req.seed)
+        directions = [g - start for g in goals[:STRAIGHT_LINE_GOALS]] + list(rng.normal(size=(ESCAPE_DIRECTIONS, len(idx))))
+        directions = [d / n for d in directions if (n := float(np.linalg.norm(d))) > 1e-9]
+        lower, upper = self.spec.lower[idx], self.spec.upper[idx]
+        for r in ESCAPE_RADII_RAD:
+            for d in directions:
+                x = np.clip(start + r * d, lower, upper)
+                if is_valid(x) and exec_free(start, x):
+                    return x
         return None
 
     def _fail(self, result: PlanResult, status: PlanStatus, message: str, checker: CollisionChecker) -> PlanResult:

@@ -27,6 +27,55 @@ from robots.world import Pose
 ROOT = Path(__file__).resolve().parent.parent
 
 
+@pytest.mark.parametrize("collision", ["coal", "fast"])
+def test_a_start_inside_the_padding_moves_out_first(spec, scenes, collision):
+    """A start within the robot's padding of the table but clear of it at the execution padding
+    (where physics may measure a robot a few millimetres off its plan) is no refusal: the path
+    leaves it on its first segment, checked at the execution padding, and is free of the padding
+    after it; a start touching the table at the execution padding is still refused."""
+    from planners.motion import EXECUTION_PADDING_SHARE
+    from robots.ik import IKSolver
+
+    scene = scenes["table_carafe"]
+    planner = MotionPlanner(spec, scene)
+    idx = spec.indices("right_arm")
+    home = spec.configuration(scene.start)
+    hit = home.copy()
+    hit[idx] = IKSolver(spec, "right").solve(home, pin.SE3(np.diag([1.0, -1.0, -1.0]), np.array([0.6, -0.3, 0.70]))).best
+    state = scene.initial_state({})
+    padded = CollisionChecker(spec, scene, state, wall=False)
+    execution = CollisionChecker(spec, scene, state, wall=False, padding=spec.padding_m * EXECUTION_PADDING_SHARE)
+
+    def boundary(checker) -> float:  # the last free fraction of the way from home into the table
+        lo, hi = 0.0, 1.0
+        for _ in range(40):
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if checker.is_free(home + mid * (hit - home)) else (lo, mid)
+        return lo
+
+    t_pad, t_exec = boundary(padded), boundary(execution)
+    assert t_pad < t_exec
+    start = home + 0.5 * (t_pad + t_exec) * (hit - home)
+    assert not padded.is_free(start) and execution.is_free(start)
+    goal = JointGoal((tuple(home[idx]),))
+    res = planner.plan(PlanRequest(("right_arm",), start, goal, state, collision=collision, seed=3))
+    assert res.solved, res.message
+    np.testing.assert_allclose(res.path[0], start[idx], atol=0)
+    np.testing.assert_allclose(res.trajectory.start, start[idx], atol=1e-12)
+    q = start.copy()
+    for k, (a, b) in enumerate(itertools.pairwise(res.path)):
+        for x in segment_states(a, b, math.radians(1.0)):
+            q[idx] = x
+            assert (execution if k == 0 else padded).is_free(q)
+    q[idx] = res.path[1]
+    assert padded.is_free(q)
+    assert np.array_equal(res.path, planner.plan(PlanRequest(("right_arm",), start, goal, state, collision=collision, seed=3)).path)
+    inside = home + min(1.0, t_exec + 0.02) * (hit - home)
+    assert not execution.is_free(inside)
+    res = planner.plan(PlanRequest(("right_arm",), inside, goal, state, collision=collision))
+    assert res.status is PlanStatus.START_IN_COLLISION
+
+
 @pytest.fixture(scope="module")
 def obstacles(spec, scenes):
     return MotionPlanner(spec, scenes["obstacles_case4"])
