@@ -47,7 +47,7 @@ import numpy as np
 import ruckig
 
 from planners.errors import PlannersError
-from planners.trajectory import Trajectory, sample_times
+from planners.trajectory import Trajectory, ruckig_samples, sample_times
 
 MAX_DEVIATION_RAD = 0.15  # default bound on a blend's distance from the path [rad]
 BLEND_RADIUS_RAD = 1.0  # largest distance from a corner at which its blend begins or ends [rad]
@@ -105,8 +105,9 @@ class _Straight:
         return self.a + p[0] * self.e, v[0] * self.e, acc[0] * self.e
 
     def sample(self, ts: np.ndarray):
-        """Positions, velocities, accelerations at the times ts (one Ruckig call each, then one outer product)."""
-        pva = np.array([[x[0] for x in self.traj.at_time(float(t))] for t in ts]).reshape(len(ts), 3)
+        """Positions, velocities, accelerations at the times ts: the profile's cubic pieces at all
+        times at once (planners.trajectory.ruckig_samples), then one outer product."""
+        pva = ruckig_samples(self.traj, np.asarray(ts, float))[:, :, 0]
         return self.a + pva[:, :1] * self.e, pva[:, 1:2] * self.e, pva[:, 2:3] * self.e
 
 

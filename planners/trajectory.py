@@ -72,6 +72,8 @@ class Trajectory:
             local = np.minimum(times[rows] - starts[k], piece.duration)
             if hasattr(piece, "sample"):
                 P[rows], V[rows], A[rows] = piece.sample(local)
+            elif hasattr(piece, "profiles"):  # a Ruckig trajectory
+                P[rows], V[rows], A[rows] = np.moveaxis(ruckig_samples(piece, local), 1, 0)
             else:
                 for i, t in zip(rows, local, strict=True):
                     P[i], V[i], A[i] = piece.at_time(float(t))
@@ -133,3 +135,31 @@ class Trajectory:
             "times": self.times.tolist(),
             "positions": self.positions.tolist(),
         }
+
+
+def ruckig_samples(traj, ts: np.ndarray) -> np.ndarray:
+    """(position, velocity, acceleration) x degree of freedom of a Ruckig trajectory (one
+    section) at every time of ``ts``: (len(ts), 3, dofs), as ``Trajectory.at_time`` computes
+    them -- each degree's phase by the upper bound of its cumulative phase times, its state
+    integrated from the phase's start in Ruckig's Horner form, on at the final state past the
+    end -- without a Python call per time. A profile that starts with a brake or acceleration
+    pre-phase (not modelled here) is sampled by ``at_time``."""
+    ts = np.asarray(ts, float)
+    profiles = traj.profiles[0]
+    out = np.empty((len(ts), 3, len(profiles)))
+    if any(pr.brake.duration > 0 or pr.accel.duration > 0 for pr in profiles) or len(traj.profiles) > 1:
+        for i, t in enumerate(ts):
+            out[i] = np.array(traj.at_time(float(t))).reshape(3, len(profiles))
+        return out
+    for d, pr in enumerate(profiles):
+        t_sum = np.cumsum(pr.t)
+        k = np.where(ts >= traj.duration, 7, np.minimum(np.searchsorted(t_sum, ts, side="right"), 7))  # Ruckig: t >= duration is past the end
+        inside = k < 7
+        t0 = np.where(k > 0, t_sum[np.maximum(k - 1, 0)], 0.0)
+        jerk = np.where(inside, np.asarray(pr.j)[np.minimum(k, 6)], 0.0)
+        p0, v0, a0 = np.asarray(pr.p)[k], np.asarray(pr.v)[k], np.asarray(pr.a)[k]
+        t = ts - t0
+        out[:, 0, d] = p0 + t * (v0 + t * (a0 / 2 + t * jerk / 6))
+        out[:, 1, d] = v0 + t * (a0 + t * jerk / 2)
+        out[:, 2, d] = a0 + t * jerk
+    return out

@@ -130,3 +130,37 @@ def test_duration_alone_and_one_call_check_give_the_same_timing():
     two, s2 = time_continuous(path, names, v, a, j, 0.01, polyline_free=polyline, resolution_rad=0.002)
     np.testing.assert_array_equal(one.positions, two.positions)
     assert s1 == s2 and s1.shrunk == 1
+
+
+def test_ruckig_trajectories_sampled_as_ruckig_samples_them():
+    """A Ruckig trajectory's samples at all times at once (trajectory.ruckig_samples: the straight
+    pieces of continuous timing, one degree of freedom from and to a speed; the segments of
+    segments timing, 7 phase-synchronised from rest to rest) are Ruckig's ``at_time`` of each,
+    bit for bit: inside every phase, on the phase boundaries, at and past the end."""
+    import ruckig
+
+    from planners.trajectory import ruckig_samples
+
+    rng = np.random.default_rng(4)
+    compared = 0
+    for n in (1, 7):
+        otg = ruckig.Ruckig(n)
+        for _ in range(150):
+            vm, am, jm = rng.uniform(0.3, 2.0, n), rng.uniform(0.5, 5.0, n), rng.uniform(2.0, 50.0, n)
+            inp = ruckig.InputParameter(n)
+            inp.current_position, inp.target_position = [0.0] * n, list(rng.uniform(-3.0, 3.0, n))
+            moving = n == 1 and rng.random() < 0.7
+            inp.current_velocity = list(rng.uniform(0.0, vm) * moving) if inp.target_position[0] > 0 else [0.0] * n
+            inp.target_velocity = list(rng.uniform(0.0, vm) * moving) if inp.target_position[0] > 0 else [0.0] * n
+            inp.current_acceleration = inp.target_acceleration = [0.0] * n
+            inp.max_velocity, inp.max_acceleration, inp.max_jerk = list(vm), list(am), list(jm)
+            inp.synchronization = ruckig.Synchronization.Phase
+            traj = ruckig.Trajectory(n)
+            if otg.calculate(inp, traj) not in (ruckig.Result.Working, ruckig.Result.Finished):
+                continue
+            phases = np.concatenate([np.cumsum(p.t) for p in traj.profiles[0]])
+            ts = np.concatenate([np.linspace(0.0, traj.duration, 101), phases[phases <= traj.duration], [traj.duration + 0.01]])
+            expect = np.array([np.array(traj.at_time(float(t))).reshape(3, n) for t in ts])
+            np.testing.assert_array_equal(ruckig_samples(traj, ts), expect)
+            compared += 1
+    assert compared > 250
