@@ -26,6 +26,8 @@ not free, ``Ends.notes`` says why and the planner fails the request.
 
 from __future__ import annotations
 
+import itertools
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 
 import coal
@@ -141,10 +143,19 @@ def ends(spec: RobotSpec, kin: Kinematics, full: np.ndarray, idx: np.ndarray, st
             return x
         q = full.copy()
         q[idx] = x
-        options = [q]
-        for side in sides:  # each touching arm backs off (both, in a 14-DOF motion)
-            options = [y for o in options[:3] for y in backed_off(kin, spec, o, side, distance, ik)]
-            if not options:
+        options: Iterable[np.ndarray] = [q]
+        for n, side in enumerate(sides):  # each touching arm backs off (both, in a 14-DOF motion)
+            # the candidates computed as they are asked for, in their order: of an arm before the
+            # last only the first three are built on, of the last only those up to the first free one
+            candidates = (y for o in list(options)[:3] for y in backed_off(kin, spec, o, side, distance, ik))
+            if n < len(sides) - 1:
+                options = list(itertools.islice(candidates, 3))
+                empty = not options
+            else:
+                first = next(candidates, None)
+                empty = first is None
+                options = [] if empty else itertools.chain([first], candidates)
+            if empty:
                 for j in _at_limits(spec, q, side):
                     stuck[j] = stuck.get(j, 0) + 1
         return next((o[idx] for o in options if strict_valid(o[idx]) and segment_free(x, o[idx])), None)
@@ -224,21 +235,38 @@ def lowest_clearance(kin: Kinematics, scene, state, q: np.ndarray, sides) -> dic
     return out
 
 
-def object_clearance(kin: Kinematics, scene, state, q: np.ndarray, sides) -> float:
-    """The smallest distance between an object the arms of ``sides`` carry and any object
-    not carried [m] (inf: none whose bounding sphere comes within CLEARANCE_M)."""
-    best = np.inf
-    carried = {a.object for a in state.attachments.values()}
-    for _, t, M in _carried(kin, scene, state, q, sides):
-        ra = _bounding_radius(t)
+class Others:
+    """The objects no hand carries in a world, for :func:`object_clearance`: each one's geometry,
+    its centre's pose and bounding radius, computed once for the many states a motion checks."""
+
+    def __init__(self, scene, state) -> None:
+        carried = {a.object for a in state.attachments.values()}
+        self.geometry, self.pose, centres, radii = [], [], [], []
         for name, pose in state.objects.items():
             if name in carried:
                 continue
             u = scene.object(name).type
             N = pose.to_se3() * u.center_offset()
-            if np.linalg.norm(M.translation - N.translation) - ra - _bounding_radius(u) > CLEARANCE_M:
-                continue
-            d = coal.distance(t.geometry(), coal.Transform3s(M.rotation, M.translation), u.geometry(), coal.Transform3s(N.rotation, N.translation),
-                              coal.DistanceRequest(), coal.DistanceResult())  # fmt: skip
+            self.geometry.append(u.geometry())
+            self.pose.append(coal.Transform3s(N.rotation, N.translation))
+            centres.append(N.translation)
+            radii.append(_bounding_radius(u))
+        self.centres, self.radii = np.array(centres).reshape(-1, 3), np.array(radii)
+
+
+def object_clearance(kin: Kinematics, scene, state, q: np.ndarray, sides, others: Others | None = None) -> float:
+    """The smallest distance between an object the arms of ``sides`` carry and any object
+    not carried [m] (inf: none whose bounding sphere comes within CLEARANCE_M). ``others``:
+    ``Others(scene, state)``, where the caller checks many states of one world."""
+    best = np.inf
+    others = others if others is not None else Others(scene, state)
+    for _, t, M in _carried(kin, scene, state, q, sides):
+        ra = _bounding_radius(t)
+        near = np.flatnonzero(np.linalg.norm(others.centres - M.translation, axis=1) - ra - others.radii <= CLEARANCE_M)
+        if not len(near):
+            continue
+        geometry, pose = t.geometry(), coal.Transform3s(M.rotation, M.translation)
+        for k in near:
+            d = coal.distance(geometry, pose, others.geometry[k], others.pose[k], coal.DistanceRequest(), coal.DistanceResult())
             best = min(best, float(d))
     return best

@@ -408,12 +408,14 @@ class MotionPlanner:
             q[idx] = x
             return approach.lowest_clearance(self._kin, self.scene, req.state, q, holding)
 
+        others = approach.Others(self.scene, req.state) if holding else None
+
         def carried_clear(x) -> bool:  # carried objects CLEARANCE_M above the supports and from the other objects
             if not holding:
                 return True
             if min(clear(x).values(), default=np.inf) < approach.CLEARANCE_M:
                 return False
-            return approach.object_clearance(self._kin, self.scene, req.state, q, holding) >= approach.CLEARANCE_M  # q holds x
+            return approach.object_clearance(self._kin, self.scene, req.state, q, holding, others) >= approach.CLEARANCE_M  # q holds x
 
         if req.collision == "fast":
             fs = _fast(strict)
