@@ -447,7 +447,9 @@ class MotionPlanner:
             support, or whose TCP is within NEAR_M of an object it may touch (a grab's goal, a
             place's start: they get their straight piece even where the open hand is free)."""
             q[idx] = x
-            sides = {strict.arm_of(c.a) or strict.arm_of(c.b) for c in strict.contacts(q)}
+            # the fast core free: no contact to list (it is never free where coal collides, tested)
+            contacts = [] if req.collision == "fast" and free(x) else strict.contacts(q)
+            sides = {strict.arm_of(c.a) or strict.arm_of(c.b) for c in contacts}
             sides |= {s for s, h in clear(x).items() if h < approach.RESTING_M}
             for side, points in near.items():
                 tcp = self._kin.tcp_pose(q, side).translation
