@@ -170,7 +170,7 @@ class MotionPlanner:
                 q[idx] = x
                 return checker.edge_free(q, idx, x, x, 0.0)  # a single state on the edges' own plan
 
-            def segment_free(a: np.ndarray, b: np.ndarray) -> bool:
+            def segment_test(a: np.ndarray, b: np.ndarray) -> bool:
                 return checker.edge_free(q, idx, a, b, req.resolution_rad)
         else:
 
@@ -178,8 +178,17 @@ class MotionPlanner:
                 q[idx] = x
                 return checker.is_free(q)
 
-            def segment_free(a: np.ndarray, b: np.ndarray) -> bool:
+            def segment_test(a: np.ndarray, b: np.ndarray) -> bool:
                 return all(is_valid(s) for s in segment_states(a, b, req.resolution_rad))
+
+        known: dict[bytes, bool] = {}  # a request's segments asked again (the smoother's straight line, the verification)
+
+        def segment_free(a: np.ndarray, b: np.ndarray) -> bool:
+            key = a.tobytes() + b.tobytes()
+            free = known.get(key)
+            if free is None:
+                free = known[key] = bool(segment_test(a, b))
+            return free
 
         start = start_full[idx]
         if self.spec.limit_violations(start_full):

@@ -99,11 +99,15 @@ def shortcut(
     ``deadline`` is only a safety net (when it cuts smoothing short, determinism is lost).
     """
     fails = attempts = 0
+    changed = True
     while fails < max_fails and attempts < max_attempts and time.perf_counter() < deadline and len(path) > 2:
         attempts += 1
-        seg_len = np.linalg.norm(np.diff(path, axis=0), axis=1)
-        cum = np.concatenate([[0.0], np.cumsum(seg_len)])
-        total = cum[-1]
+        if changed:  # the path's measures, again only once a shortcut changed it
+            seg_len = np.linalg.norm(np.diff(path, axis=0), axis=1)
+            cum = np.concatenate([[0.0], np.cumsum(seg_len)])
+            total = cum[-1]
+            cost = time_cost(path, vmax) if vmax is not None else 0.0
+            changed = False
         if total <= 1e-9:
             break
         s1, s2 = np.sort(rng.uniform(0, total, 2))
@@ -116,7 +120,7 @@ def shortcut(
         p2 = path[i2] + (s2 - cum[i2]) / max(seg_len[i2], 1e-12) * (path[i2 + 1] - path[i2])
         candidate = np.vstack([path[: i1 + 1], p1[None], p2[None], path[i2 + 1 :]])
         if vmax is not None:
-            worse = time_cost(candidate, vmax) >= time_cost(path, vmax) - 1e-9
+            worse = time_cost(candidate, vmax) >= cost - 1e-9
         else:
             worse = np.linalg.norm(p2 - p1) >= s2 - s1 - 1e-9
         if worse or not segment_free(p1, p2):
@@ -127,7 +131,7 @@ def shortcut(
         if not (segment_free(path[i1], p1) and segment_free(p2, path[i2 + 1])):
             fails += 1
             continue
-        path = candidate
+        path, changed = candidate, True
         fails = 0
     return path
 
