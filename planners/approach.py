@@ -34,6 +34,7 @@ import coal
 import numpy as np
 import pinocchio as pin
 
+from robots.ik import DLSSolver
 from robots.kinematics import Kinematics
 from robots.spec import RobotSpec
 
@@ -99,9 +100,6 @@ MAX_JUMP_RAD = 0.5  # an IK solution further from the start is no straight piece
 
 
 def _moved(kin: Kinematics, spec: RobotSpec, q: np.ndarray, side: str, distance: float, axis) -> np.ndarray | None:
-    arm = spec.arm(side)
-    idx = spec.indices(arm.group)
-    lo, hi = spec.lower[idx] + 1e-6, spec.upper[idx] - 1e-6
     T0 = kin.tcp_pose(q, side)
     if isinstance(axis, np.ndarray):  # a direction: up and to a side, at 45 deg
         target = pin.SE3(T0.rotation, T0.translation + distance * axis / np.linalg.norm(axis))
@@ -109,22 +107,27 @@ def _moved(kin: Kinematics, spec: RobotSpec, q: np.ndarray, side: str, distance:
         target = T0 * pin.SE3(np.eye(3), np.array([0.0, 0.0, -distance]))
     else:
         target = pin.SE3(T0.rotation, T0.translation + np.array([0.0, 0.0, distance]))
-    x = q.copy()
     turning = isinstance(axis, str) and axis == "up, turning"
     weight, tolerance = (0.02, TURN_TOLERANCE_RAD) if turning else (ROTATION_WEIGHT, ROTATION_TOLERANCE_RAD)
-    W = np.diag([1.0, 1.0, 1.0, weight, weight, weight])
-    for _ in range(DLS_ITERATIONS):
-        T = kin.tcp_pose(x, side)
-        e = np.concatenate([target.translation - T.translation, pin.log3(target.rotation @ T.rotation.T)])
-        if np.linalg.norm(e[:3]) < TOLERANCE_M and np.linalg.norm(e[3:]) < tolerance:
-            break
-        J = W @ kin.frame_jacobian(x, arm.tcp, arm.group)
-        # a joint at its limit stays there; the others make up for it
-        x[idx] = np.clip(x[idx] + J.T @ np.linalg.solve(J @ J.T + DLS_DAMPING * np.eye(6), W @ e), lo, hi)
-    T = kin.tcp_pose(x, side)
-    if np.linalg.norm(target.translation - T.translation) > TOLERANCE_M or np.linalg.norm(pin.log3(target.rotation.T @ T.rotation)) > tolerance:
+    # a joint at its limit stays there; the others make up for it
+    sol = _solver(spec, side).move(q, target, weight=weight, tol_p=TOLERANCE_M, tol_r=tolerance, damping=DLS_DAMPING,
+                                   max_iter=DLS_ITERATIONS, margin=1e-6)  # fmt: skip
+    if sol is None:
         return None
+    x = q.copy()
+    x[spec.indices(spec.arm(side).group)] = sol
     return x
+
+
+_SOLVERS: dict[tuple[int, str], DLSSolver] = {}
+
+
+def _solver(spec: RobotSpec, side: str) -> DLSSolver:
+    """The arm's damped-least-squares solver, built once per robot and arm."""
+    solver = _SOLVERS.get((id(spec), side))
+    if solver is None or solver.spec is not spec:
+        solver = _SOLVERS[(id(spec), side)] = DLSSolver(spec, side)
+    return solver
 
 
 def ends(spec: RobotSpec, kin: Kinematics, full: np.ndarray, idx: np.ndarray, start: np.ndarray, goals: list[np.ndarray],

@@ -175,3 +175,81 @@ def dls_solve(base_R, base_p, joint_R, joint_p, axes, tcp_R, tcp_p, lower, upper
                     dq += J[a, i] * y[a]
                 q[i] = min(max(q[i] + dq, lower[i]), upper[i])
     return count, tried
+
+
+@njit(cache=True)
+def _log3(R, out):
+    """The rotation vector of R (pinocchio's log3: its series near 0; near pi from R's diagonal)."""
+    tr = R[0, 0] + R[1, 1] + R[2, 2]
+    c = min(1.0, max(-1.0, 0.5 * (tr - 1.0)))
+    theta = math.acos(c)
+    if theta < math.pi - 1e-2:
+        t = theta / math.sin(theta) if theta > 1e-8 else 1.0 + theta * theta / 6.0
+        out[0] = 0.5 * t * (R[2, 1] - R[1, 2])
+        out[1] = 0.5 * t * (R[0, 2] - R[2, 0])
+        out[2] = 0.5 * t * (R[1, 0] - R[0, 1])
+        return
+    for k in range(3):  # near pi: the axis from the diagonal, its signs from the skew part
+        a = math.sqrt(max(0.0, (R[k, k] - c) / (1.0 - c)))
+        out[k] = theta * a
+    if R[2, 1] - R[1, 2] < 0.0:
+        out[0] = -out[0]
+    if R[0, 2] - R[2, 0] < 0.0:
+        out[1] = -out[1]
+    if R[1, 0] - R[0, 1] < 0.0:
+        out[2] = -out[2]
+
+
+@njit(cache=True)
+def dls_move(base_R, base_p, joint_R, joint_p, axes, tcp_R, tcp_p, lower, upper, Rt, pt, q, max_iter, tol_p, tol_r, weight, damping):
+    """Damped least squares from ``q`` (changed in place) to the TCP pose (Rt, pt) within
+    ``tol_p`` [m] and ``tol_r`` [rad], the orientation rows weighted by ``weight`` (a hand that
+    may turn a little), ``J^T (J J^T + damping I)^-1 W e`` a step, clamped to the limits;
+    returns whether it got there. planners/approach.py's back-off, compiled."""
+    n = lower.shape[0]
+    origins = np.empty((n, 3))
+    zs = np.empty((n, 3))
+    e = np.empty(6)
+    J = np.empty((6, n))
+    A = np.empty((6, 6))
+    L = np.empty((6, 6))
+    y = np.empty(6)
+    M = np.empty((3, 3))
+    Rw, pw, T, Rj = np.empty((3, 3)), np.empty(3), np.empty((3, 3)), np.empty((3, 3))  # scratch of _fk
+    R, p = np.empty((3, 3)), np.empty(3)  # the TCP's pose
+    for it in range(max_iter + 1):
+        _fk(q, base_R, base_p, joint_R, joint_p, axes, tcp_R, tcp_p, origins, zs, Rw, pw, T, Rj, R, p)
+        for k in range(3):
+            e[k] = pt[k] - p[k]
+        for a in range(3):  # Rt R^T
+            for b in range(3):
+                M[a, b] = Rt[a, 0] * R[b, 0] + Rt[a, 1] * R[b, 1] + Rt[a, 2] * R[b, 2]
+        _log3(M, e[3:])
+        ep = math.sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2])
+        er = math.sqrt(e[3] * e[3] + e[4] * e[4] + e[5] * e[5])
+        if it == max_iter:  # the last step's result: the caller's final test
+            return ep <= tol_p and er <= tol_r
+        if ep < tol_p and er < tol_r:
+            return True
+        for i in range(n):
+            z = zs[i]
+            d0, d1, d2 = p[0] - origins[i, 0], p[1] - origins[i, 1], p[2] - origins[i, 2]
+            J[0, i] = z[1] * d2 - z[2] * d1
+            J[1, i] = z[2] * d0 - z[0] * d2
+            J[2, i] = z[0] * d1 - z[1] * d0
+            J[3, i], J[4, i], J[5, i] = weight * z[0], weight * z[1], weight * z[2]
+        for a in range(6):
+            for b in range(6):
+                acc = 0.0
+                for i in range(n):
+                    acc += J[a, i] * J[b, i]
+                A[a, b] = acc + (damping if a == b else 0.0)
+        for a in range(6):
+            y[a] = e[a] * (weight if a >= 3 else 1.0)
+        _solve6(A, y, L)
+        for i in range(n):
+            dq = 0.0
+            for a in range(6):
+                dq += J[a, i] * y[a]
+            q[i] = min(max(q[i] + dq, lower[i]), upper[i])
+    return False

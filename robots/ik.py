@@ -205,6 +205,26 @@ class DLSSolver:
         return out[:n].copy(), tried
 
 
+    def move(
+        self, q_full: np.ndarray, target: pin.SE3, *, weight: float, tol_p: float, tol_r: float, damping: float, max_iter: int, margin: float = 0.0
+    ) -> np.ndarray | None:
+        """The arm values damped least squares reaches from ``q_full``'s towards ``target``, the
+        orientation rows weighted by ``weight``, within ``tol_p`` [m] and ``tol_r`` [rad] (None
+        if not), ``margin`` inside the joint limits (compiled: robots/dls_kernel.dls_move)."""
+        from robots.dls_kernel import dls_move
+
+        kin = Kinematics.shared(self.spec)  # this thread's
+        pin.forwardKinematics(kin.model, kin.data, kin.pin_q(q_full))
+        base = kin.data.oMi[self._parent]
+        q = q_full[self.idx].astype(float)
+        ok = dls_move(
+            np.ascontiguousarray(base.rotation), np.ascontiguousarray(base.translation), self.joint_R, self.joint_p, self.axes,
+            self.tcp_R, self.tcp_p, self.lower + margin, self.upper - margin, np.ascontiguousarray(target.rotation),
+            np.ascontiguousarray(target.translation), q, max_iter, tol_p, tol_r, weight, damping,
+        )  # fmt: skip
+        return q if ok else None
+
+
 class IKSolver:
     """IK for one arm of a robot: analytical where the arm is SRS, else numerical."""
 

@@ -7,7 +7,7 @@ import pinocchio as pin
 import pytest
 
 from robots.collision import CollisionChecker
-from robots.ik import IKSolver
+from robots.ik import DLSSolver, IKSolver
 from robots.kinematics import Kinematics, pose_error
 
 
@@ -205,3 +205,39 @@ def test_nearest_over_many_poses_equals_solving_each(spec, scenes):
         assert len(got) == min(8, len(expect))
         np.testing.assert_allclose(np.array(got), np.array(expect[:8]), atol=0)
         assert all(not ik.solve(q, poses[k], collision_free=checker.is_free, coarse=True).found for k in missed)
+
+
+def test_compiled_back_off_equals_damped_least_squares_written_out(spec):
+    """DLSSolver.move (planners/approach.py's back-off, compiled) takes the steps of the weighted
+    damped least squares written out with pinocchio (log3 error, LOCAL_WORLD_ALIGNED Jacobian,
+    J^T (J J^T + d I)^-1 W e, clamped): the same answer, found or not, to 1e-9 rad."""
+    kin = Kinematics(spec)
+    rng = np.random.default_rng(2)
+    found = 0
+    for k in range(60):
+        side = ("left", "right")[k % 2]
+        arm, solver = spec.arm(side), DLSSolver(spec, side)
+        idx = spec.indices(arm.group)
+        q = spec.neutral().copy()
+        q[idx] = rng.uniform(spec.lower[idx], spec.upper[idx])
+        T0 = kin.tcp_pose(q, side)
+        weight, tol_r = (0.3, np.radians(10.0)) if k % 3 else (0.02, np.radians(30.0))
+        target = T0 * pin.SE3(np.eye(3), np.array([0.0, 0.0, -0.075])) if k % 2 else pin.SE3(T0.rotation, T0.translation + np.array([0.0, 0.0, 0.075]))
+        lo, hi = spec.lower[idx] + 1e-6, spec.upper[idx] - 1e-6
+        W = np.diag([1.0, 1.0, 1.0, weight, weight, weight])
+        x = q.copy()
+        for _ in range(40):
+            T = kin.tcp_pose(x, side)
+            e = np.concatenate([target.translation - T.translation, pin.log3(target.rotation @ T.rotation.T)])
+            if np.linalg.norm(e[:3]) < 2e-3 and np.linalg.norm(e[3:]) < tol_r:
+                break
+            J = W @ kin.frame_jacobian(x, arm.tcp, arm.group)
+            x[idx] = np.clip(x[idx] + J.T @ np.linalg.solve(J @ J.T + 1e-3 * np.eye(6), W @ e), lo, hi)
+        T = kin.tcp_pose(x, side)
+        ok = np.linalg.norm(target.translation - T.translation) <= 2e-3 and np.linalg.norm(pin.log3(target.rotation.T @ T.rotation)) <= tol_r
+        got = solver.move(q, target, weight=weight, tol_p=2e-3, tol_r=tol_r, damping=1e-3, max_iter=40, margin=1e-6)
+        assert (got is not None) == ok
+        if ok:
+            np.testing.assert_allclose(got, x[idx], atol=1e-9)
+            found += 1
+    assert found >= 20
