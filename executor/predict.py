@@ -64,7 +64,7 @@ class CheckerCache:
     def get(self, state: WorldState, *, wall: bool, moving: list[str], allowed, absent: frozenset[str] = frozenset(),
             padding: float | None = None, ignore: frozenset[str] = frozenset()) -> CollisionChecker:  # fmt: skip
         """``absent``: arms left out (CollisionChecker's); ``ignore``: objects left out of the world."""
-        key = (wall, tuple(moving), absent, padding, ignore)
+        key = (wall, tuple(moving), absent, padding)
         chk = self._models.get(key)
         if chk is None:
             chk = self._models[key] = CollisionChecker(
@@ -72,7 +72,7 @@ class CheckerCache:
             )
             self.built += 1
         else:
-            chk.retarget(state, allowed)
+            chk.retarget(state, allowed, ignore)
         return chk
 
 

@@ -96,7 +96,7 @@ class MotionPlanner:
         short plan. Its check count starts at zero."""
         if strict:
             req = dataclasses.replace(req, allowed=())
-        key = (req.wall, tuple(groups or req.groups), tuple(sorted(req.ignore)), padding, strict)
+        key = (req.wall, tuple(groups or req.groups), padding, strict)
         chk = self._checkers.get(key)
         if chk is None:
             chk = self._checkers[key] = CollisionChecker(
@@ -104,7 +104,7 @@ class MotionPlanner:
                 padding=padding,
             )  # fmt: skip
         else:
-            chk.retarget(req.state, req.allowed)
+            chk.retarget(req.state, req.allowed, req.ignore)
         chk.n_checks = 0
         return chk
 

@@ -186,14 +186,10 @@ class CollisionChecker:
         for ob in scene.obstacles:
             gm.addGeometryObject(pin.GeometryObject(f"obstacle:{ob.name}", 0, 0, ob.pose.to_se3(), ob.geometry()))
             bodies.append(_Body(f"obstacle:{ob.name}", "obstacle"))
-        ignored = set(ignore)
-        self._objects: list[tuple[int, str]] = []  # (body index, object name)
+        self._objects: list[tuple[int, str]] = []  # (body index, object name); ignored ones only lose their pairs (retarget)
         for name, obj in scene.objects.items():
-            if name not in ignored:
-                self._objects.append(
-                    (gm.addGeometryObject(pin.GeometryObject(f"object:{name}", 0, 0, pin.SE3.Identity(), obj.type.geometry())), name)
-                )
-                bodies.append(_Body(f"object:{name}", "object"))
+            self._objects.append((gm.addGeometryObject(pin.GeometryObject(f"object:{name}", 0, 0, pin.SE3.Identity(), obj.type.geometry())), name))
+            bodies.append(_Body(f"object:{name}", "object"))
         if self.wall:
             gm.addGeometryObject(pin.GeometryObject("wall", 0, 0, scene.wall.pose(), scene.wall.geometry()))
             bodies.append(_Body("wall", "wall"))
@@ -238,16 +234,17 @@ class CollisionChecker:
             self._manager = pin.BroadPhaseManager_DynamicAABBTreeCollisionManager(self.model, gm, self.geometry_data)
         self.target: tuple | None = None
         self.target_state: WorldState | None = None
-        self.retarget(state, allowed)
+        self.retarget(state, allowed, ignore)
 
-    def retarget(self, state: WorldState, allowed: Iterable[tuple[str, str]] = ()) -> None:
-        """Check another world of the same scene: object poses, what the hands hold, allowed contacts.
+    def retarget(self, state: WorldState, allowed: Iterable[tuple[str, str]] = (), ignore: Iterable[str] = ()) -> None:
+        """Check another world of the same scene: object poses, what the hands hold, allowed
+        contacts, the objects left out (``ignore``: in no pair).
 
         Which pairs are checked (module docstring) is one upper-triangular matrix; the
         geometry and the broad phase are kept.
         """
-        allowed = frozenset(allowed)
-        key = (frozenset(state.objects.items()), frozenset(state.attachments.items()), allowed)
+        allowed, ignore = frozenset(allowed), frozenset(ignore)
+        key = (frozenset(state.objects.items()), frozenset(state.attachments.items()), allowed, ignore)
         if key == self.target:
             return
         # only the allowed contacts changed (validation checks each arm's goal with its own):
@@ -299,6 +296,12 @@ class CollisionChecker:
                 gone[j] = bool(self._absent & set(holders.get(name, ())))
             active[gone, :] = False
             active[:, gone] = False
+        if ignore:  # objects left out of this world
+            out = np.zeros(n, dtype=bool)
+            for j, name in self._objects:
+                out[j] = name in ignore
+            active[out, :] = False
+            active[:, out] = False
         active &= self._superset
         self.geometry_data.setActiveCollisionPairs(gm, active, True)
         self.pairs = np.argwhere(active)  # (n_pairs, 2) body indices of the active pairs

@@ -126,6 +126,16 @@ def test_retargeted_checker_agrees_with_a_fresh_one(spec, scenes, scene_name, ba
             for _ in range(10):
                 q = np.clip(q0 + rng.normal(0.0, 0.6, q0.shape), lo, hi)
                 assert moved.is_free(q) == fresh.is_free(q)
+            # and with objects left out (``ignore``): they are in no pair, the rest as before
+            left_out = [str(n) for n in rng.choice(list(scene.objects), size=min(3, len(scene.objects) - 1), replace=False)]
+            moved.retarget(state, allowed, left_out)
+            fresh = CollisionChecker(spec, scene, state, allowed=allowed, ignore=left_out, backend=backend, **setting)
+            gone = {i for i, b in enumerate(moved.bodies) if b.name.removeprefix("object:") in left_out}
+            expect = {p for p in _pairs_by_the_rules(spec, moved, state, allowed, setting["moving"]) if not gone & set(p)}
+            assert {(int(i), int(j)) for i, j in moved.pairs} == expect == {(int(i), int(j)) for i, j in fresh.pairs}
+            for _ in range(10):
+                q = np.clip(q0 + rng.normal(0.0, 0.6, q0.shape), lo, hi)
+                assert moved.is_free(q) == fresh.is_free(q)
     assert 0.1 * compared < colliding < 0.9 * compared  # both kinds of answer were compared
 
 
