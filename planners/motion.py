@@ -169,18 +169,13 @@ class MotionPlanner:
             def is_valid(x: np.ndarray) -> bool:
                 q[idx] = x
                 return checker.edge_free(q, idx, x, x, 0.0)  # a single state on the edges' own plan
-
-            def segment_test(a: np.ndarray, b: np.ndarray) -> bool:
-                return checker.edge_free(q, idx, a, b, req.resolution_rad)
         else:
 
             def is_valid(x: np.ndarray) -> bool:
                 q[idx] = x
                 return checker.is_free(q)
 
-            def segment_test(a: np.ndarray, b: np.ndarray) -> bool:
-                return all(is_valid(s) for s in segment_states(a, b, req.resolution_rad))
-
+        segment_test = _segment_test(checker, q, idx, req.resolution_rad)
         known: dict[bytes, bool] = {}  # a request's segments asked again (the smoother's straight line, the verification)
 
         def segment_free(a: np.ndarray, b: np.ndarray) -> bool:
@@ -400,18 +395,7 @@ class MotionPlanner:
             if self.spec.arm(side).group in req.groups and side not in req.state.attachments:
                 q[self.spec.indices(self.spec.arm(side).hand)] = self.spec.open_hand(side)
         q_open = q.copy()  # the allowed contacts with open hands: the approach piece
-        if req.collision == "fast":  # ``checker`` is the fast twin already (plan())
-
-            def approach_free(a, b) -> bool:
-                return bool(checker.edge_free(q_open, idx, a, b, req.resolution_rad))
-        else:
-
-            def approach_free(a, b) -> bool:
-                for x in segment_states(a, b, req.resolution_rad):
-                    q_open[idx] = x
-                    if not checker.is_free(q_open):
-                        return False
-                return True
+        approach_free = _segment_test(checker, q_open, idx, req.resolution_rad)  # ``checker``: the fast twin already where fast (plan())
 
         def clear(x) -> dict[str, float]:  # carried objects' heights above the supports under them
             q[idx] = x
@@ -630,19 +614,7 @@ class MotionPlanner:
         """A segment test (arm vectors a -> b, the rest of the robot at the request's start) at the
         execution padding: what the simulator checks a motion with."""
         execution = self.checker(req, padding=self.spec.padding_m * EXECUTION_PADDING_SHARE)
-        q = np.asarray(req.start, float).copy()
-        if req.collision == "fast":
-            fast = _fast(execution)
-            return lambda a, b: bool(fast.edge_free(q, idx, a, b, req.resolution_rad))
-
-        def free(a, b) -> bool:
-            for x in segment_states(a, b, req.resolution_rad):
-                q[idx] = x
-                if not execution.is_free(q):
-                    return False
-            return True
-
-        return free
+        return _segment_test(_fast(execution) if req.collision == "fast" else execution, np.asarray(req.start, float).copy(), idx, req.resolution_rad)
 
     def _out_of_padding(self, req: PlanRequest, idx: np.ndarray, start: np.ndarray, goals, is_valid, exec_free) -> np.ndarray | None:
         """The first state clear of the padding at ESCAPE_RADII_RAD from a start inside it (towards
@@ -765,6 +737,23 @@ def _lifts(lifted, segment_free, start, goal, fractions, tries_left: int, deadli
             if len(free) == LIFTED_CANDIDATES:
                 break
     return tries, free
+
+
+def _segment_test(checker, q: np.ndarray, idx: np.ndarray, resolution: float):
+    """``(a, b) -> bool``: every state of the segment a -> b (arm vectors over ``idx``, the rest of
+    the robot from ``q``) free at the resolution -- one call of the fast core's edge kernel for
+    its checker, else coal state by state."""
+    if hasattr(checker, "edge_free"):
+        return lambda a, b: bool(checker.edge_free(q, idx, a, b, resolution))
+
+    def free(a, b) -> bool:
+        for x in segment_states(a, b, resolution):
+            q[idx] = x
+            if not checker.is_free(q):
+                return False
+        return True
+
+    return free
 
 
 def _fast(checker: CollisionChecker):

@@ -116,18 +116,18 @@ def _solve6(A, b, L):
 
 
 @njit(cache=True)
+def _scratch(n):
+    """What a solve of an n-joint arm works in: the joints' origins and axes, the error, the
+    Jacobian, the 6 x 6 system (A, its factor, the right side), _fk's scratch, the TCP's pose."""
+    return (np.empty((n, 3)), np.empty((n, 3)), np.empty(6), np.empty((6, n)), np.empty((6, 6)), np.empty((6, 6)), np.empty(6),
+            np.empty((3, 3)), np.empty(3), np.empty((3, 3)), np.empty((3, 3)), np.empty((3, 3)), np.empty(3))  # fmt: skip
+
+
+@njit(cache=True)
 def dls_solve(base_R, base_p, joint_R, joint_p, axes, tcp_R, tcp_p, lower, upper, Rt, pt, seeds, max_iter, tol_p, tol_r, damping, out):
     """Write converged solutions (one per seed at most) into ``out``; return (count, seeds tried)."""
     n = lower.shape[0]
-    origins = np.empty((n, 3))
-    zs = np.empty((n, 3))
-    e = np.empty(6)
-    J = np.empty((6, n))
-    A = np.empty((6, 6))
-    L = np.empty((6, 6))
-    y = np.empty(6)
-    Rw, pw, T, Rj = np.empty((3, 3)), np.empty(3), np.empty((3, 3)), np.empty((3, 3))  # scratch of _fk
-    R, p = np.empty((3, 3)), np.empty(3)  # the TCP's pose
+    origins, zs, e, J, A, L, y, Rw, pw, T, Rj, R, p = _scratch(n)
     count = 0
     tried = 0
     for s in range(seeds.shape[0]):
@@ -152,29 +152,38 @@ def dls_solve(base_R, base_p, joint_R, joint_p, axes, tcp_R, tcp_p, lower, upper
                         out[count, i] = q[i]
                     count += 1
                 break  # converged, or stuck turned about: the next seed
-            for i in range(n):
-                z = zs[i]
-                d0, d1, d2 = p[0] - origins[i, 0], p[1] - origins[i, 1], p[2] - origins[i, 2]
-                J[0, i] = z[1] * d2 - z[2] * d1
-                J[1, i] = z[2] * d0 - z[0] * d2
-                J[2, i] = z[0] * d1 - z[1] * d0
-                J[3, i], J[4, i], J[5, i] = z[0], z[1], z[2]
             # dq = J^T (J J^T + lambda^2 I)^-1 e
-            for a in range(6):
-                for b in range(6):
-                    acc = 0.0
-                    for i in range(n):
-                        acc += J[a, i] * J[b, i]
-                    A[a, b] = acc + (damping * damping if a == b else 0.0)
-            for a in range(6):
-                y[a] = e[a]
-            _solve6(A, y, L)
-            for i in range(n):
-                dq = 0.0
-                for a in range(6):
-                    dq += J[a, i] * y[a]
-                q[i] = min(max(q[i] + dq, lower[i]), upper[i])
+            _step(q, p, origins, zs, e, 1.0, damping * damping, lower, upper, J, A, L, y)
     return count, tried
+
+
+@njit(cache=True)
+def _step(q, p, origins, zs, e, weight, diagonal, lower, upper, J, A, L, y):
+    """One damped-least-squares step, q += J^T (J J^T + diagonal I)^-1 W e clamped to the limits,
+    J the geometric Jacobian at the TCP ``p`` (its rotation rows and e's times ``weight``: W).
+    J, A, L, y: scratch."""
+    n = q.shape[0]
+    for i in range(n):
+        z = zs[i]
+        d0, d1, d2 = p[0] - origins[i, 0], p[1] - origins[i, 1], p[2] - origins[i, 2]
+        J[0, i] = z[1] * d2 - z[2] * d1
+        J[1, i] = z[2] * d0 - z[0] * d2
+        J[2, i] = z[0] * d1 - z[1] * d0
+        J[3, i], J[4, i], J[5, i] = weight * z[0], weight * z[1], weight * z[2]
+    for a in range(6):
+        for b in range(6):
+            acc = 0.0
+            for i in range(n):
+                acc += J[a, i] * J[b, i]
+            A[a, b] = acc + (diagonal if a == b else 0.0)
+    for a in range(6):
+        y[a] = e[a] * (weight if a >= 3 else 1.0)
+    _solve6(A, y, L)
+    for i in range(n):
+        dq = 0.0
+        for a in range(6):
+            dq += J[a, i] * y[a]
+        q[i] = min(max(q[i] + dq, lower[i]), upper[i])
 
 
 @njit(cache=True)
@@ -206,17 +215,8 @@ def dls_move(base_R, base_p, joint_R, joint_p, axes, tcp_R, tcp_p, lower, upper,
     ``tol_p`` [m] and ``tol_r`` [rad], the orientation rows weighted by ``weight`` (a hand that
     may turn a little), ``J^T (J J^T + damping I)^-1 W e`` a step, clamped to the limits;
     returns whether it got there. planners/approach.py's back-off, compiled."""
-    n = lower.shape[0]
-    origins = np.empty((n, 3))
-    zs = np.empty((n, 3))
-    e = np.empty(6)
-    J = np.empty((6, n))
-    A = np.empty((6, 6))
-    L = np.empty((6, 6))
-    y = np.empty(6)
+    origins, zs, e, J, A, L, y, Rw, pw, T, Rj, R, p = _scratch(lower.shape[0])
     M = np.empty((3, 3))
-    Rw, pw, T, Rj = np.empty((3, 3)), np.empty(3), np.empty((3, 3)), np.empty((3, 3))  # scratch of _fk
-    R, p = np.empty((3, 3)), np.empty(3)  # the TCP's pose
     for it in range(max_iter + 1):
         _fk(q, base_R, base_p, joint_R, joint_p, axes, tcp_R, tcp_p, origins, zs, Rw, pw, T, Rj, R, p)
         for k in range(3):
@@ -231,25 +231,5 @@ def dls_move(base_R, base_p, joint_R, joint_p, axes, tcp_R, tcp_p, lower, upper,
             return ep <= tol_p and er <= tol_r
         if ep < tol_p and er < tol_r:
             return True
-        for i in range(n):
-            z = zs[i]
-            d0, d1, d2 = p[0] - origins[i, 0], p[1] - origins[i, 1], p[2] - origins[i, 2]
-            J[0, i] = z[1] * d2 - z[2] * d1
-            J[1, i] = z[2] * d0 - z[0] * d2
-            J[2, i] = z[0] * d1 - z[1] * d0
-            J[3, i], J[4, i], J[5, i] = weight * z[0], weight * z[1], weight * z[2]
-        for a in range(6):
-            for b in range(6):
-                acc = 0.0
-                for i in range(n):
-                    acc += J[a, i] * J[b, i]
-                A[a, b] = acc + (damping if a == b else 0.0)
-        for a in range(6):
-            y[a] = e[a] * (weight if a >= 3 else 1.0)
-        _solve6(A, y, L)
-        for i in range(n):
-            dq = 0.0
-            for a in range(6):
-                dq += J[a, i] * y[a]
-            q[i] = min(max(q[i] + dq, lower[i]), upper[i])
+        _step(q, p, origins, zs, e, weight, damping, lower, upper, J, A, L, y)
     return False
