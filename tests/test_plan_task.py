@@ -30,6 +30,7 @@ def test_the_dlr_logo_goal_becomes_a_script_that_validates_and_runs(logo, tmp_pa
     assert "lower bound" in r.stdout and "validated" in r.stdout
     text = out.read_text()
     assert text.startswith("# Written by `bimanual plan-task") and text.count("move_both:") >= 20
+    assert "baseline" not in text.splitlines()[0]  # its model sum is the longer: not validated (no time spent on it)
     v = cli("validate", str(out), "--json")
     assert v.returncode == 0, v.stderr
     report = tmp_path / "r.json"
@@ -102,6 +103,20 @@ def test_a_dual_panda_goal_becomes_a_script_that_runs(tmp_path):
     assert run.returncode == 0, run.stderr[-2000:]
     rep = json.loads(report.read_text())
     assert rep["success"] and rep["totals"]["collisions"] == 0
+
+
+def test_the_baseline_is_written_where_the_model_says_it_moves_less(tmp_path):
+    """A goal whose CP-SAT plan, once validation banned the jobs it refused, moves more in the
+    model than the nearest-pairs-first baseline: the baseline is validated too, and the one the
+    validated prediction says moves less is written (there: the baseline, 8.6 s against 12.0 s;
+    executed 8.2 s against 11.6 s). The DLR logo's baseline is not validated (its model sum is
+    the longer): the test above."""
+    from executor.taskplan.script import plan_task
+
+    r = plan_task(ROOT / "tests" / "data" / "baseline_wins" / "goal.yaml", tmp_path / "out.task")
+    assert r.chosen == "baseline" and set(r.alternatives) >= {"CP-SAT", "baseline"}
+    assert r.alternatives["baseline"] < r.alternatives["CP-SAT"] and r.predicted_s == r.alternatives["baseline"]
+    assert "(baseline; CP-SAT" in r.text.splitlines()[0]
 
 
 def test_no_pair_of_the_logo_places_crosses_over(logo):

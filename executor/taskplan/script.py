@@ -119,9 +119,10 @@ def plan_task(goal_path: str | Path, out: str | Path, *, seed: int = 1, baseline
               text: str | None = None, root: Path | None = None, relay: str = "auto") -> Result:  # fmt: skip
     """Plan ``goal_path`` into a script for ``out``; GoalError if the goal cannot be reached.
 
-    The CP-SAT plan (``baseline``: the nearest-pairs-first baseline instead); ``compare``:
-    both go through validation and the one whose validated prediction moves less is written
-    (``Result.alternatives`` has both predictions). ``text``, ``root``: a server's submission
+    The CP-SAT plan (``baseline``: the nearest-pairs-first baseline instead), and the baseline
+    as well where the model says it moves less (``_baseline_may_win``); ``compare``: both go
+    through validation always; the one whose validated prediction moves less is written
+    (``Result.alternatives`` has the predictions). ``text``, ``root``: a server's submission
     (the goal's text as if it were the file at ``goal_path``; its scene inside ``root``).
     ``relay``: how an object that must change sides gets there (executor/taskplan/relay.py):
     auto (the model chooses), crossing, handover or put-down."""
@@ -150,6 +151,11 @@ def plan_task(goal_path: str | Path, out: str | Path, *, seed: int = 1, baseline
             results[name] = _validated(goal, m, make, out, str(goal_path), timings)
         except GoalError as exc:
             problems[name] = exc
+    if results and "baseline" not in makers and _baseline_may_win(model, results):
+        try:
+            results["baseline"] = _validated(goal, model, lambda bj, bp: greedy(model, bj, bp), out, str(goal_path), timings)
+        except GoalError as exc:
+            problems["baseline"] = exc
     if not results:
         raise next(iter(problems.values()))
     best = min(results.values(), key=lambda r: r.predicted_s)
@@ -163,6 +169,20 @@ def plan_task(goal_path: str | Path, out: str | Path, *, seed: int = 1, baseline
 
 
 PREDICTED_MARK = "<validated prediction>"
+
+
+def _baseline_may_win(model: Model, results: dict[str, Result]) -> bool:
+    """Whether the nearest-pairs-first baseline is a candidate too: where the model itself says
+    it moves less than every plan validated. (What validation refused is banned for the rest of
+    a search, also where it failed only in that plan's order or company; a baseline may do
+    without what was banned: a dual-Panda goal's CP-SAT plan ran 11.6 s, its baseline 8.2 s,
+    the model's sums 14.4 s and 11.2 s.) Validating the baseline costs another validation, so
+    only then."""
+    try:
+        rival = greedy(model)
+    except Unplannable:
+        return False
+    return rival is not None and rival.makespan_s < min(r.plan.makespan_s for r in results.values())
 
 
 def _validated(goal: Goal, model: Model, make, out: Path, source: str, timings: dict) -> Result:
