@@ -106,11 +106,11 @@ def test_a_dual_panda_goal_becomes_a_script_that_runs(tmp_path):
 
 
 def test_the_baseline_is_written_where_the_model_says_it_moves_less(tmp_path):
-    """A goal whose CP-SAT plan, once validation banned the jobs it refused, moves more in the
-    model than the nearest-pairs-first baseline: the baseline is validated too, and the one the
-    validated prediction says moves less is written (there: the baseline, 8.6 s against 12.0 s;
-    executed 8.2 s against 11.6 s). The DLR logo's baseline is not validated (its model sum is
-    the longer): the test above."""
+    """A goal whose CP-SAT plan, once validation banned the jobs it refused, moves no less in the
+    model than the nearest-pairs-first baseline: the baseline is validated too (its model sum
+    within BASELINE_TIE of the plan's), and the one the validated prediction says moves less is
+    written (there: the baseline, 8.6 s against 12.0 s; executed 8.2 s against 11.6 s). The DLR
+    logo's baseline is not validated (its model sum 1.19x the plan's): the test above."""
     from executor.taskplan.script import plan_task
 
     r = plan_task(ROOT / "tests" / "data" / "baseline_wins" / "goal.yaml", tmp_path / "out.task")

@@ -169,20 +169,23 @@ def plan_task(goal_path: str | Path, out: str | Path, *, seed: int = 1, baseline
 
 
 PREDICTED_MARK = "<validated prediction>"
+BASELINE_TIE = 1.15  # the baseline validated too where the model's sum for it is within this of the best plan's
 
 
 def _baseline_may_win(model: Model, results: dict[str, Result]) -> bool:
-    """Whether the nearest-pairs-first baseline is a candidate too: where the model itself says
-    it moves less than every plan validated. (What validation refused is banned for the rest of
-    a search, also where it failed only in that plan's order or company; a baseline may do
-    without what was banned: a dual-Panda goal's CP-SAT plan ran 11.6 s, its baseline 8.2 s,
-    the model's sums 14.4 s and 11.2 s.) Validating the baseline costs another validation, so
-    only then."""
+    """Whether the nearest-pairs-first baseline is a candidate too: where the model's sum for it
+    is within BASELINE_TIE of the least of the plans validated -- closer than the model's own
+    error (predictions within 15 % of the executed motion, issue 23), so the model cannot tell
+    them apart and validation's prediction decides. (What validation refused is banned for the
+    rest of a search, also where it failed only in that plan's order or company; a baseline may
+    do without it: a dual-Panda goal's CP-SAT plan ran 11.6 s, its baseline 8.2 s, the model's
+    sums 14.4 s and 11.2 s.) A further validation costs time, so only then: the DLR logo's
+    baseline sums 1.19x its plan's and is not validated."""
     try:
         rival = greedy(model)
     except Unplannable:
         return False
-    return rival is not None and rival.makespan_s < min(r.plan.makespan_s for r in results.values())
+    return rival is not None and rival.makespan_s < BASELINE_TIE * min(r.plan.makespan_s for r in results.values())
 
 
 def _validated(goal: Goal, model: Model, make, out: Path, source: str, timings: dict) -> Result:
