@@ -6,9 +6,10 @@ object, which two jobs share a synchronous step, and in what order: a cost model
 own parts (IK reach with the grasp set, the timing's rest-to-rest bound, the classifier's
 shared band and the combined goal check) and OR-Tools CP-SAT (deterministic: one worker, a
 fixed seed, a deterministic time limit). The script it writes is validated; a step
-validation refuses becomes a constraint and the model is solved again. With --compare the
-CP-SAT plan and the nearest-pairs-first baseline are both validated, and the one whose
-validated prediction moves less is written.
+validation refuses becomes a constraint and the model is solved again. Where the model's
+sum for the nearest-pairs-first baseline is within 15 % of the best plan's (closer than the
+model can tell), the baseline is validated too; the plan whose validated prediction moves
+least is written. With --compare the baseline is validated always.
 
 goal file:
   scene: scenes/dlr_logo.yaml          # relative to the goal file
@@ -44,7 +45,7 @@ def add_parser(sub) -> None:
         "--explain", action="store_true", help="print the assignment, every step's predicted duration, the lower bound and the gap"
     )
     p.add_argument("--baseline", action="store_true", help="write the nearest-pairs-first baseline instead (to compare)")
-    p.add_argument("--compare", action="store_true", help="validate both the CP-SAT plan and the baseline, write the one predicted to move less")
+    p.add_argument("--compare", action="store_true", help="validate the baseline always (by default only where the model puts it within 15 %% of the CP-SAT plan), write the one predicted to move less")
     p.add_argument(
         "--relay",
         choices=RELAY_CHOICES,
