@@ -204,7 +204,6 @@ class DLSSolver:
         )  # fmt: skip
         return out[:n].copy(), tried
 
-
     def move(
         self, q_full: np.ndarray, target: pin.SE3, *, weight: float, tol_p: float, tol_r: float, damping: float, max_iter: int, margin: float = 0.0
     ) -> np.ndarray | None:
