@@ -13,9 +13,10 @@ DEFAULT_DEADLINE_S = 5.0
 #: a motion the search plans (it detours): searched this many times, the shortest timed motion
 #: kept -- the DLR logo's detouring steps varied by up to 1.4x between seeds (2026-12-22)
 DEFAULT_SEARCHES = 3
-#: ... in physics (runs with straight approach pieces) once: with three, the DLR logo's physics
-#: run on seed 2 ended its last place with the fingers of both hands touching, and the final
-#: `home` could not start; seed 1 placed 21 of 22 cubes within 3 deg instead of 22 (2026-12-22)
+#: ... in physics (runs with straight approach pieces) once: with three the DLR logo moved 9 %
+#: less on seeds 1-3 but placed 21 / 19 / 22 of its 22 cubes within 5 mm and 3 deg instead of
+#: 22 / 20 / 22 (2026-12-22; seed 2's final `home`, whose start lay inside the padding, no longer
+#: fails since the planner moves such a start out first)
 PHYSICS_SEARCHES = 1
 
 
