@@ -31,11 +31,14 @@ $(LANES_LIB): $(STAMP) robots/lanes.c robots/fast_lanes.py
 
 # numba's cache of a compiled function is checked against that function's own file only: a
 # kernel that calls another module's (fast_edge -> fast_kernel, lift_kernel -> fast_edge and
-# dls_kernel) would keep running the old callee. When any kernel changes, every cached one goes.
-KERNELS := robots/fast_kernel.py robots/fast_edge.py robots/fast_lanes.py robots/dls_kernel.py robots/srs_kernel.py planners/lift_kernel.py
+# dls_kernel) would keep running the old callee. When any kernel changes, every cached one goes
+# (robots/jit.py) -- and all are compiled again here, on both cores (planners/warm.py: ~75 s
+# cold; on first use they cost ~120 s of one core, inside whatever ran first).
+KERNELS := robots/fast_kernel.py robots/fast_edge.py robots/fast_lanes.py robots/dls_kernel.py robots/srs_kernel.py robots/jit.py planners/lift_kernel.py planners/rrt_kernel.py
 NUMBA_STAMP := $(VENV)/.kernels
-$(NUMBA_STAMP): $(STAMP) $(KERNELS)
+$(NUMBA_STAMP): $(STAMP) $(AOT) $(LANES_LIB) $(KERNELS) planners/warm.py
 	@find robots planners \( -name '*.nbi' -o -name '*.nbc' \) -delete
+	$(BIN)/python -m planners.warm
 	@touch $(NUMBA_STAMP)
 
 # Byte-code of our own modules, written once here: where PYTHONDONTWRITEBYTECODE is set

@@ -356,11 +356,14 @@ class IKSolver:
         return kept, [k for k in range(len(targets)) if count[k] == 0]
 
 
-def warm_up() -> None:
-    """Load the kernel (JIT: compile or load from numba's cache) before timing anything."""
+def warm_up(solve=None) -> None:
+    """Load the kernel (JIT: compile or load from numba's cache) before timing anything;
+    ``solve``: another build of it (planners/warm.py compiles the JIT one where the AOT serves)."""
     z = np.zeros(3)
     eye = np.eye(3)
     axes = np.array([[0, 0, 1.0], [0, 1.0, 0], [0, 0, 1.0], [1.0, 0, 0], [0, 0, 1.0], [0, 1.0, 0], [1.0, 0, 0]])
     u0, f0 = np.array([0, 0, 0.4]), np.array([0, 0, 0.39])
     target = np.array([[0, 0, 0.7]])
-    srs_solve(axes, z, u0, f0, z, eye, z, eye, -np.ones(7), np.ones(7), eye[None], target, 2, np.empty((16, 7)), np.empty(16, np.int64))
+    (solve or srs_solve)(
+        axes, z, u0, f0, z, eye, z, eye, -np.ones(7), np.ones(7), eye[None], target, 2, np.empty((16, 7)), np.empty(16, np.int64)
+    )

@@ -119,7 +119,9 @@ def test_ahead_of_time_kernel_equals_the_jit_kernel(spec):
     for t in targets:
         local = mount.actInv(t)
         args = (s.axes, s.S, s.u0, s.f0, s.w_local, s.X_7_tcp.rotation, s.X_7_tcp.translation, s.R7_0, s.lower, s.upper,
-                local.rotation[None].copy(), local.translation[None].copy(), 360)  # fmt: skip
+                local.rotation[None].copy(), local.translation[None].copy())  # fmt: skip
+        # C-contiguous, as make's warm-up compiled the JIT kernel for (pinocchio's matrices are Fortran-ordered)
+        args = (*map(np.ascontiguousarray, args), 360)
         out_a, out_j = np.empty((2880, 7)), np.empty((2880, 7))
         owner = np.empty(2880, np.int64)
         n_a, n_j = aot(*args, out_a, owner), srs_kernel.srs_solve(*args, out_j, owner)

@@ -179,6 +179,9 @@ def test_finished_runs_leave_memory_and_are_read_from_disk(client):
     rec_id = client.post("/api/runs", json={"script": GRAB, "path": "g.task", "reset": True}).json()["id"]
     done = _wait(client, rec_id)
     rec = client.service.get(rec_id)
+    t0 = time.time()  # the state says "succeeded" a moment before the run is written and leaves memory
+    while not rec.stored and time.time() - t0 < 10:
+        time.sleep(0.01)
     assert rec.stored and rec.events == [] and rec.frames == [] and rec.report is None and rec.script == ""
     folder = client.service.store.folder(rec_id)
     assert {p.name for p in folder.iterdir()} >= {"record.json", "events.json", "report.json", "trajectory.json"}
