@@ -64,10 +64,14 @@ browser:
 	  || echo "could not install chromium: the browser test will be skipped"; \
 	else echo "chromium missing and not installable here: the browser test will be skipped"; fi; }
 
-# pytest exits 5 when it collected no test: that is a failure, not a pass.
+# pytest exits 5 when it collected no test: that is a failure, not a pass. The suite runs on
+# TEST_WORKERS processes (pytest-xdist), each test file on one of them (its module fixtures,
+# and the one Ray of test_campaign.py, stay in one process): on 2 cores 555 s against 865 s
+# one file after another (the suite alone uses ~1.25 cores). TEST_WORKERS=0: in this process.
+TEST_WORKERS ?= 2
 test: pyc browser
 	$(BIN)/ruff check .
-	$(BIN)/python -m pytest; rc=$$?; if [ $$rc -eq 5 ]; then echo "pytest collected no tests" >&2; exit 1; fi; exit $$rc
+	$(BIN)/python -m pytest -n $(TEST_WORKERS) --dist loadfile; rc=$$?; if [ $$rc -eq 5 ]; then echo "pytest collected no tests" >&2; exit 1; fi; exit $$rc
 
 # The figures quoted in the README (about an hour on 2 cores: bench thesis --runs 100 takes ~10, bench plan-task ~13 (10-40 cubes) and ~8 (one colour), bench relays ~6), its pictures and docs/THESIS.md.
 bench: pyc browser

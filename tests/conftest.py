@@ -26,7 +26,8 @@ def scenes():
 @pytest.fixture(scope="session")
 def ray_address():
     """One local Ray of 2 CPUs for the whole test run (issue 22): campaigns in subprocesses
-    join it with --address; it stops with the session."""
+    join it with --address; it stops with the session. (`make test` runs the files on two
+    pytest-xdist workers, each file on one: only test_campaign.py's worker starts it.)"""
     import logging
     import os
 
