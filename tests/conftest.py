@@ -13,6 +13,19 @@ ROOT = Path(__file__).resolve().parent.parent
 SCENES = ROOT / "tasks" / "scenes"
 
 
+def pytest_configure(config):
+    """The suite is a terminal's foreground job for its subprocesses: one started in the
+    background (``make test &``, a CI runner) has SIGINT ignored and hands that on to every
+    child, where Python then installs no KeyboardInterrupt handler -- the Ctrl-C tests saw a
+    run ignore Ctrl-C and end with 0 (on an xdist worker that had not run test_campaign, whose
+    Ray installs a handler of its own, before test_signals)."""
+    import signal
+    import threading
+
+    if threading.current_thread() is threading.main_thread() and signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+
+
 @pytest.fixture(scope="session")
 def spec():
     return load_robot()
