@@ -49,18 +49,19 @@ def compile_group(name: str) -> None:
         fast.is_free(q0)
         fast.edge_free(q0, arm[:2], q0[arm[:2]], q0[arm[:2]] + 0.01, 0.005)
         planner._lifts_compiled(fast, q0, arm, [side], {side: arm}, q0[arm], q0[arm], (0.5,), 1, 0.02)
-    elif name == "search":
+    else:  # search
         from planners import rrt_kernel
 
         a = q0[arm]
         fast.polyline_free(q0, arm, np.array([a, a + 0.01]), 0.005)
         rrt_kernel.search(fast, arm, q0, a, [a], spec.lower[arm], spec.upper[arm], 0.5, 0.02, 0, time.perf_counter())
         rrt_kernel.smoothed(fast, arm, q0, np.array([a, a, a]), spec.velocity[arm], 0.02, 0)
-    else:
-        raise SystemExit(f"planners.warm: unknown group {name!r}; groups: {', '.join(GROUPS)}")
 
 
 def main(argv: list[str]) -> int:
+    if unknown := [g for g in argv if g not in GROUPS]:
+        print(f"planners.warm: unknown group {unknown[0]!r}; groups: {', '.join(GROUPS)}", file=sys.stderr)
+        return 2
     if argv:
         for name in argv:
             compile_group(name)
