@@ -152,37 +152,47 @@ def placement_problem(scene: Scene, state: WorldState, op: Op) -> str | None:
     att = state.attachments.get(op.arm)
     if att is None or op.target is None:
         return None
-    obj = scene.object(att.object)
     pose = target_pose(op, scene, state)
+    if problem := resting_problem(scene, att.object, pose, op.target.support):
+        return problem
+    placed = dict(state.objects)
+    placed[att.object] = pose
+    held = {a.object for a in state.attachments.values()}
+    return overlap_problem(scene, placed, att.object, skip=held)
+
+
+def resting_problem(scene: Scene, name: str, pose: Pose, support: str | None = None) -> str | None:
+    """Why object ``name`` could not stand at ``pose`` (``support``: on that one), its
+    neighbours aside: off every support's top, hanging over an edge, sunk into it or floating
+    above it; None where it rests."""
+    obj = scene.object(name)
     x, y, z = pose.position
     where = f"({x:.2f}, {y:.2f})"
     # the footprint may not hang over the edge (a box's half side, a cylinder's radius)
     margin = min(obj.type.size[:2]) / 2 if obj.type.shape == "box" else obj.type.size[0]
-    if op.target.support is not None:
-        sup = next(s for s in scene.supports if s.name == op.target.support)
+    if support is not None:
+        sup = next(s for s in scene.supports if s.name == support)
         if not sup.contains_xy(x, y):
             return f"{where} is off {sup.name}'s top"
         if not sup.contains_xy(x, y, margin):
-            return f"{where} is too near the edge of {sup.name}'s top: {att.object} would hang over it"
+            return f"{where} is too near the edge of {sup.name}'s top: {name} would hang over it"
     under = [s for s in scene.supports if s.contains_xy(x, y)]
     if not under:
         return f"{where} is on no support: nothing under it to stand on"
     below = [s for s in under if s.top_z() <= z + REST_TOLERANCE_M]
     if not below:
         s = min(under, key=lambda s: s.top_z())
-        return f"{att.object} would sink {s.top_z() - z:.3f} m into {s.name} (its top is at z = {s.top_z():.3f} m)"
+        return f"{name} would sink {s.top_z() - z:.3f} m into {s.name} (its top is at z = {s.top_z():.3f} m)"
     sup = max(below, key=lambda s: s.top_z())
     if z - sup.top_z() > REST_TOLERANCE_M:
-        return f"{att.object} would float {z - sup.top_z():.2f} m above {sup.name} (its top is at z = {sup.top_z():.3f} m)"
+        return f"{name} would float {z - sup.top_z():.2f} m above {sup.name} (its top is at z = {sup.top_z():.3f} m)"
     if not sup.contains_xy(x, y, margin):
-        return f"{where} is too near the edge of {sup.name}'s top: {att.object} would hang over it"
-    placed = dict(state.objects)
-    placed[att.object] = pose
-    held = {a.object for a in state.attachments.values()}
-    return _overlap(scene, placed, att.object, skip=held)
+        return f"{where} is too near the edge of {sup.name}'s top: {name} would hang over it"
+    return None
 
 
-def _overlap(scene: Scene, poses: dict[str, Pose], name: str, skip=()) -> str | None:
+def overlap_problem(scene: Scene, poses: dict[str, Pose], name: str, skip=()) -> str | None:
+    """Which object of ``poses`` (but ``skip``) object ``name`` would overlap at its own pose there, said; None where none."""
     obj = scene.object(name)
     req = coal.CollisionRequest()
     req.security_margin = -PENETRATION_TOLERANCE_M
@@ -232,4 +242,4 @@ def placed_problem(scene: Scene, state: WorldState, name: str) -> str | None:
     if scene.support_under(pose) is None:
         x, y, z = pose.position
         return f"{name} would not rest on a support at ({x:.3f}, {y:.3f}, {z:.3f}) m"
-    return _overlap(scene, state.objects, name, skip={o for o in state.objects if state.holder_of(o)})
+    return overlap_problem(scene, state.objects, name, skip={o for o in state.objects if state.holder_of(o)})

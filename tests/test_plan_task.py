@@ -60,7 +60,19 @@ BAD_GOALS = [
     ("scene: ../../tasks/scenes/dlr_logo.yaml\nplace:\n  cube_1: D99\n", "goal.yaml:3:11: unknown slot 'D99'"),
     ("scene: ../../tasks/scenes/dlr_logo.yaml\nfill:\n  - {slots: '*', objects: 'cube_1*'}\n", "22 slots to fill but only"),
     ("scene: ../../tasks/scenes/nope.yaml\nfill: []\n", "goal.yaml:1:8: no scene"),
-    ("scene: ../../tasks/scenes/dlr_logo.yaml\nplace:\n  cube_1: {at: [3.0, 0.0, 0.766]}\n", "cube_1: no arm can both grasp it"),
+    # where a target is wrong, the target is blamed (it was "no arm can both grasp it ... and put it at any of its targets")
+    ("scene: ../../tasks/scenes/dlr_logo.yaml\nplace:\n  cube_1: {at: [3.0, 0.0, 0.766]}\n",
+     "goal.yaml:3:11: cube_1's target (3, 0, 0.766, 0): (3.00, 0.00) is on no support"),
+    ("scene: ../../tasks/scenes/dlr_logo.yaml\nplace:\n  cube_1: {at: [0.6, 0.3, 1.2]}\n", "cube_1 would float 0.43 m above table"),
+    ("scene: ../../tasks/scenes/dlr_logo.yaml\nplace:\n  cube_1: {at: [0.6, 0.0, 0.766]}\n  cube_2: {at: [0.62, 0.0, 0.766]}\n",
+     "goal.yaml:4:11: the targets of cube_1 and cube_2 are too close: cube_2 would overlap cube_1 there"),
+    ("scene: ../../tasks/scenes/dlr_logo.yaml\nplace:\n  cube_1: {at: [0.86, 0.15, 0.766]}\nfill:\n  - {slots: [L1], objects: 'cube_2*'}\n",
+     "goal.yaml:3:11: cube_1's target (0.86, 0.15, 0.766, 0) overlaps slot L1 (to be filled, by cube_2 say)"),
+    ("scene: ../../tasks/scenes/dlr_logo.yaml\nstart: cubes_52\nplace:\n  cube_1: D1\n",
+     "goal.yaml:2:8: no configuration 'cubes_52'; did you mean 'cubes_5_2'?; start names one of the robot's: crossing_5_5, cubes_5_2"),
+    # a target on a table that no arm reaches with the cube in its hand: the grasp is not blamed
+    ("scene: ../../tasks/scenes/dlr_logo.yaml\nplace:\n  cube_1: {at: [0.0, 0.95, 0.766]}\n",
+     "cube_1: the left arm grasps it where it stands, but cannot put it at (0, 0.95, 0.766, 0)"),
     ("scene: ../../tasks/scenes/dlr_logo.yaml\nplace:\n  cube_1: D1\n  cube_2: D1\n", "slot D1 is filled twice"),
     # a tray is carried with both hands: said before any planning (the written script did not parse)
     ("scene: ../../tasks/scenes/tray.yaml\nplace:\n  tray_1: tray_spot\n", "goal.yaml:3:3: tray_1 (a tray) is carried with both hands, which plan-task does not plan"),
@@ -191,7 +203,7 @@ def test_cubes_that_must_change_sides_go_the_way_the_model_predicts_shortest(tmp
     _runs(down, tmp_path)
 
     r = cli("plan-task", str(ACROSS_GOAL), "-o", str(tmp_path / "cross.task"), "--relay", "crossing")
-    assert r.returncode == 1 and "cube_3: no arm can both grasp it where it stands" in r.stderr and "Traceback" not in r.stderr
+    assert r.returncode == 1 and "cube_3: the left arm grasps it where it stands, but cannot put it at" in r.stderr and "Traceback" not in r.stderr
 
 
 def test_bench_relays_runs_every_way_and_the_choice_is_the_quickest(tmp_path):

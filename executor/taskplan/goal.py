@@ -24,8 +24,10 @@ import yaml
 
 from dsl.confine import outside
 from executor.errors import InputError
+from executor.world import overlap_problem, resting_problem
 from executor.yamlfile import read_yaml, where
 from robots.scene import Scene, load_scene
+from robots.spec import load_robot
 from robots.world import Pose
 
 
@@ -105,8 +107,11 @@ def load_goal(path: str | Path, text: str | None = None, root: Path | None = Non
         raise at.error(f"no scene {data['scene']} (relative to the goal: {scene_path})", _child(top, "scene")[1])
     scene = load_scene(scene_path)
     goal = Goal(path, scene, data["scene"], data.get("start"))
-    if goal.start is not None and not isinstance(goal.start, str):
-        raise at.error("start names one of the scene's configurations", _child(top, "start")[1])
+    if goal.start is not None:
+        starts = sorted(load_robot(scene.robot).configurations)
+        if not isinstance(goal.start, str) or goal.start not in starts:
+            what = f"no configuration {goal.start!r}" + (_near(goal.start, starts) if isinstance(goal.start, str) else "")
+            raise at.error(f"{what}; start names one of the robot's: {', '.join(starts)}", _child(top, "start")[1])
     taken: dict[str, str] = {}  # slot -> the entry that takes it
     _, place_node = _child(top, "place")
     for name, value in (data.get("place") or {}).items():
@@ -114,6 +119,8 @@ def load_goal(path: str | Path, text: str | None = None, root: Path | None = Non
         if name not in scene.objects:
             raise at.error(f"unknown object {name!r}" + _near(name, scene.objects), knode)
         goal.place[name] = _target(value, scene, at, vnode, taken, f"place {name}")
+        if goal.place[name].slot is None and (problem := resting_problem(scene, name, goal.place[name].pose)):
+            raise at.error(f"{name}'s target {goal.place[name].label}: {problem}", vnode)
     _, fill_node = _child(top, "fill")
     fills = data.get("fill") or []
     if not isinstance(fills, list):
@@ -137,6 +144,7 @@ def load_goal(path: str | Path, text: str | None = None, root: Path | None = Non
         goal.fill.append(([Target(scene.slot(s).pose, s, s) for s in slots], objs))
     if not goal.place and not goal.fill:
         raise at.error("nothing to do: give place (objects to targets) or fill (slots to fill)")
+    _apart(goal, at, place_node, fill_node)
     _occupied(goal, at, place_node, fill_node)
     for o in goal.objects:  # what plan-task cannot carry: said before any planning
         if scene.object(o).type.hands == 2:
@@ -144,6 +152,28 @@ def load_goal(path: str | Path, text: str | None = None, root: Path | None = Non
             raise at.error(f"{o} (a {scene.object(o).type.name}) is carried with both hands, which plan-task does not plan: "
                            f"write its steps yourself (grab_both {o}, place_both {o} at ...) and leave it out of the goal", node)  # fmt: skip
     return goal
+
+
+def _apart(goal: Goal, at: _At, place_node, fill_node) -> None:
+    """No two targets of the goal so close that what stands on them would overlap: each of
+    ``place``'s objects at its target against the others', and against each slot to fill
+    (with the widest object that may fill it)."""
+    scene = goal.scene
+    names = list(goal.place)
+    for k, name in enumerate(names):
+        node = _child(place_node, name)[1]
+        for other in names[:k]:
+            if problem := overlap_problem(scene, {name: goal.place[name].pose, other: goal.place[other].pose}, name):
+                raise at.error(f"the targets of {other} and {name} are too close: {problem.replace(' at its target', ' there')}", node)
+        for slots, objs in goal.fill:
+            if not objs:
+                continue
+            widest = max(objs, key=lambda o: scene.object(o).type.footprint_radius)
+            for t in slots:
+                poses = {name: goal.place[name].pose, widest: t.pose} if widest != name else {}
+                if poses and overlap_problem(scene, poses, name):
+                    raise at.error(f"{name}'s target {goal.place[name].label} overlaps slot {t.label} (to be filled, by {widest} "
+                                   f"say): the two objects would stand in each other's way", node)  # fmt: skip
 
 
 def _enough(goal: Goal, at: _At, fill_node) -> None:

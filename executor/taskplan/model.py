@@ -175,11 +175,20 @@ def build(goal: Goal, relay: str = "auto") -> Model:
                                 move_s(side, q_full[idx], q_place),
                                 float(kin.tcp_pose(q_full, side).translation[1]), float(kin.tcp_pose(qp_full, side).translation[1])))  # fmt: skip
         if not found:
-            unreachable[obj] = "no arm can both grasp it where it stands and put it at any of its targets"
+            unreachable[obj] = _unreachable(targets[obj], [side for side in spec.arms if grasps[obj, side] is not None])
     model = Model(goal, spec, jobs, unreachable, q0, regions, checks, kin)
     if relay != "crossing":
         _add_relays(model, targets, grasps, ik, ref, relay)
     return model
+
+
+def _unreachable(targets: list[Target], grasping: list[str]) -> str:
+    """Why no job takes ``obj``: no arm grasps it where it stands, or those that do put it at none of its targets."""
+    if not grasping:
+        return "no arm can grasp it where it stands (every grasp out of reach or in collision)"
+    where = targets[0].label if len(targets) == 1 else f"any of its {len(targets)} targets ({', '.join(t.label for t in targets[:3])}{', …' if len(targets) > 3 else ''})"
+    arms = "the " + grasping[0] + " arm grasps" if len(grasping) == 1 else "both arms grasp"
+    return f"{arms} it where it stands, but cannot put it at {where} (out of reach or in collision with it in the hand)"
 
 
 def _add_relays(model: Model, targets: dict[str, list[Target]], grasps: dict, ik, ref, relay: str) -> None:
@@ -208,7 +217,7 @@ def _add_relays(model: Model, targets: dict[str, list[Target]], grasps: dict, ik
         if found:
             model.unreachable.pop(obj, None)
         elif not any(j.obj == obj for j in model.jobs):
-            model.unreachable[obj] = ("no arm can both grasp it where it stands and put it at any of its targets"
+            model.unreachable[obj] = (_unreachable(targets[obj], [s for s in spec.arms if grasps.get((obj, s)) is not None])
                                       + ("" if relay == "auto" else f", and no {relay} brings it across"))  # fmt: skip
     for rl in model.relays:  # what each was weighed against (the script's comment says it)
         rl.others = {o.how: o.duration_s for o in model.relays if (o.obj, o.target.label) == (rl.obj, rl.target.label) and o is not rl}
