@@ -57,6 +57,7 @@ def test_the_same_goal_and_seed_give_the_same_script(logo, tmp_path):
 BAD_GOALS = [
     ("scene: ../../tasks/scenes/dlr_logo.yaml\nfill:\n  - {slots: 'D*', objects: 'cube_*'}\nfil: []\n", "goal.yaml:4:1: unknown key 'fil'"),
     ("scene: ../../tasks/scenes/dlr_logo.yaml\nplace:\n  cube_99: D1\n", "goal.yaml:3:3: unknown object 'cube_99'"),
+    ("scene: ../../tasks/scenes/dlr_logo.yaml\nplace:\n  table: D1\n", "goal.yaml:3:3: table is a support (objects stand on it), not an object a hand moves"),
     ("scene: ../../tasks/scenes/dlr_logo.yaml\nplace:\n  cube_1: D99\n", "goal.yaml:3:11: unknown slot 'D99'"),
     ("scene: ../../tasks/scenes/dlr_logo.yaml\nfill:\n  - {slots: '*', objects: 'cube_1*'}\n", "22 slots to fill but only"),
     ("scene: ../../tasks/scenes/nope.yaml\nfill: []\n", "goal.yaml:1:8: no scene"),

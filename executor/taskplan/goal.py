@@ -117,6 +117,8 @@ def load_goal(path: str | Path, text: str | None = None, root: Path | None = Non
     for name, value in (data.get("place") or {}).items():
         knode, vnode = _child(place_node, name)
         if name not in scene.objects:
+            if any(sup.name == name for sup in scene.supports):
+                raise at.error(f"{name} is a support (objects stand on it), not an object a hand moves", knode)
             raise at.error(f"unknown object {name!r}" + _near(name, scene.objects), knode)
         goal.place[name] = _target(value, scene, at, vnode, taken, f"place {name}")
         if goal.place[name].slot is None and (problem := resting_problem(scene, name, goal.place[name].pose)):
