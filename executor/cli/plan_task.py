@@ -68,7 +68,7 @@ def run(args: argparse.Namespace) -> int:
     if args.explain:
         explain(r)
     strategies = ", ".join(f"{k} {v}" for k, v in sorted(r.strategies().items()))
-    chosen = (f"the {r.chosen} plan of " + ", ".join(f"{k} {v:.1f} s" for k, v in r.alternatives.items())
+    chosen = (f"the {r.chosen} plan, the least of the validated " + ", ".join(f"{k} {v:.1f} s" for k, v in r.alternatives.items())
               if len(r.alternatives) > 1 else f"the {r.chosen} plan")  # fmt: skip
     print(f"{args.out}: {len(r.predictions)} steps ({strategies}), predicted motion {r.predicted_s:.1f} s; {chosen}; lower bound "
           f"{r.plan.lower_bound_s:.1f} s; planned in {r.timings['total_s']:.2f} s; validated"
