@@ -192,7 +192,8 @@ def resting_problem(scene: Scene, name: str, pose: Pose, support: str | None = N
 
 
 def overlap_problem(scene: Scene, poses: dict[str, Pose], name: str, skip=()) -> str | None:
-    """Which object of ``poses`` (but ``skip``) object ``name`` would overlap at its own pose there, said; None where none."""
+    """What object ``name`` would overlap at its pose in ``poses`` (the first other object
+    there, ``skip`` aside), said; None where it overlaps none."""
     obj = scene.object(name)
     req = coal.CollisionRequest()
     req.security_margin = -PENETRATION_TOLERANCE_M

@@ -14,11 +14,11 @@ SCENES = ROOT / "tasks" / "scenes"
 
 
 def pytest_configure(config):
-    """The suite is a terminal's foreground job for its subprocesses: one started in the
-    background (``make test &``, a CI runner) has SIGINT ignored and hands that on to every
-    child, where Python then installs no KeyboardInterrupt handler -- the Ctrl-C tests saw a
-    run ignore Ctrl-C and end with 0 (on an xdist worker that had not run test_campaign, whose
-    Ray installs a handler of its own, before test_signals)."""
+    """The suite is a terminal's foreground job for its subprocesses: one started with SIGINT
+    ignored (under GNU time, which ignores it; by a shell's background job without job
+    control) hands that on to every child, where Python then installs no KeyboardInterrupt
+    handler -- a fresh clone's `make test` under GNU time saw `bimanual run` ignore the Ctrl-C
+    test's signal and end with 0."""
     import signal
     import threading
 

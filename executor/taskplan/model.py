@@ -183,10 +183,13 @@ def build(goal: Goal, relay: str = "auto") -> Model:
 
 
 def _unreachable(targets: list[Target], grasping: list[str]) -> str:
-    """Why no job takes ``obj``: no arm grasps it where it stands, or those that do put it at none of its targets."""
+    """Why no job takes an object: no arm grasps it where it stands, or the arms that do
+    (``grasping``) put it at none of its ``targets``."""
     if not grasping:
         return "no arm can grasp it where it stands (every grasp out of reach or in collision)"
-    where = targets[0].label if len(targets) == 1 else f"any of its {len(targets)} targets ({', '.join(t.label for t in targets[:3])}{', …' if len(targets) > 3 else ''})"
+    where = targets[0].label
+    if len(targets) > 1:
+        where = f"any of its {len(targets)} targets ({', '.join(t.label for t in targets[:3])}{', …' if len(targets) > 3 else ''})"
     arms = "the " + grasping[0] + " arm grasps" if len(grasping) == 1 else "both arms grasp"
     return f"{arms} it where it stands, but cannot put it at {where} (out of reach or in collision with it in the hand)"
 
