@@ -25,6 +25,8 @@ A target where an object stands at the start: an object that may fill it stays t
 of the goal's objects is moved away before anything arrives there (the order keeps that); an
 object the goal does not move is an error. (In place: within 2 cm of the target.) An object
 carried with both hands (a tray) is not planned: write its steps in the script yourself.
+A target given as {at: ...} must rest on a support (its z the support's top, the object's
+footprint inside it) and keep clear of the goal's other targets: checked at the goal's line.
 """
 
 from __future__ import annotations
