@@ -363,3 +363,22 @@ def test_a_ring_through_a_pair_runs_that_pair_as_two_steps():
     ring = [Step(dataclasses.replace(a, target=dataclasses.replace(a.target, occupant=c.obj)), None),
             Step(None, dataclasses.replace(c, arm="right", target=dataclasses.replace(c.target, occupant=a.obj)))]  # fmt: skip
     assert sorted(_split_rings(model, ring, [["xa"], ["xc"]])) == [0, 1]  # single jobs: the solver's to cut
+
+
+def test_a_goal_the_robot_cannot_reach_is_told_from_a_mistake_in_the_file(tmp_path):
+    """bench plan-task draws a random goal again when the robot cannot reach it (Unreachable)
+    and stops on a mistake in the goal (any other GoalError); it told them apart by words of
+    the message, which a clearer message had changed."""
+    from executor.taskplan.goal import GoalError, Unreachable
+    from executor.taskplan.script import plan_task
+
+    scene = ROOT / "tasks" / "scenes" / "dlr_logo.yaml"
+    far = tmp_path / "far.yaml"  # on a side table's far corner: the left arm grasps the cube but cannot put it there
+    far.write_text(f"scene: {scene}\nplace:\n  cube_1: {{at: [0.0, 0.95, 0.766]}}\n")
+    with pytest.raises(Unreachable, match="the left arm grasps it where it stands, but cannot put it at"):
+        plan_task(far, tmp_path / "far.task")
+    floating = tmp_path / "floating.yaml"
+    floating.write_text(f"scene: {scene}\nplace:\n  cube_1: {{at: [0.6, 0.3, 1.2]}}\n")
+    with pytest.raises(GoalError, match="would float") as got:
+        plan_task(floating, tmp_path / "floating.task")
+    assert not isinstance(got.value, Unreachable)

@@ -171,7 +171,7 @@ def _run(script: Path, planned, searches: int) -> dict:
 
 def run(args):
     from executor.progress import Progress
-    from executor.taskplan.goal import GoalError
+    from executor.taskplan.goal import GoalError, Unreachable
     from executor.taskplan.script import plan_task
 
     rows = []
@@ -188,9 +188,7 @@ def run(args):
                 goal = make_goal(folder, k, n, rng, Path(args.scene), args.colours)
                 try:
                     planned = {"CP-SAT": plan_task(goal, folder / f"goal_{k}_CP-SAT.task")}
-                except GoalError as exc:
-                    if not any(why in str(exc) for why in ("no arm", "no assignment", "no plan:", "validation refused every assignment")):
-                        raise
+                except Unreachable:  # (a mistake in the goal is raised: a bug of make_goal's)
                     redraws += 1
                     continue
                 try:  # the baseline may find no script that validates where CP-SAT did: its row says so

@@ -35,6 +35,12 @@ class GoalError(InputError):
     """A goal file that cannot be planned: one message with file:line:col."""
 
 
+class Unreachable(GoalError):
+    """A well-formed goal this robot cannot reach: no arm takes one of its objects, no
+    assignment covers its targets, or validation refused every way left (a benchmark's random
+    goal is drawn again on it; a mistake in the file is a plain GoalError)."""
+
+
 @dataclass(frozen=True)
 class Target:
     """Where an object goes: a slot (name) or a pose; ``label`` as the script writes it."""

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from executor.taskplan.goal import Goal, GoalError, _natural, load_goal
+from executor.taskplan.goal import Goal, GoalError, Unreachable, _natural, load_goal
 from executor.taskplan.model import Model, build, mover, restricted
 from executor.taskplan.relay import KINDS
 from executor.taskplan.solve import Plan, Step, Unplannable, greedy, moves, solve
@@ -133,7 +133,7 @@ def plan_task(goal_path: str | Path, out: str | Path, *, seed: int = 1, baseline
     if model.unreachable:
         obj, why = next(iter(model.unreachable.items()))
         if obj in goal.place or sum(len(s) for s, _ in goal.fill) > len(goal.objects) - len(model.unreachable):
-            raise GoalError(f"{goal.path}: {obj}: {why}")
+            raise Unreachable(f"{goal.path}: {obj}: {why}")
     out = Path(out)
     makers = {"CP-SAT": (model, lambda bj, bp: solve(model, seed, bj, bp)), "baseline": (model, lambda bj, bp: greedy(model, bj, bp))}
     if not compare:
@@ -204,12 +204,12 @@ def _validated(goal: Goal, model: Model, make, out: Path, source: str, timings: 
             plan = make(banned_jobs, banned_pairs)
         except Unplannable as exc:
             why = f" (validation had refused {_refusals(refused)})" if refused else ""
-            raise GoalError(f"{goal.path}: no plan: {exc}{why}") from None
+            raise Unreachable(f"{goal.path}: no plan: {exc}{why}") from None
         timings["solve_s"] = timings.get("solve_s", 0.0) + time.perf_counter() - t1
         if plan is None and refused:  # what validation refused took the last ways away: say so, not "no arm"
-            raise GoalError(f"{goal.path}: validation refused every assignment left ({_refusals(refused)}); without the refused steps, {_unfilled(model, banned_jobs)}")
+            raise Unreachable(f"{goal.path}: validation refused every assignment left ({_refusals(refused)}); without the refused steps, {_unfilled(model, banned_jobs)}")
         if plan is None:
-            raise GoalError(f"{goal.path}: no assignment reaches every target: " + _unfilled(model, banned_jobs))
+            raise Unreachable(f"{goal.path}: no assignment reaches every target: " + _unfilled(model, banned_jobs))
         text = write(goal, plan, out, source=source)
         t2 = time.perf_counter()
         try:
