@@ -27,7 +27,7 @@ from executor.errors import InputError
 from executor.world import overlap_problem, resting_problem
 from executor.yamlfile import read_yaml, where
 from robots.scene import Scene, load_scene
-from robots.spec import load_robot
+from robots.spec import RobotSpec, load_robot
 from robots.world import Pose
 
 
@@ -60,6 +60,7 @@ class Goal:
     place: dict[str, Target] = field(default_factory=dict)  # object -> target
     fill: list[tuple[list[Target], list[str]]] = field(default_factory=list)  # (slots, the objects that may fill them)
     already: dict[str, str] = field(default_factory=dict)  # target -> the object that stands there at the start and may stay
+    spec: RobotSpec | None = None  # the scene's robot (loaded once: the start is checked against it, the model plans with it)
 
     @property
     def objects(self) -> list[str]:
@@ -112,9 +113,9 @@ def load_goal(path: str | Path, text: str | None = None, root: Path | None = Non
     if not scene_path.is_file():
         raise at.error(f"no scene {data['scene']} (relative to the goal: {scene_path})", _child(top, "scene")[1])
     scene = load_scene(scene_path)
-    goal = Goal(path, scene, data["scene"], data.get("start"))
+    goal = Goal(path, scene, data["scene"], data.get("start"), spec=load_robot(scene.robot))
     if goal.start is not None:
-        starts = sorted(load_robot(scene.robot).configurations)
+        starts = sorted(goal.spec.configurations)
         if not isinstance(goal.start, str) or goal.start not in starts:
             what = f"no configuration {goal.start!r}" + (_near(goal.start, starts) if isinstance(goal.start, str) else "")
             raise at.error(f"{what}; start names one of the robot's: {', '.join(starts)}", _child(top, "start")[1])
@@ -178,8 +179,7 @@ def _apart(goal: Goal, at: _At, place_node, fill_node) -> None:
                 continue
             widest = max(objs, key=lambda o: scene.object(o).type.footprint_radius)
             for t in slots:
-                poses = {name: goal.place[name].pose, widest: t.pose} if widest != name else {}
-                if poses and overlap_problem(scene, poses, name):
+                if overlap_problem(scene, {name: goal.place[name].pose, widest: t.pose}, name):  # (place's objects fill no slot)
                     raise at.error(f"{name}'s target {goal.place[name].label} overlaps slot {t.label} (to be filled, by {widest} "
                                    f"say): the two objects would stand in each other's way", node)  # fmt: skip
 

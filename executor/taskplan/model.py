@@ -129,7 +129,7 @@ def build(goal: Goal, relay: str = "auto") -> Model:
     ``relay``: auto (every way), crossing (one arm alone: no relays), handover or put-down (only
     that way: the crossing jobs of such objects are left out)."""
     scene = goal.scene
-    spec = load_robot(scene.robot)
+    spec = goal.spec or load_robot(scene.robot)
     q0 = spec.configuration(goal.start or scene.start)
     kin = Kinematics.shared(spec)
     ik = {s: IKSolver(spec, s) for s in spec.arms}
@@ -175,16 +175,17 @@ def build(goal: Goal, relay: str = "auto") -> Model:
                                 move_s(side, q_full[idx], q_place),
                                 float(kin.tcp_pose(q_full, side).translation[1]), float(kin.tcp_pose(qp_full, side).translation[1])))  # fmt: skip
         if not found:
-            unreachable[obj] = _unreachable(targets[obj], [side for side in spec.arms if grasps[obj, side] is not None])
+            unreachable[obj] = _unreachable(obj, targets[obj], grasps)
     model = Model(goal, spec, jobs, unreachable, q0, regions, checks, kin)
     if relay != "crossing":
         _add_relays(model, targets, grasps, ik, ref, relay)
     return model
 
 
-def _unreachable(targets: list[Target], grasping: list[str]) -> str:
-    """Why no job takes an object: no arm grasps it where it stands, or the arms that do
-    (``grasping``) put it at none of its ``targets``."""
+def _unreachable(obj: str, targets: list[Target], grasps: dict) -> str:
+    """Why no job takes ``obj``: no arm grasps it where it stands (``grasps``: (object, arm) ->
+    its grasp or None), or the arms that do put it at none of its ``targets``."""
+    grasping = [side for (o, side), g in grasps.items() if o == obj and g is not None]
     if not grasping:
         return "no arm can grasp it where it stands (every grasp out of reach or in collision)"
     where = targets[0].label
@@ -220,7 +221,7 @@ def _add_relays(model: Model, targets: dict[str, list[Target]], grasps: dict, ik
         if found:
             model.unreachable.pop(obj, None)
         elif not any(j.obj == obj for j in model.jobs):
-            model.unreachable[obj] = (_unreachable(targets[obj], [s for s in spec.arms if grasps.get((obj, s)) is not None])
+            model.unreachable[obj] = (_unreachable(obj, targets[obj], grasps)
                                       + ("" if relay == "auto" else f", and no {relay} brings it across"))  # fmt: skip
     for rl in model.relays:  # what each was weighed against (the script's comment says it)
         rl.others = {o.how: o.duration_s for o in model.relays if (o.obj, o.target.label) == (rl.obj, rl.target.label) and o is not rl}
